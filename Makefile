@@ -1,0 +1,26 @@
+# dak: two commands for a newcomer: `make report` and `make test`.
+PYTHON ?= $(shell command -v python3.11 || command -v python3)
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+
+.PHONY: report test venv clean
+
+venv: $(STAMP)
+
+$(STAMP): environment.txt pyproject.toml
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade "pip==26.3"
+	$(PY) -m pip install --quiet -r environment.txt
+	touch $(STAMP)
+
+## execute every notebook in a fresh kernel and write reports/ (tables, figures, html)
+report: $(STAMP)
+	$(PY) -m dak.report
+
+## run the whole test suite, notebook execution included
+test: $(STAMP)
+	$(PY) -m pytest
+
+clean:
+	rm -rf reports/tables reports/html reports/index.html

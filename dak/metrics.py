@@ -1,0 +1,68 @@
+"""Validation metrics of Tables 4-7: RE, MRE, AE and MAE."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+from numpy.typing import ArrayLike
+
+from dak.model import DAKModel
+
+
+def absolute_error(estimated: ArrayLike, measured: ArrayLike) -> np.ndarray:
+    """AE (Tables 4-7, e_Axi, e_Ayi): ``|estimated - measured|`` in mm."""
+    return np.abs(np.asarray(estimated, float) - np.asarray(measured, float))
+
+
+def relative_error(estimated: ArrayLike, measured: ArrayLike) -> np.ndarray:
+    """RE (Tables 4-7, delta_Axi, delta_Ayi): ``|estimated - measured| / |measured| * 100`` in %."""
+    measured = np.asarray(measured, float)
+    return absolute_error(estimated, measured) / np.abs(measured) * 100.0
+
+
+def validation_table(model: DAKModel, validation: pd.DataFrame) -> pd.DataFrame:
+    """Estimated vs measured joint positions with RE and AE per coordinate (Tables 4-7).
+
+    Parameters
+    ----------
+    model
+        A fitted :class:`DAKModel`.
+    validation
+        Measured markers from :func:`dak.load_validation`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``pressure_bar, joint, Ax_est, Ay_est, Ax_meas, Ay_meas, RE_x, RE_y, AE_x, AE_y``.
+    """
+    joints = validation["joint"].to_numpy()
+    shapes = model.shape(validation["pressure_bar"].to_numpy())
+    est = shapes[np.arange(len(joints)), joints]
+    out = pd.DataFrame(
+        {
+            "pressure_bar": validation["pressure_bar"].to_numpy(),
+            "joint": joints,
+            "Ax_est": est[:, 0],
+            "Ay_est": est[:, 1],
+            "Ax_meas": validation["x_mm"].to_numpy(),
+            "Ay_meas": validation["y_mm"].to_numpy(),
+        }
+    )
+    out["RE_x"] = relative_error(out["Ax_est"], out["Ax_meas"])
+    out["RE_y"] = relative_error(out["Ay_est"], out["Ay_meas"])
+    out["AE_x"] = absolute_error(out["Ax_est"], out["Ax_meas"])
+    out["AE_y"] = absolute_error(out["Ay_est"], out["Ay_meas"])
+    return out
+
+
+def validation_summary(table: pd.DataFrame) -> pd.DataFrame:
+    """MRE and MAE per pressure: the means over joints of RE and AE (last row of Tables 4-7)."""
+    grouped = table.groupby("pressure_bar", sort=True)
+    return pd.DataFrame(
+        {
+            "MRE_x": grouped["RE_x"].mean(),
+            "MRE_y": grouped["RE_y"].mean(),
+            "MAE_x": grouped["AE_x"].mean(),
+            "MAE_y": grouped["AE_y"].mean(),
+        }
+    ).reset_index()
