@@ -140,7 +140,9 @@ def build(
     """
     out_dir = Path(out_dir).resolve()
     dirs = output_dirs(out_dir)
-    params = {"reports_dir": str(out_dir), **(parameters or {})}
+    params = dict(parameters or {})
+    if out_dir != REPORTS_DIR.resolve():  # the default needs no injection, so no local path enters the HTML
+        params["reports_dir"] = str(out_dir)
     written, entries = [], []
     for path in notebooks if notebooks is not None else notebook_paths():
         log(f"executing {path.name} ...")

@@ -1,0 +1,210 @@
+"""Baseline shape models that the paper argues against (Section 2, Section 4.3).
+
+Each is fitted on the Table 2 angle data only, never on the validation positions:
+
+* **E-B constant curvature** (Eq. 2-3, Alici et al.): tip angle ``theta(P) = C P^2 + D P``
+  (no intercept), the finger a circular arc of length ``L = l1 + ... + lN`` that starts at
+  A0 tangent to the x axis.
+* **Linear constant curvature** (Eq. 1, Majidi et al.): the same arc with ``theta = D P``.
+* **Variable curvature (Euler spiral)**: curvature linear in arc length,
+  ``kappa(s, P) = a(P) + b(P) s`` with ``a``, ``b`` polynomials in P without constant term,
+  so the tangent angle is ``theta(s, P) = a(P) s + b(P) s^2 / 2``; fitted to all N angles at
+  once, link j's measured orientation taken as the tangent angle at the link's middle.
+
+Joints of the arc models are the points of the curve at arc lengths ``s_i = l1 + ... + li``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+import statsmodels.api as sm
+from numpy.typing import ArrayLike
+
+from dak.geometry import Geometry
+
+#: Gauss-Legendre nodes per link for integrating the Euler spiral
+_QUAD_NODES = 16
+
+
+def arc_points(theta_deg: ArrayLike, total_length_mm: float, s_mm: ArrayLike, base_mm: ArrayLike = (0.0, 0.0)) -> np.ndarray:
+    """Points of a constant-curvature arc (Eq. 3) at arc lengths ``s``.
+
+    The arc starts at ``base`` tangent to the x axis, bends towards +y and turns through
+    ``theta`` over ``total_length``: curvature ``k = theta / L`` and
+    ``x(s) = sin(k s) / k``, ``y(s) = (1 - cos(k s)) / k``. At ``s = L`` this is Eq. 3,
+    ``B_x = R sin(theta)``, ``B_y = R (1 - cos(theta))`` with ``R = L / theta``.
+
+    Parameters
+    ----------
+    theta_deg
+        Bending angle(s) at the tip, shape ``(...)``.
+    total_length_mm
+        Arc length L.
+    s_mm
+        Arc lengths of the points wanted, shape ``(M,)``.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape ``(..., M, 2)``.
+    """
+    theta = np.deg2rad(np.asarray(theta_deg, dtype=float))[..., None]
+    s = np.asarray(s_mm, dtype=float)
+    ks = theta * s / total_length_mm
+    # sin(ks)/k and (1 - cos(ks))/k, written to stay exact as k -> 0
+    small = np.abs(ks) < 1e-6
+    safe = np.where(small, 1.0, ks)
+    x = np.where(small, s * (1 - ks**2 / 6), s * np.sin(safe) / safe)
+    y = np.where(small, s * ks / 2, s * (1 - np.cos(safe)) / safe)
+    return np.stack([x, y], axis=-1) + np.asarray(base_mm, dtype=float)
+
+
+@dataclass(frozen=True)
+class ArcModel:
+    """A constant-curvature baseline: tip angle polynomial without intercept, and an arc.
+
+    Attributes
+    ----------
+    name
+        ``"eb_cc"`` (Eq. 2) or ``"linear_cc"`` (Eq. 1).
+    coefficients
+        ``(D, C)`` for ``theta = D P + C P^2`` (C absent for the linear model), deg/bar^k.
+    geometry
+        Link lengths (for ``L`` and the joints' arc lengths) and A0.
+    fit
+        statsmodels results of the tip-angle regression.
+    """
+
+    name: str
+    coefficients: tuple[float, ...]
+    geometry: Geometry
+    fit: object
+
+    @property
+    def n_params(self) -> int:
+        """Number of fitted parameters."""
+        return len(self.coefficients)
+
+    def tip_angle(self, p: ArrayLike) -> np.ndarray:
+        """theta(P) in degrees (Eq. 2, or Eq. 1's linear law)."""
+        pressure = np.asarray(p, dtype=float)
+        return sum(c * pressure ** (k + 1) for k, c in enumerate(self.coefficients))
+
+    def angles(self, p: ArrayLike) -> np.ndarray:
+        """Orientation of the chord of each link, ``(..., N)``: the tangent angle at its middle."""
+        s = _link_midpoints(self.geometry)
+        return self.tip_angle(p)[..., None] * s / self.geometry.total_length_mm
+
+    def shape(self, p: ArrayLike) -> np.ndarray:
+        """Joints A0..AN on the arc, shape ``(..., N + 1, 2)``."""
+        s = np.r_[0.0, np.cumsum(self.geometry.lengths_array())]
+        return arc_points(self.tip_angle(p), self.geometry.total_length_mm, s, self.geometry.base_mm)
+
+
+def _tip_rows(angles: pd.DataFrame) -> pd.DataFrame:
+    tip = int(angles["chamber"].max())
+    return angles[angles["chamber"] == tip]
+
+
+def fit_constant_curvature(angles: pd.DataFrame, geometry: Geometry, quadratic: bool = True) -> ArcModel:
+    """Fit Eq. 2 (``quadratic=True``, E-B) or Eq. 1 (linear) to the tip angle by least squares.
+
+    Parameters
+    ----------
+    angles
+        Long angle table; only the last chamber's angle (the tip, phi_N) is used.
+    geometry
+        Mechanism geometry (the arc's length is the sum of the link lengths).
+    quadratic
+        ``theta = C P^2 + D P`` if True, ``theta = D P`` if False; no intercept in either.
+    """
+    tip = _tip_rows(angles)
+    p = tip["pressure_bar"].to_numpy()
+    X = pd.DataFrame({"D": p, "C": p**2}) if quadratic else pd.DataFrame({"D": p})
+    result = sm.OLS(tip["phi_deg"].to_numpy(), X).fit()
+    return ArcModel("eb_cc" if quadratic else "linear_cc", tuple(float(v) for v in result.params), geometry, result)
+
+
+def _link_midpoints(geometry: Geometry) -> np.ndarray:
+    ends = np.cumsum(geometry.lengths_array())
+    return ends - geometry.lengths_array() / 2
+
+
+@dataclass(frozen=True)
+class EulerSpiralModel:
+    """Variable-curvature baseline: ``kappa(s, P) = a(P) + b(P) s``.
+
+    ``a(P) = sum_k a_k P^k`` and ``b(P) = sum_k b_k P^k`` for k = 1..order, so the tangent
+    angle ``theta(s, P) = a(P) s + b(P) s^2 / 2`` is linear in the 2 * order parameters.
+    """
+
+    a: tuple[float, ...]
+    b: tuple[float, ...]
+    geometry: Geometry
+    fit: object
+
+    @property
+    def n_params(self) -> int:
+        """Number of fitted parameters."""
+        return len(self.a) + len(self.b)
+
+    def _ab(self, p: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        pressure = np.asarray(p, dtype=float)
+        a = sum(c * pressure ** (k + 1) for k, c in enumerate(self.a))
+        b = sum(c * pressure ** (k + 1) for k, c in enumerate(self.b))
+        return np.asarray(a, float), np.asarray(b, float)
+
+    def tangent_angle(self, p: ArrayLike, s_mm: ArrayLike) -> np.ndarray:
+        """theta(s, P) in degrees, shape ``(..., M)`` for pressures ``(...)`` and ``M`` arc lengths."""
+        a, b = self._ab(p)
+        s = np.asarray(s_mm, dtype=float)
+        return a[..., None] * s + b[..., None] * s**2 / 2
+
+    def angles(self, p: ArrayLike) -> np.ndarray:
+        """Tangent angle at each link's middle, ``(..., N)``: the model's phi_j."""
+        return self.tangent_angle(p, _link_midpoints(self.geometry))
+
+    def shape(self, p: ArrayLike) -> np.ndarray:
+        """Joints A0..AN: the curve integrated (Gauss-Legendre) up to each ``s_i``."""
+        lengths = self.geometry.lengths_array()
+        starts = np.r_[0.0, np.cumsum(lengths)[:-1]]
+        nodes, weights = np.polynomial.legendre.leggauss(_QUAD_NODES)
+        s = starts[:, None] + (nodes + 1)[None, :] / 2 * lengths[:, None]  # (N, Q)
+        theta = np.deg2rad(self.tangent_angle(p, s.ravel())).reshape(np.shape(p) + s.shape)
+        w = weights[None, :] * lengths[:, None] / 2
+        steps = np.stack([(np.cos(theta) * w).sum(-1), (np.sin(theta) * w).sum(-1)], axis=-1)
+        base = np.broadcast_to(np.asarray(self.geometry.base_mm, float), steps.shape[:-2] + (1, 2))
+        return np.concatenate([base, base + np.cumsum(steps, axis=-2)], axis=-2)
+
+
+def fit_euler_spiral(angles: pd.DataFrame, geometry: Geometry, order: int = 2) -> EulerSpiralModel:
+    """Fit the Euler-spiral baseline to all angles at once: one statsmodels OLS of phi on ``s P^k`` and ``s^2 P^k / 2``.
+
+    Parameters
+    ----------
+    angles
+        Long angle table (every chamber, every pressure).
+    geometry
+        Gives each link's mid arc length ``s_j``.
+    order
+        Degree of ``a(P)`` and ``b(P)`` (no constant term): ``2 * order`` parameters.
+    """
+    s_mid = _link_midpoints(geometry)
+    s = s_mid[angles["chamber"].to_numpy() - 1]
+    p = angles["pressure_bar"].to_numpy()
+    columns = {}
+    for k in range(1, order + 1):
+        columns[f"a{k}"] = s * p**k
+    for k in range(1, order + 1):
+        columns[f"b{k}"] = s**2 / 2 * p**k
+    result = sm.OLS(angles["phi_deg"].to_numpy(), pd.DataFrame(columns)).fit()
+    params = result.params
+    return EulerSpiralModel(
+        tuple(float(params[f"a{k}"]) for k in range(1, order + 1)),
+        tuple(float(params[f"b{k}"]) for k in range(1, order + 1)),
+        geometry,
+        result,
+    )

@@ -1,0 +1,255 @@
+"""The paper's figures, redrawn from the project's own results.
+
+Each function takes fitted models and data and returns a matplotlib figure; the
+notebooks call them and save with :func:`dak.plotting.savefig`. Nothing here reads
+the paper's printed numbers.
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+import seaborn as sns
+from matplotlib.patches import Arc
+
+from dak.baselines import ArcModel
+from dak.model import DAKModel
+from dak.plotting import FULL_WIDTH_IN, COLUMN_WIDTH_IN, figure, label_shape_axes, pressure_colors
+from dak.regression import fit_polynomial, prediction_frame
+
+GREY = "0.55"
+
+#: every figure ``make report`` writes (stem names under reports/figures/, each as .pdf and .png)
+FIGURES = {
+    "fig02_constant_curvature": "Figure 2: constant-curvature arcs C_i(O_i, R_i) (03-kinematics)",
+    "fig04_mechanism": "Figure 4: the equivalent mechanism and its angles (03-kinematics)",
+    "fig07_fits": "Figure 7: M1 and M2 fits with 95% prediction bands (02-regression)",
+    "fig07b_residuals": "residuals of M1 and M2 per angle (02-regression)",
+    "fig08_shapes": "Figure 8: DAK shape over 0-1.2 bar (03-kinematics)",
+    "fig10_measured": "Figure 10: measured marker shapes (04-validation)",
+    "fig11_estimated_vs_measured": "Figure 11: estimated vs measured, with joint errors (04-validation)",
+}
+
+
+def _angle_arc(ax, centre, radius, start_deg, end_deg, color, label=None, label_radius=1.25, **text):
+    lo, hi = sorted((start_deg, end_deg))
+    ax.add_patch(Arc(centre, 2 * radius, 2 * radius, theta1=lo, theta2=hi, color=color, lw=0.7))
+    if label:
+        if hi - lo < 20:  # a narrow angle: label beside the arc's end, clear of the links
+            end = np.deg2rad(lo)
+            ax.text(centre[0] + 1.15 * radius * np.cos(end) + 0.8, centre[1] + 1.15 * radius * np.sin(end) - 0.6,
+                    label, color=color, ha="left", va="top", **text)
+            return
+        mid = np.deg2rad((lo + hi) / 2)
+        ax.text(centre[0] + label_radius * radius * np.cos(mid), centre[1] + label_radius * radius * np.sin(mid),
+                label, color=color, ha="center", va="center", **text)
+
+
+def constant_curvature(model: ArcModel, pressures_bar: Sequence[float] = (0.6, 0.9, 1.2)):
+    """Figure 2: the constant-curvature assumption, arcs C_i(O_i, R_i) for a few pressures.
+
+    The arc starts at A0 tangent to the x axis; its centre O_i lies on the vertical through A0
+    at the radius R_i = L / theta_i; the tip B_i is Eq. 3.
+    """
+    fig, ax = figure("column", aspect=1.0)
+    base = np.asarray(model.geometry.base_mm)
+    L = model.geometry.total_length_mm
+    colors, mappable = pressure_colors(pressures_bar)
+    s = np.linspace(0, L, 200)
+    ax.plot([base[0], base[0] + L], [base[1]] * 2, color=GREY, lw=0.8, ls="--", label="P = 0 (straight)")
+    for p, color in zip(pressures_bar, colors):
+        theta = float(model.tip_angle(p))
+        R = L / np.deg2rad(theta)
+        curve = model.shape(p)
+        from dak.baselines import arc_points
+
+        arc = arc_points(theta, L, s, base)
+        centre = base + [0.0, R]
+        tip = arc[-1]
+        ax.plot(arc[:, 0], arc[:, 1], color=color, lw=1.4, label=f"{p:g} bar: θ = {theta:.0f}°, R = {R:.0f} mm")
+        ax.plot(curve[1:, 0], curve[1:, 1], "o", color=color, ms=2.5)
+        ax.plot(*centre, "+", color=color, ms=6)
+        ax.plot([centre[0], tip[0]], [centre[1], tip[1]], color=color, lw=0.6, ls=":")
+        ax.text(centre[0] + 1.5, centre[1] + 1.0, f"$O$, {p:g} bar", color=color, ha="left", va="bottom", fontsize=6.5)
+        ax.text(tip[0] + 1.5, tip[1], "$B$", color=color, ha="left", va="bottom", fontsize=7)
+    ax.plot(*base, "ko", ms=3.5)
+    ax.annotate("$A_0$", base, xytext=(-11, 3), textcoords="offset points", fontsize=7)
+    ax.axvline(base[0], color=GREY, lw=0.5)
+    label_shape_axes(ax)
+    ax.legend(loc="lower right", fontsize=6)
+    ax.set_title("Constant curvature (Eq. 2-3), fitted to $\\varphi_7$")
+    return fig
+
+
+def mechanism(model: DAKModel, pressure_bar: float = 0.9, frame_length_mm: float | None = None, detail_joint: int = 3):
+    """Figure 4: the equivalent mechanism on one bent shape, and a close-up of its angles.
+
+    Left: links l_0..l_N and joints A_0..A_N. Right: around joint ``A_detail_joint``, the
+    absolute angles phi_j, phi_{j+1} from the horizontal and the relative angle q_{j+1} (Eq. 7).
+    """
+    fig, (ax, zoom) = plt.subplots(1, 2, figsize=(FULL_WIDTH_IN, 0.5 * FULL_WIDTH_IN))
+    joints = model.shape(pressure_bar)
+    phi = model.angles(pressure_bar)
+    q = model.relative_angles(pressure_bar)
+    n = model.n_chambers
+    base = joints[0]
+    for axis in (ax, zoom):
+        if frame_length_mm:
+            axis.plot([base[0] - frame_length_mm, base[0]], [base[1]] * 2, color="0.3", lw=4, solid_capstyle="butt")
+        axis.plot(joints[:, 0], joints[:, 1], "-", color="C0", lw=2.2, solid_capstyle="round", zorder=2)
+        axis.plot(joints[:, 0], joints[:, 1], "o", mfc="white", mec="k", ms=4.5, zorder=3)
+    if frame_length_mm:
+        ax.text(base[0] - frame_length_mm / 2, base[1] - 2.5, "$l_0$ (frame)", ha="center", va="top", fontsize=7)
+    for i, (x, y) in enumerate(joints):
+        ax.annotate(f"$A_{i}$", (x, y), xytext=(-13, 2) if i else (-4, 6), textcoords="offset points", fontsize=7)
+    for i in range(1, n + 1):
+        mid = (joints[i - 1] + joints[i]) / 2
+        normal = np.array([-np.sin(np.deg2rad(phi[i - 1])), np.cos(np.deg2rad(phi[i - 1]))])
+        ax.text(*(mid - 2.8 * normal), f"$l_{i}$", color="C0", ha="center", va="center", fontsize=7)
+    ax.set_title(f"Equivalent mechanism at P = {pressure_bar:g} bar")
+    ax.set_ylim(joints[:, 1].min() - 7, joints[:, 1].max() + 4)
+    label_shape_axes(ax, adjustable="box")
+
+    # close-up of the angles at joints A_{j-1} and A_j
+    j = detail_joint
+    lo_pt, hi_pt = joints[j - 1], joints[j + 1]
+    pad = 3.5
+    zoom.set_xlim(min(lo_pt[0], hi_pt[0]) - pad, max(lo_pt[0], hi_pt[0]) + pad + 4)
+    zoom.set_ylim(min(lo_pt[1], hi_pt[1]) - pad, max(lo_pt[1], hi_pt[1]) + pad)
+    for k in (j, j + 1):  # absolute angles phi_k of links k at joints A_{k-1}
+        start = joints[k - 1]
+        zoom.plot([start[0], start[0] + 7], [start[1]] * 2, color=GREY, lw=0.6, ls="--")
+        r = 3.0 if k == j else 4.5
+        zoom.add_patch(Arc(start, 2 * r, 2 * r, theta1=0, theta2=phi[k - 1], color="C1", lw=0.9))
+        ang = np.deg2rad(phi[k - 1] / 2)
+        zoom.text(start[0] + (r + 1.2) * np.cos(ang), start[1] + (r + 1.2) * np.sin(ang) - 0.3,
+                  f"$\\varphi_{k}$ = {phi[k - 1]:.1f}°", color="C1", fontsize=7, ha="left", va="center")
+    start = joints[j]
+    prev = np.deg2rad(phi[j - 1])
+    zoom.plot([start[0], start[0] + 6 * np.cos(prev)], [start[1], start[1] + 6 * np.sin(prev)], color=GREY, lw=0.6, ls=":")
+    zoom.add_patch(Arc(start, 7, 7, theta1=phi[j - 1], theta2=phi[j], color="C2", lw=0.9))
+    ang = np.deg2rad((phi[j - 1] + phi[j]) / 2)
+    zoom.text(start[0] + 4.3 * np.cos(ang) - 0.5, start[1] + 4.3 * np.sin(ang), f"$q_{j + 1}$ = {q[j]:.1f}°",
+              color="C2", fontsize=7, ha="right", va="bottom")
+    for i in (j - 1, j, j + 1):
+        zoom.annotate(f"$A_{i}$", joints[i], xytext=(6, -8), textcoords="offset points", fontsize=7)
+    zoom.set_title(f"angles at $A_{j - 1}$ and $A_{j}$: $q_{j + 1} = \\varphi_{j + 1} - \\varphi_{j}$ (Eq. 7)")
+    label_shape_axes(zoom, adjustable="box")
+    return fig
+
+
+def fits(angles: pd.DataFrame, orders: dict[str, int] | None = None, alpha: float = 0.05, n_grid: int = 121):
+    """Figure 7: best fits phi_j(P) with 95 % prediction bands, M1 beside M2."""
+    orders = orders or {"M1": 1, "M2": 2}
+    fig, axes = plt.subplots(1, len(orders), figsize=(FULL_WIDTH_IN, 0.5 * FULL_WIDTH_IN), sharey=True)
+    grid = np.linspace(angles["pressure_bar"].min(), angles["pressure_bar"].max(), n_grid)
+    chambers = sorted(angles["chamber"].unique())
+    palette = sns.color_palette("viridis", len(chambers))
+    for ax, (name, order) in zip(np.atleast_1d(axes), orders.items()):
+        for j, color in zip(chambers, palette):
+            sub = angles[angles["chamber"] == j]
+            result = fit_polynomial(sub["pressure_bar"], sub["phi_deg"], order)
+            band = prediction_frame(result, grid, alpha)
+            ax.fill_between(grid, band["pi_lower"], band["pi_upper"], color=color, alpha=0.22, lw=0)
+            ax.plot(grid, band["fit"], color=color, lw=1.0, label=f"$\\varphi_{j}$")
+            ax.plot(sub["pressure_bar"], sub["phi_deg"], "o", color=color, ms=2.5, mec="none")
+        ax.set_title(f"{name} (Eq. {4 if order == 1 else 5 if order == 2 else '-'}): order {order}, band = {100 * (1 - alpha):g}% prediction interval")
+        ax.set_xlabel("pressure $P$ (bar)")
+    np.atleast_1d(axes)[0].set_ylabel("absolute angle $\\varphi_j$ (deg)")
+    np.atleast_1d(axes)[-1].legend(loc="upper left", ncol=2)
+    return fig
+
+
+def residuals(angles: pd.DataFrame, orders: dict[str, int] | None = None):
+    """Residuals of M1 and M2 against pressure, one panel per angle (seaborn)."""
+    orders = orders or {"M1": 1, "M2": 2}
+    rows = []
+    for name, order in orders.items():
+        for j, sub in angles.groupby("chamber"):
+            result = fit_polynomial(sub["pressure_bar"], sub["phi_deg"], order)
+            rows.append(pd.DataFrame({"pressure_bar": sub["pressure_bar"].to_numpy(), "residual_deg": result.resid.to_numpy(),
+                                      "angle": f"$\\varphi_{j}$", "model": name}))
+    data = pd.concat(rows, ignore_index=True)
+    n = angles["chamber"].nunique()
+    fig, axes = plt.subplots(1, n, figsize=(FULL_WIDTH_IN, 0.3 * FULL_WIDTH_IN), sharey=True, squeeze=False)
+    for ax, (angle, sub) in zip(axes[0], data.groupby("angle", sort=False)):
+        ax.axhline(0, color=GREY, lw=0.6)
+        sns.lineplot(sub, x="pressure_bar", y="residual_deg", hue="model", style="model", markers=True, dashes=False,
+                     ax=ax, legend=ax is axes[0, 0], lw=0.7, ms=3.5)
+        ax.set_title(angle)
+        ax.set_xlabel("$P$ (bar)")
+        ax.set_xticks([0, 0.6, 1.2])
+    axes[0, 0].set_ylabel("residual (deg)")
+    return fig
+
+
+def shapes(model: DAKModel, pressures_bar: Sequence[float] | None = None):
+    """Figure 8: the DAK shape over the working range, coloured by pressure, with a colour bar."""
+    low, high = model.pressure_range_bar
+    pressures = np.linspace(low, high, 25) if pressures_bar is None else np.asarray(pressures_bar, float)
+    fig, ax = figure("column", aspect=0.95)
+    colors, mappable = pressure_colors(pressures, low, high)
+    joints = model.shape(pressures)
+    for xy, color in zip(joints, colors):
+        ax.plot(xy[:, 0], xy[:, 1], "-", color=color, lw=0.9)
+        ax.plot(xy[1:, 0], xy[1:, 1], "o", color=color, ms=1.8)
+    ax.plot(*joints[0, 0], "ks", ms=3.5)
+    label_shape_axes(ax)
+    fig.colorbar(mappable, ax=ax, label="pressure $P$ (bar)", shrink=0.85)
+    ax.set_title("DAK shape, M2, 0-1.2 bar")
+    return fig
+
+
+def measured(validation: pd.DataFrame, base_mm: Sequence[float]):
+    """Figure 10: the measured marker shapes at each validation pressure."""
+    fig, ax = figure("column", aspect=0.95)
+    groups = list(validation.groupby("pressure_bar"))
+    colors, mappable = pressure_colors([p for p, _ in groups])
+    for (p, g), color in zip(groups, colors):
+        xy = np.vstack([base_mm, g[["x_mm", "y_mm"]].to_numpy()])
+        ax.plot(xy[:, 0], xy[:, 1], "s-", color=color, ms=3, mfc="white", lw=0.8, label=f"{p:g} bar")
+    ax.plot(*base_mm, "ks", ms=3.5)
+    label_shape_axes(ax)
+    ax.legend(title="measured", loc="upper left")
+    ax.set_title("Measured marker positions (image processing)")
+    return fig
+
+
+def estimated_vs_measured(model: DAKModel, validation: pd.DataFrame, error_scale: float = 2.0):
+    """Figure 11: estimated vs measured shapes at each validation pressure, each joint's error drawn.
+
+    Each joint's error vector (measured minus estimated) is drawn as an arrow from the estimate,
+    magnified ``error_scale`` times so millimetre errors stay visible. All panels share one scale.
+    """
+    groups = list(validation.groupby("pressure_bar"))
+    ncols = 2 if len(groups) > 1 else 1
+    nrows = int(np.ceil(len(groups) / ncols))
+    fig, axes = plt.subplots(nrows, ncols, figsize=(FULL_WIDTH_IN, 0.42 * FULL_WIDTH_IN * nrows), squeeze=False)
+    points = []
+    for ax, (p, g) in zip(axes.flat, groups):
+        est = model.shape(p)
+        meas = g[["x_mm", "y_mm"]].to_numpy()
+        joints = g["joint"].to_numpy()
+        tips = est[joints] + (meas - est[joints]) * error_scale
+        points.extend([est, meas, tips])
+        ax.plot(est[:, 0], est[:, 1], "o-", color="C0", ms=3, lw=1.0, label="DAK estimate (M2)")
+        ax.plot(meas[:, 0], meas[:, 1], "s", color="C1", ms=3.5, mfc="none", mew=0.8, label="measured")
+        for e, t in zip(est[joints], tips):
+            ax.annotate("", xy=t, xytext=e, arrowprops={"arrowstyle": "-|>", "color": "k", "lw": 0.7,
+                                                      "shrinkA": 0, "shrinkB": 0, "mutation_scale": 6})
+        err = np.linalg.norm(meas - est[joints], axis=1)
+        ax.set_title(f"P = {p:g} bar: joint error mean {err.mean():.2f} mm, max {err.max():.2f} mm")
+    allp = np.vstack(points)
+    lo, hi = allp.min(axis=0) - 3, allp.max(axis=0) + 3
+    for ax in axes.flat[: len(groups)]:
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
+        label_shape_axes(ax, adjustable="box")
+    for ax in axes.flat[len(groups):]:
+        ax.set_visible(False)
+    axes.flat[0].plot([], [], color="k", lw=0.7, label=f"error (measured − estimated) × {error_scale:g}")
+    axes.flat[0].legend(loc="upper left")
+    return fig
