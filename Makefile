@@ -12,6 +12,7 @@ $(STAMP): environment.txt pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade "pip==26.3"
 	$(PY) -m pip install --quiet -r environment.txt
+	$(PY) -c "import matplotlib.pyplot"  # build the font cache now, not inside the first report
 	touch $(STAMP)
 
 ## execute every notebook in a fresh kernel and write reports/ (tables, figures, html)
