@@ -208,3 +208,73 @@ def fit_euler_spiral(angles: pd.DataFrame, geometry: Geometry, order: int = 2) -
         geometry,
         result,
     )
+
+
+# -- comparison on the same work ------------------------------------------------------------
+MODEL_NAMES = ("eb_cc", "linear_cc", "euler_spiral", "dak_m1", "dak_m2")
+
+
+def fit_all(angles: pd.DataFrame, geometry: Geometry) -> dict[str, object]:
+    """Every model of the comparison, each fitted on the angle data only.
+
+    Returns
+    -------
+    dict
+        ``{"eb_cc", "linear_cc", "euler_spiral", "dak_m1", "dak_m2"}`` to fitted models, each with
+        ``angles(p)`` and ``shape(p)``.
+    """
+    from dak.regression import fit
+
+    return {
+        "eb_cc": fit_constant_curvature(angles, geometry, quadratic=True),
+        "linear_cc": fit_constant_curvature(angles, geometry, quadratic=False),
+        "euler_spiral": fit_euler_spiral(angles, geometry),
+        "dak_m1": fit(angles, order=1, geometry=geometry),
+        "dak_m2": fit(angles, order=2, geometry=geometry),
+    }
+
+
+def n_params(model: object) -> int:
+    """Number of fitted parameters of a model of :func:`fit_all`."""
+    if hasattr(model, "n_params"):
+        return int(model.n_params)
+    return int(sum(o + 1 for o in model.orders))  # DAKModel: one polynomial per angle
+
+
+def compare_on_validation(models: dict[str, object], validation: pd.DataFrame) -> pd.DataFrame:
+    """Tables 4-7's metrics and Euclidean joint errors for every model at every validation pressure.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``model, pressure_bar, MRE_x, MRE_y, MAE_x, MAE_y, mean_euclid_mm, max_euclid_mm,
+        tip_error_mm, n_params``.
+    """
+    from dak.metrics import joint_error_summary, validation_summary, validation_table
+
+    frames = []
+    for name, model in models.items():
+        table = validation_table(model, validation)
+        summary = validation_summary(table).merge(joint_error_summary(table), on="pressure_bar")
+        summary.insert(0, "model", name)
+        summary["n_params"] = n_params(model)
+        frames.append(summary)
+    return pd.concat(frames, ignore_index=True)
+
+
+def compare_on_angles(models: dict[str, object], angles: pd.DataFrame) -> pd.DataFrame:
+    """Each model's error in phi_j on the angle data it was fitted on.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``model, angle, rmse_deg, max_abs_deg``.
+    """
+    rows = []
+    for name, model in models.items():
+        for j, sub in angles.groupby("chamber", sort=True):
+            predicted = model.angles(sub["pressure_bar"].to_numpy())[..., j - 1]
+            err = predicted - sub["phi_deg"].to_numpy()
+            rows.append({"model": name, "angle": f"phi{j}", "rmse_deg": float(np.sqrt(np.mean(err**2))),
+                         "max_abs_deg": float(np.max(np.abs(err)))})
+    return pd.DataFrame(rows)

@@ -31,6 +31,7 @@ FIGURES = {
     "fig08_shapes": "Figure 8: DAK shape over 0-1.2 bar (03-kinematics)",
     "fig10_measured": "Figure 10: measured marker shapes (04-validation)",
     "fig11_estimated_vs_measured": "Figure 11: estimated vs measured, with joint errors (04-validation)",
+    "baselines_shapes": "every baseline and DAK against the markers (06-baselines)",
 }
 
 
@@ -252,4 +253,49 @@ def estimated_vs_measured(model: DAKModel, validation: pd.DataFrame, error_scale
         ax.set_visible(False)
     axes.flat[0].plot([], [], color="k", lw=0.7, label=f"error (measured − estimated) × {error_scale:g}")
     axes.flat[0].legend(loc="upper left")
+    return fig
+
+
+MODEL_LABELS = {
+    "eb_cc": "E-B constant curvature (Eq. 2)",
+    "linear_cc": "linear constant curvature (Eq. 1)",
+    "euler_spiral": "Euler spiral (variable curvature)",
+    "dak_m1": "DAK, M1",
+    "dak_m2": "DAK, M2",
+}
+MODEL_STYLES = {
+    "eb_cc": {"color": "C4", "ls": "--"},
+    "linear_cc": {"color": "C5", "ls": ":"},
+    "euler_spiral": {"color": "C2", "ls": "-."},
+    "dak_m1": {"color": "C3", "ls": (0, (5, 1, 1, 1))},
+    "dak_m2": {"color": "C0", "ls": "-"},
+}
+
+
+def baselines_shapes(models: dict, validation: pd.DataFrame):
+    """Measured markers and every model's shape at each validation pressure (one panel each)."""
+    groups = list(validation.groupby("pressure_bar"))
+    ncols = 2 if len(groups) > 1 else 1
+    nrows = int(np.ceil(len(groups) / ncols))
+    fig, axes = plt.subplots(nrows, ncols, figsize=(FULL_WIDTH_IN, 0.45 * FULL_WIDTH_IN * nrows), squeeze=False)
+    points = []
+    for ax, (p, g) in zip(axes.flat, groups):
+        for name, model in models.items():
+            xy = model.shape(p)
+            points.append(xy)
+            style = MODEL_STYLES.get(name, {})
+            ax.plot(xy[:, 0], xy[:, 1], marker="o", ms=2, lw=1.0, label=MODEL_LABELS.get(name, name), **style)
+        meas = g[["x_mm", "y_mm"]].to_numpy()
+        points.append(meas)
+        ax.plot(meas[:, 0], meas[:, 1], "s", color="k", mfc="none", ms=4, mew=0.8, label="measured markers")
+        ax.set_title(f"P = {p:g} bar")
+    allp = np.vstack(points)
+    lo, hi = allp.min(axis=0) - 2, allp.max(axis=0) + 2
+    for ax in axes.flat[: len(groups)]:
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
+        label_shape_axes(ax, adjustable="box")
+    for ax in axes.flat[len(groups):]:
+        ax.set_visible(False)
+    axes.flat[0].legend(loc="upper left", fontsize=6)
     return fig

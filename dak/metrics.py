@@ -20,13 +20,14 @@ def relative_error(estimated: ArrayLike, measured: ArrayLike) -> np.ndarray:
     return absolute_error(estimated, measured) / np.abs(measured) * 100.0
 
 
-def validation_table(model: DAKModel, validation: pd.DataFrame) -> pd.DataFrame:
+def validation_table(model: "DAKModel", validation: pd.DataFrame) -> pd.DataFrame:
     """Estimated vs measured joint positions with RE and AE per coordinate (Tables 4-7).
 
     Parameters
     ----------
     model
-        A fitted :class:`DAKModel`.
+        A fitted :class:`DAKModel`, or any model with a ``shape(p)`` method returning
+        joints A0..AN of shape ``(..., N + 1, 2)`` (the baselines of :mod:`dak.baselines`).
     validation
         Measured markers from :func:`dak.load_validation`.
 
@@ -66,3 +67,31 @@ def validation_summary(table: pd.DataFrame) -> pd.DataFrame:
             "MAE_y": grouped["AE_y"].mean(),
         }
     ).reset_index()
+
+
+def joint_error_summary(table: pd.DataFrame) -> pd.DataFrame:
+    """Euclidean joint errors per pressure: mean and maximum over joints, and at the tip (last joint).
+
+    Parameters
+    ----------
+    table
+        Output of :func:`validation_table`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``pressure_bar, mean_euclid_mm, max_euclid_mm, tip_error_mm``.
+    """
+    err = np.hypot(table["Ax_est"] - table["Ax_meas"], table["Ay_est"] - table["Ay_meas"])
+    frame = table[["pressure_bar", "joint"]].assign(e=err.to_numpy())
+    rows = []
+    for p, g in frame.groupby("pressure_bar", sort=True):
+        rows.append(
+            {
+                "pressure_bar": p,
+                "mean_euclid_mm": float(g["e"].mean()),
+                "max_euclid_mm": float(g["e"].max()),
+                "tip_error_mm": float(g.loc[g["joint"].idxmax(), "e"]),
+            }
+        )
+    return pd.DataFrame(rows)
