@@ -32,6 +32,8 @@ FIGURES = {
     "fig10_measured": "Figure 10: measured marker shapes (04-validation)",
     "fig11_estimated_vs_measured": "Figure 11: estimated vs measured, with joint errors (04-validation)",
     "baselines_shapes": "every baseline and DAK against the markers (06-baselines)",
+    "diagnostics_m2": "residual diagnostics of M2: Q-Q, residuals, influence (05-uncertainty)",
+    "fig11_uncertainty": "Figure 11 with each joint's 95% region (05-uncertainty)",
 }
 
 
@@ -295,6 +297,89 @@ def baselines_shapes(models: dict, validation: pd.DataFrame):
         ax.set_xlim(lo[0], hi[0])
         ax.set_ylim(lo[1], hi[1])
         label_shape_axes(ax, adjustable="box")
+    for ax in axes.flat[len(groups):]:
+        ax.set_visible(False)
+    axes.flat[0].legend(loc="upper left", fontsize=6)
+    return fig
+
+
+def diagnostics(angles: pd.DataFrame, order: int = 2):
+    """Residual diagnostics of the chosen model: normal Q-Q, residuals vs pressure, influence."""
+    import statsmodels.api as sm
+
+    rows = []
+    for j, sub in angles.groupby("chamber"):
+        result = fit_polynomial(sub["pressure_bar"], sub["phi_deg"], order)
+        infl = result.get_influence()
+        rows.append(pd.DataFrame({
+            "angle": f"$\\varphi_{j}$", "pressure_bar": sub["pressure_bar"].to_numpy(),
+            "studentized": infl.resid_studentized_internal, "leverage": infl.hat_matrix_diag,
+            "cooks_d": infl.cooks_distance[0]}))
+    data = pd.concat(rows, ignore_index=True)
+    fig, (qq, rp, lev) = plt.subplots(1, 3, figsize=(FULL_WIDTH_IN, 0.36 * FULL_WIDTH_IN))
+    sm.qqplot(data["studentized"].to_numpy(), line="45", ax=qq, markersize=2.5, color="C0")
+    qq.set_title(f"normal Q-Q ({len(data)} residuals)")
+    qq.set_xlabel("theoretical quantile")
+    qq.set_ylabel("studentized residual")
+    sns.scatterplot(data, x="pressure_bar", y="studentized", hue="angle", palette="viridis", s=10, ax=rp, legend=False)
+    rp.axhline(0, color=GREY, lw=0.6)
+    for level in (-2, 2):
+        rp.axhline(level, color=GREY, lw=0.5, ls="--")
+    rp.set_xlabel("pressure $P$ (bar)")
+    rp.set_ylabel("studentized residual")
+    rp.set_title("residuals vs pressure")
+    sns.scatterplot(data, x="leverage", y="studentized", size="cooks_d", hue="angle", palette="viridis",
+                    sizes=(4, 60), ax=lev, legend="brief")
+    lev.set_xlabel("leverage $h_{ii}$")
+    lev.set_ylabel("studentized residual")
+    lev.set_title("influence (area: Cook's D)")
+    handles, labels = lev.get_legend_handles_labels()
+    lev.legend(handles, labels, fontsize=5.5, ncol=2, loc="lower left", bbox_to_anchor=(1.0, 0.0))
+    return fig
+
+
+def uncertainty_shapes(model: DAKModel, validation: pd.DataFrame, bands: dict[str, pd.DataFrame]):
+    """Measured vs estimated shapes with each joint's 95 % region (delta method), for two correlation assumptions.
+
+    ``bands`` maps a label (e.g. ``"independent"``) to :func:`dak.uncertainty.position_uncertainty`
+    rows of one method and correlation.
+    """
+    from matplotlib.patches import Ellipse
+
+    from dak.uncertainty import CHI2_2DOF_95
+
+    groups = list(validation.groupby("pressure_bar"))
+    ncols = 2 if len(groups) > 1 else 1
+    nrows = int(np.ceil(len(groups) / ncols))
+    fig, axes = plt.subplots(nrows, ncols, figsize=(FULL_WIDTH_IN, 0.45 * FULL_WIDTH_IN * nrows), squeeze=False)
+    colors = {label: f"C{i + 1}" for i, label in enumerate(bands)}
+    filled = {label: i == 0 for i, label in enumerate(bands)}
+    for ax, (p, g) in zip(axes.flat, groups):
+        est = model.shape(p)
+        ax.plot(est[:, 0], est[:, 1], "-", color="C0", lw=0.7, label="DAK (M2)")
+        for label, table in bands.items():
+            rows = table[np.isclose(table["pressure_bar"], p)]
+            for r in rows.itertuples(index=False):
+                cov = np.array([[r.x_sd**2, r.xy_cov], [r.xy_cov, r.y_sd**2]])
+                values, vectors = np.linalg.eigh(cov)
+                values = np.clip(values, 0, None)
+                w, h = 2 * np.sqrt(CHI2_2DOF_95 * values[::-1])
+                angle = np.degrees(np.arctan2(vectors[1, 1], vectors[0, 1]))
+                ax.add_patch(Ellipse((r.x_mean, r.y_mean), max(w, 0.05), max(h, 0.05), angle=angle,
+                                     fill=filled[label], alpha=0.5 if filled[label] else 1.0,
+                                     color=colors[label], lw=0.7, zorder=4))
+            ax.plot([], [], color=colors[label], lw=3 if filled[label] else 0.7, alpha=0.5 if filled[label] else 1.0,
+                    label=f"95% region, {label} angle errors")
+        meas = g[["x_mm", "y_mm"]].to_numpy()
+        ax.plot(meas[:, 0], meas[:, 1], "s", color="k", mfc="none", ms=3.5, mew=0.7, label="measured")
+        first = bands[next(iter(bands))]
+        rows = first[np.isclose(first["pressure_bar"], p)]
+        if "measured_inside_95" in rows:
+            ax.set_title(f"P = {p:g} bar: {int(rows['measured_inside_95'].sum())} of {len(rows)} markers inside "
+                         f"the {next(iter(bands))} region")
+        else:
+            ax.set_title(f"P = {p:g} bar")
+        label_shape_axes(ax, adjustable="datalim")
     for ax in axes.flat[len(groups):]:
         ax.set_visible(False)
     axes.flat[0].legend(loc="upper left", fontsize=6)
