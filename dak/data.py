@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -228,3 +229,33 @@ def load_paper_reported(name: str) -> pd.DataFrame:
         choices = sorted(p.stem for p in PAPER_REPORTED_DIR.glob("*.csv"))
         raise DataError(f"no such paper table; choose one of {', '.join(choices)}", path)
     return pd.read_csv(path)
+
+
+class Inputs(NamedTuple):
+    """The three inputs of a DAK analysis, validated together."""
+
+    geometry: Geometry
+    angles: pd.DataFrame
+    validation: pd.DataFrame | None
+    is_paper_data: bool
+
+
+def load_inputs(
+    angles_path: str | Path | None = None,
+    geometry_path: str | Path | None = None,
+    validation_path: str | Path | None = None,
+) -> Inputs:
+    """Load geometry, angles and (optionally) markers, checking that their chamber counts agree.
+
+    ``None`` for a path means the paper's file, with one exception: the paper's markers
+    are used only with the paper's angles and geometry, so a user's actuator without a
+    validation file has ``validation = None``.
+    """
+    is_paper = angles_path is None and geometry_path is None and validation_path is None
+    geometry = load_geometry(geometry_path)
+    angles = load_angles(angles_path, n_chambers=geometry.n_chambers)
+    if validation_path is not None or (angles_path is None and geometry_path is None):
+        validation = load_validation(validation_path, n_chambers=geometry.n_chambers)
+    else:
+        validation = None
+    return Inputs(geometry, angles, validation, is_paper)

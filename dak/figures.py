@@ -117,7 +117,10 @@ def mechanism(model: DAKModel, pressure_bar: float = 0.9, frame_length_mm: float
     label_shape_axes(ax, adjustable="box")
 
     # close-up of the angles at joints A_{j-1} and A_j
-    j = detail_joint
+    if n < 2:
+        zoom.set_visible(False)
+        return fig
+    j = max(1, min(detail_joint, n - 1))
     lo_pt, hi_pt = joints[j - 1], joints[j + 1]
     pad = 3.5
     zoom.set_xlim(min(lo_pt[0], hi_pt[0]) - pad, max(lo_pt[0], hi_pt[0]) + pad + 4)

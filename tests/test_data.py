@@ -16,7 +16,7 @@ from dak.paths import DATA_DIR
 
 def test_raw_files_match_their_checksums():
     lines = (DATA_DIR / "SHA256SUMS").read_text().splitlines()
-    assert len(lines) == 7
+    assert len(lines) == 11
     for line in lines:
         digest, name = line.split()
         assert hashlib.sha256((DATA_DIR / name).read_bytes()).hexdigest() == digest, name

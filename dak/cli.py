@@ -1,0 +1,209 @@
+"""Command-line interface: ``dak fit``, ``dak shape`` and ``dak report`` (also ``python -m dak``).
+
+Every malformed input ends with one line on standard error naming the file and,
+where it applies, the row and column, a non-zero exit code, no traceback and no
+output file left behind.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import sys
+from pathlib import Path
+from typing import Sequence
+
+EXIT_BAD_INPUT = 2
+EXIT_FAILURE = 1
+
+FIT_EXAMPLE = """example:
+  dak fit data/examples/angles_long.csv --geometry data/examples/geometry.json --order auto -o model.json
+
+ANGLES.csv is either long form (pressure_bar, chamber, phi_deg[, trial]) or the wide form of
+Table 2 (pressure_bar, phi1_deg .. phiN_deg). Every row is one observation: repeated trials
+are all fitted (not averaged first)."""
+
+SHAPE_EXAMPLE = """example:
+  dak shape model.json --pressure 0.3 0.6 0.9
+
+prints CSV: pressure_bar, joint, x_mm, y_mm, phi_deg, q_deg (joint 0 is A0, which has no link
+angle). A pressure outside the calibrated range is refused unless --extrapolate is given."""
+
+REPORT_EXAMPLE = """example:
+  dak report --angles data/examples/angles_long.csv --geometry data/examples/geometry.json \\
+             --validation data/examples/validation.csv --out my_report
+
+runs the notebook sequence on these data and writes my_report/tables, my_report/figures,
+my_report/html and my_report/index.html, as `make report` does for the paper."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one line, exit code 2, as argparse does, without usage noise
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="dak",
+        description="DAK model of planar bending soft actuators: fit, shape, report.",
+        epilog="examples:\n  dak fit ANGLES.csv --geometry GEOMETRY.json -o MODEL.json\n"
+               "  dak shape MODEL.json --pressure 0.3 0.6\n"
+               "  dak report --angles ANGLES.csv --geometry GEOMETRY.json --out DIR\n\n"
+               "`dak COMMAND --help` describes each command.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--version", action="version", version=_version())
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    fit = sub.add_parser("fit", help="fit the angle polynomials and save a model file", epilog=FIT_EXAMPLE,
+                         formatter_class=argparse.RawDescriptionHelpFormatter)
+    fit.add_argument("angles", type=Path, metavar="ANGLES.csv", help="measured angles (long or wide form)")
+    fit.add_argument("--geometry", type=Path, required=True, metavar="GEOMETRY.json",
+                     help='{"base_mm": [x, y], "lengths_mm": [l1, ..., lN]}')
+    fit.add_argument("--order", default="2", metavar="K|auto",
+                     help="polynomial order of every angle (default 2, the paper's M2), or 'auto': each angle's "
+                          "order by nested F-tests over orders 1-3")
+    fit.add_argument("-o", "--output", type=Path, required=True, metavar="MODEL.json", help="model file to write")
+
+    shape = sub.add_parser("shape", help="print joint positions and angles as CSV", epilog=SHAPE_EXAMPLE,
+                           formatter_class=argparse.RawDescriptionHelpFormatter)
+    shape.add_argument("model", type=Path, metavar="MODEL.json")
+    shape.add_argument("--pressure", type=float, nargs="+", required=True, metavar="P", help="pressures in bar")
+    shape.add_argument("--extrapolate", action="store_true", help="allow pressures outside the calibrated range")
+
+    report = sub.add_parser("report", help="run the notebook sequence on your data", epilog=REPORT_EXAMPLE,
+                            formatter_class=argparse.RawDescriptionHelpFormatter)
+    report.add_argument("--angles", type=Path, required=True, metavar="ANGLES.csv")
+    report.add_argument("--geometry", type=Path, required=True, metavar="GEOMETRY.json")
+    report.add_argument("--validation", type=Path, metavar="VALIDATION.csv",
+                        help="measured markers: pressure_bar, joint, x_mm, y_mm (optional)")
+    report.add_argument("--out", type=Path, required=True, metavar="DIR")
+    return parser
+
+
+def _version() -> str:
+    from dak import __version__
+
+    return f"dak {__version__}"
+
+
+def _fit(args: argparse.Namespace) -> int:
+    from dak.data import load_angles
+    from dak.geometry import load_geometry
+    from dak.modelfile import file_sha256, save_model
+    from dak.regression import fit
+
+    geometry = load_geometry(args.geometry)
+    angles = load_angles(args.angles, n_chambers=geometry.n_chambers)
+    if args.order == "auto":
+        from dak.selection import selected_orders
+
+        order: int | list[int] = selected_orders(angles)
+        how = "auto (nested F-tests, orders 1-3, alpha 0.05)"
+    else:
+        try:
+            order = int(args.order)
+        except ValueError:
+            raise _Usage(f"--order must be a whole number or 'auto', not {args.order!r}") from None
+        if not 0 <= order <= 6:
+            raise _Usage(f"--order must be between 0 and 6, not {order}")
+        how = str(order)
+    model = fit(angles, order=order, geometry=geometry)
+    source = {
+        "angles_file": args.angles.name,
+        "angles_sha256": file_sha256(args.angles),
+        "geometry_file": args.geometry.name,
+        "geometry_sha256": file_sha256(args.geometry),
+        "n_observations": int(len(angles)),
+        "order_selection": how,
+    }
+    save_model(model, args.output, source)
+    print(f"dak fit: wrote {args.output} ({model.n_chambers} angles, orders {list(model.orders)})", file=sys.stderr)
+    return 0
+
+
+def _shape(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from dak.kinematics import relative_angles
+    from dak.modelfile import load_model
+
+    model = load_model(args.model)
+    pressures = np.asarray(args.pressure, dtype=float)
+    if np.isnan(pressures).any():
+        raise _Usage("--pressure: NaN is not a pressure")
+    low, high = model.pressure_range_bar
+    outside = pressures[(pressures < low) | (pressures > high)]
+    if outside.size and not args.extrapolate:
+        raise _Usage(f"--pressure {outside[0]:g} bar is outside the calibrated range {low:g}-{high:g} bar "
+                     f"(use --extrapolate to evaluate it anyway)")
+    if outside.size:
+        print(f"dak shape: warning: {outside[0]:g} bar is outside the calibrated range {low:g}-{high:g} bar; "
+              "extrapolating", file=sys.stderr)
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # reported above
+        phi = model.angles(pressures)
+        joints = model.shape(pressures)
+    q = relative_angles(phi)
+    writer = csv.writer(sys.stdout, lineterminator="\n")
+    writer.writerow(["pressure_bar", "joint", "x_mm", "y_mm", "phi_deg", "q_deg"])
+    for k, p in enumerate(pressures):
+        for i in range(model.n_chambers + 1):
+            x, y = joints[k, i]
+            angle = "" if i == 0 else repr(float(phi[k, i - 1]))
+            rel = "" if i == 0 else repr(float(q[k, i - 1]))
+            writer.writerow([repr(float(p)), i, repr(float(x)), repr(float(y)), angle, rel])
+    return 0
+
+
+def _report(args: argparse.Namespace) -> int:
+    import shutil
+
+    from dak.data import load_inputs
+    from dak.report import build
+
+    # check every input before starting any kernel, so bad input fails fast and cleanly
+    load_inputs(args.angles, args.geometry, args.validation)
+    params = {"angles_path": str(args.angles.resolve()), "geometry_path": str(args.geometry.resolve())}
+    if args.validation is not None:
+        params["validation_path"] = str(args.validation.resolve())
+    out = args.out.resolve()
+    created = not out.exists()
+    try:
+        build(out, params, log=lambda msg: print(f"dak report: {msg}", file=sys.stderr))
+    except BaseException:
+        if created and out.exists():
+            shutil.rmtree(out)  # nothing half-written is left behind
+        raise
+    print(f"dak report: wrote {out}", file=sys.stderr)
+    return 0
+
+
+class _Usage(Exception):
+    """A bad command-line value (exit code 2)."""
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``dak`` and ``python -m dak``; returns the exit code."""
+    from dak.errors import DataError
+
+    args = _parser().parse_args(argv)
+    handler = {"fit": _fit, "shape": _shape, "report": _report}[args.command]
+    try:
+        return handler(args)
+    except (DataError, _Usage) as exc:
+        print(f"dak {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except BrokenPipeError:  # e.g. `dak shape ... | head`: the reader left, which is not an error of ours
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
+    except KeyboardInterrupt:
+        print(f"dak {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # noqa: BLE001 - one clear line instead of a traceback
+        print(f"dak {args.command}: error: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return EXIT_FAILURE

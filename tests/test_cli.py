@@ -1,0 +1,286 @@
+"""The command line: fit, shape, report; the model file; bad input."""
+
+from __future__ import annotations
+
+import io
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from scipy import stats
+
+import dak
+from dak.modelfile import SCHEMA_VERSION, load_model, save_model
+from dak.paths import DATA_DIR, NOTEBOOKS_DIR
+from dak.synthetic import default_coefficients, make_angles, make_geometry
+
+PAPER_ANGLES = DATA_DIR / "table2_angles.csv"
+PAPER_GEOMETRY = DATA_DIR / "geometry.json"
+
+
+def run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "dak", *map(str, args)], capture_output=True, text=True, cwd=cwd)
+
+
+def write_synthetic(folder: Path, n: int, seed: int = 1, trials: int = 2) -> tuple[Path, Path, np.ndarray]:
+    coef = default_coefficients(n)
+    angles = make_angles(coef, noise_sd_deg=0.5, trials=trials, seed=seed)
+    angles_csv = folder / f"angles_{n}.csv"
+    angles.to_csv(angles_csv, index=False)
+    geometry_json = folder / f"geometry_{n}.json"
+    geometry_json.write_text(json.dumps(make_geometry(n, 8.0, (5.0, 1.0)).to_dict()))
+    return angles_csv, geometry_json, coef
+
+
+# -- synthetic actuators -------------------------------------------------------------------------
+@pytest.mark.parametrize("n", [1, 3, 7, 12])
+def test_fit_and_shape_on_synthetic_actuators(tmp_path, n):
+    angles_csv, geometry_json, coef = write_synthetic(tmp_path, n, seed=n)
+    model_json = tmp_path / "model.json"
+    result = run("fit", angles_csv, "--geometry", geometry_json, "-o", model_json)
+    assert result.returncode == 0, result.stderr
+    model = load_model(model_json)
+    assert model.n_chambers == n and model.orders == (2,) * n
+    shape = run("shape", model_json, "--pressure", 0.25, 0.8)
+    assert shape.returncode == 0, shape.stderr
+    table = pd.read_csv(io.StringIO(shape.stdout))
+    assert list(table.columns) == ["pressure_bar", "joint", "x_mm", "y_mm", "phi_deg", "q_deg"]
+    assert len(table) == 2 * (n + 1)
+    expected = dak.joint_positions(model.angles(np.array([0.25, 0.8])), model.geometry.lengths_array(), (5.0, 1.0))
+    np.testing.assert_array_equal(table[["x_mm", "y_mm"]].to_numpy().reshape(2, n + 1, 2), expected)
+    assert table.loc[table["joint"] == 0, "phi_deg"].isna().all()
+
+
+def test_fit_recovers_known_coefficients_within_their_confidence_intervals(tmp_path):
+    """Over 23 synthetic chambers (N = 1, 3, 7, 12), the 95 % CIs cover the true coefficients as they should."""
+    inside95, inside_wide, total = 0, 0, 0
+    for n in (1, 3, 7, 12):
+        coef = default_coefficients(n)
+        angles = make_angles(coef, noise_sd_deg=0.5, trials=2, seed=100 + n)
+        model = dak.fit(angles, order=2, geometry=make_geometry(n))
+        for j, result in enumerate(model.fits):
+            ci95 = result.conf_int(0.05).to_numpy()
+            ci_wide = result.conf_int(1e-4).to_numpy()
+            inside95 += int(((ci95[:, 0] <= coef[j]) & (coef[j] <= ci95[:, 1])).sum())
+            inside_wide += int(((ci_wide[:, 0] <= coef[j]) & (coef[j] <= ci_wide[:, 1])).sum())
+            total += 3
+    # every coefficient within its 99.99 % interval, and 95 % coverage not implausibly low
+    assert inside_wide == total
+    assert stats.binom.cdf(inside95, total, 0.95) > 0.001, (inside95, total)
+
+
+def test_repeated_trials_are_fitted_as_observations(tmp_path):
+    angles = make_angles(default_coefficients(3), trials=3, seed=5)
+    model = dak.fit(angles, geometry=make_geometry(3))
+    assert [s["n_obs"] for s in model.statistics] == [39, 39, 39]
+
+
+def test_order_auto(tmp_path):
+    angles_csv, geometry_json, _ = write_synthetic(tmp_path, 3)
+    out = tmp_path / "auto.json"
+    assert run("fit", angles_csv, "--geometry", geometry_json, "--order", "auto", "-o", out).returncode == 0
+    doc = json.loads(out.read_text())
+    assert doc["source"]["order_selection"].startswith("auto")
+    assert all(a["order"] in (1, 2, 3) for a in doc["angles"])
+
+
+# -- the paper's data through the command line -----------------------------------------------------
+def test_fit_save_load_shape_is_bit_identical(tmp_path, model_m2):
+    path = save_model(model_m2, tmp_path / "m.json")
+    loaded = load_model(path)
+    p = np.linspace(0, 1.2, 997)
+    assert np.array_equal(loaded.shape(p), model_m2.shape(p))
+    assert np.array_equal(loaded.angles(p), model_m2.angles(p))
+    assert loaded.pressure_range_bar == model_m2.pressure_range_bar
+
+
+def test_model_file_is_self_describing(tmp_path):
+    out = tmp_path / "paper.json"
+    assert run("fit", PAPER_ANGLES, "--geometry", PAPER_GEOMETRY, "-o", out).returncode == 0
+    doc = json.loads(out.read_text())
+    assert doc["schema"] == "dak-model" and doc["schema_version"] == SCHEMA_VERSION
+    assert doc["pressure_range_bar"] == [0.0, 1.2]
+    assert doc["geometry"]["lengths_mm"] == [8.5] * 6 + [10.75]
+    assert {"adj_r2", "S"} <= set(doc["angles"][0]["statistics"])
+    import hashlib
+
+    assert doc["source"]["angles_sha256"] == hashlib.sha256(PAPER_ANGLES.read_bytes()).hexdigest()
+
+
+@pytest.mark.slow
+def test_paper_data_through_the_cli_match_the_notebooks(tmp_path):
+    from dak.report import execute_notebook
+
+    execute_notebook(NOTEBOOKS_DIR / "04-validation.ipynb", {"reports_dir": str(tmp_path)})
+    notebook = pd.read_csv(tmp_path / "tables" / "validation.csv")
+    model_json = tmp_path / "paper.json"
+    assert run("fit", PAPER_ANGLES, "--geometry", PAPER_GEOMETRY, "-o", model_json).returncode == 0
+    shape = run("shape", model_json, "--pressure", 0.3, 0.6, 0.9, 1.1)
+    cli = pd.read_csv(io.StringIO(shape.stdout))
+    merged = notebook.merge(cli, on=["pressure_bar", "joint"])
+    assert len(merged) == 28
+    np.testing.assert_array_equal(merged["Ax_est"], merged["x_mm"])
+    np.testing.assert_array_equal(merged["Ay_est"], merged["y_mm"])
+
+
+def test_load_model_needs_only_numpy(tmp_path, model_m2):
+    path = save_model(model_m2, tmp_path / "m.json")
+    code = (
+        "import sys, dak; m = dak.load_model(sys.argv[1]); m.shape(0.5); "
+        "print(','.join(x for x in ('pandas', 'statsmodels', 'matplotlib', 'scipy') if x in sys.modules))"
+    )
+    out = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == ""
+
+
+# -- help --------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("command", [[], ["fit"], ["shape"], ["report"]])
+def test_help_has_an_example(command):
+    result = run(*command, "--help")
+    assert result.returncode == 0
+    assert "example" in result.stdout
+
+
+# -- bad input ---------------------------------------------------------------------------------------
+TABLE2 = PAPER_ANGLES.read_text().splitlines()
+
+
+def _bad_file(tmp_path: Path, lines: list[str], name: str = "bad.csv") -> Path:
+    path = tmp_path / name
+    path.write_text("\n".join(lines) + ("\n" if lines else ""))
+    return path
+
+
+def _cell(row: int, col: int, value: str) -> list[str]:
+    lines = list(TABLE2)
+    cells = lines[row].split(",")
+    cells[col] = value
+    lines[row] = ",".join(cells)
+    return lines
+
+
+BAD_ANGLES = {
+    "missing column": ([",".join(c for k, c in enumerate(line.split(",")) if k != 3) for line in TABLE2], None, "phi3_deg"),
+    "misspelt column": ([TABLE2[0].replace("phi3_deg", "ph3_deg")] + TABLE2[1:], None, None),
+    "non-numeric": (_cell(4, 2, "x1"), 4, "phi2_deg"),
+    "nan": (_cell(6, 5, "nan"), 6, "phi5_deg"),
+    "negative pressure": (_cell(2, 0, "-0.1"), 2, "pressure_bar"),
+    "duplicate pressure": (_cell(3, 0, "0.1"), 3, "pressure_bar"),
+    "empty file": ([], None, None),
+}
+
+
+@pytest.mark.parametrize("case", list(BAD_ANGLES))
+def test_bad_angle_files(tmp_path, case):
+    lines, row, column = BAD_ANGLES[case]
+    bad = _bad_file(tmp_path, lines)
+    out = tmp_path / "model.json"
+    result = run("fit", bad, "--geometry", PAPER_GEOMETRY, "-o", out)
+    assert result.returncode == 2
+    message = result.stderr.strip()
+    assert len(message.splitlines()) == 1 and "Traceback" not in message
+    assert str(bad) in message
+    if row is not None:
+        assert f"row {row}" in message
+    if column is not None:
+        assert column in message
+    assert not out.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.csv"]
+
+
+def test_duplicate_pressure_within_a_trial_but_not_across_trials(tmp_path):
+    ok = tmp_path / "ok.csv"
+    ok.write_text("pressure_bar,chamber,phi_deg,trial\n0,1,0,1\n0.5,1,5,1\n1,1,9,1\n1.5,1,12,1\n0,1,0.1,2\n0.5,1,5.2,2\n1,1,9.1,2\n1.5,1,12.3,2\n")
+    geometry = tmp_path / "g.json"
+    geometry.write_text('{"base_mm": [0, 0], "lengths_mm": [10]}')
+    assert run("fit", ok, "--geometry", geometry, "-o", tmp_path / "m.json").returncode == 0
+    bad = tmp_path / "bad.csv"
+    bad.write_text(ok.read_text() + "0.5,1,5.1,2\n")
+    result = run("fit", bad, "--geometry", geometry, "-o", tmp_path / "m2.json")
+    assert result.returncode == 2 and "row 9" in result.stderr and "duplicate pressure 0.5 bar within the same chamber and trial" in result.stderr
+    assert not (tmp_path / "m2.json").exists()
+
+
+def test_chamber_count_must_match_the_geometry(tmp_path):
+    geometry = tmp_path / "g.json"
+    geometry.write_text('{"base_mm": [0, 0], "lengths_mm": [10, 10, 10]}')
+    result = run("fit", PAPER_ANGLES, "--geometry", geometry, "-o", tmp_path / "m.json")
+    assert result.returncode == 2 and "7 chambers but 3 are expected" in result.stderr
+    assert not (tmp_path / "m.json").exists()
+
+
+@pytest.mark.parametrize("lengths", ["[8.5, 0, 8.5, 8.5, 8.5, 8.5, 10.75]", "[8.5, -1, 8.5, 8.5, 8.5, 8.5, 10.75]"])
+def test_lengths_must_be_positive(tmp_path, lengths):
+    geometry = tmp_path / "g.json"
+    geometry.write_text('{"base_mm": [0, 0], "lengths_mm": %s}' % lengths)
+    result = run("fit", PAPER_ANGLES, "--geometry", geometry, "-o", tmp_path / "m.json")
+    assert result.returncode == 2 and "entry 2" in result.stderr and "not positive" in result.stderr
+    assert str(geometry) in result.stderr
+
+
+def test_unknown_schema_version(tmp_path, model_m2):
+    path = save_model(model_m2, tmp_path / "m.json")
+    doc = json.loads(path.read_text())
+    doc["schema_version"] = 99
+    path.write_text(json.dumps(doc))
+    result = run("shape", path, "--pressure", 0.5)
+    assert result.returncode == 2 and "unknown model schema version 99" in result.stderr and result.stdout == ""
+
+
+def test_empty_model_file(tmp_path):
+    path = tmp_path / "m.json"
+    path.write_text("")
+    result = run("shape", path, "--pressure", 0.5)
+    assert result.returncode == 2 and "empty" in result.stderr
+
+
+def test_shape_refuses_pressures_outside_the_calibrated_range(tmp_path, model_m2):
+    path = save_model(model_m2, tmp_path / "m.json")
+    result = run("shape", path, "--pressure", 0.5, 1.4)
+    assert result.returncode == 2 and "1.4 bar is outside the calibrated range 0-1.2 bar" in result.stderr
+    assert result.stdout == ""
+    allowed = run("shape", path, "--pressure", 1.4, "--extrapolate")
+    assert allowed.returncode == 0 and "warning" in allowed.stderr
+
+
+def test_bad_order(tmp_path):
+    result = run("fit", PAPER_ANGLES, "--geometry", PAPER_GEOMETRY, "--order", "two", "-o", tmp_path / "m.json")
+    assert result.returncode == 2 and "--order" in result.stderr
+    assert not (tmp_path / "m.json").exists()
+
+
+def test_report_rejects_bad_input_before_running_and_leaves_nothing(tmp_path):
+    bad = _bad_file(tmp_path, _cell(4, 2, "x1"))
+    out = tmp_path / "report"
+    result = run("report", "--angles", bad, "--geometry", PAPER_GEOMETRY, "--out", out)
+    assert result.returncode == 2 and "row 4" in result.stderr
+    assert not out.exists()
+
+
+@pytest.mark.slow
+def test_report_on_a_synthetic_five_chamber_actuator(tmp_path):
+    angles_csv, geometry_json, coef = write_synthetic(tmp_path, 5)
+    model = dak.fit(dak.load_angles(angles_csv), geometry=dak.load_geometry(geometry_json))
+    markers = tmp_path / "markers.csv"
+    rows = []
+    for p in (0.4, 0.9):
+        for j, (x, y) in enumerate(model.shape(p)[1:], start=1):
+            rows.append({"pressure_bar": p, "joint": j, "x_mm": x + 0.2, "y_mm": y - 0.1})
+    pd.DataFrame(rows).to_csv(markers, index=False)
+    out = tmp_path / "report"
+    result = run("report", "--angles", angles_csv, "--geometry", geometry_json, "--validation", markers, "--out", out)
+    assert result.returncode == 0, result.stderr[-2000:]
+    html = sorted(p.name for p in (out / "html").iterdir())
+    assert html == sorted(p.stem + ".html" for p in NOTEBOOKS_DIR.glob("[0-9][0-9]-*.ipynb"))
+    tables = {p.name for p in (out / "tables").iterdir()}
+    assert {"table3.csv", "validation.csv", "validation_summary.csv", "baselines.csv", "model_selection.csv",
+            "prediction_intervals.csv", "position_uncertainty.csv"} <= tables
+    assert "claims.csv" not in tables  # the paper's claims are checked only on the paper's data
+    assert len(pd.read_csv(out / "tables" / "validation.csv")) == 10
+    assert (out / "figures" / "fig08_shapes.pdf").exists() and (out / "index.html").exists()
+    t3 = pd.read_csv(out / "tables" / "table3.csv")
+    assert list(t3["angle"].unique()) == [f"phi{j}" for j in range(1, 6)]
