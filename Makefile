@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: report test venv clean
+.PHONY: report test bench venv clean
 
 venv: $(STAMP)
 
@@ -22,6 +22,12 @@ report: $(STAMP)
 ## run the whole test suite, notebook execution included
 test: $(STAMP)
 	$(PY) -m pytest
+
+## speed of the control-loop paths (pytest-benchmark); writes reports/benchmarks.json
+bench: $(STAMP)
+	mkdir -p reports
+	$(PY) -m pytest benchmarks -q --benchmark-json=reports/benchmarks.json --benchmark-columns=median,iqr,rounds
+	$(PY) benchmarks/summary.py reports/benchmarks.json
 
 clean:
 	rm -rf reports/tables reports/html reports/index.html

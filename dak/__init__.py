@@ -25,6 +25,7 @@ _EXPORTS = {
     "load_inputs": "dak.data",
     "load_paper_reported": "dak.data",
     "fit": "dak.regression",
+    "Gripper": "dak.gripper",
     "load_model": "dak.modelfile",
     "save_model": "dak.modelfile",
     "coefficient_table": "dak.regression",

@@ -32,6 +32,8 @@ FIGURES = {
     "fig10_measured": "Figure 10: measured marker shapes (04-validation)",
     "fig11_estimated_vs_measured": "Figure 11: estimated vs measured, with joint errors (04-validation)",
     "baselines_shapes": "every baseline and DAK against the markers (06-baselines)",
+    "gripper_opening": "gripper opening vs pressure with its 95% band (07-gripper)",
+    "gripper_shapes": "two opposed fingers and fruit-sized objects at contact (07-gripper)",
     "diagnostics_m2": "residual diagnostics of M2: Q-Q, residuals, influence (05-uncertainty)",
     "fig11_uncertainty": "Figure 11 with each joint's 95% region (05-uncertainty)",
 }
@@ -386,4 +388,46 @@ def uncertainty_shapes(model: DAKModel, validation: pd.DataFrame, bands: dict[st
     for ax in axes.flat[len(groups):]:
         ax.set_visible(False)
     axes.flat[0].legend(loc="upper left", fontsize=6)
+    return fig
+
+
+def gripper_opening(gripper, n_grid: int = 121, band: bool = True):
+    """Opening level vs pressure: fingertip gap and narrowest gap, with the 95 % band of the tip gap."""
+    low, high = gripper.model.pressure_range_bar
+    p = np.linspace(low, high, n_grid)
+    op = gripper.opening(p)
+    fig, ax = figure("column", aspect=0.75)
+    if band and gripper.model.fits is not None:
+        _, lo, hi = gripper.opening_band(p)
+        ax.fill_between(p, lo, hi, color="C0", alpha=0.25, lw=0, label="95% band (angle-fit uncertainty)")
+    ax.plot(p, op.tip_gap_mm, color="C0", label="fingertip gap")
+    ax.plot(p, op.narrowest_gap_mm, color="C1", ls="--", label="narrowest gap")
+    ax.set_xlabel("pressure $P$ (bar)")
+    ax.set_ylabel("opening (mm)")
+    ax.legend(loc="upper right")
+    ax.set_title("Gripper opening level")
+    return fig
+
+
+def gripper_shapes(gripper, pressures_bar: Sequence[float], objects: dict[str, float] | None = None):
+    """The gripper's fingers at a few pressures, with round objects of the given sizes at their contact pressures."""
+    from matplotlib.patches import Circle
+
+    fig, ax = figure("column", aspect=1.0)
+    colors, mappable = pressure_colors(pressures_bar, *gripper.model.pressure_range_bar)
+    for p, color in zip(pressures_bar, colors):
+        surfaces = gripper.finger_surfaces(float(p))  # (F, N, 2, 2)
+        for f, seg in enumerate(surfaces):
+            xy = np.vstack([seg[:, 0, :], seg[-1:, 1, :]])
+            ax.plot(xy[:, 0], xy[:, 1], "-", color=color, lw=1.2, label=f"{p:g} bar" if f == 0 else None)
+    for (name, size), ls in zip((objects or {}).items(), (":", "--", "-.", (0, (1, 3)))):
+        p = gripper.pressure_for_opening(float(size))
+        tips = gripper.fingertips(float(p))
+        centre = tips[:2].mean(axis=0)
+        ax.add_patch(Circle(centre, size / 2, fill=False, ls=ls, color="0.25", lw=0.8,
+                            label=f"{name}, {size:g} mm: contact at {p:.2f} bar"))
+    ax.axvline(0, color=GREY, lw=0.5)
+    label_shape_axes(ax, adjustable="datalim")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), fontsize=6, ncol=2)
+    ax.set_title("Two opposed DAK fingers, objects at contact")
     return fig

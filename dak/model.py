@@ -6,6 +6,7 @@ table), so a model can be evaluated inside a control loop.
 
 from __future__ import annotations
 
+import math
 import warnings
 from typing import Any, Sequence
 
@@ -65,6 +66,11 @@ class DAKModel:
         self.fits = fits
         self._lengths = geometry.lengths_array()
         self._base = np.asarray(geometry.base_mm, dtype=float)
+        # plain-Python copies for the scalar fast path (a control loop calls shape(p) with one float)
+        self._rows = tuple(
+            (tuple(float(c) for c in coef[j, ::-1]), float(self._lengths[j])) for j in range(coef.shape[0])
+        )
+        self._base_xy = (float(self._base[0]), float(self._base[1]))
 
     # -- description -------------------------------------------------------------
     @property
@@ -138,5 +144,61 @@ class DAKModel:
         return relative_angles(self.angles(p, extrapolate))
 
     def shape(self, p: ArrayLike, extrapolate: bool = True) -> np.ndarray:
-        """Eq. 6: joint positions A0 .. AN in mm, shape ``(..., N + 1, 2)``."""
-        return joint_positions(self.angles(p, extrapolate), self._lengths, self._base)
+        """Eq. 6: joint positions A0 .. AN in mm, shape ``(..., N + 1, 2)``.
+
+        A single Python or numpy float takes a scalar path written for control loops
+        (``math.cos``/``math.sin``, no temporary arrays); arrays are evaluated link by link
+        on contiguous pressure vectors. Both compute the same formula; the scalar path may
+        differ from the array path in the last bit, as ``math.cos`` and ``numpy.cos`` may.
+        """
+        if isinstance(p, float):
+            return self._shape_scalar(p, extrapolate)
+        pressure = self.check_pressure(p, extrapolate)
+        return self._shape_array(pressure)
+
+    def _shape_scalar(self, p: float, extrapolate: bool) -> np.ndarray:
+        low, high = self.pressure_range_bar
+        if not low <= p <= high:
+            self.check_pressure(p, extrapolate)  # raises on NaN, warns or raises outside the range
+        bx, by = self._base_xy
+        out = [bx, by]
+        sx = sy = 0.0
+        cos, sin, deg = math.cos, math.sin, math.pi / 180.0
+        for coefs, length in self._rows:
+            phi = 0.0
+            for c in coefs:  # Horner's scheme, highest power first
+                phi = phi * p + c
+            r = phi * deg
+            sx += length * cos(r)
+            sy += length * sin(r)
+            out.append(bx + sx)
+            out.append(by + sy)
+        return np.array(out).reshape(-1, 2)
+
+    def _shape_array(self, pressure: np.ndarray) -> np.ndarray:
+        flat = np.ascontiguousarray(pressure, dtype=float).ravel()
+        n = self.n_chambers
+        out = np.empty((n + 1, 2, flat.size))
+        out[0, 0] = self._base[0]
+        out[0, 1] = self._base[1]
+        phi = np.empty(flat.size)
+        step = np.empty(flat.size)
+        sx = np.zeros(flat.size)
+        sy = np.zeros(flat.size)
+        deg = np.pi / 180.0
+        for j, (coefs, length) in enumerate(self._rows):
+            phi.fill(coefs[0])
+            for c in coefs[1:]:  # Horner's scheme, as in angles()
+                phi *= flat
+                phi += c
+            phi *= deg
+            np.cos(phi, out=step)
+            step *= length
+            sx += step
+            np.add(sx, self._base[0], out=out[j + 1, 0])
+            np.sin(phi, out=step)
+            step *= length
+            sy += step
+            np.add(sy, self._base[1], out=out[j + 1, 1])
+        # (N + 1, 2, M) -> (..., N + 1, 2): a view, no copy
+        return np.moveaxis(out, -1, 0).reshape(pressure.shape + (n + 1, 2))

@@ -1,0 +1,61 @@
+"""Speed of the control-loop paths (``make bench``; never part of ``make test``).
+
+Targets (issue: the gripper in use), on the 2-core reference machine:
+
+* ``model.shape(p)``, one float: median <= 3 us (a plain numpy version takes about 13 us);
+* ``model.shape(P)``, 1,000,000 pressures: <= 0.3 s and <= 2x ``numpy.sin`` + ``numpy.cos`` on 7,000,000 angles;
+* ``gripper.pressure_for_opening(w)``, one float: <= 10 us; 100,000 targets: <= 0.1 s.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import dak
+from dak.kinematics import joint_positions
+
+
+@pytest.fixture(scope="module")
+def model():
+    return dak.fit(dak.load_angles())
+
+
+@pytest.fixture(scope="module")
+def gripper(model):
+    return dak.Gripper(model)
+
+
+def test_shape_one_float(benchmark, model):
+    result = benchmark(model.shape, 0.55)
+    assert result.shape == (8, 2)
+
+
+def test_shape_one_float_plain_numpy(benchmark, model):
+    """Reference: the straightforward numpy composition, angles then Eq. 6."""
+    lengths, base = model.geometry.lengths_array(), model.geometry.base_mm
+    benchmark(lambda: joint_positions(model.angles(0.55), lengths, base))
+
+
+def test_shape_million_pressures(benchmark, model):
+    p = np.random.default_rng(0).uniform(0.0, 1.2, 1_000_000)
+    result = benchmark.pedantic(model.shape, args=(p,), rounds=7, iterations=1, warmup_rounds=1)
+    assert result.shape == (1_000_000, 8, 2)
+
+
+def test_sin_cos_seven_million_angles(benchmark):
+    """Reference for the vectorised shape: the trigonometry it cannot avoid."""
+    a = np.random.default_rng(1).uniform(0.0, 2.0, 7_000_000)
+    benchmark.pedantic(lambda: (np.sin(a), np.cos(a)), rounds=7, iterations=1, warmup_rounds=1)
+
+
+def test_pressure_for_opening_one_float(benchmark, gripper):
+    p = benchmark(gripper.pressure_for_opening, 42.0)
+    assert abs(float(gripper.opening(p).tip_gap_mm) - 42.0) < 1e-9
+
+
+def test_pressure_for_opening_100k(benchmark, gripper):
+    lo, hi = gripper.reachable_range_mm()
+    w = np.random.default_rng(2).uniform(lo, hi, 100_000)
+    p = benchmark.pedantic(gripper.pressure_for_opening, args=(w,), rounds=7, iterations=1, warmup_rounds=1)
+    assert p.shape == (100_000,)

@@ -1,0 +1,437 @@
+"""A gripper of identical DAK fingers: opening level, the pressure for an opening, object size.
+
+The paper's purpose (Sections 1 and 5) is a sensorless soft gripper that knows its opening
+from the pressure it applies. All fingers share one DAK model and one pressure, so one
+finger shape is computed per pressure and placed at each finger's mount.
+
+Frames. The gripper frame has x across the gripper and y along its axis (up, away from the
+object). A finger's own frame is the DAK model's frame shifted to A0: u along the unbent
+finger, v towards the side it bends to. A finger is mounted at ``base_mm`` (where its A0 sits),
+its u axis pointing at ``axis_deg`` from the gripper's x axis, and it bends to the left of
+that axis (``bend=+1``, counter-clockwise) or to the right (``bend=-1``).
+
+Gripping surface. The mechanism's links run along the strain-limiting layer, which carries the
+gripping pads (Section 4.2, Figure 4). ``pad_thickness_mm`` offsets the surface from the links
+towards the bending side, for pads that stand proud of that layer (0 by default: the paper
+gives no pad thickness).
+
+Openings. The **fingertip gap** is the distance between the tips of fingers 0 and 1 (the ends
+of their last links, on the gripping surface). The **narrowest gap** is the smallest distance
+between the gripping surfaces of any two fingers (0 where they touch or cross). The DAK model
+describes free bending, so both hold up to the moment of contact (Section 5).
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+from dataclasses import dataclass
+from typing import Literal, Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from dak.model import DAKModel
+
+Kind = Literal["tip", "narrowest"]
+
+#: default spacing of the two finger bases (mm): at 1.2 bar the paper's finger reaches 48.3 mm
+#: towards the centre line, so 100 mm closes the fingertips to 3.4 mm (objects down to the
+#: paper's 5 mm) and opens them to 99.7 mm at rest. The paper's upper 120 mm needs a wider
+#: mount: one finger's reach (~48 mm a side) cannot span 5-120 mm from a single spacing.
+DEFAULT_BASE_GAP_MM = 100.0
+_TABLE_SIZE = 2049
+
+
+class OpeningError(ValueError):
+    """A target opening that the gripper cannot reach in its calibrated pressure range."""
+
+
+@dataclass(frozen=True)
+class Finger:
+    """Where and how one finger is mounted.
+
+    Attributes
+    ----------
+    base_mm
+        Position of the finger's A0 in the gripper frame.
+    axis_deg
+        Direction of the unbent finger (its u axis) from the gripper's x axis.
+    bend
+        +1 if the finger bends counter-clockwise from its axis, -1 if clockwise.
+    """
+
+    base_mm: tuple[float, float]
+    axis_deg: float = -90.0
+    bend: int = 1
+
+    def rotation(self) -> np.ndarray:
+        """2x2 matrix taking finger (u, v) to gripper (x, y)."""
+        a = math.radians(self.axis_deg)
+        u = np.array([math.cos(a), math.sin(a)])
+        v = self.bend * np.array([-u[1], u[0]])
+        return np.column_stack([u, v])
+
+
+def opposed_pair(base_gap_mm: float = DEFAULT_BASE_GAP_MM) -> tuple[Finger, Finger]:
+    """Two fingers hanging down (axis -90 deg) at x = -+base_gap/2, bending towards each other."""
+    half = base_gap_mm / 2
+    return (Finger((-half, 0.0), -90.0, +1), Finger((half, 0.0), -90.0, -1))
+
+
+class Gripper:
+    """A gripper of identical fingers, each following one :class:`~dak.model.DAKModel`.
+
+    Parameters
+    ----------
+    model
+        The finger's DAK model (``dak.fit(...)`` or ``dak.load_model(...)``).
+    fingers
+        Mounts of the fingers; two opposed fingers :func:`opposed_pair` ``(base_gap_mm)`` by default.
+    base_gap_mm
+        Spacing of the default opposed pair (ignored when ``fingers`` is given).
+    pad_thickness_mm
+        Thickness of the gripping pads on the bending side (offset of the gripping surface).
+
+    Examples
+    --------
+    >>> import dak
+    >>> gripper = dak.Gripper(dak.fit(dak.load_angles()))
+    >>> round(float(gripper.opening(0.6).tip_gap_mm), 1)
+    24.4
+    """
+
+    def __init__(self, model: DAKModel, fingers: Sequence[Finger] | None = None,
+                 base_gap_mm: float = DEFAULT_BASE_GAP_MM, pad_thickness_mm: float = 0.0) -> None:
+        self.model = model
+        self.fingers = tuple(fingers) if fingers is not None else opposed_pair(base_gap_mm)
+        if len(self.fingers) < 2:
+            raise ValueError("a gripper needs at least two fingers")
+        if pad_thickness_mm < 0:
+            raise ValueError(f"pad_thickness_mm must be >= 0, not {pad_thickness_mm}")
+        self.pad_thickness_mm = float(pad_thickness_mm)
+        self._R = np.stack([f.rotation() for f in self.fingers])  # (F, 2, 2)
+        self._B = np.array([f.base_mm for f in self.fingers], dtype=float)  # (F, 2)
+        self._a0 = np.asarray(model.geometry.base_mm, dtype=float)
+        self._tables: dict[str, tuple] = {}
+        # plain-Python constants for the scalar inverse
+        dR = self._R[0] - self._R[1]
+        self._dR = tuple(float(v) for v in dR.ravel())
+        dB = self._B[0] - self._B[1]
+        self._dB = (float(dB[0]), float(dB[1]))
+        self._rows = tuple((tuple(float(c) for c in model.coefficient_array[j, ::-1]), float(model.geometry.lengths_mm[j]))
+                           for j in range(model.n_chambers))
+
+    # -- geometry ----------------------------------------------------------------------------
+    def finger_surfaces(self, p: ArrayLike) -> np.ndarray:
+        """Gripping-surface segments of every finger, in the gripper frame.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape ``(..., F, N, 2, 2)``: finger, link, segment start/end, xy (mm).
+        """
+        joints = self.model.shape(np.asarray(p, dtype=float)) - self._a0  # (..., N+1, 2) in (u, v)
+        seg = np.stack([joints[..., :-1, :], joints[..., 1:, :]], axis=-2)  # (..., N, 2, 2)
+        if self.pad_thickness_mm:
+            phi = np.deg2rad(self.model.angles(np.asarray(p, dtype=float)))
+            normal = np.stack([-np.sin(phi), np.cos(phi)], axis=-1)  # towards the bending side
+            seg = seg + self.pad_thickness_mm * normal[..., None, :]
+        world = np.einsum("fab,...nsb->...fnsa", self._R, seg) + self._B[:, None, None, :]
+        return world
+
+    def fingertips(self, p: ArrayLike) -> np.ndarray:
+        """Tip of each finger's gripping surface, shape ``(..., F, 2)`` (mm)."""
+        return self.finger_surfaces(p)[..., -1, 1, :]
+
+    # -- openings -----------------------------------------------------------------------------
+    def opening(self, p: ArrayLike) -> "Opening":
+        """Opening level at pressure(s) ``p``: fingertip gap and narrowest gap, in mm.
+
+        Vectorised: ``p`` of any shape gives arrays of that shape. Pressures outside the
+        calibrated range warn (or raise, as :meth:`DAKModel.shape` does).
+        """
+        surfaces = self.finger_surfaces(p)
+        tips = surfaces[..., -1, 1, :]
+        tip_gap = np.linalg.norm(tips[..., 0, :] - tips[..., 1, :], axis=-1)
+        narrow = np.full(tip_gap.shape, np.inf)
+        F = len(self.fingers)
+        for a in range(F):
+            for b in range(a + 1, F):
+                narrow = np.minimum(narrow, _polyline_distance(surfaces[..., a, :, :, :], surfaces[..., b, :, :, :]))
+        return Opening(tip_gap, narrow)
+
+    def object_size_at_contact(self, p: ArrayLike) -> np.ndarray:
+        """Size (mm) of the object the fingers touch at contact pressure ``p``: the narrowest gap then.
+
+        Size recognition: the finger bends freely until it meets the object, so at the moment
+        of contact the object's width across the fingers equals the free-bending narrowest gap.
+        """
+        return self.opening(p).narrowest_gap_mm
+
+    # -- inverse --------------------------------------------------------------------------------
+    def _table(self, kind: Kind):
+        if kind not in ("tip", "narrowest"):
+            raise ValueError(f"kind must be 'tip' or 'narrowest', not {kind!r}")
+        if kind not in self._tables:
+            low, high = self.model.pressure_range_bar
+            grid = np.linspace(low, high, _TABLE_SIZE)
+            op = self.opening(grid)
+            width = op.tip_gap_mm if kind == "tip" else op.narrowest_gap_mm
+            diffs = np.diff(width)
+            if not (np.all(diffs < 0) or np.all(diffs > 0)):
+                bad = grid[1:][np.sign(diffs) != np.sign(diffs[0])]
+                raise OpeningError(
+                    f"the {kind} opening is not monotone over the calibrated range {low:g}-{high:g} bar "
+                    f"(it turns near {bad[0]:.3f} bar), so a width does not fix one pressure"
+                )
+            slope = np.gradient(width, grid, edge_order=2)
+            if kind == "tip":  # exact slopes where available
+                slope = np.array([self._tip_gap_and_slope(float(x))[1] for x in grid])
+            increasing = bool(diffs[0] > 0)
+            order = slice(None) if increasing else slice(None, None, -1)
+            w_sorted = width[order]
+            p_sorted = grid[order]
+            dpdw = 1.0 / slope[order]
+            self._tables[kind] = (w_sorted, p_sorted, dpdw, list(w_sorted), list(p_sorted), list(dpdw))
+        return self._tables[kind]
+
+    def reachable_range_mm(self, kind: Kind = "tip") -> tuple[float, float]:
+        """Smallest and largest opening over the calibrated pressure range."""
+        w = self._table(kind)[0]
+        return float(w[0]), float(w[-1])
+
+    def _tip_gap_and_slope(self, p: float) -> tuple[float, float]:
+        """Fingertip gap and its derivative d gap / d p, in plain Python (the control-loop path)."""
+        u = v = du = dv = 0.0
+        deg = math.pi / 180.0
+        phi_r = dphi_r = 0.0
+        for coefs, length in self._rows:
+            phi = 0.0
+            dphi = 0.0
+            for c in coefs:  # value and derivative by Horner's scheme
+                dphi = dphi * p + phi
+                phi = phi * p + c
+            phi_r = phi * deg
+            dphi_r = dphi * deg
+            c_, s_ = math.cos(phi_r), math.sin(phi_r)
+            u += length * c_
+            v += length * s_
+            du -= length * s_ * dphi_r
+            dv += length * c_ * dphi_r
+        t = self.pad_thickness_mm
+        if t:
+            c_, s_ = math.cos(phi_r), math.sin(phi_r)
+            u -= t * s_
+            v += t * c_
+            du -= t * c_ * dphi_r
+            dv -= t * s_ * dphi_r
+        # (u, v) is the tip relative to A0, in the finger frame; the gap vector is tip_0 - tip_1
+        r00, r01, r10, r11 = self._dR
+        gx = self._dB[0] + r00 * u + r01 * v
+        gy = self._dB[1] + r10 * u + r11 * v
+        dgx = r00 * du + r01 * dv
+        dgy = r10 * du + r11 * dv
+        gap = math.hypot(gx, gy)
+        return gap, (gx * dgx + gy * dgy) / gap
+
+    def pressure_for_opening(self, width_mm: ArrayLike, kind: Kind = "tip") -> np.ndarray | float:
+        """The pressure (bar) that brings the opening to ``width_mm``; a float or an array.
+
+        Inverts the opening over the calibrated range: a cubic Hermite interpolant of the
+        inverse on a dense table, then one Newton step on the exact opening (tip gap) or a
+        secant refinement (narrowest gap). Accurate to about 1e-12 bar for the tip gap.
+
+        Raises
+        ------
+        OpeningError
+            If the opening is not monotone over the calibrated range, or a target is NaN,
+            negative, or outside the reachable range (the message gives the range).
+        """
+        w_sorted, p_sorted, dpdw, w_list, p_list, d_list = self._table(kind)
+        if isinstance(width_mm, float):
+            return self._invert_scalar(width_mm, w_list, p_list, d_list, kind)
+        targets = np.asarray(width_mm, dtype=float)
+        self._check_targets(targets, w_sorted, kind)
+        flat = targets.ravel()
+        i = np.clip(np.searchsorted(w_sorted, flat) - 1, 0, len(w_sorted) - 2)
+        p = _hermite(flat, w_sorted[i], w_sorted[i + 1], p_sorted[i], p_sorted[i + 1], dpdw[i], dpdw[i + 1])
+        p = self._polish(p, flat, kind)
+        low, high = self.model.pressure_range_bar
+        return np.clip(p, low, high).reshape(targets.shape)
+
+    def _invert_scalar(self, w: float, w_list, p_list, d_list, kind: Kind) -> float:
+        lo_w, hi_w = w_list[0], w_list[-1]
+        if not lo_w <= w <= hi_w:  # also catches NaN
+            self._check_targets(np.array([w]), np.array([lo_w, hi_w]), kind)
+        i = bisect.bisect_left(w_list, w) - 1
+        i = 0 if i < 0 else (len(w_list) - 2 if i > len(w_list) - 2 else i)
+        w0, w1 = w_list[i], w_list[i + 1]
+        p = _hermite_scalar(w, w0, w1, p_list[i], p_list[i + 1], d_list[i], d_list[i + 1])
+        if kind == "tip":
+            gap, slope = self._tip_gap_and_slope(p)
+            p -= (gap - w) / slope
+        else:
+            p = float(self._polish(np.array([p]), np.array([w]), kind)[0])
+        low, high = self.model.pressure_range_bar
+        return low if p < low else (high if p > high else p)
+
+    def _polish(self, p: np.ndarray, w: np.ndarray, kind: Kind) -> np.ndarray:
+        low, high = self.model.pressure_range_bar
+        if kind == "tip":
+            gap, slope = self._tip_gap_and_slope_array(np.clip(p, low, high))
+            return p - (gap - w) / slope
+        # narrowest gap: two secant steps on the vectorised opening
+        h = 1e-7 * max(high - low, 1.0)
+        for _ in range(2):
+            q = np.clip(p, low + h, high - h)
+            f = self.opening(q).narrowest_gap_mm - w
+            df = (self.opening(q + h).narrowest_gap_mm - self.opening(q - h).narrowest_gap_mm) / (2 * h)
+            p = q - f / df
+        return p
+
+    def _tip_gap_and_slope_array(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        coef = self.model.coefficient_array
+        deg = math.pi / 180.0
+        P = p[:, None]
+        phi = np.zeros((p.size, coef.shape[0]))
+        dphi = np.zeros_like(phi)
+        for k in range(coef.shape[1] - 1, -1, -1):
+            dphi = dphi * P + phi
+            phi = phi * P + coef[:, k]
+        phi *= deg
+        dphi *= deg
+        L = self.model.geometry.lengths_array()
+        c, s = np.cos(phi), np.sin(phi)
+        u = (L * c).sum(axis=1)
+        v = (L * s).sum(axis=1)
+        du = -(L * s * dphi).sum(axis=1)
+        dv = (L * c * dphi).sum(axis=1)
+        t = self.pad_thickness_mm
+        if t:
+            u = u - t * s[:, -1]
+            v = v + t * c[:, -1]
+            du = du - t * c[:, -1] * dphi[:, -1]
+            dv = dv - t * s[:, -1] * dphi[:, -1]
+        r00, r01, r10, r11 = self._dR
+        gx = self._dB[0] + r00 * u + r01 * v
+        gy = self._dB[1] + r10 * u + r11 * v
+        gap = np.hypot(gx, gy)
+        return gap, (gx * (r00 * du + r01 * dv) + gy * (r10 * du + r11 * dv)) / gap
+
+    def _check_targets(self, targets: np.ndarray, w_sorted: np.ndarray, kind: Kind) -> None:
+        lo, hi = float(w_sorted[0]), float(w_sorted[-1])
+        flat = targets.ravel()
+        bad = np.flatnonzero(~((flat >= lo) & (flat <= hi)))
+        if bad.size == 0:
+            return
+        i = int(bad[0])
+        value = flat[i]
+        where = f" (target {i})" if flat.size > 1 else ""
+        plo, phi_ = self.model.pressure_range_bar
+        if np.isnan(value):
+            raise OpeningError(f"target width{where} is NaN")
+        if value < 0:
+            raise OpeningError(f"target width{where} {value:g} mm is negative")
+        raise OpeningError(
+            f"target width{where} {value:g} mm is outside the reachable {kind} opening "
+            f"{lo:.3f}-{hi:.3f} mm (pressures {plo:g}-{phi_:g} bar)"
+        )
+
+    # -- uncertainty ---------------------------------------------------------------------------
+    def opening_band(self, p: ArrayLike, kind: Kind = "tip", alpha: float = 0.05) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Opening with a (1 - alpha) band from the angle-fit uncertainty (delta method).
+
+        Both fingers follow the same model, so a model error moves them alike (fully correlated
+        between fingers); the seven angles' errors are independent (as in :mod:`dak.uncertainty`).
+        The band covers the angle-fit uncertainty only, not the validation error (notebook 05).
+
+        Returns
+        -------
+        width, lower, upper : numpy.ndarray
+        """
+        from scipy import stats
+
+        from dak.uncertainty import angle_prediction_sd
+
+        pressures = np.atleast_1d(np.asarray(p, dtype=float))
+        z = stats.norm.ppf(1 - alpha / 2)
+        width, sd = [], []
+        eps = 1e-6
+        for q in pressures:
+            sds = angle_prediction_sd(self.model, float(q))
+            phi = self.model.angles(float(q))
+            base = self._width_from_angles(phi, kind)
+            grad = np.array([(self._width_from_angles(phi + eps * np.eye(len(phi))[k], kind) - base) / eps
+                             for k in range(len(phi))])
+            width.append(base)
+            sd.append(float(np.sqrt(np.sum((grad * sds) ** 2))))
+        width_a, sd_a = np.array(width), np.array(sd)
+        shape = np.shape(p)
+        return (width_a.reshape(shape), (width_a - z * sd_a).reshape(shape), (width_a + z * sd_a).reshape(shape))
+
+    def _width_from_angles(self, phi_deg: np.ndarray, kind: Kind) -> float:
+        from dak.kinematics import joint_positions
+
+        joints = joint_positions(phi_deg, self.model.geometry.lengths_array(), (0.0, 0.0))
+        seg = np.stack([joints[:-1], joints[1:]], axis=-2)
+        if self.pad_thickness_mm:
+            r = np.deg2rad(phi_deg)
+            seg = seg + self.pad_thickness_mm * np.stack([-np.sin(r), np.cos(r)], axis=-1)[:, None, :]
+        world = np.einsum("fab,nsb->fnsa", self._R, seg) + self._B[:, None, None, :]
+        if kind == "tip":
+            return float(np.linalg.norm(world[0, -1, 1] - world[1, -1, 1]))
+        F = len(self.fingers)
+        return float(min(_polyline_distance(world[a], world[b]) for a in range(F) for b in range(a + 1, F)))
+
+
+@dataclass(frozen=True)
+class Opening:
+    """Opening level of a gripper: fingertip gap and narrowest gap between gripping surfaces (mm)."""
+
+    tip_gap_mm: np.ndarray
+    narrowest_gap_mm: np.ndarray
+
+
+def _hermite(x, x0, x1, y0, y1, d0, d1):
+    h = x1 - x0
+    t = (x - x0) / h
+    t2, t3 = t * t, t * t * t
+    return (2 * t3 - 3 * t2 + 1) * y0 + (t3 - 2 * t2 + t) * h * d0 + (-2 * t3 + 3 * t2) * y1 + (t3 - t2) * h * d1
+
+
+def _hermite_scalar(x: float, x0: float, x1: float, y0: float, y1: float, d0: float, d1: float) -> float:
+    h = x1 - x0
+    t = (x - x0) / h
+    t2 = t * t
+    t3 = t2 * t
+    return (2 * t3 - 3 * t2 + 1) * y0 + (t3 - 2 * t2 + t) * h * d0 + (-2 * t3 + 3 * t2) * y1 + (t3 - t2) * h * d1
+
+
+def _point_segment_distance(p, a, b):
+    ab = b - a
+    denom = np.sum(ab * ab, axis=-1)
+    t = np.clip(np.sum((p - a) * ab, axis=-1) / np.where(denom > 0, denom, 1.0), 0.0, 1.0)
+    closest = a + t[..., None] * ab
+    return np.linalg.norm(p - closest, axis=-1)
+
+
+def _segments_intersect(a, b, c, d):
+    def cross(o, p, q):
+        return (p[..., 0] - o[..., 0]) * (q[..., 1] - o[..., 1]) - (p[..., 1] - o[..., 1]) * (q[..., 0] - o[..., 0])
+
+    d1, d2 = cross(c, d, a), cross(c, d, b)
+    d3, d4 = cross(a, b, c), cross(a, b, d)
+    return (d1 * d2 < 0) & (d3 * d4 < 0)
+
+
+def _polyline_distance(sa: np.ndarray, sb: np.ndarray) -> np.ndarray:
+    """Smallest distance between two sets of segments ``(..., N, 2, 2)``; 0 where they cross."""
+    a, b = sa[..., :, None, 0, :], sa[..., :, None, 1, :]
+    c, d = sb[..., None, :, 0, :], sb[..., None, :, 1, :]
+    dist = np.minimum(
+        np.minimum(_point_segment_distance(a, c, d), _point_segment_distance(b, c, d)),
+        np.minimum(_point_segment_distance(c, a, b), _point_segment_distance(d, a, b)),
+    )
+    dist = np.where(_segments_intersect(a, b, c, d), 0.0, dist)
+    return dist.min(axis=(-1, -2))
