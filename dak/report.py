@@ -16,6 +16,9 @@ from __future__ import annotations
 
 import argparse
 import html
+import os
+import re
+import shutil
 import sys
 from pathlib import Path
 from typing import Any, Iterable
@@ -70,16 +73,44 @@ def execute_notebook(path: Path, parameters: dict[str, Any] | None = None, timeo
         record_timing=False,
         resources={"metadata": {"path": str(path.parent)}},
     )
-    client.execute()
+    # the kernel knows it runs headless (no live widgets; see dak.explorer.is_headless)
+    client.execute(env={**os.environ, "DAK_HEADLESS": "1"})
     return nb
 
 
+TEMPLATES_DIR = Path(__file__).with_name("templates")
+MATHJAX_DIR = "mathjax"
+MATHJAX_CONFIG = "TeX-AMS-MML_HTMLorMML-full,Safe"
+
+
 def render_html(nb: Any, destination: Path) -> None:
-    """Write an executed notebook as HTML (nbconvert's lab template)."""
+    """Write an executed notebook as HTML that works offline.
+
+    nbconvert's lab template, without require.js, with MathJax loaded from a local copy in
+    ``<destination folder>/mathjax/`` (see :func:`install_mathjax`) instead of a CDN.
+    """
     from nbconvert import HTMLExporter
 
-    body, _ = HTMLExporter(template_name="lab").from_notebook_node(nb)
+    exporter = HTMLExporter(
+        template_name="dak_lab",
+        extra_template_basedirs=[str(TEMPLATES_DIR)],
+        mathjax_url=f"{MATHJAX_DIR}/MathJax.js?config={MATHJAX_CONFIG}",
+    )
+    body, _ = exporter.from_notebook_node(nb)
+    # links between notebooks (``02-regression.ipynb``) point to their HTML renderings in a report
+    body = re.sub(r'href="(\d\d-[\w.-]+)\.ipynb(#[^"]*)?"', r'href="\1.html\2"', body)
     _write_text(destination, body)
+
+
+def install_mathjax(html_dir: Path) -> Path:
+    """Copy MathJax 2.7 (from the ``jupyter_server_mathjax`` package) next to the HTML reports."""
+    import jupyter_server_mathjax
+
+    source = Path(jupyter_server_mathjax.__file__).parent / "static"
+    target = html_dir / MATHJAX_DIR
+    if not (target / "MathJax.js").exists():
+        shutil.copytree(source, target, dirs_exist_ok=True)
+    return target
 
 
 def _title(nb: Any, fallback: str) -> str:
@@ -96,7 +127,7 @@ def write_index(entries: Iterable[tuple[str, str]], destination: Path) -> None:
     items = "\n".join(f'    <li><a href="{html.escape(href)}">{html.escape(title)}</a></li>' for href, title in entries)
     page = f"""<!DOCTYPE html>
 <html lang="en">
-<head><meta charset="utf-8"><title>dak: reproduction report</title>
+<head><meta charset="utf-8"><title>dak: reproduction report</title><link rel="icon" href="data:,">
 <style>body{{font-family:sans-serif;max-width:44em;margin:2em auto;line-height:1.5}}</style></head>
 <body>
   <h1>dak: reproduction of the DAK model (Actuators 2022, 11(2), 58)</h1>
@@ -143,6 +174,7 @@ def build(
     params = dict(parameters or {})
     if out_dir != REPORTS_DIR.resolve():  # the default needs no injection, so no local path enters the HTML
         params["reports_dir"] = str(out_dir)
+    install_mathjax(dirs["html"])
     written, entries = [], []
     for path in notebooks if notebooks is not None else notebook_paths():
         log(f"executing {path.name} ...")

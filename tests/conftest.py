@@ -1,4 +1,4 @@
-"""Shared fixtures: the paper's data and the fitted models."""
+"""Shared fixtures: the paper's data, the fitted models, and one report built for the whole session."""
 
 from __future__ import annotations
 
@@ -30,3 +30,13 @@ def model_m2(angles, geometry):
 @pytest.fixture(scope="session")
 def table3(angles):
     return dak.coefficient_table(angles)
+
+
+@pytest.fixture(scope="session")
+def built_report(tmp_path_factory):
+    """The full report (every notebook executed), built once into a temporary folder."""
+    from dak.report import build
+
+    out = tmp_path_factory.mktemp("report")
+    build(out, log=lambda *_: None)
+    return out

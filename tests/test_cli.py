@@ -274,7 +274,7 @@ def test_report_on_a_synthetic_five_chamber_actuator(tmp_path):
     out = tmp_path / "report"
     result = run("report", "--angles", angles_csv, "--geometry", geometry_json, "--validation", markers, "--out", out)
     assert result.returncode == 0, result.stderr[-2000:]
-    html = sorted(p.name for p in (out / "html").iterdir())
+    html = sorted(p.name for p in (out / "html").glob("*.html"))
     assert html == sorted(p.stem + ".html" for p in NOTEBOOKS_DIR.glob("[0-9][0-9]-*.ipynb"))
     tables = {p.name for p in (out / "tables").iterdir()}
     assert {"table3.csv", "validation.csv", "validation_summary.csv", "baselines.csv", "model_selection.csv",

@@ -34,10 +34,8 @@ def _pdf_size_pt(path: Path) -> tuple[float, float]:
 
 
 @pytest.fixture(scope="module")
-def report(tmp_path_factory):
-    out = tmp_path_factory.mktemp("report")
-    build(out, log=lambda *_: None)
-    return out
+def report(built_report):
+    return built_report
 
 
 @pytest.mark.slow
@@ -68,8 +66,9 @@ def test_readme_figures_exist_and_committed_pngs_are_regenerated_identically(rep
     readme = (ROOT / "README.md").read_text()
     listed = set(re.findall(r"reports/figures/([\w.]+\.(?:png|pdf))", readme))
     assert {f"{n}.pdf" for n in figures.FIGURES} <= listed
-    shown = re.findall(r"!\[[^\]]*\]\(reports/figures/([\w.]+\.png)\)", readme)
-    assert 2 <= len(shown) <= 3
+    shown = re.findall(r"!\[[^\]]*\]\(reports/figures/([\w.]+\.(?:png|gif))\)", readme)
+    assert 2 <= len([s for s in shown if s.endswith(".png")]) <= 3
+    assert "finger_bending.gif" in shown
     for name in listed:
         assert (report / "figures" / name).exists(), name
     for name in shown:
@@ -78,11 +77,20 @@ def test_readme_figures_exist_and_committed_pngs_are_regenerated_identically(rep
 
 
 @pytest.mark.slow
-def test_two_builds_are_byte_identical(report):
-    first = _hashes(report)
-    build(report, log=lambda *_: None)
-    second = _hashes(report)
+def test_two_builds_are_byte_identical(report, tmp_path):
+    import shutil
+
+    again = tmp_path / "again"
+    shutil.copytree(report, again)
+    build(again, log=lambda *_: None)
+    # the injected reports_dir differs between the two folders; everything else must be identical
+    first = {k: v for k, v in _hashes(report).items() if not k.startswith("html/")}
+    second = {k: v for k, v in _hashes(again).items() if not k.startswith("html/")}
     assert first == second
+    for page in (report / "html").glob("*.html"):
+        a = page.read_text().replace(str(report), "<REPORT>")
+        b = (again / "html" / page.name).read_text().replace(str(again), "<REPORT>")
+        assert a == b, page.name
     assert any(k.endswith(".html") for k in first) and any(k.endswith(".pdf") for k in first)
 
 

@@ -42,8 +42,9 @@ def test_notebook_executes(path, tmp_path):
 
 
 @pytest.mark.slow
-def test_report_writes_the_tables_and_html(tmp_path):
-    html = build(tmp_path, log=lambda *_: None)
+def test_report_writes_the_tables_and_html(built_report):
+    tmp_path = built_report
+    html = sorted((tmp_path / "html").glob("*.html"))
     assert [p.name for p in html] == [p.stem + ".html" for p in NOTEBOOKS]
     assert (tmp_path / "index.html").exists()
     for name, columns in EXPECTED_TABLES.items():

@@ -1,0 +1,114 @@
+"""The HTML reports in a real browser: headless Chromium (Debian's ``chromium``), driven by Playwright.
+
+Fails on a JavaScript error, a failed request, a broken image or a broken link between reports,
+and saves a screenshot of the index as ``reports/index_screenshot.png``. Without Chromium the test
+is skipped locally; under CI (``CI=true``) a missing browser is a failure (``.ci/run`` installs it).
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+from pathlib import Path
+from urllib.parse import unquote, urlparse
+
+import pytest
+
+from dak.paths import REPORTS_DIR
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+CHROMIUM_ARGS = [
+    "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
+    "--disable-component-update", "--disable-sync",
+]
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def browser():
+    if CHROMIUM is None:
+        if os.environ.get("CI"):
+            pytest.fail("chromium is not installed (apt-get install chromium); .ci/run installs it")
+        pytest.skip("chromium is not installed (apt-get install chromium)")
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=CHROMIUM_ARGS)
+        yield browser
+        browser.close()
+
+
+def _visit(browser, url: str):
+    page = browser.new_page(viewport={"width": 1200, "height": 900})
+    problems: list[str] = []
+    page.on("pageerror", lambda exc: problems.append(f"JavaScript error: {exc}"))
+    page.on("console", lambda msg: problems.append(f"console {msg.type}: {msg.text}") if msg.type == "error" else None)
+    page.on("requestfailed", lambda req: problems.append(f"request failed: {req.url} ({req.failure})"))
+    page.on("response", lambda r: problems.append(f"HTTP {r.status}: {r.url}") if r.status >= 400 else None)
+    page.goto(url, wait_until="load")
+    # let MathJax finish typesetting (its queue), where a page uses it
+    page.wait_for_function(
+        "() => !window.MathJax || !MathJax.Hub || (MathJax.Hub.queue.pending === 0 && !MathJax.Hub.queue.running)",
+        timeout=30_000,
+    )
+    return page, problems
+
+
+@pytest.fixture(scope="module")
+def served(built_report):
+    """The report served over HTTP on the loopback interface (fonts and scripts load as on a web server)."""
+    import functools
+    import http.server
+    import threading
+
+    class Quiet(http.server.SimpleHTTPRequestHandler):
+        def log_message(self, *args):
+            pass
+
+    handler = functools.partial(Quiet, directory=str(built_report))
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    thread = threading.Thread(target=server.serve_forever, daemon=True)
+    thread.start()
+    yield f"http://127.0.0.1:{server.server_address[1]}", built_report
+    server.shutdown()
+    server.server_close()
+
+
+def _check_page(page, problems: list[str], folder: Path, root_url: str) -> list[str]:
+    broken_images = page.evaluate(
+        "() => Array.from(document.images).filter(i => !(i.complete && i.naturalWidth > 0)).map(i => i.src.slice(0, 80))"
+    )
+    problems += [f"broken image: {src}" for src in broken_images]
+    for href in page.evaluate("() => Array.from(document.querySelectorAll('a[href]')).map(a => a.href)"):
+        if not href.startswith(root_url):
+            continue  # external links (the paper's DOI) are not followed offline
+        target = folder / unquote(urlparse(href).path).lstrip("/")
+        if not target.exists():
+            problems.append(f"broken link: {href}")
+    return problems
+
+
+def test_index_and_every_report_load_cleanly(browser, served):
+    root_url, built_report = served
+    page, problems = _visit(browser, f"{root_url}/index.html")
+    problems = _check_page(page, problems, built_report, root_url)
+    if page.evaluate("() => /\\$[^$]+\\$/.test(document.body.innerText)"):
+        problems.append("index.html: TeX in a title (the index has no MathJax)")
+    links = page.evaluate("() => Array.from(document.querySelectorAll('a[href$=\".html\"]')).map(a => a.href)")
+    shot = built_report / "index_screenshot.png"
+    page.screenshot(path=str(shot), full_page=True)
+    REPORTS_DIR.mkdir(exist_ok=True)
+    shutil.copyfile(shot, REPORTS_DIR / "index_screenshot.png")
+    page.close()
+    assert len(links) == len(list((built_report / "html").glob("*.html")))
+    for url in links:
+        page, found = _visit(browser, url)
+        problems += [f"{Path(urlparse(url).path).name}: {p}" for p in _check_page(page, found, built_report, root_url)]
+        rendered_math = page.evaluate("() => document.querySelectorAll('.MathJax, .MathJax_CHTML, mjx-container').length")
+        has_tex = page.evaluate("() => /\\$[^$]+\\$/.test(document.body.innerText)")
+        if has_tex:
+            problems.append(f"{Path(urlparse(url).path).name}: TeX left untypeset ({rendered_math} formulas rendered)")
+        page.close()
+    assert problems == [], "\n".join(problems)
+    assert shot.stat().st_size > 10_000
