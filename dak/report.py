@@ -5,9 +5,9 @@ Usage::
     python -m dak.report [--out DIR] [--angles CSV] [--geometry JSON] [--validation CSV]
 
 Each notebook in ``notebooks/`` whose name starts with two digits is executed
-top to bottom in a new ``python3`` kernel, with the values of a cell tagged
-``parameters`` overridden (papermill's convention) so that the same notebooks
-can run on other data or write to another folder. Tables and figures are
+top to bottom by papermill in a new ``python3`` kernel, with the values of the
+cell tagged ``parameters`` overridden, so that the same notebooks can run on
+other data or write to another folder. Tables and figures are
 written by the notebooks themselves; this module writes ``html/`` and
 ``index.html``.
 """
@@ -34,48 +34,44 @@ def notebook_paths(folder: Path = NOTEBOOKS_DIR) -> list[Path]:
     return sorted(p for p in folder.glob("[0-9][0-9]-*.ipynb"))
 
 
-def inject_parameters(nb: Any, parameters: dict[str, Any]) -> Any:
-    """Insert a cell tagged ``injected-parameters`` after the ``parameters`` cell.
+def execute_notebook(path: Path, parameters: dict[str, Any] | None = None, timeout: int = CELL_TIMEOUT_S) -> Any:
+    """Execute one notebook with papermill in a fresh ``python3`` kernel, from its own folder.
 
-    Raises
-    ------
-    ValueError
-        If parameters are given but the notebook has no cell tagged ``parameters``.
+    ``parameters`` override the cell tagged ``parameters`` (papermill injects a cell after it);
+    names the notebook does not declare are not injected. The kernel runs with
+    ``DAK_HEADLESS=1`` (no live widgets; see :func:`dak.explorer.is_headless`).
+
+    Returns
+    -------
+    nbformat.NotebookNode
+        The executed notebook (nothing is written to disk).
     """
     import nbformat
-
-    if not parameters:
-        return nb
-    index = next(
-        (i for i, c in enumerate(nb.cells) if "parameters" in c.get("metadata", {}).get("tags", [])),
-        None,
-    )
-    if index is None:
-        raise ValueError("the notebook has no cell tagged 'parameters'")
-    source = "# Injected parameters\n" + "".join(f"{k} = {v!r}\n" for k, v in parameters.items())
-    cell = nbformat.v4.new_code_cell(source, metadata={"tags": ["injected-parameters"]})
-    cell.id = "injected-parameters"
-    nb.cells.insert(index + 1, cell)
-    return nb
-
-
-def execute_notebook(path: Path, parameters: dict[str, Any] | None = None, timeout: int = CELL_TIMEOUT_S) -> Any:
-    """Execute one notebook in a fresh kernel, from its own folder; return the executed notebook."""
-    import nbformat
-    from nbclient import NotebookClient
+    import papermill
 
     nb = nbformat.read(path, as_version=4)
-    inject_parameters(nb, parameters or {})
-    client = NotebookClient(
-        nb,
-        timeout=timeout,
-        kernel_name=KERNEL_NAME,
-        record_timing=False,
-        resources={"metadata": {"path": str(path.parent)}},
-    )
-    # the kernel knows it runs headless (no live widgets; see dak.explorer.is_headless)
-    client.execute(env={**os.environ, "DAK_HEADLESS": "1"})
-    return nb
+    declared = _declared_parameters(nb)
+    given = {k: v for k, v in (parameters or {}).items() if k in declared}
+    previous = os.environ.get("DAK_HEADLESS")
+    os.environ["DAK_HEADLESS"] = "1"  # inherited by the kernel papermill starts
+    try:
+        return papermill.execute_notebook(
+            nb, None, parameters=given, kernel_name=KERNEL_NAME, cwd=str(path.parent), progress_bar=False,
+            request_save_on_cell_execute=False, execution_timeout=timeout, record_timing=False,
+        )
+    finally:
+        if previous is None:
+            os.environ.pop("DAK_HEADLESS", None)
+        else:
+            os.environ["DAK_HEADLESS"] = previous
+
+
+def _declared_parameters(nb: Any) -> set[str]:
+    """Names assigned in the notebook's cell tagged ``parameters``."""
+    for cell in nb.cells:
+        if "parameters" in cell.get("metadata", {}).get("tags", []):
+            return set(re.findall(r"^([A-Za-z_]\w*)\s*=", cell.source, flags=re.M))
+    return set()
 
 
 TEMPLATES_DIR = Path(__file__).with_name("templates")
