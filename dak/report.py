@@ -55,7 +55,7 @@ def execute_notebook(path: Path, parameters: dict[str, Any] | None = None, timeo
     previous = os.environ.get("DAK_HEADLESS")
     os.environ["DAK_HEADLESS"] = "1"  # inherited by the kernel papermill starts
     try:
-        return papermill.execute_notebook(
+        executed = papermill.execute_notebook(
             nb, None, parameters=given, kernel_name=KERNEL_NAME, cwd=str(path.parent), progress_bar=False,
             request_save_on_cell_execute=False, execution_timeout=timeout, record_timing=False,
         )
@@ -64,6 +64,10 @@ def execute_notebook(path: Path, parameters: dict[str, Any] | None = None, timeo
             os.environ.pop("DAK_HEADLESS", None)
         else:
             os.environ["DAK_HEADLESS"] = previous
+    for cell in executed.cells:  # papermill gives its injected cell a random id; the HTML must not change
+        if "injected-parameters" in cell.get("metadata", {}).get("tags", []):
+            cell.id = "injected-parameters"
+    return executed
 
 
 def _declared_parameters(nb: Any) -> set[str]:
