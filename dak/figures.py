@@ -15,9 +15,9 @@ import pandas as pd
 import seaborn as sns
 from matplotlib.patches import Arc
 
-from dak.baselines import ArcModel
+from dak.baselines import ArcModel, arc_points
 from dak.model import DAKModel
-from dak.plotting import FULL_WIDTH_IN, COLUMN_WIDTH_IN, figure, label_shape_axes, pressure_colors
+from dak.plotting import FULL_WIDTH_IN, figure, label_shape_axes, pressure_colors
 from dak.regression import fit_polynomial, prediction_frame
 
 GREY = "0.55"
@@ -39,20 +39,6 @@ FIGURES = {
 }
 
 
-def _angle_arc(ax, centre, radius, start_deg, end_deg, color, label=None, label_radius=1.25, **text):
-    lo, hi = sorted((start_deg, end_deg))
-    ax.add_patch(Arc(centre, 2 * radius, 2 * radius, theta1=lo, theta2=hi, color=color, lw=0.7))
-    if label:
-        if hi - lo < 20:  # a narrow angle: label beside the arc's end, clear of the links
-            end = np.deg2rad(lo)
-            ax.text(centre[0] + 1.15 * radius * np.cos(end) + 0.8, centre[1] + 1.15 * radius * np.sin(end) - 0.6,
-                    label, color=color, ha="left", va="top", **text)
-            return
-        mid = np.deg2rad((lo + hi) / 2)
-        ax.text(centre[0] + label_radius * radius * np.cos(mid), centre[1] + label_radius * radius * np.sin(mid),
-                label, color=color, ha="center", va="center", **text)
-
-
 def constant_curvature(model: ArcModel, pressures_bar: Sequence[float] = (0.6, 0.9, 1.2)):
     """Figure 2: the constant-curvature assumption, arcs C_i(O_i, R_i) for a few pressures.
 
@@ -69,8 +55,6 @@ def constant_curvature(model: ArcModel, pressures_bar: Sequence[float] = (0.6, 0
         theta = float(model.tip_angle(p))
         R = L / np.deg2rad(theta)
         curve = model.shape(p)
-        from dak.baselines import arc_points
-
         arc = arc_points(theta, L, s, base)
         centre = base + [0.0, R]
         tip = arc[-1]
@@ -226,16 +210,34 @@ def measured(validation: pd.DataFrame, base_mm: Sequence[float]):
     return fig
 
 
+def _pressure_panels(validation: pd.DataFrame, height: float):
+    """One panel per validation pressure, two to a row, full page width: ``(fig, axes, groups)``."""
+    groups = list(validation.groupby("pressure_bar"))
+    ncols = 2 if len(groups) > 1 else 1
+    nrows = int(np.ceil(len(groups) / ncols))
+    fig, axes = plt.subplots(nrows, ncols, figsize=(FULL_WIDTH_IN, height * FULL_WIDTH_IN * nrows), squeeze=False)
+    return fig, axes, groups
+
+
+def _share_shape_limits(axes, n_panels: int, points: list[np.ndarray], pad_mm: float) -> None:
+    """Give the used panels one x/y range (all ``points`` plus ``pad_mm``), equal aspect; hide the rest."""
+    allp = np.vstack(points)
+    lo, hi = allp.min(axis=0) - pad_mm, allp.max(axis=0) + pad_mm
+    for ax in axes.flat[:n_panels]:
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
+        label_shape_axes(ax, adjustable="box")
+    for ax in axes.flat[n_panels:]:
+        ax.set_visible(False)
+
+
 def estimated_vs_measured(model: DAKModel, validation: pd.DataFrame, error_scale: float = 2.0):
     """Figure 11: estimated vs measured shapes at each validation pressure, each joint's error drawn.
 
     Each joint's error vector (measured minus estimated) is drawn as an arrow from the estimate,
     magnified ``error_scale`` times so millimetre errors stay visible. All panels share one scale.
     """
-    groups = list(validation.groupby("pressure_bar"))
-    ncols = 2 if len(groups) > 1 else 1
-    nrows = int(np.ceil(len(groups) / ncols))
-    fig, axes = plt.subplots(nrows, ncols, figsize=(FULL_WIDTH_IN, 0.42 * FULL_WIDTH_IN * nrows), squeeze=False)
+    fig, axes, groups = _pressure_panels(validation, 0.42)
     points = []
     for ax, (p, g) in zip(axes.flat, groups):
         est = model.shape(p)
@@ -250,14 +252,7 @@ def estimated_vs_measured(model: DAKModel, validation: pd.DataFrame, error_scale
                                                       "shrinkA": 0, "shrinkB": 0, "mutation_scale": 6})
         err = np.linalg.norm(meas - est[joints], axis=1)
         ax.set_title(f"P = {p:g} bar: joint error mean {err.mean():.2f} mm, max {err.max():.2f} mm")
-    allp = np.vstack(points)
-    lo, hi = allp.min(axis=0) - 3, allp.max(axis=0) + 3
-    for ax in axes.flat[: len(groups)]:
-        ax.set_xlim(lo[0], hi[0])
-        ax.set_ylim(lo[1], hi[1])
-        label_shape_axes(ax, adjustable="box")
-    for ax in axes.flat[len(groups):]:
-        ax.set_visible(False)
+    _share_shape_limits(axes, len(groups), points, 3.0)
     axes.flat[0].plot([], [], color="k", lw=0.7, label=f"error (measured − estimated) × {error_scale:g}")
     axes.flat[0].legend(loc="upper left")
     return fig
@@ -281,10 +276,7 @@ MODEL_STYLES = {
 
 def baselines_shapes(models: dict, validation: pd.DataFrame):
     """Measured markers and every model's shape at each validation pressure (one panel each)."""
-    groups = list(validation.groupby("pressure_bar"))
-    ncols = 2 if len(groups) > 1 else 1
-    nrows = int(np.ceil(len(groups) / ncols))
-    fig, axes = plt.subplots(nrows, ncols, figsize=(FULL_WIDTH_IN, 0.45 * FULL_WIDTH_IN * nrows), squeeze=False)
+    fig, axes, groups = _pressure_panels(validation, 0.45)
     points = []
     for ax, (p, g) in zip(axes.flat, groups):
         for name, model in models.items():
@@ -296,14 +288,7 @@ def baselines_shapes(models: dict, validation: pd.DataFrame):
         points.append(meas)
         ax.plot(meas[:, 0], meas[:, 1], "s", color="k", mfc="none", ms=4, mew=0.8, label="measured markers")
         ax.set_title(f"P = {p:g} bar")
-    allp = np.vstack(points)
-    lo, hi = allp.min(axis=0) - 2, allp.max(axis=0) + 2
-    for ax in axes.flat[: len(groups)]:
-        ax.set_xlim(lo[0], hi[0])
-        ax.set_ylim(lo[1], hi[1])
-        label_shape_axes(ax, adjustable="box")
-    for ax in axes.flat[len(groups):]:
-        ax.set_visible(False)
+    _share_shape_limits(axes, len(groups), points, 2.0)
     axes.flat[0].legend(loc="upper left", fontsize=6)
     return fig
 
@@ -353,10 +338,7 @@ def uncertainty_shapes(model: DAKModel, validation: pd.DataFrame, bands: dict[st
 
     from dak.uncertainty import CHI2_2DOF_95
 
-    groups = list(validation.groupby("pressure_bar"))
-    ncols = 2 if len(groups) > 1 else 1
-    nrows = int(np.ceil(len(groups) / ncols))
-    fig, axes = plt.subplots(nrows, ncols, figsize=(FULL_WIDTH_IN, 0.45 * FULL_WIDTH_IN * nrows), squeeze=False)
+    fig, axes, groups = _pressure_panels(validation, 0.45)
     colors = {label: f"C{i + 1}" for i, label in enumerate(bands)}
     filled = {label: i == 0 for i, label in enumerate(bands)}
     for ax, (p, g) in zip(axes.flat, groups):

@@ -113,17 +113,21 @@ def load_geometry(path: str | Path | None = None) -> Geometry:
         On a missing file, invalid JSON, or an invalid value (see :func:`geometry_from_dict`).
     """
     path = Path(path) if path is not None else GEOMETRY_JSON
+    return geometry_from_dict(read_json(path, "geometry"), path)
+
+
+def read_json(path: Path, what: str) -> Any:
+    """Parse a JSON file, turning a missing, empty or malformed file into one :class:`DataError`."""
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
-        raise DataError(f"cannot read geometry file ({exc.strerror or exc})", path) from None
+        raise DataError(f"cannot read {what} file ({exc.strerror or exc})", path) from None
     if not text.strip():
-        raise DataError("the geometry file is empty", path)
+        raise DataError(f"the {what} file is empty", path)
     try:
-        raw = json.loads(text)
+        return json.loads(text)
     except json.JSONDecodeError as exc:
         raise DataError(f"invalid JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}", path) from None
-    return geometry_from_dict(raw, path)
 
 
 def _is_number(value: Any) -> bool:

@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from dak.geometry import Geometry
-from dak.kinematics import joint_positions, relative_angles
+from dak.kinematics import relative_angles
 
 
 class ExtrapolationWarning(UserWarning):

@@ -20,7 +20,7 @@ import numpy as np
 
 from dak import __version__
 from dak.errors import DataError
-from dak.geometry import geometry_from_dict
+from dak.geometry import geometry_from_dict, read_json
 from dak.model import DAKModel
 
 SCHEMA = "dak-model"
@@ -118,14 +118,4 @@ def load_model(path: str | Path) -> DAKModel:
         On a missing or malformed file, or an unknown schema version.
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise DataError(f"cannot read model file ({exc.strerror or exc})", path) from None
-    if not text.strip():
-        raise DataError("the model file is empty", path)
-    try:
-        doc = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise DataError(f"invalid JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}", path) from None
-    return model_from_dict(doc, path)
+    return model_from_dict(read_json(path, "model"), path)

@@ -18,7 +18,6 @@ from dak.baselines import (
     fit_constant_curvature,
     fit_euler_spiral,
 )
-from dak.geometry import Geometry
 from dak.kinematics import joint_positions
 
 

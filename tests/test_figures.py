@@ -11,7 +11,6 @@ import numpy as np
 import pytest
 from PIL import Image
 
-import dak
 from dak import figures, plotting
 from dak.paths import REPORTS_DIR, ROOT
 from dak.report import build

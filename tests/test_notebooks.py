@@ -7,8 +7,7 @@ import json
 import pandas as pd
 import pytest
 
-from dak.paths import NOTEBOOKS_DIR
-from dak.report import build, execute_notebook, notebook_paths
+from dak.report import execute_notebook, notebook_paths
 
 NOTEBOOKS = notebook_paths()
 
