@@ -17,6 +17,7 @@ import dak
 from dak.modelfile import SCHEMA_VERSION, load_model, save_model
 from dak.paths import DATA_DIR, NOTEBOOKS_DIR
 from dak.synthetic import default_coefficients, make_angles, make_geometry
+from table2_edits import TABLE2, replace_cell, write_lines
 
 PAPER_ANGLES = DATA_DIR / "table2_angles.csv"
 PAPER_GEOMETRY = DATA_DIR / "geometry.json"
@@ -146,30 +147,17 @@ def test_help_has_an_example(command):
 
 
 # -- bad input ---------------------------------------------------------------------------------------
-TABLE2 = PAPER_ANGLES.read_text().splitlines()
-
-
 def _bad_file(tmp_path: Path, lines: list[str], name: str = "bad.csv") -> Path:
-    path = tmp_path / name
-    path.write_text("\n".join(lines) + ("\n" if lines else ""))
-    return path
-
-
-def _cell(row: int, col: int, value: str) -> list[str]:
-    lines = list(TABLE2)
-    cells = lines[row].split(",")
-    cells[col] = value
-    lines[row] = ",".join(cells)
-    return lines
+    return write_lines(tmp_path, lines, name)
 
 
 BAD_ANGLES = {
     "missing column": ([",".join(c for k, c in enumerate(line.split(",")) if k != 3) for line in TABLE2], None, "phi3_deg"),
     "misspelt column": ([TABLE2[0].replace("phi3_deg", "ph3_deg")] + TABLE2[1:], None, None),
-    "non-numeric": (_cell(4, 2, "x1"), 4, "phi2_deg"),
-    "nan": (_cell(6, 5, "nan"), 6, "phi5_deg"),
-    "negative pressure": (_cell(2, 0, "-0.1"), 2, "pressure_bar"),
-    "duplicate pressure": (_cell(3, 0, "0.1"), 3, "pressure_bar"),
+    "non-numeric": (replace_cell(4, 2, "x1"), 4, "phi2_deg"),
+    "nan": (replace_cell(6, 5, "nan"), 6, "phi5_deg"),
+    "negative pressure": (replace_cell(2, 0, "-0.1"), 2, "pressure_bar"),
+    "duplicate pressure": (replace_cell(3, 0, "0.1"), 3, "pressure_bar"),
     "empty file": ([], None, None),
 }
 
@@ -254,7 +242,7 @@ def test_bad_order(tmp_path):
 
 
 def test_report_rejects_bad_input_before_running_and_leaves_nothing(tmp_path):
-    bad = _bad_file(tmp_path, _cell(4, 2, "x1"))
+    bad = _bad_file(tmp_path, replace_cell(4, 2, "x1"))
     out = tmp_path / "report"
     result = run("report", "--angles", bad, "--geometry", PAPER_GEOMETRY, "--out", out)
     assert result.returncode == 2 and "row 4" in result.stderr

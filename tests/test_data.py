@@ -12,6 +12,7 @@ import pytest
 import dak
 from dak.errors import DataError
 from dak.paths import DATA_DIR
+from table2_edits import TABLE2, replace_cell, write_lines
 
 
 def test_raw_files_match_their_checksums():
@@ -59,31 +60,18 @@ def test_long_and_wide_forms_load_identically(tmp_path, angles):
 
 
 # -- bad input -------------------------------------------------------------------------
-TABLE2 = (DATA_DIR / "table2_angles.csv").read_text().splitlines()
-
-
 def _write(tmp_path: Path, lines: list[str], name: str = "angles.csv") -> Path:
-    path = tmp_path / name
-    path.write_text("\n".join(lines) + "\n")
-    return path
-
-
-def _replace_cell(row: int, col: int, value: str) -> list[str]:
-    lines = list(TABLE2)
-    cells = lines[row].split(",")
-    cells[col] = value
-    lines[row] = ",".join(cells)
-    return lines
+    return write_lines(tmp_path, lines, name)
 
 
 @pytest.mark.parametrize(
     ("lines", "row", "column", "fragment"),
     [
-        (_replace_cell(3, 4, "abc"), 3, "phi4_deg", "'abc' is not a finite number"),
-        (_replace_cell(5, 2, ""), 5, "phi2_deg", "missing value"),
-        (_replace_cell(5, 2, "NaN"), 5, "phi2_deg", "missing value"),
-        (_replace_cell(2, 0, "-0.1"), 2, "pressure_bar", "negative pressure"),
-        (_replace_cell(4, 0, "0.2"), 4, "pressure_bar", "duplicate pressure 0.2"),
+        (replace_cell(3, 4, "abc"), 3, "phi4_deg", "'abc' is not a finite number"),
+        (replace_cell(5, 2, ""), 5, "phi2_deg", "missing value"),
+        (replace_cell(5, 2, "NaN"), 5, "phi2_deg", "missing value"),
+        (replace_cell(2, 0, "-0.1"), 2, "pressure_bar", "negative pressure"),
+        (replace_cell(4, 0, "0.2"), 4, "pressure_bar", "duplicate pressure 0.2"),
     ],
     ids=["non-numeric", "empty", "nan", "negative", "duplicate"],
 )
