@@ -75,11 +75,10 @@ def claims_ledger(
     S = table3.pivot(index="angle", columns="model", values="S")
     adj = table3.pivot(index="angle", columns="model", values="adj_r2")
     ratio = S["M1"] / S["M2"]
-    observed = angles
     # exact 95 % prediction half-widths of M2 at the observed pressures
     half_widths = {}
     for j, result in enumerate(model_m2.fits, start=1):
-        p = np.sort(observed.loc[observed["chamber"] == j, "pressure_bar"].unique())
+        p = np.sort(angles.loc[angles["chamber"] == j, "pressure_bar"].unique())
         frame = prediction_frame(result, p)
         half_widths[f"phi{j}"] = float(((frame["pi_upper"] - frame["pi_lower"]) / 2).max())
     hw = pd.Series(half_widths)

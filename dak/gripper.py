@@ -185,9 +185,10 @@ class Gripper:
                     f"the {kind} opening is not monotone over the calibrated range {low:g}-{high:g} bar "
                     f"(it turns near {bad[0]:.3f} bar), so a width does not fix one pressure"
                 )
-            slope = np.gradient(width, grid, edge_order=2)
-            if kind == "tip":  # exact slopes where available
-                slope = np.array([self._tip_gap_and_slope(float(x))[1] for x in grid])
+            if kind == "tip":  # exact slopes
+                slope = self._tip_gap_and_slope_array(grid)[1]
+            else:
+                slope = np.gradient(width, grid, edge_order=2)
             increasing = bool(diffs[0] > 0)
             order = slice(None) if increasing else slice(None, None, -1)
             w_sorted = width[order]
