@@ -2,9 +2,14 @@
 
 Reproduces and extends Actuators 2022, 11(2), 58 (doi:10.3390/act11020058).
 
-The public API is imported lazily, so ``import dak`` and :class:`dak.DAKModel`
-need only numpy; pandas and statsmodels load on first use of the functions
-that need them.
+The package is grouped by job, in the order data flows: :mod:`dak.io` (inputs and outputs),
+:mod:`dak.stats` (fits, order selection, uncertainty, metrics), :mod:`dak.core` (the model and
+its Eq. 4-7 kernel, numpy only), :mod:`dak.baselines` and :mod:`dak.gripper` (uses of the model),
+:mod:`dak.paper` (this paper's printed numbers and claims), :mod:`dak.viz` (figures and the
+explorer), and :mod:`dak.notebook`, :mod:`dak.report`, :mod:`dak.cli` on top.
+
+The public API is imported lazily, so ``import dak`` and :class:`dak.DAKModel` need only
+numpy; pandas and statsmodels load on first use of the functions that need them.
 """
 
 from __future__ import annotations
@@ -15,28 +20,34 @@ from typing import Any
 __version__ = "0.1.0"
 
 _EXPORTS = {
-    "DAKModel": "dak.model",
-    "ExtrapolationWarning": "dak.model",
-    "Geometry": "dak.geometry",
-    "load_geometry": "dak.geometry",
-    "DataError": "dak.errors",
-    "load_angles": "dak.data",
-    "load_validation": "dak.data",
-    "load_inputs": "dak.data",
-    "load_paper_reported": "dak.data",
-    "fit": "dak.regression",
+    "DAKModel": "dak.core.model",
+    "Geometry": "dak.core.geometry",
+    "DataError": "dak.core.exceptions",
+    "ExtrapolationWarning": "dak.core.exceptions",
+    "OpeningError": "dak.core.exceptions",
+    "joint_positions": "dak.core.kinematics",
+    "relative_angles": "dak.core.kinematics",
+    "base_from_joints": "dak.core.kinematics",
+    "load_model": "dak.core.modelfile",
+    "save_model": "dak.core.modelfile",
+    "load_geometry": "dak.io.inputs",
+    "load_angles": "dak.io.inputs",
+    "load_validation": "dak.io.inputs",
+    "load_inputs": "dak.io.inputs",
+    "fit": "dak.stats.regression",
+    "fit_models": "dak.stats.regression",
+    "coefficient_table": "dak.stats.regression",
+    "validation_table": "dak.stats.metrics",
+    "validation_summary": "dak.stats.metrics",
+    "load_paper_reported": "dak.paper.printed",
     "Gripper": "dak.gripper",
-    "load_model": "dak.modelfile",
-    "save_model": "dak.modelfile",
-    "coefficient_table": "dak.regression",
-    "joint_positions": "dak.kinematics",
-    "relative_angles": "dak.kinematics",
-    "base_from_joints": "dak.kinematics",
-    "validation_table": "dak.metrics",
-    "validation_summary": "dak.metrics",
+    "shape_table": "dak.io.outputs",
 }
 
-__all__ = sorted(_EXPORTS)
+#: the subpackages and modules ``dak.<name>`` gives after a plain ``import dak``
+SUBPACKAGES = ("baselines", "cli", "core", "gripper", "io", "notebook", "paper", "report", "stats", "synthetic", "viz")
+
+__all__ = sorted(_EXPORTS) + list(SUBPACKAGES)
 
 
 def __getattr__(name: str) -> Any:
@@ -44,6 +55,8 @@ def __getattr__(name: str) -> Any:
         value = getattr(importlib.import_module(_EXPORTS[name]), name)
         globals()[name] = value
         return value
+    if name in SUBPACKAGES:
+        return importlib.import_module(f"dak.{name}")
     raise AttributeError(f"module 'dak' has no attribute {name!r}")
 
 

@@ -23,7 +23,11 @@ import pandas as pd
 import statsmodels.api as sm
 from numpy.typing import ArrayLike
 
-from dak.geometry import Geometry
+from dak.core import _kernel
+from dak.core.geometry import Geometry
+from dak.core.model import DAKModel
+from dak.stats.metrics import joint_error_summary, validation_summary, validation_table
+from dak.stats.regression import MODEL_ORDERS, fit
 
 #: Gauss-Legendre nodes per link for integrating the Euler spiral
 _QUAD_NODES = 16
@@ -89,9 +93,8 @@ class ArcModel:
         return len(self.coefficients)
 
     def tip_angle(self, p: ArrayLike) -> np.ndarray:
-        """theta(P) in degrees (Eq. 2, or Eq. 1's linear law)."""
-        pressure = np.asarray(p, dtype=float)
-        return sum(c * pressure ** (k + 1) for k, c in enumerate(self.coefficients))
+        """theta(P) in degrees (Eq. 2, or Eq. 1's linear law): a polynomial without intercept."""
+        return _no_intercept(self.coefficients, p)
 
     def angles(self, p: ArrayLike) -> np.ndarray:
         """Orientation of the chord of each link, ``(..., N)``: the tangent angle at its middle."""
@@ -102,6 +105,12 @@ class ArcModel:
         """Joints A0..AN on the arc, shape ``(..., N + 1, 2)``."""
         s = np.r_[0.0, np.cumsum(self.geometry.lengths_array())]
         return arc_points(self.tip_angle(p), self.geometry.total_length_mm, s, self.geometry.base_mm)
+
+
+def _no_intercept(coefficients: tuple[float, ...], p: ArrayLike) -> np.ndarray:
+    """``sum_k c_k P**k`` for k = 1..K: the kernel's polynomial (Eq. 4/5 form) with ``b0 = 0``."""
+    coef = np.array([[0.0, *coefficients]])
+    return _kernel.polyval(coef, np.asarray(p, dtype=float))[..., 0]
 
 
 def _tip_rows(angles: pd.DataFrame) -> pd.DataFrame:
@@ -152,10 +161,7 @@ class EulerSpiralModel:
         return len(self.a) + len(self.b)
 
     def _ab(self, p: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-        pressure = np.asarray(p, dtype=float)
-        a = sum(c * pressure ** (k + 1) for k, c in enumerate(self.a))
-        b = sum(c * pressure ** (k + 1) for k, c in enumerate(self.b))
-        return np.asarray(a, float), np.asarray(b, float)
+        return _no_intercept(self.a, p), _no_intercept(self.b, p)
 
     def tangent_angle(self, p: ArrayLike, s_mm: ArrayLike) -> np.ndarray:
         """theta(s, P) in degrees, shape ``(..., M)`` for pressures ``(...)`` and ``M`` arc lengths."""
@@ -176,8 +182,7 @@ class EulerSpiralModel:
         theta = np.deg2rad(self.tangent_angle(p, s.ravel())).reshape(np.shape(p) + s.shape)
         w = weights[None, :] * lengths[:, None] / 2
         steps = np.stack([(np.cos(theta) * w).sum(-1), (np.sin(theta) * w).sum(-1)], axis=-1)
-        base = np.broadcast_to(np.asarray(self.geometry.base_mm, float), steps.shape[:-2] + (1, 2))
-        return np.concatenate([base, base + np.cumsum(steps, axis=-2)], axis=-2)
+        return _kernel.place(steps, self.geometry.base_mm)
 
 
 def fit_euler_spiral(angles: pd.DataFrame, geometry: Geometry, order: int = 2) -> EulerSpiralModel:
@@ -214,8 +219,13 @@ def fit_euler_spiral(angles: pd.DataFrame, geometry: Geometry, order: int = 2) -
 MODEL_NAMES = ("eb_cc", "linear_cc", "euler_spiral", "dak_m1", "dak_m2")
 
 
-def fit_all(angles: pd.DataFrame, geometry: Geometry) -> dict[str, object]:
+def fit_all(angles: pd.DataFrame, geometry: Geometry, dak_models: dict[str, DAKModel] | None = None) -> dict[str, object]:
     """Every model of the comparison, each fitted on the angle data only.
+
+    Parameters
+    ----------
+    dak_models
+        The DAK models already fitted on ``angles`` (``{"M1": ..., "M2": ...}``); fitted here if None.
 
     Returns
     -------
@@ -223,14 +233,13 @@ def fit_all(angles: pd.DataFrame, geometry: Geometry) -> dict[str, object]:
         ``{"eb_cc", "linear_cc", "euler_spiral", "dak_m1", "dak_m2"}`` to fitted models, each with
         ``angles(p)`` and ``shape(p)``.
     """
-    from dak.regression import fit
-
+    if dak_models is None:
+        dak_models = {name: fit(angles, order, geometry) for name, order in MODEL_ORDERS.items()}
     return {
         "eb_cc": fit_constant_curvature(angles, geometry, quadratic=True),
         "linear_cc": fit_constant_curvature(angles, geometry, quadratic=False),
         "euler_spiral": fit_euler_spiral(angles, geometry),
-        "dak_m1": fit(angles, order=1, geometry=geometry),
-        "dak_m2": fit(angles, order=2, geometry=geometry),
+        **{f"dak_{name.lower()}": model for name, model in dak_models.items()},
     }
 
 
@@ -250,8 +259,6 @@ def compare_on_validation(models: dict[str, object], validation: pd.DataFrame) -
         ``model, pressure_bar, MRE_x, MRE_y, MAE_x, MAE_y, mean_euclid_mm, max_euclid_mm,
         tip_error_mm, n_params``.
     """
-    from dak.metrics import joint_error_summary, validation_summary, validation_table
-
     frames = []
     for name, model in models.items():
         table = validation_table(model, validation)
@@ -278,3 +285,24 @@ def compare_on_angles(models: dict[str, object], angles: pd.DataFrame) -> pd.Dat
             rows.append({"model": name, "angle": f"phi{j}", "rmse_deg": float(np.sqrt(np.mean(err**2))),
                          "max_abs_deg": float(np.max(np.abs(err)))})
     return pd.DataFrame(rows)
+
+
+def overall_comparison(comparison: pd.DataFrame) -> pd.DataFrame:
+    """Each model's errors averaged over the validation pressures, best first (the verdict of Section 4.3).
+
+    Parameters
+    ----------
+    comparison
+        Output of :func:`compare_on_validation`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Indexed by model: ``n_params, mean_euclid_mm, worst_joint_mm, mean_tip_error_mm, MRE_x, MRE_y,
+        MAE_x, MAE_y``, sorted by ``mean_euclid_mm``.
+    """
+    return (comparison.groupby("model", sort=False)
+            .agg(n_params=("n_params", "first"), mean_euclid_mm=("mean_euclid_mm", "mean"),
+                 worst_joint_mm=("max_euclid_mm", "max"), mean_tip_error_mm=("tip_error_mm", "mean"),
+                 MRE_x=("MRE_x", "mean"), MRE_y=("MRE_y", "mean"), MAE_x=("MAE_x", "mean"), MAE_y=("MAE_y", "mean"))
+            .sort_values("mean_euclid_mm"))

@@ -1,4 +1,4 @@
-"""Command-line interface: ``dak fit``, ``dak shape`` and ``dak report`` (also ``python -m dak``).
+"""Command-line interface: ``dak fit``, ``dak shape`` and ``dak report`` (also ``python -m dak``; ``python -m dak.report`` is ``dak report``).
 
 Every malformed input ends with one line on standard error naming the file and,
 where it applies, the row and column, a non-zero exit code, no traceback and no
@@ -8,10 +8,11 @@ output file left behind.
 from __future__ import annotations
 
 import argparse
-import csv
 import sys
 from pathlib import Path
 from typing import Sequence
+
+from dak.core.exceptions import DataError, UsageError
 
 EXIT_BAD_INPUT = 2
 EXIT_FAILURE = 1
@@ -34,7 +35,10 @@ REPORT_EXAMPLE = """example:
              --validation data/examples/validation.csv --out my_report
 
 runs the notebook sequence on these data and writes my_report/tables, my_report/figures,
-my_report/html and my_report/index.html, as `make report` does for the paper."""
+my_report/html and my_report/index.html, printing one line per notebook with its time.
+Without arguments it is `make report`: the paper's data into reports/. When the files are
+the paper's own (recognised by their checksums), the report compares with the paper too.
+`python -m dak.report` takes the same flags."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -71,13 +75,15 @@ def _parser() -> argparse.ArgumentParser:
     shape.add_argument("--pressure", type=float, nargs="+", required=True, metavar="P", help="pressures in bar")
     shape.add_argument("--extrapolate", action="store_true", help="allow pressures outside the calibrated range")
 
-    report = sub.add_parser("report", help="run the notebook sequence on your data", epilog=REPORT_EXAMPLE,
-                            formatter_class=argparse.RawDescriptionHelpFormatter)
-    report.add_argument("--angles", type=Path, required=True, metavar="ANGLES.csv")
-    report.add_argument("--geometry", type=Path, required=True, metavar="GEOMETRY.json")
+    report = sub.add_parser("report", help="run the notebook sequence on your data (default: the paper's)",
+                            epilog=REPORT_EXAMPLE, formatter_class=argparse.RawDescriptionHelpFormatter)
+    report.add_argument("--angles", type=Path, metavar="ANGLES.csv", help="measured angles (default: Table 2)")
+    report.add_argument("--geometry", type=Path, metavar="GEOMETRY.json", help="geometry (default: the paper's finger)")
     report.add_argument("--validation", type=Path, metavar="VALIDATION.csv",
-                        help="measured markers: pressure_bar, joint, x_mm, y_mm (optional)")
-    report.add_argument("--out", type=Path, required=True, metavar="DIR")
+                        help="measured markers: pressure_bar, joint, x_mm, y_mm (default: Tables 4-7 with the "
+                             "paper's angles and geometry, none otherwise)")
+    report.add_argument("--out", type=Path, default=None, metavar="DIR", help="report folder (default: reports/)")
+    report.add_argument("--jobs", type=int, default=1, metavar="N", help="notebooks executed at once (default 1)")
     return parser
 
 
@@ -88,30 +94,30 @@ def _version() -> str:
 
 
 def _fit(args: argparse.Namespace) -> int:
-    from dak.data import load_angles
-    from dak.geometry import load_geometry
-    from dak.modelfile import file_sha256, save_model
-    from dak.regression import fit
+    from dak.core.modelfile import save_model
+    from dak.io.inputs import file_sha256, load_angles, load_geometry
+    from dak.stats.regression import fit
 
     geometry = load_geometry(args.geometry)
     angles = load_angles(args.angles, n_chambers=geometry.n_chambers)
     if args.order == "auto":
-        from dak.selection import selected_orders
+        from dak.stats.selection import fit_orders, selected_model
 
-        order: int | list[int] = selected_orders(angles)
+        model = selected_model(fit_orders(angles, geometry))
         how = "auto (nested F-tests, orders 1-3, alpha 0.05)"
     else:
         try:
             order = int(args.order)
         except ValueError:
-            raise _Usage(f"--order must be a whole number or 'auto', not {args.order!r}") from None
+            raise UsageError(f"--order must be a whole number or 'auto', not {args.order!r}") from None
         if not 0 <= order <= 6:
-            raise _Usage(f"--order must be between 0 and 6, not {order}")
+            raise UsageError(f"--order must be between 0 and 6, not {order}")
+        model = fit(angles, order=order, geometry=geometry)
         how = str(order)
-    model = fit(angles, order=order, geometry=geometry)
     source = {
         "angles_file": args.angles.name,
         "angles_sha256": file_sha256(args.angles),
+        "angles_pressure_unit": angles.attrs["pressure_unit"],
         "geometry_file": args.geometry.name,
         "geometry_sha256": file_sha256(args.geometry),
         "n_observations": int(len(angles)),
@@ -123,77 +129,66 @@ def _fit(args: argparse.Namespace) -> int:
 
 
 def _shape(args: argparse.Namespace) -> int:
+    import warnings
+
     import numpy as np
 
-    from dak.kinematics import relative_angles
-    from dak.modelfile import load_model
+    from dak.core.modelfile import load_model
+    from dak.io.outputs import shape_table
 
     model = load_model(args.model)
     pressures = np.asarray(args.pressure, dtype=float)
     if np.isnan(pressures).any():
-        raise _Usage("--pressure: NaN is not a pressure")
+        raise UsageError("--pressure: NaN is not a pressure")
     low, high = model.pressure_range_bar
     outside = pressures[(pressures < low) | (pressures > high)]
     if outside.size and not args.extrapolate:
-        raise _Usage(f"--pressure {outside[0]:g} bar is outside the calibrated range {low:g}-{high:g} bar "
-                     f"(use --extrapolate to evaluate it anyway)")
+        raise UsageError(f"--pressure {outside[0]:g} bar is outside the calibrated range {low:g}-{high:g} bar "
+                         f"(use --extrapolate to evaluate it anyway)")
     if outside.size:
         print(f"dak shape: warning: {outside[0]:g} bar is outside the calibrated range {low:g}-{high:g} bar; "
               "extrapolating", file=sys.stderr)
-    import warnings
-
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # reported above
-        phi = model.angles(pressures)
-        joints = model.shape(pressures)
-    q = relative_angles(phi)
-    writer = csv.writer(sys.stdout, lineterminator="\n")
-    writer.writerow(["pressure_bar", "joint", "x_mm", "y_mm", "phi_deg", "q_deg"])
-    for k, p in enumerate(pressures):
-        for i in range(model.n_chambers + 1):
-            x, y = joints[k, i]
-            angle = "" if i == 0 else repr(float(phi[k, i - 1]))
-            rel = "" if i == 0 else repr(float(q[k, i - 1]))
-            writer.writerow([repr(float(p)), i, repr(float(x)), repr(float(y)), angle, rel])
+        table = shape_table(model, pressures, extrapolate=True)
+    table.to_csv(sys.stdout, index=False, lineterminator="\n")
     return 0
 
 
 def _report(args: argparse.Namespace) -> int:
     import shutil
 
-    from dak.data import load_inputs
+    from dak.io.config import REPORTS_DIR
+    from dak.io.inputs import load_inputs
     from dak.report import build
 
+    if args.jobs < 1:
+        raise UsageError(f"--jobs must be at least 1, not {args.jobs}")
     # check every input before starting any kernel, so bad input fails fast and cleanly
     load_inputs(args.angles, args.geometry, args.validation)
-    params = {"angles_path": str(args.angles.resolve()), "geometry_path": str(args.geometry.resolve())}
-    if args.validation is not None:
-        params["validation_path"] = str(args.validation.resolve())
-    out = args.out.resolve()
+    params = {}
+    for key, value in (("angles_path", args.angles), ("geometry_path", args.geometry),
+                       ("validation_path", args.validation)):
+        if value is not None:
+            params[key] = str(value.resolve())
+    out = (args.out if args.out is not None else REPORTS_DIR).resolve()
     created = not out.exists()
     try:
-        build(out, params, log=lambda msg: print(f"dak report: {msg}", file=sys.stderr))
+        build(out, params, log=lambda line: print(line, file=sys.stderr), jobs=args.jobs)
     except BaseException:
         if created and out.exists():
             shutil.rmtree(out)  # nothing half-written is left behind
         raise
-    print(f"dak report: wrote {out}", file=sys.stderr)
     return 0
 
 
-class _Usage(Exception):
-    """A bad command-line value (exit code 2)."""
-
-
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of ``dak`` and ``python -m dak``; returns the exit code."""
-    from dak.errors import DataError
-
+    """Entry point of ``dak``, ``python -m dak`` and ``python -m dak.report``; returns the exit code."""
     args = _parser().parse_args(argv)
     handler = {"fit": _fit, "shape": _shape, "report": _report}[args.command]
     try:
         return handler(args)
-    except (DataError, _Usage) as exc:
+    except (DataError, UsageError) as exc:
         print(f"dak {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except BrokenPipeError:  # e.g. `dak shape ... | head`: the reader left, which is not an error of ours

@@ -26,12 +26,17 @@ from __future__ import annotations
 import bisect
 import math
 from dataclasses import dataclass
-from typing import Literal, Sequence
+from typing import TYPE_CHECKING, Literal, Mapping, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from dak.model import DAKModel
+from dak.core import _kernel
+from dak.core.exceptions import OpeningError
+from dak.core.model import DAKModel
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 Kind = Literal["tip", "narrowest"]
 
@@ -42,9 +47,7 @@ Kind = Literal["tip", "narrowest"]
 DEFAULT_BASE_GAP_MM = 100.0
 _TABLE_SIZE = 2049
 
-
-class OpeningError(ValueError):
-    """A target opening that the gripper cannot reach in its calibrated pressure range."""
+__all__ = ["DEFAULT_BASE_GAP_MM", "Finger", "Gripper", "Opening", "OpeningError", "opposed_pair"]
 
 
 @dataclass(frozen=True)
@@ -80,7 +83,7 @@ def opposed_pair(base_gap_mm: float = DEFAULT_BASE_GAP_MM) -> tuple[Finger, Fing
 
 
 class Gripper:
-    """A gripper of identical fingers, each following one :class:`~dak.model.DAKModel`.
+    """A gripper of identical fingers, each following one :class:`~dak.core.model.DAKModel`.
 
     Parameters
     ----------
@@ -119,8 +122,7 @@ class Gripper:
         self._dR = tuple(float(v) for v in dR.ravel())
         dB = self._B[0] - self._B[1]
         self._dB = (float(dB[0]), float(dB[1]))
-        self._rows = tuple((tuple(float(c) for c in model.coefficient_array[j, ::-1]), float(model.geometry.lengths_mm[j]))
-                           for j in range(model.n_chambers))
+        self._tip_scalar = model.kernel.tip_scalar
 
     # -- geometry ----------------------------------------------------------------------------
     def finger_surfaces(self, p: ArrayLike) -> np.ndarray:
@@ -204,22 +206,7 @@ class Gripper:
 
     def _tip_gap_and_slope(self, p: float) -> tuple[float, float]:
         """Fingertip gap and its derivative d gap / d p, in plain Python (the control-loop path)."""
-        u = v = du = dv = 0.0
-        deg = math.pi / 180.0
-        phi_r = dphi_r = 0.0
-        for coefs, length in self._rows:
-            phi = 0.0
-            dphi = 0.0
-            for c in coefs:  # value and derivative by Horner's scheme
-                dphi = dphi * p + phi
-                phi = phi * p + c
-            phi_r = phi * deg
-            dphi_r = dphi * deg
-            c_, s_ = math.cos(phi_r), math.sin(phi_r)
-            u += length * c_
-            v += length * s_
-            du -= length * s_ * dphi_r
-            dv += length * c_ * dphi_r
+        u, v, du, dv, phi_r, dphi_r = self._tip_scalar(p)
         t = self.pad_thickness_mm
         if t:
             c_, s_ = math.cos(phi_r), math.sin(phi_r)
@@ -292,28 +279,13 @@ class Gripper:
         return p
 
     def _tip_gap_and_slope_array(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        coef = self.model.coefficient_array
-        deg = math.pi / 180.0
-        P = p[:, None]
-        phi = np.zeros((p.size, coef.shape[0]))
-        dphi = np.zeros_like(phi)
-        for k in range(coef.shape[1] - 1, -1, -1):
-            dphi = dphi * P + phi
-            phi = phi * P + coef[:, k]
-        phi *= deg
-        dphi *= deg
-        L = self.model.geometry.lengths_array()
-        c, s = np.cos(phi), np.sin(phi)
-        u = (L * c).sum(axis=1)
-        v = (L * s).sum(axis=1)
-        du = -(L * s * dphi).sum(axis=1)
-        dv = (L * c * dphi).sum(axis=1)
+        u, v, du, dv, c_last, s_last, dphi_last = self.model.kernel.tip_array(p)
         t = self.pad_thickness_mm
         if t:
-            u = u - t * s[:, -1]
-            v = v + t * c[:, -1]
-            du = du - t * c[:, -1] * dphi[:, -1]
-            dv = dv - t * s[:, -1] * dphi[:, -1]
+            u = u - t * s_last
+            v = v + t * c_last
+            du = du - t * c_last * dphi_last
+            dv = dv - t * s_last * dphi_last
         r00, r01, r10, r11 = self._dR
         gx = self._dB[0] + r00 * u + r01 * v
         gy = self._dB[1] + r10 * u + r11 * v
@@ -344,7 +316,7 @@ class Gripper:
         """Opening with a (1 - alpha) band from the angle-fit uncertainty (delta method).
 
         Both fingers follow the same model, so a model error moves them alike (fully correlated
-        between fingers); the seven angles' errors are independent (as in :mod:`dak.uncertainty`).
+        between fingers); the angles' errors are independent (as in :mod:`dak.stats.uncertainty`).
         The band covers the angle-fit uncertainty only, not the validation error (notebook 05).
 
         Returns
@@ -353,7 +325,7 @@ class Gripper:
         """
         from scipy import stats
 
-        from dak.uncertainty import angle_prediction_sd
+        from dak.stats.uncertainty import angle_prediction_sd
 
         pressures = np.atleast_1d(np.asarray(p, dtype=float))
         z = stats.norm.ppf(1 - alpha / 2)
@@ -372,9 +344,7 @@ class Gripper:
         return (width_a.reshape(shape), (width_a - z * sd_a).reshape(shape), (width_a + z * sd_a).reshape(shape))
 
     def _width_from_angles(self, phi_deg: np.ndarray, kind: Kind) -> float:
-        from dak.kinematics import joint_positions
-
-        joints = joint_positions(phi_deg, self.model.geometry.lengths_array(), (0.0, 0.0))
+        joints = _kernel.chain(np.deg2rad(phi_deg), self.model.kernel.lengths, (0.0, 0.0))
         seg = np.stack([joints[:-1], joints[1:]], axis=-2)
         if self.pad_thickness_mm:
             r = np.deg2rad(phi_deg)
@@ -384,6 +354,109 @@ class Gripper:
             return float(np.linalg.norm(world[0, -1, 1] - world[1, -1, 1]))
         F = len(self.fingers)
         return float(min(_polyline_distance(world[a], world[b]) for a in range(F) for b in range(a + 1, F)))
+
+
+    # -- tables --------------------------------------------------------------------------------
+    def opening_table(self, pressures_bar: ArrayLike) -> "pd.DataFrame":
+        """Fingertip and narrowest gap at each pressure, with the tip gap's 95 % band when the model has fits.
+
+        Returns
+        -------
+        pandas.DataFrame
+            ``pressure_bar, tip_gap_mm, narrowest_gap_mm[, tip_gap_lower_mm, tip_gap_upper_mm]``.
+        """
+        import pandas as pd
+
+        grid = np.asarray(pressures_bar, dtype=float)
+        opening = self.opening(grid)
+        table = pd.DataFrame({"pressure_bar": grid, "tip_gap_mm": opening.tip_gap_mm,
+                              "narrowest_gap_mm": opening.narrowest_gap_mm})
+        if self.model.fits is not None:
+            _, table["tip_gap_lower_mm"], table["tip_gap_upper_mm"] = self.opening_band(grid)
+        return table
+
+    def size_recognition(self, contact_pressures_bar: ArrayLike) -> "pd.DataFrame":
+        """Object size read off the contact pressure (:meth:`object_size_at_contact`), with its 95 % band.
+
+        Returns
+        -------
+        pandas.DataFrame
+            ``contact_pressure_bar, object_size_mm[, size_lower_mm, size_upper_mm]``.
+        """
+        import pandas as pd
+
+        pressures = np.asarray(contact_pressures_bar, dtype=float)
+        table = pd.DataFrame({"contact_pressure_bar": pressures, "object_size_mm": self.object_size_at_contact(pressures)})
+        if self.model.fits is not None:
+            _, table["size_lower_mm"], table["size_upper_mm"] = self.opening_band(pressures, kind="narrowest")
+        return table
+
+    def grasp_plan(self, objects: Mapping[str, float], clearance_mm: float = 10.0, n_grid: int = 2001) -> "pd.DataFrame":
+        """Approach and contact pressures for objects of known size, with the contact pressure's 95 % range.
+
+        The plan pre-shapes the gripper to the object's size plus ``clearance_mm`` while approaching
+        (approach pressure), then raises the pressure until the free fingertip gap equals the size
+        (contact pressure). The range of the contact pressure is where the edges of the opening's
+        95 % band (:meth:`opening_band`) cross the size; it works whether the opening falls or rises
+        with pressure, and is NaN where a band edge never reaches the size in the calibrated range.
+
+        Parameters
+        ----------
+        objects
+            Object name to size (mm) across the fingers.
+        clearance_mm
+            Extra opening while approaching.
+        n_grid
+            Pressures on which the band is evaluated.
+
+        Returns
+        -------
+        pandas.DataFrame
+            ``object, size_mm, approach_pressure_bar, contact_pressure_bar[, contact_pressure_low_bar,
+            contact_pressure_high_bar]``, one row per reachable object. Objects the gripper cannot hold
+            are left out and listed, with the reason, in ``plan.attrs["unreachable"]``.
+        """
+        import pandas as pd
+
+        low, high = self.model.pressure_range_bar
+        edges = None
+        if self.model.fits is not None:
+            p_band = np.linspace(low, high, n_grid)
+            _, w_lo, w_hi = self.opening_band(p_band)
+            edges = [_monotone_inverse(w, p_band) for w in (w_lo, w_hi)]
+        rows, unreachable = [], {}
+        for name, size in objects.items():
+            try:
+                approach = self.pressure_for_opening(float(size) + clearance_mm)
+                contact = self.pressure_for_opening(float(size))
+            except OpeningError as exc:
+                unreachable[name] = str(exc)
+                continue
+            row = {"object": name, "size_mm": size, "approach_pressure_bar": approach, "contact_pressure_bar": contact}
+            if edges is not None:
+                crossing = [edge(float(size)) for edge in edges]
+                row["contact_pressure_low_bar"] = float(np.min(crossing))
+                row["contact_pressure_high_bar"] = float(np.max(crossing))
+            rows.append(row)
+        plan = pd.DataFrame(rows)
+        plan.attrs["unreachable"] = unreachable
+        return plan
+
+
+def _monotone_inverse(width: np.ndarray, pressure: np.ndarray):
+    """The inverse of a strictly monotone opening curve, by linear interpolation; NaN outside its range."""
+    diffs = np.diff(width)
+    if not (np.all(diffs < 0) or np.all(diffs > 0)):
+        raise OpeningError("the opening band is not monotone over the calibrated range, so a width does not fix one pressure")
+    order = slice(None) if diffs[0] > 0 else slice(None, None, -1)
+    w, p = width[order], pressure[order]
+
+    def invert(target: float) -> float:
+        if not w[0] <= target <= w[-1]:
+            return float("nan")
+        return float(np.interp(target, w, p))
+
+    return invert
 
 
 @dataclass(frozen=True)

@@ -1,32 +1,61 @@
-"""Execute the notebook sequence in fresh kernels and render the report (``make report``).
+"""Execute the notebook sequence in fresh kernels and render the report (``make report``, ``dak report``).
 
 Usage::
 
-    python -m dak.report [--out DIR] [--angles CSV] [--geometry JSON] [--validation CSV]
+    python -m dak.report [--out DIR] [--angles CSV] [--geometry JSON] [--validation CSV] [--jobs N]
 
-Each notebook in ``notebooks/`` whose name starts with two digits is executed
-top to bottom by papermill in a new ``python3`` kernel, with the values of the
-cell tagged ``parameters`` overridden, so that the same notebooks can run on
-other data or write to another folder. Tables and figures are
-written by the notebooks themselves; this module writes ``html/`` and
-``index.html``.
+is the same program as ``dak report`` (one parser, :func:`dak.cli.main`). Each notebook in
+``notebooks/`` whose name starts with two digits is executed top to bottom by papermill in a
+new ``python3`` kernel, with the values of the cell tagged ``parameters`` overridden, so that
+the same notebooks can run on other data or write to another folder. The notebooks are
+independent of each other (each reads the inputs and writes its own tables and figures), so
+``--jobs`` runs several at once. This module writes ``html/`` and ``index.html``.
 """
 
 from __future__ import annotations
 
-import argparse
 import html
 import os
 import re
 import shutil
 import sys
+import tempfile
+import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any, Callable, Iterable
 
-from dak.paths import NOTEBOOKS_DIR, REPORTS_DIR, output_dirs
+from dak.io.config import HEADLESS_ENV, NOTEBOOKS_DIR, REPORTS_DIR
+from dak.io.outputs import output_dirs, write_text
 
 KERNEL_NAME = "python3"
 CELL_TIMEOUT_S = 600
+
+
+def quiet_kernel_manager(stderr: Any = None) -> type:
+    """nbclient's kernel manager with CurveZMQ transport encryption, and the kernel's stderr sent to ``stderr``.
+
+    Without encryption every kernel warns "Kernel is running over TCP without encryption"; the
+    warning names the two remedies, IPC transport or manager-provisioned CurveZMQ keys. This takes
+    the second (``transport_encryption="auto"``: keys whenever the kernelspec declares support, as
+    ipykernel's does), so the kernels stay on loopback TCP, encrypted. ``stderr`` (a file) receives
+    the kernel's own log lines (e.g. its note on the interrupt that precedes every shutdown), so
+    that a build prints one line per notebook; :func:`execute_notebook` shows them if the notebook fails.
+    """
+    from jupyter_client import AsyncKernelManager
+    from traitlets import default
+
+    class QuietKernelManager(AsyncKernelManager):
+        @default("transport_encryption")
+        def _default_transport_encryption(self) -> str:
+            return "auto"
+
+        async def start_kernel(self, **kw: Any) -> None:
+            if stderr is not None:
+                kw.setdefault("stderr", stderr)
+            await super().start_kernel(**kw)
+
+    return QuietKernelManager
 
 
 def notebook_paths(folder: Path = NOTEBOOKS_DIR) -> list[Path]:
@@ -39,7 +68,8 @@ def execute_notebook(path: Path, parameters: dict[str, Any] | None = None, timeo
 
     ``parameters`` override the cell tagged ``parameters`` (papermill injects a cell after it);
     names the notebook does not declare are not injected. The kernel runs with
-    ``DAK_HEADLESS=1`` (no live widgets; see :func:`dak.explorer.is_headless`).
+    ``DAK_HEADLESS=1`` (no live widgets; see :func:`dak.io.config.is_headless`) and talks to
+    this process over CurveZMQ-encrypted sockets (:func:`quiet_kernel_manager`).
 
     Returns
     -------
@@ -52,18 +82,27 @@ def execute_notebook(path: Path, parameters: dict[str, Any] | None = None, timeo
     nb = nbformat.read(path, as_version=4)
     declared = _declared_parameters(nb)
     given = {k: v for k, v in (parameters or {}).items() if k in declared}
-    previous = os.environ.get("DAK_HEADLESS")
-    os.environ["DAK_HEADLESS"] = "1"  # inherited by the kernel papermill starts
+    previous = os.environ.get(HEADLESS_ENV)
+    os.environ[HEADLESS_ENV] = "1"  # inherited by the kernel papermill starts
+    kernel_log = tempfile.TemporaryFile(mode="w+", encoding="utf-8")
     try:
         executed = papermill.execute_notebook(
             nb, None, parameters=given, kernel_name=KERNEL_NAME, cwd=str(path.parent), progress_bar=False,
             request_save_on_cell_execute=False, execution_timeout=timeout, record_timing=False,
+            kernel_manager_class=quiet_kernel_manager(kernel_log),
         )
+    except Exception as exc:
+        kernel_log.seek(0)
+        tail = kernel_log.read().strip()[-2000:]
+        if tail:
+            exc.add_note(f"kernel log:\n{tail}")
+        raise
     finally:
+        kernel_log.close()
         if previous is None:
-            os.environ.pop("DAK_HEADLESS", None)
+            os.environ.pop(HEADLESS_ENV, None)
         else:
-            os.environ["DAK_HEADLESS"] = previous
+            os.environ[HEADLESS_ENV] = previous
     for cell in executed.cells:  # papermill gives its injected cell a random id; the HTML must not change
         if "injected-parameters" in cell.get("metadata", {}).get("tags", []):
             cell.id = "injected-parameters"
@@ -99,7 +138,7 @@ def render_html(nb: Any, destination: Path) -> None:
     body, _ = exporter.from_notebook_node(nb)
     # links between notebooks (``02-regression.ipynb``) point to their HTML renderings in a report
     body = re.sub(r'href="(\d\d-[\w.-]+)\.ipynb(#[^"]*)?"', r'href="\1.html\2"', body)
-    _write_text(destination, body)
+    write_text(destination, body)
 
 
 def install_mathjax(html_dir: Path) -> Path:
@@ -139,21 +178,28 @@ def write_index(entries: Iterable[tuple[str, str]], destination: Path) -> None:
 </body>
 </html>
 """
-    _write_text(destination, page)
+    write_text(destination, page)
 
 
-def _write_text(destination: Path, text: str) -> None:
-    destination.parent.mkdir(parents=True, exist_ok=True)
-    tmp = destination.with_name(destination.name + ".tmp")
-    tmp.write_text(text, encoding="utf-8")
-    tmp.replace(destination)
+def _run_one(path: Path, params: dict[str, Any], html_dir: Path) -> tuple[str, float]:
+    """Execute one notebook and write its HTML; return its title and the seconds it took."""
+    start = time.perf_counter()
+    try:
+        nb = execute_notebook(path, params)
+    except Exception as exc:
+        ename, evalue = getattr(exc, "ename", type(exc).__name__), getattr(exc, "evalue", str(exc))
+        notes = "".join(f"\n{note}" for note in getattr(exc, "__notes__", []))
+        raise RuntimeError(f"{path.name} failed: {ename}: {evalue}{notes}") from None
+    render_html(nb, html_dir / (path.stem + ".html"))
+    return _title(nb, path.stem), time.perf_counter() - start
 
 
 def build(
     out_dir: Path = REPORTS_DIR,
     parameters: dict[str, Any] | None = None,
     notebooks: list[Path] | None = None,
-    log=print,
+    log: Callable[[str], None] = print,
+    jobs: int = 1,
 ) -> list[Path]:
     """Execute every notebook and write ``out_dir/{tables,figures,html}`` and ``out_dir/index.html``.
 
@@ -163,11 +209,15 @@ def build(
         Report folder; the notebooks receive it as ``reports_dir``.
     parameters
         Further notebook parameters (``angles_path``, ``geometry_path``, ``validation_path``).
+    log
+        Called with one line per notebook: its name and the seconds it took.
+    jobs
+        Notebooks executed at once, each in its own process and kernel.
 
     Returns
     -------
     list of Path
-        The HTML files written.
+        The HTML files written, in pipeline order.
     """
     out_dir = Path(out_dir).resolve()
     dirs = output_dirs(out_dir)
@@ -175,40 +225,27 @@ def build(
     if out_dir != REPORTS_DIR.resolve():  # the default needs no injection, so no local path enters the HTML
         params["reports_dir"] = str(out_dir)
     install_mathjax(dirs["html"])
-    written, entries = [], []
-    for path in notebooks if notebooks is not None else notebook_paths():
-        log(f"executing {path.name} ...")
-        try:
-            nb = execute_notebook(path, params)
-        except Exception as exc:
-            ename, evalue = getattr(exc, "ename", type(exc).__name__), getattr(exc, "evalue", str(exc))
-            raise RuntimeError(f"{path.name} failed: {ename}: {evalue}") from None
-        target = dirs["html"] / (path.stem + ".html")
-        render_html(nb, target)
-        written.append(target)
-        entries.append((f"html/{target.name}", _title(nb, path.stem)))
-    write_index(entries, out_dir / "index.html")
-    log(f"wrote {out_dir / 'index.html'}")
-    return written
+    paths = notebook_paths() if notebooks is None else list(notebooks)
+    titles: dict[Path, str] = {}
+    if jobs > 1:
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            futures = {path: pool.submit(_run_one, path, params, dirs["html"]) for path in paths}
+            for path, future in futures.items():  # pipeline order; the first failure stops the build
+                titles[path], seconds = future.result()
+                log(f"{path.name:28s} {seconds:6.1f} s")
+    else:
+        for path in paths:
+            titles[path], seconds = _run_one(path, params, dirs["html"])
+            log(f"{path.name:28s} {seconds:6.1f} s")
+    write_index([(f"html/{p.stem}.html", titles[p]) for p in paths], out_dir / "index.html")
+    return [dirs["html"] / (p.stem + ".html") for p in paths]
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m dak.report", description=__doc__.split("\n\n")[0])
-    parser.add_argument("--out", type=Path, default=REPORTS_DIR, help="report folder (default: reports/)")
-    parser.add_argument("--angles", type=Path, help="angle CSV (default: the paper's Table 2)")
-    parser.add_argument("--geometry", type=Path, help="geometry JSON (default: the paper's finger)")
-    parser.add_argument("--validation", type=Path, help="marker CSV (default: Tables 4-7)")
-    args = parser.parse_args(argv)
-    params = {}
-    for key, value in (("angles_path", args.angles), ("geometry_path", args.geometry), ("validation_path", args.validation)):
-        if value is not None:
-            params[key] = str(value.resolve())
-    try:
-        build(args.out, params)
-    except Exception as exc:  # noqa: BLE001 - one clear line, no traceback
-        print(f"dak report: {exc}", file=sys.stderr)
-        return 1
-    return 0
+    """``python -m dak.report [flags]``: the same program, flags and exit codes as ``dak report``."""
+    from dak.cli import main as cli_main
+
+    return cli_main(["report", *(sys.argv[1:] if argv is None else argv)])
 
 
 if __name__ == "__main__":

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from dak.geometry import Geometry
+from dak.core.geometry import Geometry
 
 
 def default_coefficients(n_chambers: int) -> np.ndarray:

@@ -23,13 +23,19 @@ def validation():
 
 
 @pytest.fixture(scope="session")
-def model_m2(angles, geometry):
-    return dak.fit(angles, order=2, geometry=geometry)
+def models(angles, geometry):
+    """The paper's M1 and M2, fitted once for the session."""
+    return dak.fit_models(angles, geometry)
 
 
 @pytest.fixture(scope="session")
-def table3(angles):
-    return dak.coefficient_table(angles)
+def model_m2(models):
+    return models["M2"]
+
+
+@pytest.fixture(scope="session")
+def table3(models):
+    return dak.coefficient_table(models)
 
 
 @pytest.fixture(scope="session")

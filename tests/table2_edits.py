@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from dak.paths import ANGLES_CSV
+from dak.io.config import ANGLES_CSV
 
 TABLE2 = ANGLES_CSV.read_text().splitlines()
 

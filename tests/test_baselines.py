@@ -18,7 +18,7 @@ from dak.baselines import (
     fit_constant_curvature,
     fit_euler_spiral,
 )
-from dak.kinematics import joint_positions
+from dak.core.kinematics import joint_positions
 
 
 @settings(max_examples=100, deadline=None)
@@ -135,7 +135,7 @@ def test_constant_curvature_is_worse_than_dak_at_every_validation_pressure(table
 @pytest.mark.slow
 def test_report_table_is_reproduced_from_the_api(tmp_path, table):
     from dak.report import execute_notebook
-    from dak.paths import NOTEBOOKS_DIR
+    from dak.io.config import NOTEBOOKS_DIR
 
     execute_notebook(NOTEBOOKS_DIR / "06-baselines.ipynb", {"reports_dir": str(tmp_path)})
     written = pd.read_csv(tmp_path / "tables" / "baselines.csv")

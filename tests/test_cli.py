@@ -14,8 +14,8 @@ import pytest
 from scipy import stats
 
 import dak
-from dak.modelfile import SCHEMA_VERSION, load_model, save_model
-from dak.paths import DATA_DIR, NOTEBOOKS_DIR
+from dak.core.modelfile import SCHEMA_VERSION, load_model, save_model
+from dak.io.config import DATA_DIR, NOTEBOOKS_DIR
 from dak.synthetic import default_coefficients, make_angles, make_geometry
 from table2_edits import TABLE2, replace_cell, write_lines
 

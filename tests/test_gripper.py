@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 import dak
 from dak.gripper import Finger, Gripper, OpeningError, opposed_pair
-from dak.model import ExtrapolationWarning
+from dak.core.exceptions import ExtrapolationWarning
 from dak.synthetic import make_geometry
 
 

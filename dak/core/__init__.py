@@ -1,0 +1,18 @@
+"""The DAK model itself: geometry, the Eq. 4-7 kernel, :class:`DAKModel`, the model file, exceptions.
+
+Imports numpy and the standard library only: this is what a control loop loads
+(``dak.load_model(path).shape(p)``). Every other part of ``dak`` may import it; it imports
+nothing else of ``dak``.
+"""
+
+from dak.core.exceptions import DataError, ExtrapolationWarning, OpeningError, UsageError
+from dak.core.geometry import Geometry, geometry_from_dict
+from dak.core.kinematics import base_from_joints, joint_jacobian, joint_positions, relative_angles
+from dak.core.model import DAKModel
+from dak.core.modelfile import load_model, save_model
+
+__all__ = [
+    "DAKModel", "DataError", "ExtrapolationWarning", "Geometry", "OpeningError", "UsageError",
+    "base_from_joints", "geometry_from_dict", "joint_jacobian", "joint_positions", "load_model",
+    "relative_angles", "save_model",
+]

@@ -1,0 +1,68 @@
+"""Reading JSON and writing any file atomically: the two file operations every layer shares (stdlib only)."""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from contextlib import contextmanager
+from pathlib import Path
+from typing import IO, Any, Iterator
+
+from dak.core.exceptions import DataError
+
+
+def read_json(path: Path, what: str) -> Any:
+    """Parse a JSON file, turning a missing, empty or malformed file into one :class:`DataError`."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise DataError(f"cannot read {what} file ({exc.strerror or exc})", path) from None
+    if not text.strip():
+        raise DataError(f"the {what} file is empty", path)
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise DataError(f"invalid JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}", path) from None
+
+
+@contextmanager
+def atomic_write(path: str | Path, mode: str = "w") -> Iterator[IO[Any]]:
+    """Open a temporary file beside ``path``; rename it to ``path`` only when the block succeeds.
+
+    A failure inside the block (or a crash) leaves no partial ``path`` and no temporary file.
+    Text mode writes UTF-8 with Unix line endings.
+
+    Examples
+    --------
+    >>> with atomic_write(target) as stream:  # doctest: +SKIP
+    ...     stream.write(text)
+    """
+    path = Path(path)
+    folder = path.parent if str(path.parent) else Path(".")
+    handle, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        text = "b" not in mode
+        kwargs = {"encoding": "utf-8", "newline": ""} if text else {}
+        with os.fdopen(handle, mode, **kwargs) as stream:
+            yield stream
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+@contextmanager
+def atomic_path(path: str | Path) -> Iterator[Path]:
+    """Yield a temporary file name beside ``path``; rename it to ``path`` when the block succeeds.
+
+    For writers that choose their format from the file name (matplotlib, Pillow) and so cannot
+    write to the stream of :func:`atomic_write`. The temporary name keeps the suffix.
+    """
+    path = Path(path)
+    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
+    try:
+        yield tmp
+        tmp.replace(path)
+    finally:
+        tmp.unlink(missing_ok=True)

@@ -1,0 +1,18 @@
+"""Lazy attribute access for packages, so ``import dak`` stays light and ``dak.stats.uncertainty`` still works."""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any, Callable, Iterable
+
+
+def lazy_submodules(package: str, names: Iterable[str]) -> Callable[[str], Any]:
+    """A module ``__getattr__`` that imports ``package.<name>`` on first access, for each of ``names``."""
+    allowed = frozenset(names)
+
+    def __getattr__(name: str) -> Any:
+        if name in allowed:
+            return importlib.import_module(f"{package}.{name}")
+        raise AttributeError(f"module {package!r} has no attribute {name!r}")
+
+    return __getattr__

@@ -1,0 +1,97 @@
+"""The equivalent serial mechanism's geometry (Section 3.2, Figure 4).
+
+Needs only the standard library and numpy, so a saved model can be loaded in a
+control loop without pandas. Reading a geometry file is :func:`dak.io.inputs.load_geometry`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from dak.core.exceptions import DataError
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """Link lengths and base point of the equivalent mechanism.
+
+    Attributes
+    ----------
+    base_mm
+        Coordinates ``(x, y)`` of the base joint A0 in mm.
+    lengths_mm
+        Link lengths ``l1 .. lN`` in mm, one per chamber.
+    name
+        Free text.
+    extra
+        Any further keys of the geometry file (kept, never interpreted).
+    """
+
+    base_mm: tuple[float, float]
+    lengths_mm: tuple[float, ...]
+    name: str = ""
+    extra: dict[str, Any] = field(default_factory=dict, compare=False)
+
+    @property
+    def n_chambers(self) -> int:
+        """Number of links (= number of pneumatic chambers)."""
+        return len(self.lengths_mm)
+
+    @property
+    def total_length_mm(self) -> float:
+        """``l1 + ... + lN``."""
+        return float(sum(self.lengths_mm))
+
+    def lengths_array(self) -> np.ndarray:
+        """Link lengths as a float array of shape ``(N,)``."""
+        return np.asarray(self.lengths_mm, dtype=float)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON form read by :func:`dak.io.inputs.load_geometry`."""
+        out: dict[str, Any] = dict(self.extra)
+        out.update(
+            {"name": self.name, "base_mm": list(self.base_mm), "lengths_mm": list(self.lengths_mm)}
+        )
+        return out
+
+
+def geometry_from_dict(raw: Any, source: str | Path | None = None) -> Geometry:
+    """Validate a geometry mapping (``base_mm``, ``lengths_mm``) and build a :class:`Geometry`.
+
+    Raises
+    ------
+    DataError
+        If a key is missing, a value is not a finite number, or a length is not positive.
+    """
+    if not isinstance(raw, dict):
+        raise DataError("geometry must be a JSON object with 'base_mm' and 'lengths_mm'", source)
+    for key in ("base_mm", "lengths_mm"):
+        if key not in raw:
+            raise DataError(f"missing key '{key}'", source)
+    base = raw["base_mm"]
+    if not isinstance(base, list) or len(base) != 2 or not all(_is_number(v) for v in base):
+        raise DataError("'base_mm' must be a list of two finite numbers [x, y]", source)
+    lengths = raw["lengths_mm"]
+    if not isinstance(lengths, list) or len(lengths) == 0:
+        raise DataError("'lengths_mm' must be a non-empty list of link lengths", source)
+    for i, value in enumerate(lengths, start=1):
+        if not _is_number(value):
+            raise DataError(f"'lengths_mm' entry {i} ({value!r}) is not a finite number", source)
+        if value <= 0:
+            raise DataError(f"'lengths_mm' entry {i} ({value!r}) is not positive", source)
+    extra = {k: v for k, v in raw.items() if k not in ("base_mm", "lengths_mm", "name")}
+    return Geometry(
+        base_mm=(float(base[0]), float(base[1])),
+        lengths_mm=tuple(float(v) for v in lengths),
+        name=str(raw.get("name", "")),
+        extra=extra,
+    )
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)

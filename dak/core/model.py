@@ -1,0 +1,146 @@
+"""The DAK model: polynomial approximation functions (Eq. 4/5) plus the mechanism (Eq. 6/7).
+
+Numpy only at import time (pandas is imported lazily for the coefficient
+table), so a model can be evaluated inside a control loop. The formulas live in
+:mod:`dak.core._kernel`; this class validates pressures and holds the fit.
+"""
+
+from __future__ import annotations
+
+import warnings
+from typing import Any, Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from dak.core._kernel import Kernel, relative
+from dak.core.exceptions import ExtrapolationWarning
+from dak.core.geometry import Geometry
+
+class DAKModel:
+    """Data-driven approximation kinematic model of one planar bending actuator.
+
+    Parameters
+    ----------
+    coefficients
+        Array ``(N, K + 1)``: row j holds ``b_0j, b_1j, ..., b_Kj`` of
+        ``phi_j(P) = sum_k b_kj P**k`` (Eq. 4 for K = 1, Eq. 5 for K = 2), in degrees
+        and bar. Angles fitted with a lower order have trailing zeros.
+    geometry
+        Link lengths and base point of the equivalent mechanism.
+    pressure_range_bar
+        ``(low, high)``: the calibrated range, i.e. the pressures the fit saw.
+    orders
+        Polynomial order of each angle (defaults to K for all).
+    statistics
+        Optional per-angle fit statistics (``adj_r2``, ``S``, ...), kept for reports.
+    fits
+        Optional statsmodels results, one per angle (not needed to evaluate the model). A model
+        from :func:`dak.fit` carries them, so tables, intervals and figures never refit; a model
+        loaded from a file has none.
+    """
+
+    def __init__(
+        self,
+        coefficients: ArrayLike,
+        geometry: Geometry,
+        pressure_range_bar: tuple[float, float],
+        orders: Sequence[int] | None = None,
+        statistics: list[dict[str, Any]] | None = None,
+        fits: list[Any] | None = None,
+    ) -> None:
+        coef = np.array(coefficients, dtype=float, ndmin=2)
+        if coef.shape[0] != geometry.n_chambers:
+            raise ValueError(f"{coef.shape[0]} angle polynomials but {geometry.n_chambers} links in the geometry")
+        coef.setflags(write=False)
+        self._coef = coef
+        self.geometry = geometry
+        low, high = (float(v) for v in pressure_range_bar)
+        if not low <= high:
+            raise ValueError(f"invalid pressure range {pressure_range_bar}")
+        self.pressure_range_bar = (low, high)
+        self.orders = tuple(int(o) for o in orders) if orders is not None else (coef.shape[1] - 1,) * coef.shape[0]
+        self.statistics = statistics
+        self.fits = fits
+        self.kernel = Kernel(coef, geometry.lengths_array(), geometry.base_mm)
+        self._shape_scalar_path = self.kernel.shape_scalar
+
+    # -- description -------------------------------------------------------------
+    @property
+    def n_chambers(self) -> int:
+        """Number of chambers / links N."""
+        return self._coef.shape[0]
+
+    @property
+    def coefficient_array(self) -> np.ndarray:
+        """Read-only ``(N, K + 1)`` array of polynomial coefficients (increasing powers)."""
+        return self._coef
+
+    @property
+    def coefficients(self):  # -> pandas.DataFrame
+        """Coefficient table: one row per angle with ``b0 .. bK``, the order and fit statistics."""
+        import pandas as pd
+
+        rows = []
+        for j in range(self.n_chambers):
+            row: dict[str, Any] = {"angle": f"phi{j + 1}", "order": self.orders[j]}
+            row.update({f"b{k}": self._coef[j, k] for k in range(self._coef.shape[1])})
+            if self.statistics is not None:
+                row.update(self.statistics[j])
+            rows.append(row)
+        return pd.DataFrame(rows)
+
+    def __repr__(self) -> str:
+        low, high = self.pressure_range_bar
+        return f"DAKModel(n_chambers={self.n_chambers}, orders={self.orders}, pressure_range_bar=({low:g}, {high:g}))"
+
+    # -- evaluation ------------------------------------------------------------------
+    def check_pressure(self, p: ArrayLike, extrapolate: bool = True) -> np.ndarray:
+        """Validate pressures: NaN raises; outside the calibrated range warns, or raises if ``extrapolate=False``."""
+        pressure = np.asarray(p, dtype=float)
+        if np.isnan(pressure).any():
+            raise ValueError("pressure is NaN")
+        low, high = self.pressure_range_bar
+        outside = (pressure < low) | (pressure > high)
+        if outside.any():
+            worst = pressure[outside].flat[0]
+            message = (
+                f"pressure {worst:g} bar is outside the calibrated range "
+                f"{low:g}-{high:g} bar; the polynomial is extrapolated"
+            )
+            if not extrapolate:
+                raise ValueError(message.replace("; the polynomial is extrapolated", ""))
+            warnings.warn(message, ExtrapolationWarning, stacklevel=3)
+        return pressure
+
+    def angles(self, p: ArrayLike, extrapolate: bool = True) -> np.ndarray:
+        """Eq. 4/5: absolute angles phi_1 .. phi_N in degrees, shape ``(..., N)``.
+
+        Parameters
+        ----------
+        p
+            Pressure(s) in bar, a float or an array of any shape.
+        extrapolate
+            If False, a pressure outside the calibrated range raises ``ValueError``;
+            if True (default) it is evaluated with an :class:`ExtrapolationWarning`.
+        """
+        return self.kernel.angles(self.check_pressure(p, extrapolate))
+
+    def relative_angles(self, p: ArrayLike, extrapolate: bool = True) -> np.ndarray:
+        """Eq. 7: relative angles q_1 .. q_N (degrees), shape ``(..., N)``."""
+        return relative(self.angles(p, extrapolate))
+
+    def shape(self, p: ArrayLike, extrapolate: bool = True) -> np.ndarray:
+        """Eq. 6: joint positions A0 .. AN in mm, shape ``(..., N + 1, 2)``.
+
+        A single Python or numpy float takes a scalar path written for control loops
+        (``math.cos``/``math.sin``, no temporary arrays); arrays are evaluated link by link
+        on contiguous pressure vectors. Both compute the same formula; the scalar path may
+        differ from the array path in the last bit, as ``math.cos`` and ``numpy.cos`` may.
+        """
+        if isinstance(p, float):
+            low, high = self.pressure_range_bar
+            if not low <= p <= high:
+                self.check_pressure(p, extrapolate)  # raises on NaN, warns or raises outside the range
+            return self._shape_scalar_path(p)
+        return self.kernel.shape_array(self.check_pressure(p, extrapolate))

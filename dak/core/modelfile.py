@@ -1,0 +1,118 @@
+"""Saving and loading a fitted model as versioned, self-describing JSON.
+
+Loading needs only the standard library and numpy (no pandas, statsmodels or
+matplotlib), so a model can run inside a robot's control loop. JSON floats are
+written with ``repr`` and read back exactly, so a loaded model gives the same
+shapes as the fitted one to the last bit. Never pickle.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from dak import __version__
+from dak.core._files import atomic_write, read_json
+from dak.core.exceptions import DataError
+from dak.core.geometry import geometry_from_dict
+from dak.core.model import DAKModel
+
+SCHEMA = "dak-model"
+SCHEMA_VERSION = 1
+
+
+def file_sha256(path: str | Path) -> str:
+    """Hex SHA-256 of a file's bytes (the model's record of its source data)."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def model_to_dict(model: DAKModel, source: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The JSON document of a model (schema ``dak-model``, version 1)."""
+    angles = []
+    for j in range(model.n_chambers):
+        order = model.orders[j]
+        entry: dict[str, Any] = {
+            "name": f"phi{j + 1}",
+            "order": order,
+            "coefficients": [float(v) for v in model.coefficient_array[j, : order + 1]],
+        }
+        if model.statistics is not None:
+            entry["statistics"] = {k: (float(v) if isinstance(v, (float, np.floating)) else v)
+                                   for k, v in model.statistics[j].items()}
+        angles.append(entry)
+    return {
+        "schema": SCHEMA,
+        "schema_version": SCHEMA_VERSION,
+        "created_by": f"dak {__version__}",
+        "description": "DAK model: phi_j(P) = sum_k coefficients[k] * P**k (deg, bar); joints by Eq. 6 with link j at phi_j",
+        "units": {"pressure": "bar", "angle": "deg", "length": "mm"},
+        "pressure_range_bar": list(model.pressure_range_bar),
+        "geometry": model.geometry.to_dict(),
+        "angles": angles,
+        "source": source or {},
+    }
+
+
+def save_model(model: DAKModel, path: str | Path, source: dict[str, Any] | None = None) -> Path:
+    """Write a model to ``path`` atomically (temporary file, then rename).
+
+    Parameters
+    ----------
+    source
+        Provenance, e.g. ``{"angles_file": ..., "angles_sha256": ...}``.
+    """
+    path = Path(path)
+    text = json.dumps(model_to_dict(model, source), indent=2, allow_nan=False) + "\n"
+    with atomic_write(path) as stream:
+        stream.write(text)
+    return path
+
+
+def model_from_dict(doc: Any, source: str | Path | None = None) -> DAKModel:
+    """Validate a model document and build the :class:`DAKModel`."""
+    if not isinstance(doc, dict) or doc.get("schema") != SCHEMA:
+        raise DataError(f"not a dak model file (expected \"schema\": \"{SCHEMA}\")", source)
+    version = doc.get("schema_version")
+    if version != SCHEMA_VERSION:
+        raise DataError(f"unknown model schema version {version!r} (this dak reads version {SCHEMA_VERSION})", source)
+    try:
+        geometry = geometry_from_dict(doc["geometry"], source)
+        low, high = (float(v) for v in doc["pressure_range_bar"])
+        if not (math.isfinite(low) and math.isfinite(high)) or low > high:
+            raise DataError(f"'pressure_range_bar' [{low:g}, {high:g}] is not a finite range from low to high", source)
+        entries = doc["angles"]
+        orders = [int(e["order"]) for e in entries]
+        coef = np.zeros((len(entries), max(orders) + 1))
+        for j, entry in enumerate(entries):
+            values = [float(v) for v in entry["coefficients"]]
+            bad = [k for k, v in enumerate(values) if not math.isfinite(v)]
+            if bad:
+                raise DataError(f"angle {j + 1}: coefficient b{bad[0]} is {values[bad[0]]!r}, not a finite number", source)
+            if len(values) != orders[j] + 1:
+                raise DataError(f"angle {j + 1}: {len(values)} coefficients for order {orders[j]}", source)
+            coef[j, : len(values)] = values
+        statistics = [e["statistics"] for e in entries] if all("statistics" in e for e in entries) else None
+    except DataError:
+        raise
+    except (KeyError, TypeError, ValueError) as exc:
+        raise DataError(f"malformed model file ({type(exc).__name__}: {exc})", source) from None
+    if len(entries) != geometry.n_chambers:
+        raise DataError(f"{len(entries)} angles but {geometry.n_chambers} links in the geometry", source)
+    return DAKModel(coef, geometry, (low, high), orders, statistics)
+
+
+def load_model(path: str | Path) -> DAKModel:
+    """Load a model saved by :func:`save_model` (numpy only).
+
+    Raises
+    ------
+    DataError
+        On a missing or malformed file, or an unknown schema version.
+    """
+    path = Path(path)
+    return model_from_dict(read_json(path, "model"), path)

@@ -1,0 +1,367 @@
+"""Loading the measured data into validated, tidy DataFrames.
+
+Every check raises one :class:`~dak.core.exceptions.DataError` that names the file, the
+row and the column, so a user can fix the file without reading a traceback.
+
+Pressures may be logged in bar, kPa or psi: the column is named ``pressure_bar``,
+``pressure_kpa`` or ``pressure_psi``, and every loader returns ``pressure_bar``, converted
+from the cell's decimal text exactly (one rounding, to the nearest double). The unit the file
+used is kept in ``frame.attrs["pressure_unit"]``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import re
+from fractions import Fraction
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+import pandas as pd
+
+from dak.core._files import read_json
+from dak.core.exceptions import DataError
+from dak.core.geometry import Geometry, geometry_from_dict
+from dak.io.config import ANGLES_CSV, CHECKSUMS, GEOMETRY_JSON, VALIDATION_CSV
+
+_WIDE_COLUMN = re.compile(r"^phi(\d+)_deg$")
+LONG_COLUMNS = ("pressure_bar", "chamber", "phi_deg")
+VALIDATION_COLUMNS = ("pressure_bar", "joint", "x_mm", "y_mm")
+
+#: bar per unit, exactly: 1 kPa = 1/100 bar; 1 psi = 0.45359237 kg x 9.80665 m/s^2 / (0.0254 m)^2 = 0.0689475729... bar
+PRESSURE_UNITS: dict[str, Fraction] = {
+    "bar": Fraction(1),
+    "kpa": Fraction(1, 100),
+    "psi": Fraction("0.45359237") * Fraction("9.80665") / Fraction("0.0254") ** 2 / 100_000,
+}
+PRESSURE_COLUMNS = {f"pressure_{unit}": unit for unit in PRESSURE_UNITS}
+
+
+def _read_raw(path: Path) -> pd.DataFrame:
+    """Read a CSV as strings, so that every cell can be checked and located."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise DataError(f"cannot read file ({exc.strerror or exc})", path) from None
+    if not text.strip():
+        raise DataError("the file is empty", path)
+    try:
+        frame = pd.read_csv(path, dtype=str, keep_default_na=False, skipinitialspace=True)
+    except (pd.errors.ParserError, UnicodeDecodeError) as exc:
+        raise DataError(f"not a readable CSV file ({str(exc).strip()})", path) from None
+    frame.columns = [str(c).strip() for c in frame.columns]
+    if len(frame) == 0:
+        raise DataError("the file has a header but no data rows", path)
+    return frame
+
+
+def _numeric(frame: pd.DataFrame, column: str, path: Path | None, integer: bool = False) -> np.ndarray:
+    """Convert one string column to numbers, failing on the first bad cell."""
+    raw = frame[column].astype(str).str.strip()
+    values = pd.to_numeric(raw, errors="coerce").to_numpy(dtype=float)
+    for i, (text, value) in enumerate(zip(raw, values), start=1):
+        if text == "" or text.lower() in ("nan", "na", "null", "none"):
+            raise DataError("missing value (empty or NaN)", path, i, column)
+        if not np.isfinite(value):
+            raise DataError(f"{text!r} is not a finite number", path, i, column)
+        if integer and value != round(value):
+            raise DataError(f"{text!r} is not a whole number", path, i, column)
+    return values
+
+
+def _pressure_column(frame: pd.DataFrame, path: Path | None) -> str:
+    """The one pressure column of a table (``pressure_bar``, ``pressure_kpa`` or ``pressure_psi``)."""
+    found = [c for c in frame.columns if c in PRESSURE_COLUMNS]
+    if not found:
+        raise DataError(
+            f"missing column 'pressure_bar' (or pressure_kpa, pressure_psi; found: {', '.join(frame.columns)})", path
+        )
+    if len(found) > 1:
+        raise DataError(f"two pressure columns ({found[0]}, {found[1]}): give one", path, column=found[1])
+    return found[0]
+
+
+def _pressures_bar(frame: pd.DataFrame, column: str, path: Path | None) -> np.ndarray:
+    """The pressure column in bar: each cell's decimal text converted exactly, then rounded once."""
+    values = _numeric(frame, column, path)
+    factor = PRESSURE_UNITS[PRESSURE_COLUMNS[column]]
+    if factor == 1:
+        return values
+    return np.array([float(_exact(text, value) * factor) for text, value in zip(frame[column].astype(str), values)])
+
+
+def _exact(text: str, value: float) -> Fraction:
+    """The cell's decimal text as an exact fraction (``"0.15"`` is 3/20, not the double nearest it)."""
+    try:
+        return Fraction(text.strip())
+    except ValueError:  # a form Fraction does not read (e.g. "1_0"): the parsed double, exactly
+        return Fraction(value)
+
+
+def _check_pressures(
+    pressure: np.ndarray, path: Path | None, groups: pd.DataFrame | None = None, column: str = "pressure_bar"
+) -> None:
+    for i, value in enumerate(pressure, start=1):
+        if value < 0:
+            raise DataError(f"negative pressure {value:g} bar", path, i, column)
+    keys = pd.DataFrame({"pressure_bar": pressure})
+    if groups is not None:
+        keys = pd.concat([groups.reset_index(drop=True), keys], axis=1)
+    dup = keys.duplicated(keep="first").to_numpy()
+    if dup.any():
+        i = int(np.flatnonzero(dup)[0]) + 1
+        scope = " within the same " + " and ".join(groups.columns) if groups is not None else ""
+        raise DataError(f"duplicate pressure {pressure[i - 1]:g} bar{scope}", path, i, column)
+
+
+def angles_from_frame(frame: pd.DataFrame, path: Path | None = None, n_chambers: int | None = None) -> pd.DataFrame:
+    """Validate a table of measured angles (wide or long form) and return it in long form.
+
+    Parameters
+    ----------
+    frame
+        Either the wide form of Table 2 (``pressure_bar, phi1_deg, ..., phiN_deg``)
+        or the long form (``pressure_bar, chamber, phi_deg`` and optionally ``trial``).
+        ``pressure_kpa`` or ``pressure_psi`` may replace ``pressure_bar``. A ``trial`` is any
+        label (``1``, ``run-A``, ``2026-03-01``). Cells may be strings (as read from a file) or numbers.
+    path
+        The file the frame came from, for error messages.
+    n_chambers
+        If given, the number of chambers the data must have.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``pressure_bar`` (float), ``chamber`` (int, 1..N), ``phi_deg`` (float),
+        ``trial`` (str), sorted by chamber, trial (in order of first appearance) and pressure;
+        ``attrs["pressure_unit"]`` is the unit of the input column.
+    """
+    frame = frame.astype(str)
+    columns = list(frame.columns)
+    pcol = _pressure_column(frame, path)
+    wide = [c for c in columns if _WIDE_COLUMN.match(c)]
+    if "phi_deg" in columns or "chamber" in columns:
+        for col in LONG_COLUMNS[1:]:
+            if col not in columns:
+                raise DataError(f"missing column '{col}' (long form needs {pcol}, chamber, phi_deg)", path)
+        unknown = [c for c in columns if c not in (pcol, *LONG_COLUMNS[1:], "trial")]
+        if unknown:
+            raise DataError(f"unknown column '{unknown[0]}' (long form allows {pcol}, chamber, phi_deg, trial)", path)
+        pressure = _pressures_bar(frame, pcol, path)
+        chamber = _numeric(frame, "chamber", path, integer=True).astype(int)
+        phi = _numeric(frame, "phi_deg", path)
+        trial = _labels(frame, "trial", path) if "trial" in columns else np.full(len(frame), "1", dtype=object)
+        for i, c in enumerate(chamber, start=1):
+            if c < 1:
+                raise DataError(f"chamber numbers start at 1, found {c}", path, i, "chamber")
+        groups = pd.DataFrame({"chamber": chamber, "trial": trial})
+        _check_pressures(pressure, path, groups if "trial" in columns else groups[["chamber"]], pcol)
+        long = pd.DataFrame({"pressure_bar": pressure, "chamber": chamber, "phi_deg": phi, "trial": trial})
+    elif wide:
+        unknown = [c for c in columns if c != pcol and c not in wide]
+        if unknown:
+            raise DataError(f"unknown column '{unknown[0]}' (wide form allows {pcol}, phi1_deg, ..., phiN_deg)", path)
+        numbers = sorted(int(_WIDE_COLUMN.match(c).group(1)) for c in wide)
+        expected = list(range(1, len(numbers) + 1))
+        if numbers != expected:
+            missing = sorted(set(range(1, max(numbers) + 1)) - set(numbers))
+            what = f"phi{missing[0]}_deg" if missing else "phi1_deg"
+            raise DataError(f"missing column '{what}' (angle columns must be phi1_deg .. phiN_deg)", path)
+        pressure = _pressures_bar(frame, pcol, path)
+        _check_pressures(pressure, path, column=pcol)
+        parts = []
+        for j in numbers:
+            col = f"phi{j}_deg"
+            phi = _numeric(frame, col, path)
+            parts.append(pd.DataFrame({"pressure_bar": pressure, "chamber": j, "phi_deg": phi, "trial": "1"}))
+        long = pd.concat(parts, ignore_index=True)
+    else:
+        raise DataError(
+            "no angle columns: expected phi1_deg .. phiN_deg (wide form) or chamber, phi_deg (long form)", path
+        )
+    found = sorted(long["chamber"].unique())
+    if found != list(range(1, len(found) + 1)):
+        missing = sorted(set(range(1, max(found) + 1)) - set(found))
+        raise DataError(
+            f"chambers must be numbered 1..N without gaps; chamber {missing[0]} has no data", path, column="chamber"
+        )
+    if n_chambers is not None and len(found) != n_chambers:
+        raise DataError(f"the data have {len(found)} chambers but {n_chambers} are expected (geometry)", path)
+    order = pd.factorize(long["trial"])[0]  # trials in the order they first appear, whatever their labels
+    long = long.assign(_t=order).sort_values(["chamber", "_t", "pressure_bar"], kind="stable")
+    long = long.drop(columns="_t").reset_index(drop=True)
+    long = long.astype({"pressure_bar": float, "chamber": int, "phi_deg": float, "trial": str})
+    long.attrs["pressure_unit"] = PRESSURE_COLUMNS[pcol]
+    return long
+
+
+def _labels(frame: pd.DataFrame, column: str, path: Path | None) -> np.ndarray:
+    """A column of free-text labels (e.g. ``trial``): every cell must be non-empty."""
+    raw = frame[column].astype(str).str.strip()
+    for i, text in enumerate(raw, start=1):
+        if text == "":
+            raise DataError("missing value (empty label)", path, i, column)
+    return raw.to_numpy(dtype=object)
+
+
+def load_angles(path: str | Path | None = None, n_chambers: int | None = None) -> pd.DataFrame:
+    """Load measured absolute angles phi_j(P); the paper's Table 2 by default.
+
+    Parameters
+    ----------
+    path
+        CSV in wide form (``pressure_bar, phi1_deg .. phiN_deg``) or long form
+        (``pressure_bar, chamber, phi_deg[, trial]``).
+    n_chambers
+        Number of chambers expected (e.g. ``geometry.n_chambers``); not checked if ``None``.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Long form: ``pressure_bar, chamber, phi_deg, trial``.
+
+    Raises
+    ------
+    DataError
+        Naming the file, row and column of the first problem found.
+    """
+    path = Path(path) if path is not None else ANGLES_CSV
+    return angles_from_frame(_read_raw(path), path, n_chambers)
+
+
+def angles_wide(angles: pd.DataFrame) -> pd.DataFrame:
+    """The long angle table pivoted to Table 2's layout (mean over trials)."""
+    wide = angles.pivot_table(index="pressure_bar", columns="chamber", values="phi_deg", aggfunc="mean")
+    wide.columns = [f"phi{c}_deg" for c in wide.columns]
+    return wide.reset_index()
+
+
+def increases_with_chamber(angles: pd.DataFrame) -> pd.DataFrame:
+    """Sanity check of Section 3.2: each absolute angle accumulates chambers 1..j, so it grows with j.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``pressure_bar`` and ``phi increases with j`` (bool) per pressure of the trial means.
+    """
+    wide = angles_wide(angles)
+    ok = (np.diff(wide.drop(columns="pressure_bar").to_numpy(), axis=1) >= 0).all(axis=1)
+    return pd.DataFrame({"pressure_bar": wide["pressure_bar"], "phi increases with j": ok})
+
+
+def load_validation(path: str | Path | None = None, n_chambers: int | None = None) -> pd.DataFrame:
+    """Load image-measured marker positions A1..AN (Tables 4-7 by default).
+
+    Parameters
+    ----------
+    path
+        CSV with columns ``pressure_bar, joint, x_mm, y_mm`` (or ``pressure_kpa``, ``pressure_psi``).
+    n_chambers
+        If given, joints must be numbered 1..n_chambers.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Sorted by pressure and joint.
+    """
+    path = Path(path) if path is not None else VALIDATION_CSV
+    frame = _read_raw(path)
+    pcol = _pressure_column(frame, path)
+    allowed = (pcol, *VALIDATION_COLUMNS[1:])
+    for col in allowed:
+        if col not in frame.columns:
+            raise DataError(f"missing column '{col}' (found: {', '.join(frame.columns)})", path)
+    unknown = [c for c in frame.columns if c not in allowed]
+    if unknown:
+        raise DataError(f"unknown column '{unknown[0]}' (allowed: {', '.join(allowed)})", path)
+    pressure = _pressures_bar(frame, pcol, path)
+    joint = _numeric(frame, "joint", path, integer=True).astype(int)
+    x = _numeric(frame, "x_mm", path)
+    y = _numeric(frame, "y_mm", path)
+    for i, (p, j) in enumerate(zip(pressure, joint), start=1):
+        if p < 0:
+            raise DataError(f"negative pressure {p:g} bar", path, i, pcol)
+        if j < 1 or (n_chambers is not None and j > n_chambers):
+            top = f"1..{n_chambers}" if n_chambers is not None else ">= 1"
+            raise DataError(f"joint {j} out of range (must be {top})", path, i, "joint")
+    dup = pd.DataFrame({"p": pressure, "j": joint}).duplicated().to_numpy()
+    if dup.any():
+        i = int(np.flatnonzero(dup)[0]) + 1
+        raise DataError(f"duplicate marker: joint {joint[i - 1]} at {pressure[i - 1]:g} bar appears twice", path, i, "joint")
+    out = pd.DataFrame({"pressure_bar": pressure, "joint": joint, "x_mm": x, "y_mm": y})
+    out = out.sort_values(["pressure_bar", "joint"], kind="stable").reset_index(drop=True)
+    out.attrs["pressure_unit"] = PRESSURE_COLUMNS[pcol]
+    return out
+
+
+def load_geometry(path: str | Path | None = None) -> Geometry:
+    """Read a geometry JSON file; the paper's finger (``data/geometry.json``) by default.
+
+    Parameters
+    ----------
+    path
+        A JSON file ``{"base_mm": [x, y], "lengths_mm": [l1, ..., lN]}``.
+
+    Returns
+    -------
+    Geometry
+
+    Raises
+    ------
+    DataError
+        On a missing file, invalid JSON, or an invalid value (see :func:`dak.core.geometry.geometry_from_dict`).
+    """
+    path = Path(path) if path is not None else GEOMETRY_JSON
+    return geometry_from_dict(read_json(path, "geometry"), path)
+
+
+def file_sha256(path: str | Path) -> str:
+    """Hex SHA-256 of a file's bytes."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def is_paper_file(path: str | Path, name: str) -> bool:
+    """True if ``path`` holds exactly the paper's ``data/<name>``, by its checksum in ``data/SHA256SUMS``.
+
+    The paper's files are recognised by content, wherever they are and whatever they are called.
+    """
+    listed = dict(reversed(line.split()) for line in CHECKSUMS.read_text().splitlines() if line.strip())
+    try:
+        return file_sha256(path) == listed[name]
+    except OSError:
+        return False
+
+
+class Inputs(NamedTuple):
+    """The three inputs of a DAK analysis, validated together."""
+
+    geometry: Geometry
+    angles: pd.DataFrame
+    validation: pd.DataFrame | None
+    is_paper_data: bool
+
+
+def load_inputs(
+    angles_path: str | Path | None = None,
+    geometry_path: str | Path | None = None,
+    validation_path: str | Path | None = None,
+) -> Inputs:
+    """Load geometry, angles and (optionally) markers, checking that their chamber counts agree.
+
+    ``None`` for the angles or the geometry means the paper's file. The paper's markers are
+    used when no validation file is given and the angles and geometry are the paper's; a
+    user's actuator without a validation file has ``validation = None``. ``is_paper_data``
+    is True when all three files are the paper's, recognised by their checksums, so that
+    ``dak report --angles data/table2_angles.csv ...`` compares with the paper too.
+    """
+    angles_path = Path(angles_path) if angles_path is not None else ANGLES_CSV
+    geometry_path = Path(geometry_path) if geometry_path is not None else GEOMETRY_JSON
+    geometry = load_geometry(geometry_path)
+    angles = load_angles(angles_path, n_chambers=geometry.n_chambers)
+    paper_model = is_paper_file(angles_path, ANGLES_CSV.name) and is_paper_file(geometry_path, GEOMETRY_JSON.name)
+    if validation_path is None and paper_model:
+        validation_path = VALIDATION_CSV
+    validation = None if validation_path is None else load_validation(validation_path, n_chambers=geometry.n_chambers)
+    is_paper = paper_model and validation_path is not None and is_paper_file(validation_path, VALIDATION_CSV.name)
+    return Inputs(geometry, angles, validation, is_paper)

@@ -1,0 +1,94 @@
+"""Writing outputs: the report folders, tables and text, each written atomically and reproducibly, and the shape table."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from dak.core._files import atomic_write
+from dak.core.model import DAKModel
+from dak.io.config import REPORTS_DIR
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+
+def output_dirs(reports_dir: str | Path | None = None) -> dict[str, Path]:
+    """Return (and create) the ``tables``, ``figures`` and ``html`` folders of a report.
+
+    Parameters
+    ----------
+    reports_dir
+        Root of the report; the project's ``reports/`` when ``None``.
+
+    Returns
+    -------
+    dict
+        ``{"root": ..., "tables": ..., "figures": ..., "html": ...}``.
+    """
+    root = Path(reports_dir) if reports_dir is not None else REPORTS_DIR
+    dirs = {"root": root}
+    for name in ("tables", "figures", "html"):
+        dirs[name] = root / name
+        dirs[name].mkdir(parents=True, exist_ok=True)
+    return dirs
+
+
+def write_table(frame: pd.DataFrame, name: str, reports_dir: str | Path | None = None) -> Path:
+    """Write ``frame`` to ``<reports_dir>/tables/<name>.csv`` and return the path.
+
+    Floats are written with 17 significant digits (``repr`` round-trips), no index,
+    Unix line endings; the file appears only once it is complete.
+    """
+    target = output_dirs(reports_dir)["tables"] / f"{name}.csv"
+    with atomic_write(target) as stream:
+        frame.to_csv(stream, index=False, lineterminator="\n")
+    return target
+
+
+def write_text(destination: str | Path, text: str) -> Path:
+    """Write ``text`` (UTF-8) to ``destination``, creating its folder; the file appears only once complete."""
+    destination = Path(destination)
+    destination.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_write(destination) as stream:
+        stream.write(text)
+    return destination
+
+
+def shape_table(model: DAKModel, pressures_bar: ArrayLike, extrapolate: bool = False) -> pd.DataFrame:
+    """The joints and angles of a model at each pressure, one row per joint (what ``dak shape`` prints).
+
+    Parameters
+    ----------
+    model
+        A fitted or loaded :class:`~dak.core.model.DAKModel`.
+    pressures_bar
+        Pressures in bar, in the order wanted.
+    extrapolate
+        Allow pressures outside the calibrated range (with an :class:`~dak.core.exceptions.ExtrapolationWarning`).
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``pressure_bar, joint, x_mm, y_mm, phi_deg, q_deg``: joint 0 is A0 (Eq. 6), which has no link
+        angle (NaN); joint i carries link i's absolute angle phi_i and relative angle q_i (Eq. 7).
+    """
+    import pandas as pd
+
+    pressures = np.asarray(pressures_bar, dtype=float).ravel()
+    phi = model.angles(pressures, extrapolate=extrapolate)
+    joints = model.shape(pressures, extrapolate=extrapolate)
+    q = model.relative_angles(pressures, extrapolate=extrapolate)
+    n = model.n_chambers + 1
+    no_angle = np.full((len(pressures), 1), np.nan)
+    return pd.DataFrame({
+        "pressure_bar": np.repeat(pressures, n),
+        "joint": np.tile(np.arange(n), len(pressures)),
+        "x_mm": joints[..., 0].ravel(),
+        "y_mm": joints[..., 1].ravel(),
+        "phi_deg": np.hstack([no_angle, phi]).ravel(),
+        "q_deg": np.hstack([no_angle, q]).ravel(),
+    })

@@ -1,0 +1,270 @@
+"""Uncertainty of the DAK model: exact prediction intervals, and their propagation to the joints.
+
+Angles. For each angle's OLS fit, statsmodels' ``get_prediction`` gives the exact t-based
+intervals: the confidence interval of the mean curve, ``fit +- t * S * sqrt(h)``, and the
+prediction interval of a new observation, ``fit +- t * S * sqrt(1 + h)``, where ``h`` is the
+leverage of the pressure. The paper read the 95 % prediction interval as "roughly 2S".
+
+Positions. The joints (Eq. 6) are a smooth function of the angles. The angle uncertainty
+carried to them is the *prediction* uncertainty (a new finger shape at pressure ``p`` scatters
+like a new observation of each angle), with standard deviation ``se_obs = S sqrt(1 + h)``
+per angle, treated as normal. It is propagated two ways:
+
+* Monte Carlo: ``n_samples`` draws of the seven angles (seeded), each pushed through Eq. 6;
+* first-order delta method: ``Cov(A) = J Cov(phi) J^T`` with the exact Jacobian of Eq. 6.
+
+Correlation assumption. The paper measured the angles one sensor position at a time
+(Section 3.2), so the errors of different angles come from different runs: **independent** is
+the default. The bound on the other side is **fully correlated** errors (one shared standard
+normal, each angle moved by its own ``se_obs``), as if one systematic error (a pressure
+offset, say) moved every angle at once. Both are reported.
+"""
+
+from __future__ import annotations
+
+from typing import Literal, Mapping
+
+import numpy as np
+import pandas as pd
+from numpy.typing import ArrayLike
+from scipy import stats
+
+from dak.core import _kernel
+from dak.core.model import DAKModel
+from dak.stats.regression import _results, prediction_frame
+
+Correlation = Literal["independent", "correlated"]
+DEFAULT_SAMPLES = 20_000
+DEFAULT_SEED = 20220126
+CHI2_2DOF_95 = float(stats.chi2.ppf(0.95, 2))
+
+
+def prediction_intervals(models: Mapping[str, DAKModel], pressures_bar: ArrayLike, alpha: float = 0.05) -> pd.DataFrame:
+    """Exact intervals beside the paper's ``fit +- 2S`` for every angle and model.
+
+    Parameters
+    ----------
+    models
+        Model name to fitted model (:func:`dak.stats.regression.fit_models`: M1 and M2).
+    pressures_bar
+        Where to evaluate the intervals.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``angle, model, pressure_bar, fit, pi_lower, pi_upper, ci_lower, ci_upper,
+        two_S_lower, two_S_upper`` (``reports/tables/prediction_intervals.csv``).
+    """
+    p = np.asarray(pressures_bar, dtype=float)
+    frames = []
+    for name, model in models.items():
+        for j, result in enumerate(_results(model), start=1):
+            frame = prediction_frame(result, p, alpha)
+            S = float(np.sqrt(result.scale))
+            frame.insert(0, "model", name)
+            frame.insert(0, "angle", f"phi{j}")
+            frame["two_S_lower"] = frame["fit"] - 2 * S
+            frame["two_S_upper"] = frame["fit"] + 2 * S
+            frames.append(frame)
+    out = pd.concat(frames, ignore_index=True)
+    return out[["angle", "model", "pressure_bar", "fit", "pi_lower", "pi_upper", "ci_lower", "ci_upper",
+                "two_S_lower", "two_S_upper"]]
+
+
+def interval_summary(intervals: pd.DataFrame) -> pd.DataFrame:
+    """Per model and angle: 2S, the smallest and largest exact half-width, and their ratio to 2S.
+
+    Parameters
+    ----------
+    intervals
+        Output of :func:`prediction_intervals`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Indexed by ``model, angle``: ``two_S_deg, pi_half_min_deg, pi_half_max_deg, ratio_min, ratio_max``.
+    """
+    half = (intervals["pi_upper"] - intervals["pi_lower"]) / 2
+    two_s = (intervals["two_S_upper"] - intervals["two_S_lower"]) / 2
+    frame = intervals.assign(pi_half=half, two_S=two_s, ratio=half / two_s)
+    return frame.groupby(["model", "angle"]).agg(
+        two_S_deg=("two_S", "first"), pi_half_min_deg=("pi_half", "min"), pi_half_max_deg=("pi_half", "max"),
+        ratio_min=("ratio", "min"), ratio_max=("ratio", "max"))
+
+
+def half_widths_at(intervals: pd.DataFrame, pressures_bar: ArrayLike, model: str = "M2") -> pd.DataFrame:
+    """Exact 95 % prediction half-widths of one model at the given pressures: angles by pressure (deg)."""
+    rows = intervals[intervals["pressure_bar"].isin(np.asarray(pressures_bar, float)) & (intervals["model"] == model)]
+    rows = rows.assign(pi_half=(rows["pi_upper"] - rows["pi_lower"]) / 2)
+    return rows.pivot(index="angle", columns="pressure_bar", values="pi_half")
+
+
+def coefficient_intervals(models: Mapping[str, DAKModel], alpha: float = 0.05) -> pd.DataFrame:
+    """95 % confidence intervals of Table 3's coefficients (statsmodels ``conf_int``).
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``angle, model, coefficient, estimate, std_error, ci_lower, ci_upper``.
+    """
+    rows = []
+    for name, model in models.items():
+        for j, result in enumerate(_results(model), start=1):
+            ci = result.conf_int(alpha)
+            for coef in result.params.index:
+                rows.append({"angle": f"phi{j}", "model": name, "coefficient": coef,
+                             "estimate": float(result.params[coef]), "std_error": float(result.bse[coef]),
+                             "ci_lower": float(ci.loc[coef, 0]), "ci_upper": float(ci.loc[coef, 1])})
+    return pd.DataFrame(rows)
+
+
+def angle_prediction_sd(model: DAKModel, pressure_bar: float) -> np.ndarray:
+    """Standard deviation of a new observation of each angle at ``p``: ``S sqrt(1 + h)`` (deg), shape ``(N,)``."""
+    out = []
+    for result in _results(model):
+        order = len(result.params) - 1
+        x = np.vander([float(pressure_bar)], order + 1, increasing=True)
+        se_mean = float(np.sqrt(x @ result.cov_params().to_numpy() @ x.T).item())
+        out.append(np.sqrt(se_mean**2 + result.scale))
+    return np.asarray(out)
+
+
+def _angle_covariance(sd: np.ndarray, correlation: Correlation) -> np.ndarray:
+    if correlation == "independent":
+        return np.diag(sd**2)
+    if correlation == "correlated":
+        return np.outer(sd, sd)
+    raise ValueError(f"correlation must be 'independent' or 'correlated', not {correlation!r}")
+
+
+def joint_jacobian(model: DAKModel, pressure_bar: float) -> np.ndarray:
+    """Jacobian of Eq. 6 at the model's angles at one pressure, ``d A_i / d phi_k`` (mm/deg), ``(N, 2, N)``."""
+    return _kernel.chain_jacobian(model.angles(pressure_bar), model.kernel.lengths)
+
+
+def delta_method(model: DAKModel, pressure_bar: float, correlation: Correlation = "independent"):
+    """First-order propagation: mean joints and their 2x2 covariances.
+
+    Returns
+    -------
+    mean : ndarray (N, 2)
+        Joints A1..AN at the fitted angles (mm).
+    cov : ndarray (N, 2, 2)
+        ``J_i Cov(phi) J_i^T`` per joint (mm^2).
+    """
+    sd = angle_prediction_sd(model, pressure_bar)
+    J = joint_jacobian(model, pressure_bar)
+    C = _angle_covariance(sd, correlation)
+    cov = np.einsum("iak,kl,ibl->iab", J, C, J)
+    return model.shape(pressure_bar)[1:], cov
+
+
+def monte_carlo(model: DAKModel, pressure_bar: float, correlation: Correlation = "independent",
+                n_samples: int = DEFAULT_SAMPLES, seed: int = DEFAULT_SEED):
+    """Monte Carlo propagation: draw angles, push each draw through Eq. 6.
+
+    Returns
+    -------
+    mean : ndarray (N, 2)
+    cov : ndarray (N, 2, 2)
+    samples : ndarray (n_samples, N + 1, 2)
+        The simulated joints A0..AN.
+    """
+    if n_samples < 2:
+        raise ValueError("n_samples must be at least 2")
+    rng = np.random.default_rng(seed)
+    sd = angle_prediction_sd(model, pressure_bar)
+    n = model.n_chambers
+    z = rng.standard_normal((n_samples, n)) if correlation == "independent" else np.repeat(
+        rng.standard_normal((n_samples, 1)), n, axis=1)
+    if correlation not in ("independent", "correlated"):
+        raise ValueError(f"correlation must be 'independent' or 'correlated', not {correlation!r}")
+    phi = model.angles(pressure_bar) + z * sd
+    samples = _kernel.chain(np.deg2rad(phi), model.kernel.lengths, model.kernel.base)
+    joints = samples[:, 1:, :]
+    mean = joints.mean(axis=0)
+    centred = joints - mean
+    cov = np.einsum("sia,sib->iab", centred, centred) / (n_samples - 1)
+    return mean, cov, samples
+
+
+def inside_ellipse(point: ArrayLike, mean: ArrayLike, cov: ArrayLike, level_chi2: float = CHI2_2DOF_95,
+                   null_tolerance_mm: float = 1e-6) -> np.ndarray:
+    """Whether each point lies inside the ellipse ``(x - m)^T C^+ (x - m) <= chi2_2(0.95)``.
+
+    A covariance of rank one (joint A1 moves only along a circle about A0 when only phi_1
+    is uncertain; every joint under fully correlated errors) describes a segment, not an
+    ellipse: a point off the segment by more than ``null_tolerance_mm`` is outside.
+    """
+    d = np.asarray(point, float) - np.asarray(mean, float)
+    out = np.empty(len(d), dtype=bool)
+    for i, (di, ci) in enumerate(zip(d, np.asarray(cov, float))):
+        values, vectors = np.linalg.eigh(ci)
+        keep = values > 1e-12 * max(values.max(), 1e-300)
+        along = vectors.T @ di
+        if np.any(np.abs(along[~keep]) > null_tolerance_mm):
+            out[i] = False
+            continue
+        out[i] = float(np.sum(along[keep] ** 2 / values[keep])) <= level_chi2
+    return out
+
+
+def position_uncertainty(model: DAKModel, validation: pd.DataFrame, n_samples: int = DEFAULT_SAMPLES,
+                         seed: int = DEFAULT_SEED) -> pd.DataFrame:
+    """Joint uncertainty at each validation pressure, by both methods and both correlation assumptions.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``pressure_bar, joint, x_mean, y_mean, x_sd, y_sd, method, correlation,
+        measured_inside_95, xy_cov`` (``reports/tables/position_uncertainty.csv``). The 95 % region of
+        a joint is the ellipse of its 2x2 covariance at the chi-square(2) 95 % level.
+    """
+    rows = []
+    for p, group in validation.groupby("pressure_bar", sort=True):
+        joints = group["joint"].to_numpy()
+        measured = group[["x_mm", "y_mm"]].to_numpy()
+        for correlation in ("independent", "correlated"):
+            mc_mean, mc_cov, _ = monte_carlo(model, p, correlation, n_samples, seed)
+            dm_mean, dm_cov = delta_method(model, p, correlation)
+            for method, mean, cov in (("mc", mc_mean, mc_cov), ("delta", dm_mean, dm_cov)):
+                inside = inside_ellipse(measured, mean[joints - 1], cov[joints - 1])
+                for k, j in enumerate(joints):
+                    c = cov[j - 1]
+                    rows.append({"pressure_bar": float(p), "joint": int(j), "x_mean": float(mean[j - 1, 0]),
+                                 "y_mean": float(mean[j - 1, 1]), "x_sd": float(np.sqrt(c[0, 0])),
+                                 "y_sd": float(np.sqrt(c[1, 1])), "method": method, "correlation": correlation,
+                                 "measured_inside_95": bool(inside[k]), "xy_cov": float(c[0, 1])})
+    return pd.DataFrame(rows)
+
+
+def method_agreement(uncertainty: pd.DataFrame) -> pd.DataFrame:
+    """Largest relative difference between the Monte Carlo and delta-method SDs, per correlation and axis.
+
+    Parameters
+    ----------
+    uncertainty
+        Output of :func:`position_uncertainty`.
+    """
+    wide = uncertainty.pivot_table(index=["pressure_bar", "joint", "correlation"], columns="method",
+                                   values=["x_sd", "y_sd"])
+    return pd.DataFrame({axis: (wide[f"{axis}_sd"]["mc"] / wide[f"{axis}_sd"]["delta"] - 1).abs()
+                         .groupby(level="correlation").max() for axis in ("x", "y")})
+
+
+def coverage_counts(uncertainty: pd.DataFrame, method: str = "delta") -> pd.DataFrame:
+    """How many measured markers fall inside their 95 % region, per correlation and pressure (with the total ``of``)."""
+    rows = uncertainty[uncertainty["method"] == method]
+    inside = rows.groupby(["correlation", "pressure_bar"])["measured_inside_95"].sum().unstack("pressure_bar")
+    inside.columns = [f"{p:g} bar" for p in inside.columns]
+    inside["of"] = rows.groupby(["correlation", "pressure_bar"]).size().unstack("pressure_bar").iloc[0, 0]
+    return inside
+
+
+def tip_band_ratio(uncertainty: pd.DataFrame, method: str = "delta") -> pd.Series:
+    """Size of the tip's region under fully correlated errors over its size under independent ones, per pressure."""
+    rows = uncertainty[uncertainty["method"] == method]
+    tip = rows[rows["joint"] == rows["joint"].max()].set_index(["pressure_bar", "correlation"])[["x_sd", "y_sd"]]
+    tip = tip.unstack()
+    return (np.hypot(tip["x_sd"]["correlated"], tip["y_sd"]["correlated"])
+            / np.hypot(tip["x_sd"]["independent"], tip["y_sd"]["independent"]))

@@ -1,0 +1,110 @@
+"""The one module that owns the look of every figure, and the one ``savefig``.
+
+Figure widths come from the journal column (MDPI *Actuators*: 8.5 cm single column,
+17.4 cm full width), text is caption-sized (8 pt), fonts are embedded as TrueType,
+and the palette is Okabe-Ito (colour-blind safe). Output is byte-for-byte
+reproducible: no creation dates in PDF or PNG, a fixed SVG hash salt.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Iterable
+
+import matplotlib as mpl
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.patches import Ellipse
+from scipy import stats
+
+from dak.core._files import atomic_path
+from dak.io.outputs import output_dirs
+
+STYLE_FILE = Path(__file__).with_name("dak.mplstyle")
+COLUMN_WIDTH_IN = 8.5 / 2.54
+FULL_WIDTH_IN = 17.4 / 2.54
+FORMATS = ("pdf", "png")
+#: viridis without its palest yellow end, so every pressure stays visible on white
+PRESSURE_CMAP = mpl.colors.ListedColormap(mpl.colormaps["viridis"](np.linspace(0.0, 0.88, 256)), name="dak_pressure")
+
+#: metadata that would otherwise carry dates or versions into the files
+_METADATA = {
+    "pdf": {"CreationDate": None, "ModDate": None, "Producer": None},
+    "png": {"Software": None},
+    "svg": {"Date": None},
+}
+
+
+def use_style() -> None:
+    """Apply the project's matplotlib style (``dak/dak.mplstyle``)."""
+    mpl.rcdefaults()
+    plt.style.use(STYLE_FILE)
+
+
+def figure(width: str | float = "column", aspect: float = 0.75, **kwargs):
+    """A new figure sized for the journal: ``width`` is ``"column"``, ``"full"`` or inches.
+
+    Returns ``(fig, axes)`` as :func:`matplotlib.pyplot.subplots` does.
+    """
+    w = {"column": COLUMN_WIDTH_IN, "full": FULL_WIDTH_IN}.get(width, width)  # type: ignore[arg-type]
+    return plt.subplots(figsize=(float(w), float(w) * aspect), **kwargs)
+
+
+def savefig(fig, name: str, reports_dir: str | Path | None = None, formats: Iterable[str] = FORMATS) -> list[Path]:
+    """Write ``fig`` to ``<reports_dir>/figures/<name>.<fmt>`` (vector PDF and 300-dpi PNG by default).
+
+    Each file is written to a temporary name and renamed, so a failed save leaves nothing.
+
+    Returns
+    -------
+    list of Path
+        The files written.
+    """
+    folder = output_dirs(reports_dir)["figures"]
+    written = []
+    for fmt in formats:
+        target = folder / f"{name}.{fmt}"
+        with atomic_path(target) as tmp:
+            fig.savefig(tmp, format=fmt, metadata=_METADATA.get(fmt))
+        written.append(target)
+    return written
+
+
+def new_axes(ax=None, width: str | float = "column", aspect: float = 0.75):
+    """``(fig, ax)``: the given axes and their figure, or a new journal-sized figure (the ``ax=None`` convention)."""
+    if ax is not None:
+        return ax.figure, ax
+    return figure(width, aspect=aspect)
+
+
+def pressure_colors(pressures_bar, vmin: float | None = None, vmax: float | None = None):
+    """Colours of the pressure colour map, and the ``ScalarMappable`` for a colour bar.
+
+    The colour scale spans ``vmin``-``vmax`` (a model's calibrated range, say); by default the
+    pressures given.
+    """
+    p = np.asarray(pressures_bar, dtype=float)
+    vmin = float(p.min()) if vmin is None else vmin
+    vmax = float(p.max()) if vmax is None else vmax
+    norm = mpl.colors.Normalize(vmin=vmin, vmax=vmax)
+    mappable = mpl.cm.ScalarMappable(norm=norm, cmap=PRESSURE_CMAP)
+    return mappable.to_rgba(np.asarray(pressures_bar, dtype=float)), mappable
+
+
+def label_shape_axes(ax, adjustable: str = "datalim") -> None:
+    """x/y labels in mm and an equal aspect ratio, for every plot of a shape."""
+    ax.set_xlabel("$x$ (mm)")
+    ax.set_ylabel("$y$ (mm)")
+    ax.set_aspect("equal", adjustable=adjustable)
+
+
+def covariance_ellipse(mean, cov, level: float = 0.95, min_size_mm: float = 0.05, **kwargs) -> Ellipse:
+    """The ``level`` region of a 2-D normal as an ellipse patch: ``(x - m)^T C^-1 (x - m) <= chi2_2(level)``.
+
+    A degenerate (rank-one) covariance is drawn as a thin ellipse ``min_size_mm`` wide, so it stays visible.
+    """
+    values, vectors = np.linalg.eigh(np.asarray(cov, dtype=float))
+    values = np.clip(values, 0, None)
+    w, h = 2 * np.sqrt(stats.chi2.ppf(level, 2) * values[::-1])
+    angle = np.degrees(np.arctan2(vectors[1, 1], vectors[0, 1]))
+    return Ellipse(tuple(mean), max(w, min_size_mm), max(h, min_size_mm), angle=angle, **kwargs)

@@ -1,0 +1,57 @@
+"""The reproduction ledger."""
+
+from __future__ import annotations
+
+import pytest
+
+import dak
+from dak.paper.claims import claims_ledger
+from dak.paper.printed import last_digit_unit
+
+
+@pytest.fixture(scope="module")
+def ledger(table3, model_m2, angles, validation):
+    return claims_ledger(table3, model_m2, angles, dak.validation_table(model_m2, validation)).set_index("claim_id")
+
+
+def test_every_printed_claim_is_checked(ledger):
+    printed = dak.load_paper_reported("claims")
+    assert list(ledger.index) == list(printed["claim_id"])
+    assert set(ledger["verdict"]) <= {"reproduced", "differs"}
+    assert {"claim", "section", "paper_value", "reproduced_value", "verdict", "note"} <= set(ledger.columns)
+
+
+def test_s_ratio_maximum_differs_from_the_paper(ledger, table3):
+    S = table3.pivot(index="angle", columns="model", values="S")
+    ratio = S["M1"] / S["M2"]
+    assert ledger.loc["s_ratio_max", "reproduced_value"] == pytest.approx(ratio.max())
+    assert ratio.idxmax() == "phi5" and ratio.max() > 14
+    assert ratio["phi6"] == pytest.approx(8.54, abs=0.01)  # the paper's figure is phi6's ratio
+    assert ledger.loc["s_ratio_max", "verdict"] == "differs"
+    assert ledger.loc["s_ratio_min", "verdict"] == "reproduced"
+
+
+def test_two_s_ranges(ledger, table3):
+    for claim, model, fn in [("m1_2s_min", "M1", min), ("m1_2s_max", "M1", max), ("m2_2s_min", "M2", min), ("m2_2s_max", "M2", max)]:
+        expected = 2 * fn(table3.loc[table3["model"] == model, "S"])
+        assert ledger.loc[claim, "reproduced_value"] == pytest.approx(expected)
+        assert ledger.loc[claim, "verdict"] == "reproduced"
+
+
+def test_exact_prediction_interval_exceeds_2_5_deg(ledger):
+    assert ledger.loc["m2_pi95_bound", "reproduced_value"] > 2.5
+    assert ledger.loc["m2_pi95_bound", "verdict"] == "differs"
+
+
+def test_validation_bounds_of_the_conclusions_hold(ledger):
+    assert ledger.loc["mre_bound", "verdict"] == "reproduced"
+    assert ledger.loc["mae_bound", "verdict"] == "reproduced"
+    for p in ("0.3", "0.6", "0.9", "1.1"):
+        assert ledger.loc[f"mae_{p}", "verdict"] == "reproduced"
+
+
+def test_last_digit_unit():
+    assert last_digit_unit("0.65") == 0.01
+    assert last_digit_unit("119.050") == 0.001
+    assert last_digit_unit("3") == 1
+    assert last_digit_unit("1.1") == pytest.approx(0.1)

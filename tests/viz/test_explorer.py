@@ -1,0 +1,59 @@
+"""The explorer and the bending animation."""
+
+from __future__ import annotations
+
+import hashlib
+
+import matplotlib
+import numpy as np
+import pytest
+from PIL import Image
+
+from dak.baselines import fit_constant_curvature
+from dak.viz.explorer import Explorer, bending_animation, readout_frame
+from dak.gripper import Gripper
+
+matplotlib.use("Agg")
+
+
+@pytest.fixture(scope="module")
+def explorer(model_m2, validation, angles, geometry):
+    return Explorer(model_m2, validation, fit_constant_curvature(angles, geometry), Gripper(model_m2))
+
+
+@pytest.mark.parametrize("p", [0.0, 0.37, 0.6, 1.2])
+def test_update_draws_the_model_shape(explorer, model_m2, p):
+    info = explorer.update(p, show_baseline=True, show_markers=True, show_band=True)
+    (line,) = [ln for ln in explorer.ax.lines if ln.get_gid() == "dak-shape"]
+    np.testing.assert_array_equal(np.c_[line.get_xdata(), line.get_ydata()], model_m2.shape(p))
+    np.testing.assert_array_equal(info["phi_deg"], model_m2.angles(p))
+    np.testing.assert_array_equal(info["q_deg"], model_m2.relative_angles(p))
+    assert info["tip_gap_mm"] == pytest.approx(float(Gripper(model_m2).opening(p).tip_gap_mm))
+    assert len(readout_frame(info)) == 7
+
+
+def test_overlays_can_be_switched_off(explorer):
+    explorer.update(0.6)
+    assert len(explorer.ax.lines) == 1 and not explorer.ax.patches
+
+
+def test_update_refuses_pressures_outside_the_calibrated_range(explorer):
+    with pytest.raises(ValueError, match="outside"):
+        explorer.update(1.5)
+
+
+def test_widget_builds(explorer):
+    box = explorer.widget()
+    slider = box.children[0]
+    assert (slider.min, slider.max) == (0.0, 1.2)
+    slider.value = 0.9  # the observer redraws
+    (line,) = [ln for ln in explorer.ax.lines if ln.get_gid() == "dak-shape"]
+    assert line.get_ydata()[-1] == pytest.approx(explorer.model.shape(0.9)[-1, 1])
+
+
+def test_gif_has_one_frame_per_pressure_step_and_is_identical_across_builds(model_m2, tmp_path):
+    first = bending_animation(model_m2, tmp_path / "a", step_bar=0.05)
+    second = bending_animation(model_m2, tmp_path / "b", step_bar=0.05)
+    assert hashlib.sha256(first.read_bytes()).digest() == hashlib.sha256(second.read_bytes()).digest()
+    with Image.open(first) as gif:
+        assert gif.format == "GIF" and gif.n_frames == 25  # 0, 0.05, ..., 1.2 bar
