@@ -1,8 +1,16 @@
-"""Shared fixtures: the paper's data, the fitted models, and one report built for the whole session."""
+"""Shared fixtures: the paper's data, the fitted models, and one report built for the whole test run.
+
+The notebook sequence is executed once per test run (``built_report``), even under pytest-xdist:
+the first worker that needs it builds it into a folder shared by all workers, under a file lock,
+and the notebook, figure, browser and prose tests all read that one build.
+"""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
+from filelock import FileLock
 
 import dak
 
@@ -39,10 +47,23 @@ def table3(models):
 
 
 @pytest.fixture(scope="session")
-def built_report(tmp_path_factory):
-    """The full report (every notebook executed), built once into a temporary folder."""
+def shared_tmp(tmp_path_factory, worker_id) -> Path:
+    """A temporary folder that every xdist worker of this run sees (the session's own without xdist)."""
+    base = tmp_path_factory.getbasetemp()
+    return base if worker_id == "master" else base.parent
+
+
+def build_once(folder: Path, **kwargs) -> Path:
+    """Build the report into ``folder`` unless a worker already did (``index.html`` is written last)."""
     from dak.report import build
 
-    out = tmp_path_factory.mktemp("report")
-    build(out, log=lambda *_: None)
-    return out
+    with FileLock(str(folder) + ".lock"):
+        if not (folder / "index.html").exists():
+            build(folder, log=lambda *_: None, jobs=2, **kwargs)
+    return folder
+
+
+@pytest.fixture(scope="session")
+def built_report(shared_tmp) -> Path:
+    """The paper's full report (every notebook executed), built once for the run."""
+    return build_once(shared_tmp / "paper_report")

@@ -133,10 +133,8 @@ def test_constant_curvature_is_worse_than_dak_at_every_validation_pressure(table
 
 
 @pytest.mark.slow
-def test_report_table_is_reproduced_from_the_api(tmp_path, table):
-    from dak.report import execute_notebook
-    from dak.io.config import NOTEBOOKS_DIR
-
-    execute_notebook(NOTEBOOKS_DIR / "06-baselines.ipynb", {"reports_dir": str(tmp_path)})
-    written = pd.read_csv(tmp_path / "tables" / "baselines.csv")
+@pytest.mark.slow
+@pytest.mark.xdist_group("report")
+def test_report_table_is_reproduced_from_the_api(built_report, table):
+    written = pd.read_csv(built_report / "tables" / "baselines.csv")
     pd.testing.assert_frame_equal(written, table, check_exact=False, rtol=1e-12)

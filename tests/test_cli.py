@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import io
 import json
 import subprocess
@@ -14,6 +15,7 @@ import pytest
 from scipy import stats
 
 import dak
+from dak import cli
 from dak.core.modelfile import SCHEMA_VERSION, load_model, save_model
 from dak.io.config import DATA_DIR, NOTEBOOKS_DIR
 from dak.synthetic import default_coefficients, make_angles, make_geometry
@@ -23,8 +25,20 @@ PAPER_ANGLES = DATA_DIR / "table2_angles.csv"
 PAPER_GEOMETRY = DATA_DIR / "geometry.json"
 
 
-def run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "dak", *map(str, args)], capture_output=True, text=True, cwd=cwd)
+def run(*args: str) -> subprocess.CompletedProcess:
+    """``dak ARGS`` in this process (the same :func:`dak.cli.main` the console script calls), as a finished process."""
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            code = cli.main([str(a) for a in args])
+        except SystemExit as exc:  # argparse's --help and usage errors
+            code = exc.code
+    return subprocess.CompletedProcess(["dak", *map(str, args)], code, out.getvalue(), err.getvalue())
+
+
+def run_process(*args: str, module: str = "dak") -> subprocess.CompletedProcess:
+    """``python -m MODULE ARGS`` in a new process: the real exit code, standard error and no traceback."""
+    return subprocess.run([sys.executable, "-m", module, *map(str, args)], capture_output=True, text=True)
 
 
 def write_synthetic(folder: Path, n: int, seed: int = 1, trials: int = 2) -> tuple[Path, Path, np.ndarray]:
@@ -113,11 +127,9 @@ def test_model_file_is_self_describing(tmp_path):
 
 
 @pytest.mark.slow
-def test_paper_data_through_the_cli_match_the_notebooks(tmp_path):
-    from dak.report import execute_notebook
-
-    execute_notebook(NOTEBOOKS_DIR / "04-validation.ipynb", {"reports_dir": str(tmp_path)})
-    notebook = pd.read_csv(tmp_path / "tables" / "validation.csv")
+@pytest.mark.xdist_group("report")
+def test_paper_data_through_the_cli_match_the_notebooks(tmp_path, built_report):
+    notebook = pd.read_csv(built_report / "tables" / "validation.csv")
     model_json = tmp_path / "paper.json"
     assert run("fit", PAPER_ANGLES, "--geometry", PAPER_GEOMETRY, "-o", model_json).returncode == 0
     shape = run("shape", model_json, "--pressure", 0.3, 0.6, 0.9, 1.1)
@@ -167,7 +179,8 @@ def test_bad_angle_files(tmp_path, case):
     lines, row, column = BAD_ANGLES[case]
     bad = _bad_file(tmp_path, lines)
     out = tmp_path / "model.json"
-    result = run("fit", bad, "--geometry", PAPER_GEOMETRY, "-o", out)
+    result = run_process("fit", bad, "--geometry", PAPER_GEOMETRY, "-o", out) if case == "non-numeric" else \
+        run("fit", bad, "--geometry", PAPER_GEOMETRY, "-o", out)
     assert result.returncode == 2
     message = result.stderr.strip()
     assert len(message.splitlines()) == 1 and "Traceback" not in message
@@ -250,8 +263,11 @@ def test_report_rejects_bad_input_before_running_and_leaves_nothing(tmp_path):
 
 
 @pytest.mark.slow
-def test_report_on_a_synthetic_five_chamber_actuator(tmp_path):
-    angles_csv, geometry_json, coef = write_synthetic(tmp_path, 5)
+@pytest.mark.xdist_group("cli_report")
+def test_report_on_the_smallest_actuator_that_runs_every_notebook(tmp_path):
+    """Two chambers (the smallest with a Figure 4 close-up), through ``python -m dak.report``: same flags as ``dak report``."""
+    n = 2
+    angles_csv, geometry_json, coef = write_synthetic(tmp_path, n)
     model = dak.fit(dak.load_angles(angles_csv), geometry=dak.load_geometry(geometry_json))
     markers = tmp_path / "markers.csv"
     rows = []
@@ -260,15 +276,31 @@ def test_report_on_a_synthetic_five_chamber_actuator(tmp_path):
             rows.append({"pressure_bar": p, "joint": j, "x_mm": x + 0.2, "y_mm": y - 0.1})
     pd.DataFrame(rows).to_csv(markers, index=False)
     out = tmp_path / "report"
-    result = run("report", "--angles", angles_csv, "--geometry", geometry_json, "--validation", markers, "--out", out)
+    result = run_process("--angles", angles_csv, "--geometry", geometry_json, "--validation", markers, "--out", out,
+                         "--jobs", "2", module="dak.report")
     assert result.returncode == 0, result.stderr[-2000:]
+    notebooks = sorted(p.stem for p in NOTEBOOKS_DIR.glob("[0-9][0-9]-*.ipynb"))
+    # one line per notebook with its time, and nothing else (no kernel warnings)
+    lines = result.stderr.splitlines()
+    assert [line.split()[0] for line in lines] == [f"{name}.ipynb" for name in notebooks], result.stderr
+    assert all(line.endswith(" s") for line in lines) and result.stdout == ""
     html = sorted(p.name for p in (out / "html").glob("*.html"))
-    assert html == sorted(p.stem + ".html" for p in NOTEBOOKS_DIR.glob("[0-9][0-9]-*.ipynb"))
+    assert html == [f"{name}.html" for name in notebooks]
     tables = {p.name for p in (out / "tables").iterdir()}
     assert {"table3.csv", "validation.csv", "validation_summary.csv", "baselines.csv", "model_selection.csv",
             "prediction_intervals.csv", "position_uncertainty.csv"} <= tables
     assert "claims.csv" not in tables  # the paper's claims are checked only on the paper's data
-    assert len(pd.read_csv(out / "tables" / "validation.csv")) == 10
+    assert len(pd.read_csv(out / "tables" / "validation.csv")) == 2 * n
     assert (out / "figures" / "fig08_shapes.pdf").exists() and (out / "index.html").exists()
     t3 = pd.read_csv(out / "tables" / "table3.csv")
-    assert list(t3["angle"].unique()) == [f"phi{j}" for j in range(1, 6)]
+    assert list(t3["angle"].unique()) == [f"phi{j}" for j in range(1, n + 1)]
+
+
+def test_report_and_python_m_dak_report_are_one_program(tmp_path):
+    """The same parser: the same help, and the same exit code and message for the same bad input."""
+    assert run_process("--help", module="dak.report").stdout == run_process("report", "--help").stdout
+    bad = _bad_file(tmp_path, replace_cell(4, 2, "x1"))
+    a = run_process("--angles", bad, "--out", tmp_path / "a", module="dak.report")
+    b = run_process("report", "--angles", bad, "--out", tmp_path / "b")
+    assert a.returncode == b.returncode == 2
+    assert a.stderr == b.stderr and "row 4" in a.stderr and "Traceback" not in a.stderr

@@ -1,4 +1,8 @@
-"""Every notebook executes top to bottom in a fresh kernel, and writes the tables other tools read."""
+"""Every notebook executes top to bottom in a fresh kernel, and writes the tables other tools read.
+
+The notebooks run once for the whole test run (``built_report`` in ``conftest.py``); a notebook that
+raised would have stopped that build, so each notebook's test checks its rendering.
+"""
 
 from __future__ import annotations
 
@@ -7,7 +11,7 @@ import json
 import pandas as pd
 import pytest
 
-from dak.report import execute_notebook, notebook_paths
+from dak.report import notebook_paths
 
 NOTEBOOKS = notebook_paths()
 
@@ -34,13 +38,34 @@ def test_committed_without_outputs(path):
     assert len(tagged) == 1, "one cell tagged 'parameters'"
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
-def test_notebook_executes(path, tmp_path):
-    execute_notebook(path, {"reports_dir": str(tmp_path)})
+def test_committed_notebooks_set_up_with_one_call_and_import_only_what_they_use(path):
+    """No pasted set-up cell, and every imported name is used somewhere in the notebook."""
+    import ast
+
+    nb = json.loads(path.read_text())
+    code = [("".join(c["source"])) for c in nb["cells"] if c["cell_type"] == "code"]
+    tree = ast.parse("\n".join(line for line in "\n".join(code).splitlines() if not line.startswith(("%", "!"))))
+    imported = {(a.asname or a.name).split(".")[0] for node in ast.walk(tree) if isinstance(node, (ast.Import, ast.ImportFrom))
+                for a in node.names}
+    used = {n.id for n in ast.walk(tree) if isinstance(n, ast.Name)} | {
+        n.value.id for n in ast.walk(tree) if isinstance(n, ast.Attribute) and isinstance(n.value, ast.Name)}
+    assert imported <= used, f"{path.name} imports but never uses {sorted(imported - used)}"
+    if path.name != "00-index.ipynb":
+        assert "study = setup(angles_path, geometry_path, validation_path, reports_dir)" in code[1], path.name
+        assert "load_inputs" not in "\n".join(code) and "use_style" not in "\n".join(code), path.name
 
 
 @pytest.mark.slow
+@pytest.mark.xdist_group("report")
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_notebook_executes(path, built_report):
+    page = (built_report / "html" / f"{path.stem}.html").read_text()
+    assert len(page) > 10_000 and "Traceback (most recent call last)" not in page, path.name
+
+
+@pytest.mark.slow
+@pytest.mark.xdist_group("report")
 def test_report_writes_the_tables_and_html(built_report):
     tmp_path = built_report
     html = sorted((tmp_path / "html").glob("*.html"))

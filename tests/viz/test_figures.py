@@ -15,6 +15,7 @@ from dak.viz import figures
 from dak.viz import style as plotting
 from dak.io.config import REPORTS_DIR, ROOT
 from dak.report import build
+from dak.synthetic import default_coefficients, make_angles, make_geometry
 
 matplotlib.use("Agg")
 
@@ -39,6 +40,7 @@ def report(built_report):
 
 
 @pytest.mark.slow
+@pytest.mark.xdist_group("report")
 def test_every_figure_is_a_valid_pdf_and_png_of_its_size(report):
     for name in figures.FIGURES:
         pdf = report / "figures" / f"{name}.pdf"
@@ -56,12 +58,14 @@ def test_every_figure_is_a_valid_pdf_and_png_of_its_size(report):
 
 
 @pytest.mark.slow
+@pytest.mark.xdist_group("report")
 def test_pdf_fonts_are_embedded_truetype(report):
     data = (report / "figures" / "fig08_shapes.pdf").read_bytes()
     assert b"/FontFile2" in data and b"/Type3" not in data
 
 
 @pytest.mark.slow
+@pytest.mark.xdist_group("report")
 def test_readme_figures_exist_and_committed_pngs_are_regenerated_identically(report):
     readme = (ROOT / "README.md").read_text()
     listed = set(re.findall(r"reports/figures/([\w.]+\.(?:png|pdf))", readme))
@@ -77,12 +81,13 @@ def test_readme_figures_exist_and_committed_pngs_are_regenerated_identically(rep
 
 
 @pytest.mark.slow
-def test_two_builds_are_byte_identical(report, tmp_path):
-    import shutil
+@pytest.mark.xdist_group("rebuild")
+def test_two_builds_are_byte_identical(shared_tmp, tmp_path):
+    from conftest import build_once
 
     again = tmp_path / "again"
-    shutil.copytree(report, again)
-    build(again, log=lambda *_: None)
+    build(again, log=lambda *_: None, jobs=2)  # while another worker may be building the first
+    report = build_once(shared_tmp / "paper_report")
     # the injected reports_dir differs between the two folders; everything else must be identical
     first = {k: v for k, v in _hashes(report).items() if not k.startswith("html/")}
     second = {k: v for k, v in _hashes(again).items() if not k.startswith("html/")}
@@ -117,3 +122,41 @@ def test_shape_axes_have_equal_aspect(model_m2, validation):
             if ax.get_label() != "<colorbar>" and ax.get_visible():
                 assert ax.get_aspect() == 1.0
                 assert "mm" in ax.get_xlabel()
+
+
+def _texts(fig) -> str:
+    """Every piece of text a figure shows: titles, labels, tick labels, legends, annotations."""
+    return "\n".join(t.get_text() for t in fig.findobj(matplotlib.text.Text))
+
+
+def test_figure_labels_come_from_the_data(tmp_path):
+    """A 3-chamber actuator calibrated over 0-2 bar: no figure speaks of phi_7, 0-1.2 bar or M2 it is not."""
+    import dak
+    from dak.baselines import fit_all, fit_constant_curvature
+    from dak.gripper import Gripper
+
+    p = np.round(np.arange(0, 2.01, 0.2), 10)
+    angles = make_angles(default_coefficients(3) / 2, pressures_bar=p, seed=3)
+    geometry = make_geometry(3, 12.0)
+    models = dak.fit_models(angles, geometry)
+    model = dak.fit(angles, order=[1, 2, 3], geometry=geometry)
+    markers = dak.shape_table(model, [0.5, 1.5]).query("joint > 0").rename(columns={})[["pressure_bar", "joint", "x_mm", "y_mm"]]
+    drawn = [
+        figures.constant_curvature(fit_constant_curvature(angles, geometry), [1.0, 2.0], model.pressure_range_bar),
+        figures.shapes(model), figures.fits(models, angles), figures.residuals(models, angles),
+        figures.measured(markers, geometry.base_mm, model.pressure_range_bar),
+        figures.estimated_vs_measured(model, markers), figures.baselines_shapes(fit_all(angles, geometry), markers),
+        figures.gripper_opening(Gripper(model)),
+    ]
+    text = "\n".join(_texts(fig) for fig in drawn)
+    assert "varphi_7" not in text and "1.2 bar" not in text and "M2, 0" not in text
+    assert "varphi_{3}" in text and "0-2 bar" in text and "orders 1, 2, 3" in text
+
+
+def test_figure_functions_draw_on_the_axes_they_are_given(model_m2, models, angles):
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots()
+    assert figures.shapes(model_m2, ax=ax) is fig and ax.lines
+    fig2, axes = plt.subplots(1, 2)
+    assert figures.fits(models, angles, axes=axes) is fig2 and all(a.lines for a in axes)
