@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: report test bench venv clean
+.PHONY: report test lint bench venv clean
 
 venv: $(STAMP)
 
@@ -17,11 +17,15 @@ $(STAMP): environment.txt pyproject.toml
 
 ## execute every notebook in a fresh kernel and write reports/ (tables, figures, html)
 report: $(STAMP)
-	$(PY) -m dak.report
+	$(PY) -m dak.report --jobs 2
 
-## run the whole test suite, notebook execution included
-test: $(STAMP)
-	$(PY) -m pytest
+## one style (ruff), then the whole test suite on two workers, notebook execution included
+test: lint
+	$(PY) -m pytest -n 2 --dist loadgroup --durations=10
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check dak tests benchmarks
+	$(VENV)/bin/ruff format --check dak tests benchmarks
 
 ## speed of the control-loop paths (pytest-benchmark); writes reports/benchmarks.json
 bench: $(STAMP)

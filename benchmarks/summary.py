@@ -6,12 +6,7 @@ import json
 import sys
 from pathlib import Path
 
-TARGETS_S = {
-    "test_shape_one_float": 3e-6,
-    "test_shape_million_pressures": 0.3,
-    "test_pressure_for_opening_one_float": 10e-6,
-    "test_pressure_for_opening_100k": 0.1,
-}
+from dak.core.targets import SHAPE_TO_SINCOS_RATIO_TARGET, SPEED_TARGETS_S
 
 
 def _fmt(seconds: float) -> str:
@@ -21,17 +16,24 @@ def _fmt(seconds: float) -> str:
 def main(path: str) -> int:
     data = json.loads(Path(path).read_text())
     medians = {b["name"]: b["stats"]["median"] for b in data["benchmarks"]}
-    print(f"\nmedians measured in one run ({data['machine_info'].get('cpu', {}).get('brand_raw', 'cpu')}):")
+    machine = data["machine_info"]
+    cpu = machine.get("cpu", {})
+    print(
+        f"\nmedians measured in one run on {data.get('datetime', '?')[:10]}: {cpu.get('brand_raw', 'cpu')}, "
+        f"{cpu.get('count', '?')} cores, Python {machine.get('python_version', '?')}"
+    )
     print(f"{'benchmark':42s} {'median':>12s} {'target':>12s}  verdict")
     for name, median in medians.items():
-        target = TARGETS_S.get(name)
+        target = SPEED_TARGETS_S.get(name)
         verdict = "" if target is None else ("meets" if median <= target else "MISSES")
         print(f"{name:42s} {_fmt(median)} {_fmt(target) if target else '':>12s}  {verdict}")
     sincos = medians.get("test_sin_cos_seven_million_angles")
     big = medians.get("test_shape_million_pressures")
     if sincos and big:
         ratio = big / sincos
-        print(f"{'shape(1e6) / (sin + cos of 7e6)':42s} {ratio:9.2f} x  {'2.00 x':>11s}  {'meets' if ratio <= 2 else 'MISSES'}")
+        print(
+            f"{'shape(1e6) / (sin + cos of 7e6)':42s} {ratio:9.2f} x  {f'{SHAPE_TO_SINCOS_RATIO_TARGET:.2f} x':>11s}  {'meets' if ratio <= SHAPE_TO_SINCOS_RATIO_TARGET else 'MISSES'}"
+        )
     plain = medians.get("test_shape_one_float_plain_numpy")
     one = medians.get("test_shape_one_float")
     if plain and one:

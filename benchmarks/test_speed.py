@@ -1,10 +1,8 @@
 """Speed of the control-loop paths (``make bench``; never part of ``make test``).
 
-Targets (issue: the gripper in use), on the 2-core reference machine:
-
-* ``model.shape(p)``, one float: median <= 3 us (a plain numpy version takes about 13 us);
-* ``model.shape(P)``, 1,000,000 pressures: <= 0.3 s and <= 2x ``numpy.sin`` + ``numpy.cos`` on 7,000,000 angles;
-* ``gripper.pressure_for_opening(w)``, one float: <= 10 us; 100,000 targets: <= 0.1 s.
+The targets live in :mod:`dak.core.targets` (``SPEED_TARGETS_S`` by benchmark name, and the ratio of
+``shape`` of 10^6 pressures to numpy's ``sin`` + ``cos`` of 7 x 10^6 angles); ``benchmarks/summary.py``
+prints each median beside its target.
 """
 
 from __future__ import annotations
@@ -13,7 +11,7 @@ import numpy as np
 import pytest
 
 import dak
-from dak.kinematics import joint_positions
+from dak.core.kinematics import joint_positions
 
 
 @pytest.fixture(scope="module")

@@ -33,7 +33,9 @@ from dak.stats.regression import MODEL_ORDERS, fit
 _QUAD_NODES = 16
 
 
-def arc_points(theta_deg: ArrayLike, total_length_mm: float, s_mm: ArrayLike, base_mm: ArrayLike = (0.0, 0.0)) -> np.ndarray:
+def arc_points(
+    theta_deg: ArrayLike, total_length_mm: float, s_mm: ArrayLike, base_mm: ArrayLike = (0.0, 0.0)
+) -> np.ndarray:
     """Points of a constant-curvature arc (Eq. 3) at arc lengths ``s``.
 
     The arc starts at ``base`` tangent to the x axis, bends towards +y and turns through
@@ -219,7 +221,9 @@ def fit_euler_spiral(angles: pd.DataFrame, geometry: Geometry, order: int = 2) -
 MODEL_NAMES = ("eb_cc", "linear_cc", "euler_spiral", "dak_m1", "dak_m2")
 
 
-def fit_all(angles: pd.DataFrame, geometry: Geometry, dak_models: dict[str, DAKModel] | None = None) -> dict[str, object]:
+def fit_all(
+    angles: pd.DataFrame, geometry: Geometry, dak_models: dict[str, DAKModel] | None = None
+) -> dict[str, object]:
     """Every model of the comparison, each fitted on the angle data only.
 
     Parameters
@@ -282,8 +286,14 @@ def compare_on_angles(models: dict[str, object], angles: pd.DataFrame) -> pd.Dat
         for j, sub in angles.groupby("chamber", sort=True):
             predicted = model.angles(sub["pressure_bar"].to_numpy())[..., j - 1]
             err = predicted - sub["phi_deg"].to_numpy()
-            rows.append({"model": name, "angle": f"phi{j}", "rmse_deg": float(np.sqrt(np.mean(err**2))),
-                         "max_abs_deg": float(np.max(np.abs(err)))})
+            rows.append(
+                {
+                    "model": name,
+                    "angle": f"phi{j}",
+                    "rmse_deg": float(np.sqrt(np.mean(err**2))),
+                    "max_abs_deg": float(np.max(np.abs(err))),
+                }
+            )
     return pd.DataFrame(rows)
 
 
@@ -301,8 +311,17 @@ def overall_comparison(comparison: pd.DataFrame) -> pd.DataFrame:
         Indexed by model: ``n_params, mean_euclid_mm, worst_joint_mm, mean_tip_error_mm, MRE_x, MRE_y,
         MAE_x, MAE_y``, sorted by ``mean_euclid_mm``.
     """
-    return (comparison.groupby("model", sort=False)
-            .agg(n_params=("n_params", "first"), mean_euclid_mm=("mean_euclid_mm", "mean"),
-                 worst_joint_mm=("max_euclid_mm", "max"), mean_tip_error_mm=("tip_error_mm", "mean"),
-                 MRE_x=("MRE_x", "mean"), MRE_y=("MRE_y", "mean"), MAE_x=("MAE_x", "mean"), MAE_y=("MAE_y", "mean"))
-            .sort_values("mean_euclid_mm"))
+    return (
+        comparison.groupby("model", sort=False)
+        .agg(
+            n_params=("n_params", "first"),
+            mean_euclid_mm=("mean_euclid_mm", "mean"),
+            worst_joint_mm=("max_euclid_mm", "max"),
+            mean_tip_error_mm=("tip_error_mm", "mean"),
+            MRE_x=("MRE_x", "mean"),
+            MRE_y=("MRE_y", "mean"),
+            MAE_x=("MAE_x", "mean"),
+            MAE_y=("MAE_y", "mean"),
+        )
+        .sort_values("mean_euclid_mm")
+    )

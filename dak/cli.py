@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 from dak.core.exceptions import DataError, UsageError
 
@@ -51,37 +51,62 @@ def _parser() -> argparse.ArgumentParser:
         prog="dak",
         description="DAK model of planar bending soft actuators: fit, shape, report.",
         epilog="examples:\n  dak fit ANGLES.csv --geometry GEOMETRY.json -o MODEL.json\n"
-               "  dak shape MODEL.json --pressure 0.3 0.6\n"
-               "  dak report --angles ANGLES.csv --geometry GEOMETRY.json --out DIR\n\n"
-               "`dak COMMAND --help` describes each command.",
+        "  dak shape MODEL.json --pressure 0.3 0.6\n"
+        "  dak report --angles ANGLES.csv --geometry GEOMETRY.json --out DIR\n\n"
+        "`dak COMMAND --help` describes each command.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=_version())
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
-    fit = sub.add_parser("fit", help="fit the angle polynomials and save a model file", epilog=FIT_EXAMPLE,
-                         formatter_class=argparse.RawDescriptionHelpFormatter)
+    fit = sub.add_parser(
+        "fit",
+        help="fit the angle polynomials and save a model file",
+        epilog=FIT_EXAMPLE,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     fit.add_argument("angles", type=Path, metavar="ANGLES.csv", help="measured angles (long or wide form)")
-    fit.add_argument("--geometry", type=Path, required=True, metavar="GEOMETRY.json",
-                     help='{"base_mm": [x, y], "lengths_mm": [l1, ..., lN]}')
-    fit.add_argument("--order", default="2", metavar="K|auto",
-                     help="polynomial order of every angle (default 2, the paper's M2), or 'auto': each angle's "
-                          "order by nested F-tests over orders 1-3")
+    fit.add_argument(
+        "--geometry",
+        type=Path,
+        required=True,
+        metavar="GEOMETRY.json",
+        help='{"base_mm": [x, y], "lengths_mm": [l1, ..., lN]}',
+    )
+    fit.add_argument(
+        "--order",
+        default="2",
+        metavar="K|auto",
+        help="polynomial order of every angle (default 2, the paper's M2), or 'auto': each angle's "
+        "order by nested F-tests over orders 1-3",
+    )
     fit.add_argument("-o", "--output", type=Path, required=True, metavar="MODEL.json", help="model file to write")
 
-    shape = sub.add_parser("shape", help="print joint positions and angles as CSV", epilog=SHAPE_EXAMPLE,
-                           formatter_class=argparse.RawDescriptionHelpFormatter)
+    shape = sub.add_parser(
+        "shape",
+        help="print joint positions and angles as CSV",
+        epilog=SHAPE_EXAMPLE,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     shape.add_argument("model", type=Path, metavar="MODEL.json")
     shape.add_argument("--pressure", type=float, nargs="+", required=True, metavar="P", help="pressures in bar")
     shape.add_argument("--extrapolate", action="store_true", help="allow pressures outside the calibrated range")
 
-    report = sub.add_parser("report", help="run the notebook sequence on your data (default: the paper's)",
-                            epilog=REPORT_EXAMPLE, formatter_class=argparse.RawDescriptionHelpFormatter)
+    report = sub.add_parser(
+        "report",
+        help="run the notebook sequence on your data (default: the paper's)",
+        epilog=REPORT_EXAMPLE,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     report.add_argument("--angles", type=Path, metavar="ANGLES.csv", help="measured angles (default: Table 2)")
     report.add_argument("--geometry", type=Path, metavar="GEOMETRY.json", help="geometry (default: the paper's finger)")
-    report.add_argument("--validation", type=Path, metavar="VALIDATION.csv",
-                        help="measured markers: pressure_bar, joint, x_mm, y_mm (default: Tables 4-7 with the "
-                             "paper's angles and geometry, none otherwise)")
+    report.add_argument(
+        "--validation",
+        type=Path,
+        metavar="VALIDATION.csv",
+        help="measured markers: pressure_bar, joint, x_mm, y_mm (default: Tables 4-7 with the "
+        "paper's angles and geometry, none otherwise)",
+    )
     report.add_argument("--out", type=Path, default=None, metavar="DIR", help="report folder (default: reports/)")
     report.add_argument("--jobs", type=int, default=1, metavar="N", help="notebooks executed at once (default 1)")
     return parser
@@ -143,11 +168,16 @@ def _shape(args: argparse.Namespace) -> int:
     low, high = model.pressure_range_bar
     outside = pressures[(pressures < low) | (pressures > high)]
     if outside.size and not args.extrapolate:
-        raise UsageError(f"--pressure {outside[0]:g} bar is outside the calibrated range {low:g}-{high:g} bar "
-                         f"(use --extrapolate to evaluate it anyway)")
+        raise UsageError(
+            f"--pressure {outside[0]:g} bar is outside the calibrated range {low:g}-{high:g} bar "
+            f"(use --extrapolate to evaluate it anyway)"
+        )
     if outside.size:
-        print(f"dak shape: warning: {outside[0]:g} bar is outside the calibrated range {low:g}-{high:g} bar; "
-              "extrapolating", file=sys.stderr)
+        print(
+            f"dak shape: warning: {outside[0]:g} bar is outside the calibrated range {low:g}-{high:g} bar; "
+            "extrapolating",
+            file=sys.stderr,
+        )
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # reported above
         table = shape_table(model, pressures, extrapolate=True)
@@ -167,8 +197,11 @@ def _report(args: argparse.Namespace) -> int:
     # check every input before starting any kernel, so bad input fails fast and cleanly
     load_inputs(args.angles, args.geometry, args.validation)
     params = {}
-    for key, value in (("angles_path", args.angles), ("geometry_path", args.geometry),
-                       ("validation_path", args.validation)):
+    for key, value in (
+        ("angles_path", args.angles),
+        ("geometry_path", args.geometry),
+        ("validation_path", args.validation),
+    ):
         if value is not None:
             params[key] = str(value.resolve())
     out = (args.out if args.out is not None else REPORTS_DIR).resolve()

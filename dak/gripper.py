@@ -25,8 +25,9 @@ from __future__ import annotations
 
 import bisect
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Literal, Mapping, Sequence
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -104,8 +105,13 @@ class Gripper:
     24.4
     """
 
-    def __init__(self, model: DAKModel, fingers: Sequence[Finger] | None = None,
-                 base_gap_mm: float = DEFAULT_BASE_GAP_MM, pad_thickness_mm: float = 0.0) -> None:
+    def __init__(
+        self,
+        model: DAKModel,
+        fingers: Sequence[Finger] | None = None,
+        base_gap_mm: float = DEFAULT_BASE_GAP_MM,
+        pad_thickness_mm: float = 0.0,
+    ) -> None:
         self.model = model
         self.fingers = tuple(fingers) if fingers is not None else opposed_pair(base_gap_mm)
         if len(self.fingers) < 2:
@@ -147,7 +153,7 @@ class Gripper:
         return self.finger_surfaces(p)[..., -1, 1, :]
 
     # -- openings -----------------------------------------------------------------------------
-    def opening(self, p: ArrayLike) -> "Opening":
+    def opening(self, p: ArrayLike) -> Opening:
         """Opening level at pressure(s) ``p``: fingertip gap and narrowest gap, in mm.
 
         Vectorised: ``p`` of any shape gives arrays of that shape. Pressures outside the
@@ -312,7 +318,9 @@ class Gripper:
         )
 
     # -- uncertainty ---------------------------------------------------------------------------
-    def opening_band(self, p: ArrayLike, kind: Kind = "tip", alpha: float = 0.05) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def opening_band(
+        self, p: ArrayLike, kind: Kind = "tip", alpha: float = 0.05
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Opening with a (1 - alpha) band from the angle-fit uncertainty (delta method).
 
         Both fingers follow the same model, so a model error moves them alike (fully correlated
@@ -335,8 +343,9 @@ class Gripper:
             sds = angle_prediction_sd(self.model, float(q))
             phi = self.model.angles(float(q))
             base = self._width_from_angles(phi, kind)
-            grad = np.array([(self._width_from_angles(phi + eps * np.eye(len(phi))[k], kind) - base) / eps
-                             for k in range(len(phi))])
+            grad = np.array(
+                [(self._width_from_angles(phi + eps * np.eye(len(phi))[k], kind) - base) / eps for k in range(len(phi))]
+            )
             width.append(base)
             sd.append(float(np.sqrt(np.sum((grad * sds) ** 2))))
         width_a, sd_a = np.array(width), np.array(sd)
@@ -355,9 +364,8 @@ class Gripper:
         F = len(self.fingers)
         return float(min(_polyline_distance(world[a], world[b]) for a in range(F) for b in range(a + 1, F)))
 
-
     # -- tables --------------------------------------------------------------------------------
-    def opening_table(self, pressures_bar: ArrayLike) -> "pd.DataFrame":
+    def opening_table(self, pressures_bar: ArrayLike) -> pd.DataFrame:
         """Fingertip and narrowest gap at each pressure, with the tip gap's 95 % band when the model has fits.
 
         Returns
@@ -369,13 +377,14 @@ class Gripper:
 
         grid = np.asarray(pressures_bar, dtype=float)
         opening = self.opening(grid)
-        table = pd.DataFrame({"pressure_bar": grid, "tip_gap_mm": opening.tip_gap_mm,
-                              "narrowest_gap_mm": opening.narrowest_gap_mm})
+        table = pd.DataFrame(
+            {"pressure_bar": grid, "tip_gap_mm": opening.tip_gap_mm, "narrowest_gap_mm": opening.narrowest_gap_mm}
+        )
         if self.model.fits is not None:
             _, table["tip_gap_lower_mm"], table["tip_gap_upper_mm"] = self.opening_band(grid)
         return table
 
-    def size_recognition(self, contact_pressures_bar: ArrayLike) -> "pd.DataFrame":
+    def size_recognition(self, contact_pressures_bar: ArrayLike) -> pd.DataFrame:
         """Object size read off the contact pressure (:meth:`object_size_at_contact`), with its 95 % band.
 
         Returns
@@ -386,12 +395,14 @@ class Gripper:
         import pandas as pd
 
         pressures = np.asarray(contact_pressures_bar, dtype=float)
-        table = pd.DataFrame({"contact_pressure_bar": pressures, "object_size_mm": self.object_size_at_contact(pressures)})
+        table = pd.DataFrame(
+            {"contact_pressure_bar": pressures, "object_size_mm": self.object_size_at_contact(pressures)}
+        )
         if self.model.fits is not None:
             _, table["size_lower_mm"], table["size_upper_mm"] = self.opening_band(pressures, kind="narrowest")
         return table
 
-    def grasp_plan(self, objects: Mapping[str, float], clearance_mm: float = 10.0, n_grid: int = 2001) -> "pd.DataFrame":
+    def grasp_plan(self, objects: Mapping[str, float], clearance_mm: float = 10.0, n_grid: int = 2001) -> pd.DataFrame:
         """Approach and contact pressures for objects of known size, with the contact pressure's 95 % range.
 
         The plan pre-shapes the gripper to the object's size plus ``clearance_mm`` while approaching
@@ -447,7 +458,9 @@ def _monotone_inverse(width: np.ndarray, pressure: np.ndarray):
     """The inverse of a strictly monotone opening curve, by linear interpolation; NaN outside its range."""
     diffs = np.diff(width)
     if not (np.all(diffs < 0) or np.all(diffs > 0)):
-        raise OpeningError("the opening band is not monotone over the calibrated range, so a width does not fix one pressure")
+        raise OpeningError(
+            "the opening band is not monotone over the calibrated range, so a width does not fix one pressure"
+        )
     order = slice(None) if diffs[0] > 0 else slice(None, None, -1)
     w, p = width[order], pressure[order]
 

@@ -21,9 +21,10 @@ import shutil
 import sys
 import tempfile
 import time
+from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
-from typing import Any, Callable, Iterable
+from typing import Any
 
 from dak.io.config import HEADLESS_ENV, NOTEBOOKS_DIR, REPORTS_DIR
 from dak.io.outputs import output_dirs, write_text
@@ -87,8 +88,15 @@ def execute_notebook(path: Path, parameters: dict[str, Any] | None = None, timeo
     kernel_log = tempfile.TemporaryFile(mode="w+", encoding="utf-8")
     try:
         executed = papermill.execute_notebook(
-            nb, None, parameters=given, kernel_name=KERNEL_NAME, cwd=str(path.parent), progress_bar=False,
-            request_save_on_cell_execute=False, execution_timeout=timeout, record_timing=False,
+            nb,
+            None,
+            parameters=given,
+            kernel_name=KERNEL_NAME,
+            cwd=str(path.parent),
+            progress_bar=False,
+            request_save_on_cell_execute=False,
+            execution_timeout=timeout,
+            record_timing=False,
             kernel_manager_class=quiet_kernel_manager(kernel_log),
         )
     except Exception as exc:

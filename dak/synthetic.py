@@ -58,5 +58,8 @@ def make_angles(
 
 def make_geometry(n_chambers: int, link_mm: float = 8.5, base_mm: tuple[float, float] = (0.0, 0.0)) -> Geometry:
     """A row of ``n_chambers`` equal links starting at ``base_mm``."""
-    return Geometry(base_mm=(float(base_mm[0]), float(base_mm[1])), lengths_mm=(float(link_mm),) * n_chambers,
-                    name=f"synthetic {n_chambers}-chamber actuator")
+    return Geometry(
+        base_mm=(float(base_mm[0]), float(base_mm[1])),
+        lengths_mm=(float(link_mm),) * n_chambers,
+        name=f"synthetic {n_chambers}-chamber actuator",
+    )

@@ -10,8 +10,8 @@ from hypothesis import strategies as st
 
 import dak
 from dak.baselines import (
-    EulerSpiralModel,
     MODEL_NAMES,
+    EulerSpiralModel,
     arc_points,
     compare_on_validation,
     fit_all,
@@ -63,7 +63,9 @@ def test_euler_spiral_without_curvature_gradient_is_the_arc(geometry):
     p = 0.7
     theta_tip = a1 * p * geometry.total_length_mm
     s = np.r_[0.0, np.cumsum(geometry.lengths_array())]
-    np.testing.assert_allclose(model.shape(p), arc_points(theta_tip, geometry.total_length_mm, s, geometry.base_mm), atol=1e-9)
+    np.testing.assert_allclose(
+        model.shape(p), arc_points(theta_tip, geometry.total_length_mm, s, geometry.base_mm), atol=1e-9
+    )
 
 
 def test_euler_spiral_keeps_arc_lengths_between_joints(angles, geometry):
@@ -76,21 +78,21 @@ def test_euler_spiral_keeps_arc_lengths_between_joints(angles, geometry):
 
 
 @settings(max_examples=100, deadline=None)
-@given(theta=st.floats(1, 150), n=st.integers(1, 12), l=st.floats(2, 20))
-def test_identical_chambers_dak_and_arc_give_the_same_joints(theta, n, l):
+@given(theta=st.floats(1, 150), n=st.integers(1, 12), link=st.floats(2, 20))
+def test_identical_chambers_dak_and_arc_give_the_same_joints(theta, n, link):
     """Section 4.3: with identical cells DAK's joints lie on the E-B arc.
 
     An arc of N equal links turning through theta has relative angles q = theta / N between
     consecutive chords, and the first chord at q / 2 from the tangent at A0 (Eq. 7 with phi_0 = 0 gives
     q_1 = q / 2, the others q). DAK with those angles and the chord lengths gives exactly the arc's joints.
     """
-    L = n * l
+    L = n * link
     q = theta / n
     phi = q * (np.arange(1, n + 1) - 0.5)
     R = L / np.deg2rad(theta)
     chord = 2 * R * np.sin(np.deg2rad(q) / 2)
     dak_joints = joint_positions(phi, np.full(n, chord), (3.0, 4.0))
-    arc_joints = arc_points(theta, L, l * np.arange(n + 1), (3.0, 4.0))
+    arc_joints = arc_points(theta, L, link * np.arange(n + 1), (3.0, 4.0))
     np.testing.assert_allclose(dak_joints, arc_joints, atol=1e-9 * L)
     rel = dak.relative_angles(phi)
     np.testing.assert_allclose(rel[1:], q)
@@ -98,13 +100,13 @@ def test_identical_chambers_dak_and_arc_give_the_same_joints(theta, n, l):
 
 def test_identical_chambers_with_link_length_equal_arc_length_differ_by_the_chord_sag():
     # with l_i equal to the arc length, DAK's joints are off the arc by at most the chord-arc difference
-    theta, n, l = 90.0, 7, 8.5
+    theta, n, link = 90.0, 7, 8.5
     q = theta / n
     phi = q * (np.arange(1, n + 1) - 0.5)
-    dak_joints = joint_positions(phi, np.full(n, l))
-    arc_joints = arc_points(theta, n * l, l * np.arange(n + 1))
-    R = n * l / np.deg2rad(theta)
-    excess = l - 2 * R * np.sin(np.deg2rad(q) / 2)  # arc minus chord per link
+    dak_joints = joint_positions(phi, np.full(n, link))
+    arc_joints = arc_points(theta, n * link, link * np.arange(n + 1))
+    R = n * link / np.deg2rad(theta)
+    excess = link - 2 * R * np.sin(np.deg2rad(q) / 2)  # arc minus chord per link
     assert np.abs(dak_joints - arc_joints).max() <= n * excess + 1e-12
 
 
@@ -114,11 +116,26 @@ def table(angles, geometry, validation):
 
 
 def test_baselines_table_layout(table):
-    assert list(table.columns) == ["model", "pressure_bar", "MRE_x", "MRE_y", "MAE_x", "MAE_y",
-                                   "mean_euclid_mm", "max_euclid_mm", "tip_error_mm", "n_params"]
+    assert list(table.columns) == [
+        "model",
+        "pressure_bar",
+        "MRE_x",
+        "MRE_y",
+        "MAE_x",
+        "MAE_y",
+        "mean_euclid_mm",
+        "max_euclid_mm",
+        "tip_error_mm",
+        "n_params",
+    ]
     assert list(table["model"].unique()) == list(MODEL_NAMES)
-    assert dict(table.groupby("model")["n_params"].first()) == {"eb_cc": 2, "linear_cc": 1, "euler_spiral": 4,
-                                                               "dak_m1": 14, "dak_m2": 21}
+    assert dict(table.groupby("model")["n_params"].first()) == {
+        "eb_cc": 2,
+        "linear_cc": 1,
+        "euler_spiral": 4,
+        "dak_m1": 14,
+        "dak_m2": 21,
+    }
 
 
 def test_dak_m2_row_equals_the_validation_summary(table, model_m2, validation):

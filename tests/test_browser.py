@@ -18,8 +18,13 @@ from dak.io.config import REPORTS_DIR
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 CHROMIUM_ARGS = [
-    "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
-    "--disable-component-update", "--disable-sync",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
 ]
 
 pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("report")]
@@ -105,7 +110,9 @@ def test_index_and_every_report_load_cleanly(browser, served):
     for url in links:
         page, found = _visit(browser, url)
         problems += [f"{Path(urlparse(url).path).name}: {p}" for p in _check_page(page, found, built_report, root_url)]
-        rendered_math = page.evaluate("() => document.querySelectorAll('.MathJax, .MathJax_CHTML, mjx-container').length")
+        rendered_math = page.evaluate(
+            "() => document.querySelectorAll('.MathJax, .MathJax_CHTML, mjx-container').length"
+        )
         has_tex = page.evaluate("() => /\\$[^$]+\\$/.test(document.body.innerText)")
         if has_tex:
             problems.append(f"{Path(urlparse(url).path).name}: TeX left untypeset ({rendered_math} formulas rendered)")

@@ -13,13 +13,13 @@ import numpy as np
 import pandas as pd
 import pytest
 from scipy import stats
+from table2_edits import TABLE2, replace_cell, write_lines
 
 import dak
 from dak import cli
 from dak.core.modelfile import SCHEMA_VERSION, load_model, save_model
 from dak.io.config import DATA_DIR, NOTEBOOKS_DIR
 from dak.synthetic import default_coefficients, make_angles, make_geometry
-from table2_edits import TABLE2, replace_cell, write_lines
 
 PAPER_ANGLES = DATA_DIR / "table2_angles.csv"
 PAPER_GEOMETRY = DATA_DIR / "geometry.json"
@@ -164,7 +164,11 @@ def _bad_file(tmp_path: Path, lines: list[str], name: str = "bad.csv") -> Path:
 
 
 BAD_ANGLES = {
-    "missing column": ([",".join(c for k, c in enumerate(line.split(",")) if k != 3) for line in TABLE2], None, "phi3_deg"),
+    "missing column": (
+        [",".join(c for k, c in enumerate(line.split(",")) if k != 3) for line in TABLE2],
+        None,
+        "phi3_deg",
+    ),
     "misspelt column": ([TABLE2[0].replace("phi3_deg", "ph3_deg")] + TABLE2[1:], None, None),
     "non-numeric": (replace_cell(4, 2, "x1"), 4, "phi2_deg"),
     "nan": (replace_cell(6, 5, "nan"), 6, "phi5_deg"),
@@ -179,8 +183,11 @@ def test_bad_angle_files(tmp_path, case):
     lines, row, column = BAD_ANGLES[case]
     bad = _bad_file(tmp_path, lines)
     out = tmp_path / "model.json"
-    result = run_process("fit", bad, "--geometry", PAPER_GEOMETRY, "-o", out) if case == "non-numeric" else \
-        run("fit", bad, "--geometry", PAPER_GEOMETRY, "-o", out)
+    result = (
+        run_process("fit", bad, "--geometry", PAPER_GEOMETRY, "-o", out)
+        if case == "non-numeric"
+        else run("fit", bad, "--geometry", PAPER_GEOMETRY, "-o", out)
+    )
     assert result.returncode == 2
     message = result.stderr.strip()
     assert len(message.splitlines()) == 1 and "Traceback" not in message
@@ -195,14 +202,20 @@ def test_bad_angle_files(tmp_path, case):
 
 def test_duplicate_pressure_within_a_trial_but_not_across_trials(tmp_path):
     ok = tmp_path / "ok.csv"
-    ok.write_text("pressure_bar,chamber,phi_deg,trial\n0,1,0,1\n0.5,1,5,1\n1,1,9,1\n1.5,1,12,1\n0,1,0.1,2\n0.5,1,5.2,2\n1,1,9.1,2\n1.5,1,12.3,2\n")
+    ok.write_text(
+        "pressure_bar,chamber,phi_deg,trial\n0,1,0,1\n0.5,1,5,1\n1,1,9,1\n1.5,1,12,1\n0,1,0.1,2\n0.5,1,5.2,2\n1,1,9.1,2\n1.5,1,12.3,2\n"
+    )
     geometry = tmp_path / "g.json"
     geometry.write_text('{"base_mm": [0, 0], "lengths_mm": [10]}')
     assert run("fit", ok, "--geometry", geometry, "-o", tmp_path / "m.json").returncode == 0
     bad = tmp_path / "bad.csv"
     bad.write_text(ok.read_text() + "0.5,1,5.1,2\n")
     result = run("fit", bad, "--geometry", geometry, "-o", tmp_path / "m2.json")
-    assert result.returncode == 2 and "row 9" in result.stderr and "duplicate pressure 0.5 bar within the same chamber and trial" in result.stderr
+    assert (
+        result.returncode == 2
+        and "row 9" in result.stderr
+        and "duplicate pressure 0.5 bar within the same chamber and trial" in result.stderr
+    )
     assert not (tmp_path / "m2.json").exists()
 
 
@@ -217,7 +230,7 @@ def test_chamber_count_must_match_the_geometry(tmp_path):
 @pytest.mark.parametrize("lengths", ["[8.5, 0, 8.5, 8.5, 8.5, 8.5, 10.75]", "[8.5, -1, 8.5, 8.5, 8.5, 8.5, 10.75]"])
 def test_lengths_must_be_positive(tmp_path, lengths):
     geometry = tmp_path / "g.json"
-    geometry.write_text('{"base_mm": [0, 0], "lengths_mm": %s}' % lengths)
+    geometry.write_text(f'{{"base_mm": [0, 0], "lengths_mm": {lengths}}}')
     result = run("fit", PAPER_ANGLES, "--geometry", geometry, "-o", tmp_path / "m.json")
     assert result.returncode == 2 and "entry 2" in result.stderr and "not positive" in result.stderr
     assert str(geometry) in result.stderr
@@ -276,8 +289,19 @@ def test_report_on_the_smallest_actuator_that_runs_every_notebook(tmp_path):
             rows.append({"pressure_bar": p, "joint": j, "x_mm": x + 0.2, "y_mm": y - 0.1})
     pd.DataFrame(rows).to_csv(markers, index=False)
     out = tmp_path / "report"
-    result = run_process("--angles", angles_csv, "--geometry", geometry_json, "--validation", markers, "--out", out,
-                         "--jobs", "2", module="dak.report")
+    result = run_process(
+        "--angles",
+        angles_csv,
+        "--geometry",
+        geometry_json,
+        "--validation",
+        markers,
+        "--out",
+        out,
+        "--jobs",
+        "2",
+        module="dak.report",
+    )
     assert result.returncode == 0, result.stderr[-2000:]
     notebooks = sorted(p.stem for p in NOTEBOOKS_DIR.glob("[0-9][0-9]-*.ipynb"))
     # one line per notebook with its time, and nothing else (no kernel warnings)
@@ -287,8 +311,15 @@ def test_report_on_the_smallest_actuator_that_runs_every_notebook(tmp_path):
     html = sorted(p.name for p in (out / "html").glob("*.html"))
     assert html == [f"{name}.html" for name in notebooks]
     tables = {p.name for p in (out / "tables").iterdir()}
-    assert {"table3.csv", "validation.csv", "validation_summary.csv", "baselines.csv", "model_selection.csv",
-            "prediction_intervals.csv", "position_uncertainty.csv"} <= tables
+    assert {
+        "table3.csv",
+        "validation.csv",
+        "validation_summary.csv",
+        "baselines.csv",
+        "model_selection.csv",
+        "prediction_intervals.csv",
+        "position_uncertainty.csv",
+    } <= tables
     assert "claims.csv" not in tables  # the paper's claims are checked only on the paper's data
     assert len(pd.read_csv(out / "tables" / "validation.csv")) == 2 * n
     assert (out / "figures" / "fig08_shapes.pdf").exists() and (out / "index.html").exists()
@@ -304,3 +335,41 @@ def test_report_and_python_m_dak_report_are_one_program(tmp_path):
     b = run_process("report", "--angles", bad, "--out", tmp_path / "b")
     assert a.returncode == b.returncode == 2
     assert a.stderr == b.stderr and "row 4" in a.stderr and "Traceback" not in a.stderr
+
+
+@pytest.mark.parametrize(("value", "shown"), [("NaN", "nan"), ("Infinity", "inf")])
+def test_model_file_with_a_non_finite_coefficient_says_so(tmp_path, model_m2, value, shown):
+    path = save_model(model_m2, tmp_path / "m.json")
+    text = path.read_text()
+    doc = json.loads(text)
+    doc["angles"][2]["coefficients"][1] = "__BAD__"
+    path.write_text(json.dumps(doc).replace('"__BAD__"', value))
+    result = run("shape", path, "--pressure", 0.5)
+    assert result.returncode == 2 and result.stdout == ""
+    assert str(path) in result.stderr and f"angle 3: coefficient b1 is {shown}, not a finite number" in result.stderr
+
+
+def test_model_file_with_a_reversed_pressure_range_names_the_file(tmp_path, model_m2):
+    path = save_model(model_m2, tmp_path / "m.json")
+    doc = json.loads(path.read_text())
+    doc["pressure_range_bar"] = [1.2, 0.0]
+    path.write_text(json.dumps(doc))
+    result = run_process("shape", path, "--pressure", 0.5)
+    assert result.returncode == 2 and str(path) in result.stderr and "pressure_range_bar" in result.stderr
+    assert "Traceback" not in result.stderr
+
+
+def test_model_file_records_the_pressure_unit_of_the_data(tmp_path):
+    kpa = tmp_path / "kpa.csv"
+    kpa.write_text("pressure_kpa,phi1_deg,phi2_deg\n0,0,0\n40,10,15\n80,18,30\n120,24,41\n")
+    geometry = tmp_path / "g.json"
+    geometry.write_text('{"base_mm": [0, 0], "lengths_mm": [10, 10]}')
+    assert run("fit", kpa, "--geometry", geometry, "--order", "1", "-o", tmp_path / "m.json").returncode == 0
+    doc = json.loads((tmp_path / "m.json").read_text())
+    assert doc["source"]["angles_pressure_unit"] == "kpa" and doc["pressure_range_bar"] == [0.0, 1.2]
+
+
+def test_shape_prints_the_shape_table(tmp_path, model_m2):
+    path = save_model(model_m2, tmp_path / "m.json")
+    printed = pd.read_csv(io.StringIO(run("shape", path, "--pressure", 0.3, 1.1).stdout))
+    pd.testing.assert_frame_equal(printed, dak.shape_table(model_m2, [0.3, 1.1]), check_exact=True)

@@ -8,8 +8,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import dak
-from dak.gripper import Finger, Gripper, OpeningError, opposed_pair
 from dak.core.exceptions import ExtrapolationWarning
+from dak.gripper import Finger, Gripper, OpeningError, opposed_pair
 from dak.synthetic import make_geometry
 
 
@@ -62,10 +62,13 @@ def test_bad_targets_raise_a_clear_error(gripper, target):
         gripper.pressure_for_opening(np.array([30.0, target]))
 
 
-def test_never_returns_a_pressure_outside_the_calibrated_range(gripper):
+def test_the_ends_of_the_reachable_range_map_to_the_ends_of_the_pressure_range(gripper):
+    """The widest opening is the rest pressure and the narrowest the highest, by both paths, to 1e-9 bar."""
     lo, hi = gripper.reachable_range_mm()
-    p = gripper.pressure_for_opening(np.array([lo, hi]))
-    assert p.min() >= 0.0 and p.max() <= 1.2
+    low, high = gripper.model.pressure_range_bar
+    np.testing.assert_allclose(gripper.pressure_for_opening(np.array([hi, lo])), [low, high], atol=1e-9)
+    assert abs(gripper.pressure_for_opening(float(hi)) - low) <= 1e-9
+    assert abs(gripper.pressure_for_opening(float(lo)) - high) <= 1e-9
 
 
 def test_mirror_symmetric_pair_is_base_gap_minus_twice_the_reach(model_m2):
@@ -114,8 +117,10 @@ def test_three_fingers_take_the_narrowest_pair(model_m2):
     staggered = Finger((60.0, 15.0), -90.0, -1)  # a second finger on the right, mounted higher and wider
     p = np.array([0.0, 0.6, 1.1])
     three = Gripper(model_m2, fingers=[left, right, staggered]).opening(p)
-    pairs = [Gripper(model_m2, fingers=f).opening(p).narrowest_gap_mm
-             for f in ([left, right], [left, staggered], [right, staggered])]
+    pairs = [
+        Gripper(model_m2, fingers=f).opening(p).narrowest_gap_mm
+        for f in ([left, right], [left, staggered], [right, staggered])
+    ]
     np.testing.assert_allclose(three.narrowest_gap_mm, np.minimum.reduce(pairs))
     np.testing.assert_allclose(three.tip_gap_mm, Gripper(model_m2, fingers=[left, right]).opening(p).tip_gap_mm)
 
@@ -150,3 +155,41 @@ def test_scalar_shape_checks_the_range(model_m2):
         model_m2.shape(1.25, extrapolate=False)
     with pytest.warns(ExtrapolationWarning):
         model_m2.shape(1.25)
+
+
+# -- tables for the grasp ------------------------------------------------------------------------
+def test_grasp_plan(gripper):
+    plan = gripper.grasp_plan({"cherry tomato": 25.0, "plum": 50.0, "melon": 150.0}, clearance_mm=10.0)
+    assert list(plan["object"]) == ["cherry tomato", "plum"]
+    assert "melon" in plan.attrs["unreachable"] and "outside the reachable" in plan.attrs["unreachable"]["melon"]
+    for row in plan.itertuples():
+        assert row.approach_pressure_bar == gripper.pressure_for_opening(row.size_mm + 10.0)
+        assert row.contact_pressure_bar == gripper.pressure_for_opening(row.size_mm)
+        assert row.contact_pressure_low_bar < row.contact_pressure_bar < row.contact_pressure_high_bar
+        # the band's edges reach the size exactly at the range's ends (up to the grid's interpolation)
+        _, lo, hi = gripper.opening_band(np.array([row.contact_pressure_low_bar, row.contact_pressure_high_bar]))
+        assert min(abs(lo[0] - row.size_mm), abs(hi[0] - row.size_mm)) < 0.05
+        assert min(abs(lo[1] - row.size_mm), abs(hi[1] - row.size_mm)) < 0.05
+
+
+def test_grasp_plan_when_the_opening_grows_with_pressure(model_m2):
+    """Fingers mounted to bend apart: the opening rises with pressure, which the plan must not assume away."""
+    left, right = opposed_pair(20.0)
+    apart = Gripper(model_m2, fingers=[Finger(left.base_mm, -90.0, -1), Finger(right.base_mm, -90.0, +1)])
+    widths = apart.opening(np.linspace(0, 1.2, 5)).tip_gap_mm
+    assert np.all(np.diff(widths) > 0)
+    size = float(np.mean(widths[1:3]))
+    plan = apart.grasp_plan({"object": size}, clearance_mm=5.0)
+    row = plan.iloc[0]
+    assert row.approach_pressure_bar > row.contact_pressure_bar  # more opening needs more pressure here
+    assert row.contact_pressure_low_bar < row.contact_pressure_bar < row.contact_pressure_high_bar
+
+
+def test_opening_and_size_tables(gripper):
+    p = np.array([0.2, 0.7])
+    table = gripper.opening_table(p)
+    np.testing.assert_array_equal(table["tip_gap_mm"], gripper.opening(p).tip_gap_mm)
+    assert (table["tip_gap_lower_mm"] < table["tip_gap_mm"]).all() and (table["tip_gap_mm"] < table["tip_gap_upper_mm"]).all()
+    sizes = gripper.size_recognition(p)
+    np.testing.assert_array_equal(sizes["object_size_mm"], gripper.object_size_at_contact(p))
+    assert list(sizes.columns) == ["contact_pressure_bar", "object_size_mm", "size_lower_mm", "size_upper_mm"]

@@ -17,14 +17,31 @@ NOTEBOOKS = notebook_paths()
 
 EXPECTED_TABLES = {
     "table3.csv": ["angle", "model", "b0", "b1", "b2", "adj_r2", "S"],
-    "validation.csv": ["pressure_bar", "joint", "Ax_est", "Ay_est", "Ax_meas", "Ay_meas", "RE_x", "RE_y", "AE_x", "AE_y"],
+    "validation.csv": [
+        "pressure_bar",
+        "joint",
+        "Ax_est",
+        "Ay_est",
+        "Ax_meas",
+        "Ay_meas",
+        "RE_x",
+        "RE_y",
+        "AE_x",
+        "AE_y",
+    ],
     "validation_summary.csv": ["pressure_bar", "MRE_x", "MRE_y", "MAE_x", "MAE_y"],
 }
 
 
 def test_the_sequence_is_numbered():
     names = [p.name for p in NOTEBOOKS]
-    assert names[:5] == ["00-index.ipynb", "01-data-import.ipynb", "02-regression.ipynb", "03-kinematics.ipynb", "04-validation.ipynb"]
+    assert names[:5] == [
+        "00-index.ipynb",
+        "01-data-import.ipynb",
+        "02-regression.ipynb",
+        "03-kinematics.ipynb",
+        "04-validation.ipynb",
+    ]
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
@@ -46,10 +63,15 @@ def test_committed_notebooks_set_up_with_one_call_and_import_only_what_they_use(
     nb = json.loads(path.read_text())
     code = [("".join(c["source"])) for c in nb["cells"] if c["cell_type"] == "code"]
     tree = ast.parse("\n".join(line for line in "\n".join(code).splitlines() if not line.startswith(("%", "!"))))
-    imported = {(a.asname or a.name).split(".")[0] for node in ast.walk(tree) if isinstance(node, (ast.Import, ast.ImportFrom))
-                for a in node.names}
+    imported = {
+        (a.asname or a.name).split(".")[0]
+        for node in ast.walk(tree)
+        if isinstance(node, (ast.Import, ast.ImportFrom))
+        for a in node.names
+    }
     used = {n.id for n in ast.walk(tree) if isinstance(n, ast.Name)} | {
-        n.value.id for n in ast.walk(tree) if isinstance(n, ast.Attribute) and isinstance(n.value, ast.Name)}
+        n.value.id for n in ast.walk(tree) if isinstance(n, ast.Attribute) and isinstance(n.value, ast.Name)
+    }
     assert imported <= used, f"{path.name} imports but never uses {sorted(imported - used)}"
     if path.name != "00-index.ipynb":
         assert "study = setup(angles_path, geometry_path, validation_path, reports_dir)" in code[1], path.name

@@ -12,7 +12,17 @@ from dak.core.model import DAKModel
 from dak.core.modelfile import load_model, save_model
 
 __all__ = [
-    "DAKModel", "DataError", "ExtrapolationWarning", "Geometry", "OpeningError", "UsageError",
-    "base_from_joints", "geometry_from_dict", "joint_jacobian", "joint_positions", "load_model",
-    "relative_angles", "save_model",
+    "DAKModel",
+    "DataError",
+    "ExtrapolationWarning",
+    "Geometry",
+    "OpeningError",
+    "UsageError",
+    "base_from_joints",
+    "geometry_from_dict",
+    "joint_jacobian",
+    "joint_positions",
+    "load_model",
+    "relative_angles",
+    "save_model",
 ]

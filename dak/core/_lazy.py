@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import importlib
-from typing import Any, Callable, Iterable
+from collections.abc import Callable, Iterable
+from typing import Any
 
 
 def lazy_submodules(package: str, names: Iterable[str]) -> Callable[[str], Any]:

@@ -54,9 +54,7 @@ class Geometry:
     def to_dict(self) -> dict[str, Any]:
         """The JSON form read by :func:`dak.io.inputs.load_geometry`."""
         out: dict[str, Any] = dict(self.extra)
-        out.update(
-            {"name": self.name, "base_mm": list(self.base_mm), "lengths_mm": list(self.lengths_mm)}
-        )
+        out.update({"name": self.name, "base_mm": list(self.base_mm), "lengths_mm": list(self.lengths_mm)})
         return out
 
 

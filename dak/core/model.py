@@ -8,7 +8,8 @@ table), so a model can be evaluated inside a control loop. The formulas live in
 from __future__ import annotations
 
 import warnings
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -16,6 +17,7 @@ from numpy.typing import ArrayLike
 from dak.core._kernel import Kernel, relative
 from dak.core.exceptions import ExtrapolationWarning
 from dak.core.geometry import Geometry
+
 
 class DAKModel:
     """Data-driven approximation kinematic model of one planar bending actuator.

@@ -42,8 +42,9 @@ def model_to_dict(model: DAKModel, source: dict[str, Any] | None = None) -> dict
             "coefficients": [float(v) for v in model.coefficient_array[j, : order + 1]],
         }
         if model.statistics is not None:
-            entry["statistics"] = {k: (float(v) if isinstance(v, (float, np.floating)) else v)
-                                   for k, v in model.statistics[j].items()}
+            entry["statistics"] = {
+                k: (float(v) if isinstance(v, (float, np.floating)) else v) for k, v in model.statistics[j].items()
+            }
         angles.append(entry)
     return {
         "schema": SCHEMA,
@@ -76,7 +77,7 @@ def save_model(model: DAKModel, path: str | Path, source: dict[str, Any] | None 
 def model_from_dict(doc: Any, source: str | Path | None = None) -> DAKModel:
     """Validate a model document and build the :class:`DAKModel`."""
     if not isinstance(doc, dict) or doc.get("schema") != SCHEMA:
-        raise DataError(f"not a dak model file (expected \"schema\": \"{SCHEMA}\")", source)
+        raise DataError(f'not a dak model file (expected "schema": "{SCHEMA}")', source)
     version = doc.get("schema_version")
     if version != SCHEMA_VERSION:
         raise DataError(f"unknown model schema version {version!r} (this dak reads version {SCHEMA_VERSION})", source)
@@ -92,7 +93,9 @@ def model_from_dict(doc: Any, source: str | Path | None = None) -> DAKModel:
             values = [float(v) for v in entry["coefficients"]]
             bad = [k for k, v in enumerate(values) if not math.isfinite(v)]
             if bad:
-                raise DataError(f"angle {j + 1}: coefficient b{bad[0]} is {values[bad[0]]!r}, not a finite number", source)
+                raise DataError(
+                    f"angle {j + 1}: coefficient b{bad[0]} is {values[bad[0]]!r}, not a finite number", source
+                )
             if len(values) != orders[j] + 1:
                 raise DataError(f"angle {j + 1}: {len(values)} coefficients for order {orders[j]}", source)
             coef[j, : len(values)] = values

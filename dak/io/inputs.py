@@ -288,7 +288,9 @@ def load_validation(path: str | Path | None = None, n_chambers: int | None = Non
     dup = pd.DataFrame({"p": pressure, "j": joint}).duplicated().to_numpy()
     if dup.any():
         i = int(np.flatnonzero(dup)[0]) + 1
-        raise DataError(f"duplicate marker: joint {joint[i - 1]} at {pressure[i - 1]:g} bar appears twice", path, i, "joint")
+        raise DataError(
+            f"duplicate marker: joint {joint[i - 1]} at {pressure[i - 1]:g} bar appears twice", path, i, "joint"
+        )
     out = pd.DataFrame({"pressure_bar": pressure, "joint": joint, "x_mm": x, "y_mm": y})
     out = out.sort_values(["pressure_bar", "joint"], kind="stable").reset_index(drop=True)
     out.attrs["pressure_unit"] = PRESSURE_COLUMNS[pcol]

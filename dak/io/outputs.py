@@ -84,11 +84,13 @@ def shape_table(model: DAKModel, pressures_bar: ArrayLike, extrapolate: bool = F
     q = model.relative_angles(pressures, extrapolate=extrapolate)
     n = model.n_chambers + 1
     no_angle = np.full((len(pressures), 1), np.nan)
-    return pd.DataFrame({
-        "pressure_bar": np.repeat(pressures, n),
-        "joint": np.tile(np.arange(n), len(pressures)),
-        "x_mm": joints[..., 0].ravel(),
-        "y_mm": joints[..., 1].ravel(),
-        "phi_deg": np.hstack([no_angle, phi]).ravel(),
-        "q_deg": np.hstack([no_angle, q]).ravel(),
-    })
+    return pd.DataFrame(
+        {
+            "pressure_bar": np.repeat(pressures, n),
+            "joint": np.tile(np.arange(n), len(pressures)),
+            "x_mm": joints[..., 0].ravel(),
+            "y_mm": joints[..., 1].ravel(),
+            "phi_deg": np.hstack([no_angle, phi]).ravel(),
+            "q_deg": np.hstack([no_angle, q]).ravel(),
+        }
+    )

@@ -16,6 +16,7 @@ from dak.paper.printed import POSITION_TOLERANCE_MM, last_digit_unit, load_paper
 from dak.stats.metrics import validation_summary
 from dak.stats.regression import prediction_frame, s_ratios
 
+
 def _verdict(kind: str, paper: float, value: float, tolerance: float) -> str:
     if kind == "value":
         ok = abs(value - paper) <= tolerance + 1e-12
@@ -62,9 +63,7 @@ def claims_ledger(
         frame = prediction_frame(result, p)
         half_widths[f"phi{j}"] = float(((frame["pi_upper"] - frame["pi_lower"]) / 2).max())
     hw = pd.Series(half_widths)
-    inside = 0
-    for j, result in enumerate(model_m2.fits, start=1):
-        inside += int((np.abs(result.resid) <= 2.5).sum())
+    inside = sum(int((np.abs(result.resid) <= 2.5).sum()) for result in model_m2.fits)
     n_obs = int(sum(r.nobs for r in model_m2.fits))
     phi_max = float(angles["phi_deg"].max())
     per_p = validation_summary(validation).set_index("pressure_bar")

@@ -57,12 +57,14 @@ def rest_point_evidence(angles: pd.DataFrame, geometry: Geometry) -> pd.DataFram
 
 def table3_agreement(comparison: pd.DataFrame) -> pd.Series:
     """How many cells of Table 3 are within one unit, consistent with truncation, with rounding (of how many)."""
-    return pd.Series({
-        "cells": len(comparison),
-        "within one unit of the last printed digit": int(comparison["within_one_unit"].sum()),
-        "consistent with truncation": int(comparison["truncation_consistent"].sum()),
-        "consistent with rounding": int(comparison["rounding_consistent"].sum()),
-    })
+    return pd.Series(
+        {
+            "cells": len(comparison),
+            "within one unit of the last printed digit": int(comparison["within_one_unit"].sum()),
+            "consistent with truncation": int(comparison["truncation_consistent"].sum()),
+            "consistent with rounding": int(comparison["rounding_consistent"].sum()),
+        }
+    )
 
 
 def base_from_printed_estimates(model: DAKModel, validation: pd.DataFrame) -> pd.DataFrame:
@@ -85,11 +87,14 @@ def base_from_printed_estimates(model: DAKModel, validation: pd.DataFrame) -> pd
     base_est, sd_est = base_from_joints(est, phi, geometry.lengths_array())
     base_meas, sd_meas = base_from_joints(meas, phi, geometry.lengths_array())
     return pd.DataFrame(
-        {"A0_x_mm": [base_est[0], base_meas[0], geometry.base_mm[0]],
-         "A0_y_mm": [base_est[1], base_meas[1], geometry.base_mm[1]],
-         "residual_sd_x_mm": [sd_est[0], sd_meas[0], np.nan],
-         "residual_sd_y_mm": [sd_est[1], sd_meas[1], np.nan]},
-        index=["from the paper's estimates", "from the measured markers", "geometry"])
+        {
+            "A0_x_mm": [base_est[0], base_meas[0], geometry.base_mm[0]],
+            "A0_y_mm": [base_est[1], base_meas[1], geometry.base_mm[1]],
+            "residual_sd_x_mm": [sd_est[0], sd_meas[0], np.nan],
+            "residual_sd_y_mm": [sd_est[1], sd_meas[1], np.nan],
+        },
+        index=["from the paper's estimates", "from the measured markers", "geometry"],
+    )
 
 
 def summary_transcription_check() -> pd.DataFrame:
@@ -113,8 +118,9 @@ def eq6_index_deviation(model: DAKModel) -> pd.Series:
 
 def validation_agreement(comparison: pd.DataFrame) -> pd.DataFrame:
     """Per quantity of Tables 4-7: the largest difference from the printed value, and whether all are within tolerance."""
-    return comparison.groupby("quantity").agg(largest_difference=("difference", lambda d: d.abs().max()),
-                                              within=("within", "all"))
+    return comparison.groupby("quantity").agg(
+        largest_difference=("difference", lambda d: d.abs().max()), within=("within", "all")
+    )
 
 
 def printed_re_consistency(validation: pd.DataFrame) -> float:

@@ -42,7 +42,9 @@ def last_digit_unit(text: str) -> float:
     return float(Decimal(1).scaleb(int(exponent)))
 
 
-def relative_error_tolerance(measured_mm: np.ndarray, position_tolerance_mm: float = POSITION_TOLERANCE_MM) -> np.ndarray:
+def relative_error_tolerance(
+    measured_mm: np.ndarray, position_tolerance_mm: float = POSITION_TOLERANCE_MM
+) -> np.ndarray:
     """Tolerance on RE (percentage points) implied by a tolerance on the estimated position.
 
     RE = |est - meas| / |meas| * 100, so an estimate known to within ``t`` mm fixes RE

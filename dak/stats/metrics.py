@@ -20,7 +20,7 @@ def relative_error(estimated: ArrayLike, measured: ArrayLike) -> np.ndarray:
     return absolute_error(estimated, measured) / np.abs(measured) * 100.0
 
 
-def validation_table(model: "DAKModel", validation: pd.DataFrame) -> pd.DataFrame:
+def validation_table(model: DAKModel, validation: pd.DataFrame) -> pd.DataFrame:
     """Estimated vs measured joint positions with RE and AE per coordinate (Tables 4-7).
 
     Parameters
@@ -97,7 +97,12 @@ def joint_error_summary(table: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def compare_summaries(models: dict[str, "DAKModel"], validation: pd.DataFrame) -> pd.DataFrame:
+def compare_summaries(models: dict[str, DAKModel], validation: pd.DataFrame) -> pd.DataFrame:
     """MRE and MAE per pressure for several models side by side (columns: model, then metric)."""
-    return pd.concat({name: validation_summary(validation_table(model, validation)).set_index("pressure_bar")
-                      for name, model in models.items()}, axis=1)
+    return pd.concat(
+        {
+            name: validation_summary(validation_table(model, validation)).set_index("pressure_bar")
+            for name, model in models.items()
+        },
+        axis=1,
+    )

@@ -8,7 +8,7 @@ functions take a family of fitted models (:func:`fit_orders`), so each order is 
 
 from __future__ import annotations
 
-from typing import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
 import pandas as pd
@@ -133,6 +133,8 @@ def picks(selection: pd.DataFrame) -> pd.DataFrame:
 
 def stability(selection: pd.DataFrame, other: pd.DataFrame, labels: tuple[str, str]) -> pd.DataFrame:
     """The F-test picks of two selections side by side (e.g. with and without the rest point), and which change."""
-    out = pd.DataFrame({label: sel[sel["chosen"]].set_index("angle")["order"] for label, sel in zip(labels, (selection, other))})
+    out = pd.DataFrame(
+        {label: sel[sel["chosen"]].set_index("angle")["order"] for label, sel in zip(labels, (selection, other))}
+    )
     out["changes"] = out.iloc[:, 0] != out.iloc[:, 1]
     return out

@@ -22,7 +22,8 @@ offset, say) moved every angle at once. Both are reported.
 
 from __future__ import annotations
 
-from typing import Literal, Mapping
+from collections.abc import Mapping
+from typing import Literal
 
 import numpy as np
 import pandas as pd
@@ -67,8 +68,20 @@ def prediction_intervals(models: Mapping[str, DAKModel], pressures_bar: ArrayLik
             frame["two_S_upper"] = frame["fit"] + 2 * S
             frames.append(frame)
     out = pd.concat(frames, ignore_index=True)
-    return out[["angle", "model", "pressure_bar", "fit", "pi_lower", "pi_upper", "ci_lower", "ci_upper",
-                "two_S_lower", "two_S_upper"]]
+    return out[
+        [
+            "angle",
+            "model",
+            "pressure_bar",
+            "fit",
+            "pi_lower",
+            "pi_upper",
+            "ci_lower",
+            "ci_upper",
+            "two_S_lower",
+            "two_S_upper",
+        ]
+    ]
 
 
 def interval_summary(intervals: pd.DataFrame) -> pd.DataFrame:
@@ -88,8 +101,12 @@ def interval_summary(intervals: pd.DataFrame) -> pd.DataFrame:
     two_s = (intervals["two_S_upper"] - intervals["two_S_lower"]) / 2
     frame = intervals.assign(pi_half=half, two_S=two_s, ratio=half / two_s)
     return frame.groupby(["model", "angle"]).agg(
-        two_S_deg=("two_S", "first"), pi_half_min_deg=("pi_half", "min"), pi_half_max_deg=("pi_half", "max"),
-        ratio_min=("ratio", "min"), ratio_max=("ratio", "max"))
+        two_S_deg=("two_S", "first"),
+        pi_half_min_deg=("pi_half", "min"),
+        pi_half_max_deg=("pi_half", "max"),
+        ratio_min=("ratio", "min"),
+        ratio_max=("ratio", "max"),
+    )
 
 
 def half_widths_at(intervals: pd.DataFrame, pressures_bar: ArrayLike, model: str = "M2") -> pd.DataFrame:
@@ -112,9 +129,17 @@ def coefficient_intervals(models: Mapping[str, DAKModel], alpha: float = 0.05) -
         for j, result in enumerate(_results(model), start=1):
             ci = result.conf_int(alpha)
             for coef in result.params.index:
-                rows.append({"angle": f"phi{j}", "model": name, "coefficient": coef,
-                             "estimate": float(result.params[coef]), "std_error": float(result.bse[coef]),
-                             "ci_lower": float(ci.loc[coef, 0]), "ci_upper": float(ci.loc[coef, 1])})
+                rows.append(
+                    {
+                        "angle": f"phi{j}",
+                        "model": name,
+                        "coefficient": coef,
+                        "estimate": float(result.params[coef]),
+                        "std_error": float(result.bse[coef]),
+                        "ci_lower": float(ci.loc[coef, 0]),
+                        "ci_upper": float(ci.loc[coef, 1]),
+                    }
+                )
     return pd.DataFrame(rows)
 
 
@@ -159,8 +184,13 @@ def delta_method(model: DAKModel, pressure_bar: float, correlation: Correlation 
     return model.shape(pressure_bar)[1:], cov
 
 
-def monte_carlo(model: DAKModel, pressure_bar: float, correlation: Correlation = "independent",
-                n_samples: int = DEFAULT_SAMPLES, seed: int = DEFAULT_SEED):
+def monte_carlo(
+    model: DAKModel,
+    pressure_bar: float,
+    correlation: Correlation = "independent",
+    n_samples: int = DEFAULT_SAMPLES,
+    seed: int = DEFAULT_SEED,
+):
     """Monte Carlo propagation: draw angles, push each draw through Eq. 6.
 
     Returns
@@ -175,8 +205,11 @@ def monte_carlo(model: DAKModel, pressure_bar: float, correlation: Correlation =
     rng = np.random.default_rng(seed)
     sd = angle_prediction_sd(model, pressure_bar)
     n = model.n_chambers
-    z = rng.standard_normal((n_samples, n)) if correlation == "independent" else np.repeat(
-        rng.standard_normal((n_samples, 1)), n, axis=1)
+    z = (
+        rng.standard_normal((n_samples, n))
+        if correlation == "independent"
+        else np.repeat(rng.standard_normal((n_samples, 1)), n, axis=1)
+    )
     if correlation not in ("independent", "correlated"):
         raise ValueError(f"correlation must be 'independent' or 'correlated', not {correlation!r}")
     phi = model.angles(pressure_bar) + z * sd
@@ -188,8 +221,9 @@ def monte_carlo(model: DAKModel, pressure_bar: float, correlation: Correlation =
     return mean, cov, samples
 
 
-def inside_ellipse(point: ArrayLike, mean: ArrayLike, cov: ArrayLike, level_chi2: float = CHI2_2DOF_95,
-                   null_tolerance_mm: float = 1e-6) -> np.ndarray:
+def inside_ellipse(
+    point: ArrayLike, mean: ArrayLike, cov: ArrayLike, level_chi2: float = CHI2_2DOF_95, null_tolerance_mm: float = 1e-6
+) -> np.ndarray:
     """Whether each point lies inside the ellipse ``(x - m)^T C^+ (x - m) <= chi2_2(0.95)``.
 
     A covariance of rank one (joint A1 moves only along a circle about A0 when only phi_1
@@ -209,8 +243,9 @@ def inside_ellipse(point: ArrayLike, mean: ArrayLike, cov: ArrayLike, level_chi2
     return out
 
 
-def position_uncertainty(model: DAKModel, validation: pd.DataFrame, n_samples: int = DEFAULT_SAMPLES,
-                         seed: int = DEFAULT_SEED) -> pd.DataFrame:
+def position_uncertainty(
+    model: DAKModel, validation: pd.DataFrame, n_samples: int = DEFAULT_SAMPLES, seed: int = DEFAULT_SEED
+) -> pd.DataFrame:
     """Joint uncertainty at each validation pressure, by both methods and both correlation assumptions.
 
     Returns
@@ -231,10 +266,20 @@ def position_uncertainty(model: DAKModel, validation: pd.DataFrame, n_samples: i
                 inside = inside_ellipse(measured, mean[joints - 1], cov[joints - 1])
                 for k, j in enumerate(joints):
                     c = cov[j - 1]
-                    rows.append({"pressure_bar": float(p), "joint": int(j), "x_mean": float(mean[j - 1, 0]),
-                                 "y_mean": float(mean[j - 1, 1]), "x_sd": float(np.sqrt(c[0, 0])),
-                                 "y_sd": float(np.sqrt(c[1, 1])), "method": method, "correlation": correlation,
-                                 "measured_inside_95": bool(inside[k]), "xy_cov": float(c[0, 1])})
+                    rows.append(
+                        {
+                            "pressure_bar": float(p),
+                            "joint": int(j),
+                            "x_mean": float(mean[j - 1, 0]),
+                            "y_mean": float(mean[j - 1, 1]),
+                            "x_sd": float(np.sqrt(c[0, 0])),
+                            "y_sd": float(np.sqrt(c[1, 1])),
+                            "method": method,
+                            "correlation": correlation,
+                            "measured_inside_95": bool(inside[k]),
+                            "xy_cov": float(c[0, 1]),
+                        }
+                    )
     return pd.DataFrame(rows)
 
 
@@ -246,10 +291,15 @@ def method_agreement(uncertainty: pd.DataFrame) -> pd.DataFrame:
     uncertainty
         Output of :func:`position_uncertainty`.
     """
-    wide = uncertainty.pivot_table(index=["pressure_bar", "joint", "correlation"], columns="method",
-                                   values=["x_sd", "y_sd"])
-    return pd.DataFrame({axis: (wide[f"{axis}_sd"]["mc"] / wide[f"{axis}_sd"]["delta"] - 1).abs()
-                         .groupby(level="correlation").max() for axis in ("x", "y")})
+    wide = uncertainty.pivot_table(
+        index=["pressure_bar", "joint", "correlation"], columns="method", values=["x_sd", "y_sd"]
+    )
+    return pd.DataFrame(
+        {
+            axis: (wide[f"{axis}_sd"]["mc"] / wide[f"{axis}_sd"]["delta"] - 1).abs().groupby(level="correlation").max()
+            for axis in ("x", "y")
+        }
+    )
 
 
 def coverage_counts(uncertainty: pd.DataFrame, method: str = "delta") -> pd.DataFrame:
@@ -266,5 +316,6 @@ def tip_band_ratio(uncertainty: pd.DataFrame, method: str = "delta") -> pd.Serie
     rows = uncertainty[uncertainty["method"] == method]
     tip = rows[rows["joint"] == rows["joint"].max()].set_index(["pressure_bar", "correlation"])[["x_sd", "y_sd"]]
     tip = tip.unstack()
-    return (np.hypot(tip["x_sd"]["correlated"], tip["y_sd"]["correlated"])
-            / np.hypot(tip["x_sd"]["independent"], tip["y_sd"]["independent"]))
+    return np.hypot(tip["x_sd"]["correlated"], tip["y_sd"]["correlated"]) / np.hypot(
+        tip["x_sd"]["independent"], tip["y_sd"]["independent"]
+    )

@@ -40,8 +40,9 @@ class Explorer:
     :meth:`update` with ``show_band=True``, when the model carries its fits.
     """
 
-    def __init__(self, model: DAKModel, validation: pd.DataFrame | None = None, baseline: Any = None,
-                 gripper: Any = None) -> None:
+    def __init__(
+        self, model: DAKModel, validation: pd.DataFrame | None = None, baseline: Any = None, gripper: Any = None
+    ) -> None:
         self.model = model
         self.validation = validation
         self.baseline = baseline
@@ -73,8 +74,9 @@ class Explorer:
             out["narrowest_gap_mm"] = float(op.narrowest_gap_mm)
         return out
 
-    def update(self, pressure_bar: float, show_baseline: bool = False, show_markers: bool = False,
-               show_band: bool = False) -> dict[str, Any]:
+    def update(
+        self, pressure_bar: float, show_baseline: bool = False, show_markers: bool = False, show_band: bool = False
+    ) -> dict[str, Any]:
         """Redraw the shape at ``pressure_bar`` with the chosen overlays; return the read-out."""
         p = float(pressure_bar)
         ax = self.ax
@@ -116,8 +118,15 @@ class Explorer:
         from IPython.display import display
 
         low, high = self.model.pressure_range_bar
-        slider = w.FloatSlider(value=round((low + high) / 2, 2), min=low, max=high, step=0.01,
-                               description="P (bar)", continuous_update=True, readout_format=".2f")
+        slider = w.FloatSlider(
+            value=round((low + high) / 2, 2),
+            min=low,
+            max=high,
+            step=0.01,
+            description="P (bar)",
+            continuous_update=True,
+            readout_format=".2f",
+        )
         toggles = {
             "show_baseline": w.Checkbox(value=False, description="constant curvature", disabled=self.baseline is None),
             "show_markers": w.Checkbox(value=False, description="measured markers", disabled=self.validation is None),
@@ -146,13 +155,20 @@ class Explorer:
 def readout_frame(info: dict[str, Any]) -> pd.DataFrame:
     """The read-out as a small table: one row per chamber."""
     n = len(info["phi_deg"])
-    frame = pd.DataFrame({"phi_deg": info["phi_deg"], "q_deg": info["q_deg"]},
-                         index=pd.Index([f"link {j}" for j in range(1, n + 1)], name=f"P = {info['pressure_bar']:.2f} bar"))
+    frame = pd.DataFrame(
+        {"phi_deg": info["phi_deg"], "q_deg": info["q_deg"]},
+        index=pd.Index([f"link {j}" for j in range(1, n + 1)], name=f"P = {info['pressure_bar']:.2f} bar"),
+    )
     return frame.round(2)
 
 
-def bending_animation(model: DAKModel, reports_dir: str | Path | None = None, step_bar: float = 0.05,
-                      name: str = "finger_bending", fps: int = 8) -> Path:
+def bending_animation(
+    model: DAKModel,
+    reports_dir: str | Path | None = None,
+    step_bar: float = 0.05,
+    name: str = "finger_bending",
+    fps: int = 8,
+) -> Path:
     """GIF of the finger bending over the calibrated range, one frame per pressure step; deterministic.
 
     Returns

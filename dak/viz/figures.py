@@ -9,7 +9,7 @@ range, the number of angles, the model's orders. Nothing here reads the paper's 
 
 from __future__ import annotations
 
-from typing import Mapping, Sequence
+from collections.abc import Mapping, Sequence
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -86,8 +86,9 @@ def constant_curvature(model: ArcModel, pressures_bar: Sequence[float], pressure
     return fig
 
 
-def mechanism(model: DAKModel, pressure_bar: float, frame_length_mm: float | None = None, detail_joint: int = 3,
-              axes=None):
+def mechanism(
+    model: DAKModel, pressure_bar: float, frame_length_mm: float | None = None, detail_joint: int = 3, axes=None
+):
     """Figure 4: the equivalent mechanism on one bent shape, and a close-up of its angles.
 
     Left: links l_0..l_N and joints A_0..A_N. Right: around joint ``A_detail_joint``, the
@@ -134,15 +135,31 @@ def mechanism(model: DAKModel, pressure_bar: float, frame_length_mm: float | Non
         r = 3.0 if k == j else 4.5
         zoom.add_patch(Arc(start, 2 * r, 2 * r, theta1=0, theta2=phi[k - 1], color="C1", lw=0.9))
         ang = np.deg2rad(phi[k - 1] / 2)
-        zoom.text(start[0] + (r + 1.2) * np.cos(ang), start[1] + (r + 1.2) * np.sin(ang) - 0.3,
-                  f"$\\varphi_{k}$ = {phi[k - 1]:.1f}°", color="C1", fontsize=7, ha="left", va="center")
+        zoom.text(
+            start[0] + (r + 1.2) * np.cos(ang),
+            start[1] + (r + 1.2) * np.sin(ang) - 0.3,
+            f"$\\varphi_{k}$ = {phi[k - 1]:.1f}°",
+            color="C1",
+            fontsize=7,
+            ha="left",
+            va="center",
+        )
     start = joints[j]
     prev = np.deg2rad(phi[j - 1])
-    zoom.plot([start[0], start[0] + 6 * np.cos(prev)], [start[1], start[1] + 6 * np.sin(prev)], color=GREY, lw=0.6, ls=":")
+    zoom.plot(
+        [start[0], start[0] + 6 * np.cos(prev)], [start[1], start[1] + 6 * np.sin(prev)], color=GREY, lw=0.6, ls=":"
+    )
     zoom.add_patch(Arc(start, 7, 7, theta1=phi[j - 1], theta2=phi[j], color="C2", lw=0.9))
     ang = np.deg2rad((phi[j - 1] + phi[j]) / 2)
-    zoom.text(start[0] + 4.3 * np.cos(ang) - 0.5, start[1] + 4.3 * np.sin(ang), f"$q_{j + 1}$ = {q[j]:.1f}°",
-              color="C2", fontsize=7, ha="right", va="bottom")
+    zoom.text(
+        start[0] + 4.3 * np.cos(ang) - 0.5,
+        start[1] + 4.3 * np.sin(ang),
+        f"$q_{j + 1}$ = {q[j]:.1f}°",
+        color="C2",
+        fontsize=7,
+        ha="right",
+        va="bottom",
+    )
     for i in (j - 1, j, j + 1):
         zoom.annotate(f"$A_{i}$", joints[i], xytext=(6, -8), textcoords="offset points", fontsize=7)
     zoom.set_title(f"angles at $A_{j - 1}$ and $A_{j}$: $q_{j + 1} = \\varphi_{j + 1} - \\varphi_{j}$ (Eq. 7)")
@@ -181,7 +198,9 @@ def fits(models: Mapping[str, DAKModel], angles: pd.DataFrame, alpha: float = 0.
             ax.plot(grid, band["fit"], color=color, lw=1.0, label=f"$\\varphi_{j}$")
             ax.plot(sub["pressure_bar"], sub["phi_deg"], "o", color=color, ms=2.5, mec="none")
         order = max(model.orders)
-        ax.set_title(f"{name} (Eq. {4 if order == 1 else 5 if order == 2 else '-'}): order {order}, band = {100 * (1 - alpha):g}% prediction interval")
+        ax.set_title(
+            f"{name} (Eq. {4 if order == 1 else 5 if order == 2 else '-'}): order {order}, band = {100 * (1 - alpha):g}% prediction interval"
+        )
         ax.set_xlabel("pressure $P$ (bar)")
     axes[0].set_ylabel("absolute angle $\\varphi_j$ (deg)")
     axes[-1].legend(loc="upper left", ncol=2)
@@ -193,15 +212,34 @@ def residuals(models: Mapping[str, DAKModel], angles: pd.DataFrame, axes=None):
     rows = []
     for name, model in models.items():
         for (j, sub), result in zip(angles.groupby("chamber"), model.fits):
-            rows.append(pd.DataFrame({"pressure_bar": sub["pressure_bar"].to_numpy(), "residual_deg": result.resid.to_numpy(),
-                                      "angle": f"$\\varphi_{j}$", "model": name}))
+            rows.append(
+                pd.DataFrame(
+                    {
+                        "pressure_bar": sub["pressure_bar"].to_numpy(),
+                        "residual_deg": result.resid.to_numpy(),
+                        "angle": f"$\\varphi_{j}$",
+                        "model": name,
+                    }
+                )
+            )
     data = pd.concat(rows, ignore_index=True)
     fig, axes = _panels(angles["chamber"].nunique(), 0.3, axes)
     low, high = angles["pressure_bar"].min(), angles["pressure_bar"].max()
     for ax, (angle, sub) in zip(axes, data.groupby("angle", sort=False)):
         ax.axhline(0, color=GREY, lw=0.6)
-        sns.lineplot(sub, x="pressure_bar", y="residual_deg", hue="model", style="model", markers=True, dashes=False,
-                     ax=ax, legend=ax is axes[0], lw=0.7, ms=3.5)
+        sns.lineplot(
+            sub,
+            x="pressure_bar",
+            y="residual_deg",
+            hue="model",
+            style="model",
+            markers=True,
+            dashes=False,
+            ax=ax,
+            legend=ax is axes[0],
+            lw=0.7,
+            ms=3.5,
+        )
         ax.set_title(angle)
         ax.set_xlabel("$P$ (bar)")
         ax.set_xticks([low, (low + high) / 2, high])
@@ -285,8 +323,19 @@ def estimated_vs_measured(model: DAKModel, validation: pd.DataFrame, error_scale
         ax.plot(est[:, 0], est[:, 1], "o-", color="C0", ms=3, lw=1.0, label=f"DAK estimate ({model_label(model)})")
         ax.plot(meas[:, 0], meas[:, 1], "s", color="C1", ms=3.5, mfc="none", mew=0.8, label="measured")
         for e, t in zip(est[joints], tips):
-            ax.annotate("", xy=t, xytext=e, arrowprops={"arrowstyle": "-|>", "color": "k", "lw": 0.7,
-                                                      "shrinkA": 0, "shrinkB": 0, "mutation_scale": 6})
+            ax.annotate(
+                "",
+                xy=t,
+                xytext=e,
+                arrowprops={
+                    "arrowstyle": "-|>",
+                    "color": "k",
+                    "lw": 0.7,
+                    "shrinkA": 0,
+                    "shrinkB": 0,
+                    "mutation_scale": 6,
+                },
+            )
         err = np.linalg.norm(meas - est[joints], axis=1)
         ax.set_title(f"P = {p:g} bar: joint error mean {err.mean():.2f} mm, max {err.max():.2f} mm")
     _share_shape_limits(axes, len(groups), points, 3.0)
@@ -337,10 +386,17 @@ def diagnostics(model: DAKModel, angles: pd.DataFrame, axes=None):
     rows = []
     for (j, sub), result in zip(angles.groupby("chamber"), model.fits):
         infl = result.get_influence()
-        rows.append(pd.DataFrame({
-            "angle": f"$\\varphi_{j}$", "pressure_bar": sub["pressure_bar"].to_numpy(),
-            "studentized": infl.resid_studentized_internal, "leverage": infl.hat_matrix_diag,
-            "cooks_d": infl.cooks_distance[0]}))
+        rows.append(
+            pd.DataFrame(
+                {
+                    "angle": f"$\\varphi_{j}$",
+                    "pressure_bar": sub["pressure_bar"].to_numpy(),
+                    "studentized": infl.resid_studentized_internal,
+                    "leverage": infl.hat_matrix_diag,
+                    "cooks_d": infl.cooks_distance[0],
+                }
+            )
+        )
     data = pd.concat(rows, ignore_index=True)
     fig, (qq, rp, lev) = _panels(3, 0.36, axes, sharey=False)
     sm.qqplot(data["studentized"].to_numpy(), line="45", ax=qq, markersize=2.5, color="C0")
@@ -354,8 +410,17 @@ def diagnostics(model: DAKModel, angles: pd.DataFrame, axes=None):
     rp.set_xlabel("pressure $P$ (bar)")
     rp.set_ylabel("studentized residual")
     rp.set_title("residuals vs pressure")
-    sns.scatterplot(data, x="leverage", y="studentized", size="cooks_d", hue="angle", palette="viridis",
-                    sizes=(4, 60), ax=lev, legend="brief")
+    sns.scatterplot(
+        data,
+        x="leverage",
+        y="studentized",
+        size="cooks_d",
+        hue="angle",
+        palette="viridis",
+        sizes=(4, 60),
+        ax=lev,
+        legend="brief",
+    )
     lev.set_xlabel("leverage $h_{ii}$")
     lev.set_ylabel("studentized residual")
     lev.set_title("influence (area: Cook's D)")
@@ -380,22 +445,38 @@ def uncertainty_shapes(model: DAKModel, validation: pd.DataFrame, bands: dict[st
             rows = table[np.isclose(table["pressure_bar"], p)]
             for r in rows.itertuples(index=False):
                 cov = np.array([[r.x_sd**2, r.xy_cov], [r.xy_cov, r.y_sd**2]])
-                ax.add_patch(covariance_ellipse((r.x_mean, r.y_mean), cov, fill=filled[label],
-                                                alpha=0.5 if filled[label] else 1.0, color=colors[label], lw=0.7,
-                                                zorder=4))
-            ax.plot([], [], color=colors[label], lw=3 if filled[label] else 0.7, alpha=0.5 if filled[label] else 1.0,
-                    label=f"95% region, {label} angle errors")
+                ax.add_patch(
+                    covariance_ellipse(
+                        (r.x_mean, r.y_mean),
+                        cov,
+                        fill=filled[label],
+                        alpha=0.5 if filled[label] else 1.0,
+                        color=colors[label],
+                        lw=0.7,
+                        zorder=4,
+                    )
+                )
+            ax.plot(
+                [],
+                [],
+                color=colors[label],
+                lw=3 if filled[label] else 0.7,
+                alpha=0.5 if filled[label] else 1.0,
+                label=f"95% region, {label} angle errors",
+            )
         meas = g[["x_mm", "y_mm"]].to_numpy()
         ax.plot(meas[:, 0], meas[:, 1], "s", color="k", mfc="none", ms=3.5, mew=0.7, label="measured")
         first = bands[next(iter(bands))]
         rows = first[np.isclose(first["pressure_bar"], p)]
         if "measured_inside_95" in rows:
-            ax.set_title(f"P = {p:g} bar: {int(rows['measured_inside_95'].sum())} of {len(rows)} markers inside "
-                         f"the {next(iter(bands))} region")
+            ax.set_title(
+                f"P = {p:g} bar: {int(rows['measured_inside_95'].sum())} of {len(rows)} markers inside "
+                f"the {next(iter(bands))} region"
+            )
         else:
             ax.set_title(f"P = {p:g} bar")
         label_shape_axes(ax, adjustable="datalim")
-    for ax in axes.flat[len(groups):]:
+    for ax in axes.flat[len(groups) :]:
         ax.set_visible(False)
     axes.flat[0].legend(loc="upper left", fontsize=6)
     return fig
@@ -434,8 +515,17 @@ def gripper_shapes(gripper, pressures_bar: Sequence[float], objects: dict[str, f
         p = gripper.pressure_for_opening(float(size))
         tips = gripper.fingertips(float(p))
         centre = tips[:2].mean(axis=0)
-        ax.add_patch(Circle(centre, size / 2, fill=False, ls=ls, color="0.25", lw=0.8,
-                            label=f"{name}, {size:g} mm: contact at {p:.2f} bar"))
+        ax.add_patch(
+            Circle(
+                centre,
+                size / 2,
+                fill=False,
+                ls=ls,
+                color="0.25",
+                lw=0.8,
+                label=f"{name}, {size:g} mm: contact at {p:.2f} bar",
+            )
+        )
     ax.axvline(0, color=GREY, lw=0.5)
     label_shape_axes(ax, adjustable="datalim")
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), fontsize=6, ncol=2)

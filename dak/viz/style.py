@@ -8,8 +8,8 @@ reproducible: no creation dates in PDF or PNG, a fixed SVG hash salt.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from pathlib import Path
-from typing import Iterable
 
 import matplotlib as mpl
 import matplotlib.pyplot as plt

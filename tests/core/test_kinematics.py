@@ -8,7 +8,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-import dak
 from dak.core.kinematics import joint_positions, relative_angles
 
 angles_st = arrays(np.float64, st.integers(1, 12), elements=st.floats(-180, 180))

@@ -8,11 +8,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from table2_edits import TABLE2, replace_cell, write_lines
 
 import dak
 from dak.core.exceptions import DataError
 from dak.io.config import DATA_DIR
-from table2_edits import TABLE2, replace_cell, write_lines
 
 
 def test_raw_files_match_their_checksums():
@@ -164,3 +164,72 @@ def test_marker_joint_beyond_geometry(tmp_path):
     lines = (DATA_DIR / "validation_markers.csv").read_text().splitlines() + ["0.3,8,1.0,1.0"]
     with pytest.raises(DataError, match="joint 8 out of range"):
         dak.load_validation(_write(tmp_path, lines, "markers.csv"), n_chambers=7)
+
+
+# -- inputs as labs write them ---------------------------------------------------------------
+def test_trials_may_carry_any_label(tmp_path):
+    rows = ["pressure_bar,chamber,phi_deg,trial"]
+    for label, offset in (("run-B", 0.1), ("2026-03-01", 0.0), ("run-A", -0.1)):
+        rows += [f"{p},1,{10 * p + offset:.3f},{label}" for p in (0.0, 0.5, 1.0, 1.5)]
+    angles = dak.load_angles(write_lines(tmp_path, rows, "trials.csv"))
+    assert list(angles["trial"].unique()) == ["run-B", "2026-03-01", "run-A"]  # in the order they first appear
+    assert len(angles) == 12
+    model = dak.fit(angles, order=1, geometry=dak.core.geometry_from_dict({"base_mm": [0, 0], "lengths_mm": [5.0]}))
+    assert model.statistics[0]["n_obs"] == 12
+    rows.append("1.0,1,10.2,run-A")
+    with pytest.raises(DataError, match="duplicate pressure 1 bar within the same chamber and trial"):
+        dak.load_angles(write_lines(tmp_path, rows, "trials.csv"))
+
+
+def test_pressure_in_kpa_is_converted_exactly(tmp_path, angles):
+    lines = ["pressure_kpa" + TABLE2[0][len("pressure_bar") :]]
+    for line in TABLE2[1:]:
+        bar, rest = line.split(",", 1)
+        lines.append(f"{round(float(bar) * 100):d},{rest}")  # 0.3 bar is written 30 kPa
+    kpa = dak.load_angles(write_lines(tmp_path, lines, "kpa.csv"))
+    assert kpa.attrs["pressure_unit"] == "kpa"
+    # 30 kPa is 3/10 bar exactly, whose nearest double is what "0.3" parses to
+    assert kpa["pressure_bar"].tolist() == angles["pressure_bar"].tolist()
+    assert kpa.drop(columns="pressure_bar").equals(angles.drop(columns="pressure_bar"))
+
+
+def test_pressure_in_psi_is_converted_by_the_exact_definition(tmp_path):
+    path = write_lines(tmp_path, ["pressure_psi,phi1_deg", "0,0", "14.5,30", "29,50"], "psi.csv")
+    angles = dak.load_angles(path)
+    # 1 psi = 0.45359237 kg x 9.80665 m/s^2 / (0.0254 m)^2 = 6894.757293168361 Pa (NIST SP 811)
+    np.testing.assert_allclose(angles["pressure_bar"], [0.0, 14.5 * 0.06894757293168361, 29 * 0.06894757293168361], rtol=1e-15)
+    assert angles.attrs["pressure_unit"] == "psi"
+    bad = write_lines(tmp_path, ["pressure_psi,phi1_deg", "0,0", "-1,30"], "bad_psi.csv")
+    with pytest.raises(DataError) as info:
+        dak.load_angles(bad)
+    assert (info.value.row, info.value.column) == (2, "pressure_psi")
+
+
+def test_two_pressure_columns_are_refused(tmp_path):
+    path = write_lines(tmp_path, ["pressure_bar,pressure_kpa,phi1_deg", "0,0,0", "1,100,5"], "two.csv")
+    with pytest.raises(DataError, match="two pressure columns"):
+        dak.load_angles(path)
+
+
+def test_validation_markers_in_kpa(tmp_path, validation):
+    lines = (DATA_DIR / "validation_markers.csv").read_text().splitlines()
+    out = ["pressure_kpa" + lines[0][len("pressure_bar") :]]
+    out += [f"{round(float(line.split(',')[0]) * 100)},{line.split(',', 1)[1]}" for line in lines[1:]]
+    markers = dak.load_validation(write_lines(tmp_path, out, "markers.csv"))
+    assert markers.equals(validation)
+
+
+def test_the_papers_files_are_recognised_by_checksum_wherever_they_are(tmp_path):
+    from dak.io.config import ANGLES_CSV, GEOMETRY_JSON, VALIDATION_CSV
+
+    copies = {}
+    for source in (ANGLES_CSV, GEOMETRY_JSON, VALIDATION_CSV):
+        copies[source.name] = tmp_path / f"copy_of_{source.name}"
+        copies[source.name].write_bytes(source.read_bytes())
+    inputs = dak.load_inputs(copies["table2_angles.csv"], copies["geometry.json"])
+    assert inputs.is_paper_data and inputs.validation is not None  # the paper's markers go with the paper's finger
+    assert dak.load_inputs(ANGLES_CSV, GEOMETRY_JSON, copies["validation_markers.csv"]).is_paper_data
+    edited = tmp_path / "edited.csv"
+    edited.write_text(ANGLES_CSV.read_text().replace("4.85", "4.86"))
+    other = dak.load_inputs(edited, GEOMETRY_JSON)
+    assert not other.is_paper_data and other.validation is None

@@ -17,8 +17,28 @@ def ledger(table3, model_m2, angles, validation):
 def test_every_printed_claim_is_checked(ledger):
     printed = dak.load_paper_reported("claims")
     assert list(ledger.index) == list(printed["claim_id"])
-    assert set(ledger["verdict"]) <= {"reproduced", "differs"}
     assert {"claim", "section", "paper_value", "reproduced_value", "verdict", "note"} <= set(ledger.columns)
+
+
+def test_each_verdict_follows_from_the_value_and_the_claim(ledger):
+    """Recomputed here from the ledger's own numbers: within tolerance, below or above the bound."""
+    for claim_id, row in ledger.iterrows():
+        if row.kind == "value":
+            holds = abs(row.reproduced_value - row.paper_value) <= row.tolerance + 1e-12
+        elif row.kind == "upper_bound":
+            holds = row.reproduced_value < row.paper_value
+        else:
+            holds = row.reproduced_value > row.paper_value
+        assert row.verdict == ("reproduced" if holds else "differs"), claim_id
+
+
+def test_printed_claims_keep_their_printed_precision(ledger):
+    """Claims are read as printed text: "2.42" has a last-digit unit of 0.01 and section "5" stays "5"."""
+    printed = dak.load_paper_reported("claims", as_text=True).set_index("claim_id")
+    for claim_id in ("s_ratio_min", "m1_2s_max", "m2_2s_max", "phi_max"):
+        assert ledger.loc[claim_id, "tolerance"] == last_digit_unit(printed.loc[claim_id, "paper_value"])
+    assert ledger.loc["mre_bound", "section"] == "5" and ledger.loc["s_ratio_min", "section"] == "4.1"
+    assert last_digit_unit(printed.loc["relative_error_bound", "paper_value"]) == 1.0
 
 
 def test_s_ratio_maximum_differs_from_the_paper(ledger, table3):
@@ -32,7 +52,12 @@ def test_s_ratio_maximum_differs_from_the_paper(ledger, table3):
 
 
 def test_two_s_ranges(ledger, table3):
-    for claim, model, fn in [("m1_2s_min", "M1", min), ("m1_2s_max", "M1", max), ("m2_2s_min", "M2", min), ("m2_2s_max", "M2", max)]:
+    for claim, model, fn in [
+        ("m1_2s_min", "M1", min),
+        ("m1_2s_max", "M1", max),
+        ("m2_2s_min", "M2", min),
+        ("m2_2s_max", "M2", max),
+    ]:
         expected = 2 * fn(table3.loc[table3["model"] == model, "S"])
         assert ledger.loc[claim, "reproduced_value"] == pytest.approx(expected)
         assert ledger.loc[claim, "verdict"] == "reproduced"

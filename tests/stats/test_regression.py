@@ -7,9 +7,9 @@ import pandas as pd
 import pytest
 
 import dak
-from dak.paper.printed import last_digit_unit
-from dak.paper.compare import TABLE3_PRINTING_NOTES, table3_comparison
 from dak.io.config import PAPER_REPORTED_DIR
+from dak.paper.compare import TABLE3_PRINTING_NOTES, table3_comparison
+from dak.paper.printed import last_digit_unit
 from dak.stats.regression import fit_polynomial, prediction_frame
 
 
@@ -46,7 +46,7 @@ def test_twelve_points_do_not_reproduce_table3(angles, geometry):
 
 def test_coefficients_match_numpy_polyfit(angles):
     for order in (1, 2, 3):
-        for j, sub in angles.groupby("chamber"):
+        for _, sub in angles.groupby("chamber"):
             result = fit_polynomial(sub["pressure_bar"], sub["phi_deg"], order)
             expected = np.polynomial.polynomial.polyfit(sub["pressure_bar"], sub["phi_deg"], order)
             np.testing.assert_allclose(result.params.to_numpy(), expected, rtol=1e-9, atol=1e-9)

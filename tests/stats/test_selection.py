@@ -45,7 +45,18 @@ def test_choose_order_stops_at_the_first_insignificant_term():
 
 def test_model_selection_table(angles, geometry):
     table = model_selection(fit_orders(angles, geometry))
-    assert list(table.columns[:10]) == ["angle", "order", "aic", "bic", "press", "adj_r2", "S", "f_stat", "f_pvalue", "chosen"]
+    assert list(table.columns[:10]) == [
+        "angle",
+        "order",
+        "aic",
+        "bic",
+        "press",
+        "adj_r2",
+        "S",
+        "f_stat",
+        "f_pvalue",
+        "chosen",
+    ]
     assert (table.groupby("angle")["chosen"].sum() == 1).all()
     # M2 beats M1 for every angle by every criterion
     for crit in ("aic", "bic", "press"):

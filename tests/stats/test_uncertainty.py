@@ -3,12 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
-import pandas as pd
 import pytest
 from scipy import stats
 
 import dak
-from dak.stats.regression import fit_polynomial
 from dak.stats.uncertainty import (
     DEFAULT_SAMPLES,
     angle_prediction_sd,
@@ -38,8 +36,18 @@ def _t_interval(p_obs, y, order, p_new, obs=True):
 def test_prediction_intervals_match_the_design_matrix_computation(angles, models):
     grid = np.linspace(0, 1.2, 25)
     table = prediction_intervals(models, grid)
-    assert list(table.columns) == ["angle", "model", "pressure_bar", "fit", "pi_lower", "pi_upper", "ci_lower",
-                                   "ci_upper", "two_S_lower", "two_S_upper"]
+    assert list(table.columns) == [
+        "angle",
+        "model",
+        "pressure_bar",
+        "fit",
+        "pi_lower",
+        "pi_upper",
+        "ci_lower",
+        "ci_upper",
+        "two_S_lower",
+        "two_S_upper",
+    ]
     for (angle, model), rows in table.groupby(["angle", "model"]):
         order = {"M1": 1, "M2": 2}[model]
         sub = angles[angles["chamber"] == int(angle[3:])]
@@ -114,10 +122,20 @@ def test_inside_ellipse_handles_rank_one_regions():
 
 def test_position_uncertainty_table(model_m2, validation):
     table = position_uncertainty(model_m2, validation, n_samples=2000)
-    assert list(table.columns[:9]) == ["pressure_bar", "joint", "x_mean", "y_mean", "x_sd", "y_sd", "method",
-                                       "correlation", "measured_inside_95"]
+    assert list(table.columns[:9]) == [
+        "pressure_bar",
+        "joint",
+        "x_mean",
+        "y_mean",
+        "x_sd",
+        "y_sd",
+        "method",
+        "correlation",
+        "measured_inside_95",
+    ]
     assert len(table) == 28 * 4
     # correlated errors never shrink a joint's spread below the independent one (same marginal SDs)
-    wide = table[table["method"] == "delta"].pivot_table(index=["pressure_bar", "joint"], columns="correlation",
-                                                         values="y_sd")
+    wide = table[table["method"] == "delta"].pivot_table(
+        index=["pressure_bar", "joint"], columns="correlation", values="y_sd"
+    )
     assert (wide["correlated"] >= wide["independent"] - 1e-12).all()

@@ -10,8 +10,8 @@ import pytest
 from PIL import Image
 
 from dak.baselines import fit_constant_curvature
-from dak.viz.explorer import Explorer, bending_animation, readout_frame
 from dak.gripper import Gripper
+from dak.viz.explorer import Explorer, bending_animation, readout_frame
 
 matplotlib.use("Agg")
 

@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from dak.viz import figures
-from dak.viz import style as plotting
 from dak.io.config import REPORTS_DIR, ROOT
 from dak.report import build
 from dak.synthetic import default_coefficients, make_angles, make_geometry
+from dak.viz import figures
+from dak.viz import style as plotting
 
 matplotlib.use("Agg")
 
@@ -140,12 +140,19 @@ def test_figure_labels_come_from_the_data(tmp_path):
     geometry = make_geometry(3, 12.0)
     models = dak.fit_models(angles, geometry)
     model = dak.fit(angles, order=[1, 2, 3], geometry=geometry)
-    markers = dak.shape_table(model, [0.5, 1.5]).query("joint > 0").rename(columns={})[["pressure_bar", "joint", "x_mm", "y_mm"]]
+    markers = (
+        dak.shape_table(model, [0.5, 1.5])
+        .query("joint > 0")
+        .rename(columns={})[["pressure_bar", "joint", "x_mm", "y_mm"]]
+    )
     drawn = [
         figures.constant_curvature(fit_constant_curvature(angles, geometry), [1.0, 2.0], model.pressure_range_bar),
-        figures.shapes(model), figures.fits(models, angles), figures.residuals(models, angles),
+        figures.shapes(model),
+        figures.fits(models, angles),
+        figures.residuals(models, angles),
         figures.measured(markers, geometry.base_mm, model.pressure_range_bar),
-        figures.estimated_vs_measured(model, markers), figures.baselines_shapes(fit_all(angles, geometry), markers),
+        figures.estimated_vs_measured(model, markers),
+        figures.baselines_shapes(fit_all(angles, geometry), markers),
         figures.gripper_opening(Gripper(model)),
     ]
     text = "\n".join(_texts(fig) for fig in drawn)

@@ -1,0 +1,122 @@
+"""Packaging: declared dependencies cover every import, subpackages load from ``import dak``, the README maps the layout."""
+
+from __future__ import annotations
+
+import ast
+import importlib
+import re
+import subprocess
+import sys
+import tomllib
+from importlib.metadata import packages_distributions
+from pathlib import Path
+
+import pytest
+
+import dak
+from dak.io.config import ROOT
+
+PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())
+
+
+def _name(requirement: str) -> str:
+    """The normalised distribution name of a requirement (``"dak[report]"`` -> ``"dak"``)."""
+    return re.split(r"[\[<>=!~; ]", requirement, maxsplit=1)[0].lower().replace("_", "-")
+
+
+def _third_party_imports(folder: Path) -> dict[str, set[str]]:
+    """Top-level modules imported by the files under ``folder`` that are neither stdlib nor dak, with the files."""
+    found: dict[str, set[str]] = {}
+    for path in folder.rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = []
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                names = [node.module]
+            for name in names:
+                top = name.split(".")[0]
+                if top not in sys.stdlib_module_names and top not in ("dak", "conftest", "table2_edits"):
+                    found.setdefault(top, set()).add(str(path.relative_to(ROOT)))
+    return found
+
+
+def _distributions(modules: dict[str, set[str]]) -> dict[str, set[str]]:
+    mapping = packages_distributions()
+    out: dict[str, set[str]] = {}
+    for module, files in modules.items():
+        assert module in mapping, f"{module} (imported by {sorted(files)}) is not installed"
+        for dist in mapping[module]:
+            out.setdefault(dist.lower().replace("_", "-"), set()).update(files)
+    return out
+
+
+def test_every_import_of_the_package_is_a_declared_dependency():
+    declared = {_name(r) for r in PYPROJECT["project"]["dependencies"]}
+    declared |= {_name(r) for r in PYPROJECT["project"]["optional-dependencies"]["report"]}
+    missing = {d: f for d, f in _distributions(_third_party_imports(ROOT / "dak")).items() if d not in declared}
+    assert not missing, f"imported but not declared in pyproject.toml: {missing}"
+
+
+def test_core_dependencies_are_what_the_package_needs_outside_report_and_explorer():
+    core = {_name(r) for r in PYPROJECT["project"]["dependencies"]}
+    imports = _third_party_imports(ROOT / "dak")
+    needed = {m: f for m, f in imports.items() if f - {"dak/report.py", "dak/viz/explorer.py"}}
+    assert set(_distributions(needed)) == core
+
+
+def test_every_import_of_the_tests_is_declared_in_the_test_extra():
+    extras = PYPROJECT["project"]["optional-dependencies"]
+    declared = {_name(r) for r in PYPROJECT["project"]["dependencies"] + extras["report"] + extras["test"]}
+    used = _distributions(_third_party_imports(ROOT / "tests") | _third_party_imports(ROOT / "benchmarks"))
+    missing = {d: f for d, f in used.items() if d not in declared}
+    assert not missing, f"imported by the tests but not in the 'test' extra: {missing}"
+
+
+def test_every_declared_dependency_is_pinned_in_environment_txt():
+    pins = {
+        _name(line)
+        for line in (ROOT / "environment.txt").read_text().splitlines()
+        if line and not line.startswith(("#", "-e"))
+    }
+    extras = PYPROJECT["project"]["optional-dependencies"]
+    declared = {_name(r) for r in PYPROJECT["project"]["dependencies"] + extras["report"] + extras["test"]} - {"dak"}
+    assert declared <= pins, declared - pins
+    assert all("==" in line for line in (ROOT / "environment.txt").read_text().splitlines() if line[:1].isalpha())
+
+
+@pytest.mark.parametrize("name", dak.SUBPACKAGES)
+def test_import_dak_then_every_subpackage(name):
+    code = f"import dak; m = dak.{name}; print(m.__name__)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == f"dak.{name}"
+
+
+def test_submodules_load_lazily_from_their_subpackage():
+    assert dak.stats.uncertainty is importlib.import_module("dak.stats.uncertainty")
+    assert dak.core.DAKModel is dak.DAKModel
+    with pytest.raises(AttributeError):
+        dak.stats.no_such_module  # noqa: B018
+
+
+def _modules() -> list[str]:
+    """Every module of the package as a dotted name, e.g. ``dak.core._kernel``."""
+    names = []
+    for path in sorted((ROOT / "dak").rglob("*.py")):
+        parts = path.relative_to(ROOT).with_suffix("").parts
+        names.append(".".join(parts[:-1] if parts[-1] == "__init__" else parts))
+    return names
+
+
+def test_readme_layout_names_every_module_in_one_line_each():
+    readme = (ROOT / "README.md").read_text()
+    section = readme.split("## Layout", 1)[1].split("\n## ", 1)[0]
+    block = section.split("```", 2)[1]
+    lines = [line for line in block.splitlines() if line.strip()]
+    listed = [line.split()[0] for line in lines if line.startswith("dak")]
+    assert sorted(listed) == _modules() and len(set(listed)) == len(listed), (
+        "the README's layout must list every module of the package, one line each"
+    )
+    for line in lines:
+        if line.startswith("dak"):
+            assert len(line.split(None, 1)) == 2, f"no description: {line}"
