@@ -101,10 +101,9 @@ def test_index_and_every_report_load_cleanly(browser, served):
     if page.evaluate("() => /\\$[^$]+\\$/.test(document.body.innerText)"):
         problems.append("index.html: TeX in a title (the index has no MathJax)")
     links = page.evaluate("() => Array.from(document.querySelectorAll('a[href$=\".html\"]')).map(a => a.href)")
-    shot = built_report / "index_screenshot.png"
-    page.screenshot(path=str(shot), full_page=True)
     REPORTS_DIR.mkdir(exist_ok=True)
-    shutil.copyfile(shot, REPORTS_DIR / "index_screenshot.png")
+    shot = REPORTS_DIR / "index_screenshot.png"  # git-ignored; never inside the shared build, which must stay as built
+    page.screenshot(path=str(shot), full_page=True)
     page.close()
     assert len(links) == len(list((built_report / "html").glob("*.html")))
     for url in links:

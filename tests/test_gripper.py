@@ -189,7 +189,9 @@ def test_opening_and_size_tables(gripper):
     p = np.array([0.2, 0.7])
     table = gripper.opening_table(p)
     np.testing.assert_array_equal(table["tip_gap_mm"], gripper.opening(p).tip_gap_mm)
-    assert (table["tip_gap_lower_mm"] < table["tip_gap_mm"]).all() and (table["tip_gap_mm"] < table["tip_gap_upper_mm"]).all()
+    assert (table["tip_gap_lower_mm"] < table["tip_gap_mm"]).all() and (
+        table["tip_gap_mm"] < table["tip_gap_upper_mm"]
+    ).all()
     sizes = gripper.size_recognition(p)
     np.testing.assert_array_equal(sizes["object_size_mm"], gripper.object_size_at_contact(p))
     assert list(sizes.columns) == ["contact_pressure_bar", "object_size_mm", "size_lower_mm", "size_upper_mm"]

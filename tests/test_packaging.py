@@ -85,11 +85,13 @@ def test_every_declared_dependency_is_pinned_in_environment_txt():
     assert all("==" in line for line in (ROOT / "environment.txt").read_text().splitlines() if line[:1].isalpha())
 
 
-@pytest.mark.parametrize("name", dak.SUBPACKAGES)
-def test_import_dak_then_every_subpackage(name):
-    code = f"import dak; m = dak.{name}; print(m.__name__)"
+def test_import_dak_then_every_subpackage():
+    """In a fresh interpreter: ``import dak``, then ``dak.<name>`` for every subpackage the README names."""
+    code = "import dak\nfor name in dak.SUBPACKAGES:\n    print(getattr(dak, name).__name__)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == f"dak.{name}"
+    assert out.stdout.split() == [f"dak.{name}" for name in dak.SUBPACKAGES]
+    readme = (ROOT / "README.md").read_text()
+    assert all(f"\ndak.{name} " in readme for name in dak.SUBPACKAGES if name != "cli") and "\ndak.cli " in readme
 
 
 def test_submodules_load_lazily_from_their_subpackage():

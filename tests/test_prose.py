@@ -18,6 +18,7 @@ import pytest
 from scipy import stats
 
 from dak.core.targets import SHAPE_TO_SINCOS_RATIO_TARGET, SPEED_TARGETS_S
+from dak.gripper import DEFAULT_BASE_GAP_MM
 from dak.io.config import NOTEBOOKS_DIR, ROOT
 
 pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("report")]
@@ -81,19 +82,24 @@ def facts(tables: Path) -> dict[str, str]:
 
     selection = read["model_selection"]
     chosen = selection[selection["chosen"]].set_index("angle")["order"]
-    out["ftest_counts"] = (
-        f"keeps M2 for {(chosen == 2).sum()} angles and prefers a cubic for {(chosen == 3).sum()}"
-    )
+    out["ftest_counts"] = f"keeps M2 for {(chosen == 2).sum()} angles and prefers a cubic for {(chosen == 3).sum()}"
     out["keeps_quadratic"] = _latex_list(list(chosen[chosen == 2].index))
-    cubic_all = [a for a in chosen[chosen == 3].index
-                 if selection[(selection["angle"] == a) & (selection["order"] == 3)][["best_aic", "best_bic", "best_press"]].all(axis=None)]
+    cubic_all = [
+        a
+        for a in chosen[chosen == 3].index
+        if selection[(selection["angle"] == a) & (selection["order"] == 3)][["best_aic", "best_bic", "best_press"]].all(
+            axis=None
+        )
+    ]
     out["cubic_everywhere"] = _latex_list(cubic_all)
     out["p_m2_m1"] = f"{math.ceil(selection.loc[selection['order'] == 2, 'f_pvalue'].max() * 100) / 100:.2f}"
     stability = read["model_selection_stability"]
     out["picks_change"] = f"{int(stability['changes'].sum())} angles"
 
     uncertainty = read["position_uncertainty"]
-    wide = uncertainty.pivot_table(index=["pressure_bar", "joint", "correlation"], columns="method", values=["x_sd", "y_sd"])
+    wide = uncertainty.pivot_table(
+        index=["pressure_bar", "joint", "correlation"], columns="method", values=["x_sd", "y_sd"]
+    )
     agree = max((wide[f"{a}_sd"]["mc"] / wide[f"{a}_sd"]["delta"] - 1).abs().max() for a in ("x", "y"))
     out["mc_delta"] = f"{100 * agree:.0f}%"
     delta = uncertainty[uncertainty["method"] == "delta"]
@@ -105,7 +111,8 @@ def facts(tables: Path) -> dict[str, str]:
     out["axis_tip_corr"] = f"{cor.loc[cor['joint'] == tip, 'a'].max():.1f} mm"
     tip_sd = delta[delta["joint"] == tip].set_index(["pressure_bar", "correlation"])[["x_sd", "y_sd"]].unstack()
     tip_ratio = np.hypot(tip_sd["x_sd"]["correlated"], tip_sd["y_sd"]["correlated"]) / np.hypot(
-        tip_sd["x_sd"]["independent"], tip_sd["y_sd"]["independent"])
+        tip_sd["x_sd"]["independent"], tip_sd["y_sd"]["independent"]
+    )
     out["tip_ratio"] = f"{tip_ratio.min():.1f} to {tip_ratio.max():.1f} times"
     inside = delta.groupby("correlation")["measured_inside_95"].sum()
     n = int(len(delta) / 2)
@@ -113,28 +120,41 @@ def facts(tables: Path) -> dict[str, str]:
     out["inside_cor"] = f"{int(inside['correlated'])} of {n}"
 
     baselines = read["baselines"]
-    overall = baselines.groupby("model").agg(mean=("mean_euclid_mm", "mean"), worst=("max_euclid_mm", "max"),
-                                             n=("n_params", "first"))
+    overall = baselines.groupby("model").agg(
+        mean=("mean_euclid_mm", "mean"), worst=("max_euclid_mm", "max"), n=("n_params", "first")
+    )
     arcs = overall.loc[["eb_cc", "linear_cc"]]
-    out["arcs"] = f"{arcs['mean'].min():.1f}-{arcs['mean'].max():.1f} mm on average and up to {arcs['worst'].max():.1f} mm"
+    out["arcs"] = (
+        f"{arcs['mean'].min():.1f}-{arcs['mean'].max():.1f} mm on average and up to {arcs['worst'].max():.1f} mm"
+    )
     out["m2_mean"] = f"DAK M2 ({int(overall.loc['dak_m2', 'n'])} parameters) by {overall.loc['dak_m2', 'mean']:.1f} mm"
     gap = overall.loc["euler_spiral", "mean"] - overall.loc["dak_m2", "mean"]
     out["spiral"] = f"{int(overall.loc['euler_spiral', 'n'])} parameters comes within {math.ceil(gap * 10) / 10:.1f} mm"
     out["m2_about"] = f"about {overall.loc['dak_m2', 'mean']:.1f} mm on average"
-    out["param_counts"] = (f"with **{int(overall.loc['euler_spiral', 'n'])}** parameters (curvature linear along the finger, "
-                           f"its coefficients quadratic in pressure)\ncomes within a fraction of a millimetre of DAK M2's "
-                           f"**{int(overall.loc['dak_m2', 'n'])}**")
+    out["param_counts"] = (
+        f"with **{int(overall.loc['euler_spiral', 'n'])}** parameters (curvature linear along the finger, "
+        f"its coefficients quadratic in pressure)\ncomes within a fraction of a millimetre of DAK M2's "
+        f"**{int(overall.loc['dak_m2', 'n'])}**"
+    )
     per_p = baselines.pivot(index="pressure_bar", columns="model", values="mean_euclid_mm")
-    out["spiral_beats"] = "beats it at some pressures" if (per_p["euler_spiral"] < per_p["dak_m2"]).any() else "never beats it"
+    out["spiral_beats"] = (
+        "beats it at some pressures" if (per_p["euler_spiral"] < per_p["dak_m2"]).any() else "never beats it"
+    )
     worse = overall.loc["dak_m1", "mean"] > overall.loc["euler_spiral", "mean"]
-    out["m1_vs_spiral"] = f"DAK M1, with {int(overall.loc['dak_m1', 'n'])}\nparameters, is {'worse' if worse else 'better'} than the {int(overall.loc['euler_spiral', 'n'])}-parameter spiral"
+    out["m1_vs_spiral"] = (
+        f"DAK M1, with {int(overall.loc['dak_m1', 'n'])}\nparameters, is {'worse' if worse else 'better'} than the {int(overall.loc['euler_spiral', 'n'])}-parameter spiral"
+    )
 
     opening = read["gripper_opening"]
     closed, rest_gap = opening["tip_gap_mm"].iloc[-1], opening["tip_gap_mm"].iloc[0]
     p_high = opening["pressure_bar"].iloc[-1]
-    out["gripper"] = f"closes the tips to {closed:.1f} mm at {p_high:g} bar (objects down to the paper's 5 mm) and opens them to {rest_gap:.1f} mm at rest"
-    base_gap = 100.0  # dak.gripper.DEFAULT_BASE_GAP_MM, the mount the notebook uses
-    out["reach"] = f"about {(base_gap - closed) / 2:.0f} mm towards the centre, so the span of openings is\nabout {rest_gap - closed:.0f} mm"
+    out["gripper"] = (
+        f"closes the tips to {closed:.1f} mm at {p_high:g} bar (objects down to the paper's 5 mm) and opens them to {rest_gap:.1f} mm at rest"
+    )
+    base_gap = DEFAULT_BASE_GAP_MM  # the mount notebook 07 uses
+    out["reach"] = (
+        f"about {(base_gap - closed) / 2:.0f} mm towards the centre, so the span of openings is\nabout {rest_gap - closed:.0f} mm"
+    )
     return out
 
 
@@ -209,6 +229,7 @@ def test_every_quoted_result_matches_the_tables(source, quoted):
 
 def test_readme_speed_targets_are_the_benchmarks_targets():
     readme = " ".join((ROOT / "README.md").read_text().split())
+
     def fmt(s: float) -> str:
         return f"{s * 1e6:g} µs" if s < 1e-3 else f"{s:g} s"
 

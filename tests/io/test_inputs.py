@@ -197,7 +197,9 @@ def test_pressure_in_psi_is_converted_by_the_exact_definition(tmp_path):
     path = write_lines(tmp_path, ["pressure_psi,phi1_deg", "0,0", "14.5,30", "29,50"], "psi.csv")
     angles = dak.load_angles(path)
     # 1 psi = 0.45359237 kg x 9.80665 m/s^2 / (0.0254 m)^2 = 6894.757293168361 Pa (NIST SP 811)
-    np.testing.assert_allclose(angles["pressure_bar"], [0.0, 14.5 * 0.06894757293168361, 29 * 0.06894757293168361], rtol=1e-15)
+    np.testing.assert_allclose(
+        angles["pressure_bar"], [0.0, 14.5 * 0.06894757293168361, 29 * 0.06894757293168361], rtol=1e-15
+    )
     assert angles.attrs["pressure_unit"] == "psi"
     bad = write_lines(tmp_path, ["pressure_psi,phi1_deg", "0,0", "-1,30"], "bad_psi.csv")
     with pytest.raises(DataError) as info:
