@@ -298,18 +298,10 @@ def compare_on_angles(models: dict[str, object], angles: pd.DataFrame) -> pd.Dat
 
 
 def overall_comparison(comparison: pd.DataFrame) -> pd.DataFrame:
-    """Each model's errors averaged over the validation pressures, best first (the verdict of Section 4.3).
+    """Each model's errors of :func:`compare_on_validation`, averaged over the pressures, best first.
 
-    Parameters
-    ----------
-    comparison
-        Output of :func:`compare_on_validation`.
-
-    Returns
-    -------
-    pandas.DataFrame
-        Indexed by model: ``n_params, mean_euclid_mm, worst_joint_mm, mean_tip_error_mm, MRE_x, MRE_y,
-        MAE_x, MAE_y``, sorted by ``mean_euclid_mm``.
+    The verdict of Section 4.3, one row per model: ``n_params, mean_euclid_mm, worst_joint_mm,
+    mean_tip_error_mm, MRE_x, MRE_y, MAE_x, MAE_y``, sorted by ``mean_euclid_mm``.
     """
     return (
         comparison.groupby("model", sort=False)

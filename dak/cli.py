@@ -59,12 +59,10 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=_version())
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
-    fit = sub.add_parser(
-        "fit",
-        help="fit the angle polynomials and save a model file",
-        epilog=FIT_EXAMPLE,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
+    def command(name: str, summary: str, example: str) -> argparse.ArgumentParser:
+        return sub.add_parser(name, help=summary, epilog=example, formatter_class=argparse.RawDescriptionHelpFormatter)
+
+    fit = command("fit", "fit the angle polynomials and save a model file", FIT_EXAMPLE)
     fit.add_argument("angles", type=Path, metavar="ANGLES.csv", help="measured angles (long or wide form)")
     fit.add_argument(
         "--geometry",
@@ -82,22 +80,12 @@ def _parser() -> argparse.ArgumentParser:
     )
     fit.add_argument("-o", "--output", type=Path, required=True, metavar="MODEL.json", help="model file to write")
 
-    shape = sub.add_parser(
-        "shape",
-        help="print joint positions and angles as CSV",
-        epilog=SHAPE_EXAMPLE,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
+    shape = command("shape", "print joint positions and angles as CSV", SHAPE_EXAMPLE)
     shape.add_argument("model", type=Path, metavar="MODEL.json")
     shape.add_argument("--pressure", type=float, nargs="+", required=True, metavar="P", help="pressures in bar")
     shape.add_argument("--extrapolate", action="store_true", help="allow pressures outside the calibrated range")
 
-    report = sub.add_parser(
-        "report",
-        help="run the notebook sequence on your data (default: the paper's)",
-        epilog=REPORT_EXAMPLE,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
+    report = command("report", "run the notebook sequence on your data (default: the paper's)", REPORT_EXAMPLE)
     report.add_argument("--angles", type=Path, metavar="ANGLES.csv", help="measured angles (default: Table 2)")
     report.add_argument("--geometry", type=Path, metavar="GEOMETRY.json", help="geometry (default: the paper's finger)")
     report.add_argument(

@@ -70,18 +70,8 @@ def validation_summary(table: pd.DataFrame) -> pd.DataFrame:
 
 
 def joint_error_summary(table: pd.DataFrame) -> pd.DataFrame:
-    """Euclidean joint errors per pressure: mean and maximum over joints, and at the tip (last joint).
-
-    Parameters
-    ----------
-    table
-        Output of :func:`validation_table`.
-
-    Returns
-    -------
-    pandas.DataFrame
-        ``pressure_bar, mean_euclid_mm, max_euclid_mm, tip_error_mm``.
-    """
+    """Euclidean joint errors of a :func:`validation_table` per pressure: their mean and maximum over the
+    joints, and the error at the tip (``pressure_bar, mean_euclid_mm, max_euclid_mm, tip_error_mm``)."""
     err = np.hypot(table["Ax_est"] - table["Ax_meas"], table["Ay_est"] - table["Ay_meas"])
     frame = table[["pressure_bar", "joint"]].assign(e=err.to_numpy())
     rows = []

@@ -67,36 +67,13 @@ def prediction_intervals(models: Mapping[str, DAKModel], pressures_bar: ArrayLik
             frame["two_S_lower"] = frame["fit"] - 2 * S
             frame["two_S_upper"] = frame["fit"] + 2 * S
             frames.append(frame)
-    out = pd.concat(frames, ignore_index=True)
-    return out[
-        [
-            "angle",
-            "model",
-            "pressure_bar",
-            "fit",
-            "pi_lower",
-            "pi_upper",
-            "ci_lower",
-            "ci_upper",
-            "two_S_lower",
-            "two_S_upper",
-        ]
-    ]
+    columns = ["angle", "model", "pressure_bar", "fit", "pi_lower", "pi_upper", "ci_lower", "ci_upper"]
+    return pd.concat(frames, ignore_index=True)[columns + ["two_S_lower", "two_S_upper"]]
 
 
 def interval_summary(intervals: pd.DataFrame) -> pd.DataFrame:
-    """Per model and angle: 2S, the smallest and largest exact half-width, and their ratio to 2S.
-
-    Parameters
-    ----------
-    intervals
-        Output of :func:`prediction_intervals`.
-
-    Returns
-    -------
-    pandas.DataFrame
-        Indexed by ``model, angle``: ``two_S_deg, pi_half_min_deg, pi_half_max_deg, ratio_min, ratio_max``.
-    """
+    """Per model and angle of :func:`prediction_intervals`' table: 2S, the smallest and largest exact half-width,
+    and their ratios to 2S (``two_S_deg, pi_half_min_deg, pi_half_max_deg, ratio_min, ratio_max``)."""
     half = (intervals["pi_upper"] - intervals["pi_lower"]) / 2
     two_s = (intervals["two_S_upper"] - intervals["two_S_lower"]) / 2
     frame = intervals.assign(pi_half=half, two_S=two_s, ratio=half / two_s)

@@ -36,18 +36,10 @@ def _t_interval(p_obs, y, order, p_new, obs=True):
 def test_prediction_intervals_match_the_design_matrix_computation(angles, models):
     grid = np.linspace(0, 1.2, 25)
     table = prediction_intervals(models, grid)
-    assert list(table.columns) == [
-        "angle",
-        "model",
-        "pressure_bar",
-        "fit",
-        "pi_lower",
-        "pi_upper",
-        "ci_lower",
-        "ci_upper",
-        "two_S_lower",
-        "two_S_upper",
-    ]
+    assert (
+        list(table.columns)
+        == "angle model pressure_bar fit pi_lower pi_upper ci_lower ci_upper two_S_lower two_S_upper".split()
+    )
     for (angle, model), rows in table.groupby(["angle", "model"]):
         order = {"M1": 1, "M2": 2}[model]
         sub = angles[angles["chamber"] == int(angle[3:])]
