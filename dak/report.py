@@ -238,9 +238,13 @@ def build(
     if jobs > 1:
         with ProcessPoolExecutor(max_workers=jobs) as pool:
             futures = {path: pool.submit(_run_one, path, params, dirs["html"]) for path in paths}
-            for path, future in futures.items():  # pipeline order; the first failure stops the build
-                titles[path], seconds = future.result()
-                log(f"{path.name:28s} {seconds:6.1f} s")
+            try:
+                for path, future in futures.items():  # pipeline order; the first failure stops the build
+                    titles[path], seconds = future.result()
+                    log(f"{path.name:28s} {seconds:6.1f} s")
+            except BaseException:
+                pool.shutdown(cancel_futures=True)  # notebooks not yet started are not started
+                raise
     else:
         for path in paths:
             titles[path], seconds = _run_one(path, params, dirs["html"])
