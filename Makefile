@@ -27,10 +27,11 @@ lint: $(STAMP)
 	$(VENV)/bin/ruff check dak tests benchmarks
 	$(VENV)/bin/ruff format --check dak tests benchmarks
 
-## speed of the control-loop paths (pytest-benchmark); writes reports/benchmarks.json
+## speed of the control-loop paths (pytest-benchmark, and the exported C header); writes reports/benchmarks*.json
 bench: $(STAMP)
 	mkdir -p reports
 	$(PY) -m pytest benchmarks -q --benchmark-json=reports/benchmarks.json --benchmark-columns=median,iqr,rounds
+	$(PY) benchmarks/c_speed.py reports/benchmarks_c.json
 	$(PY) benchmarks/summary.py reports/benchmarks.json
 
 clean:

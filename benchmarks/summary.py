@@ -6,10 +6,12 @@ import json
 import sys
 from pathlib import Path
 
-from dak.core.targets import SHAPE_TO_SINCOS_RATIO_TARGET, SPEED_TARGETS_S
+from dak.core.targets import C_SPEED_TARGETS_S, C_SPEEDUP_TARGET, SHAPE_TO_SINCOS_RATIO_TARGET, SPEED_TARGETS_S
 
 
 def _fmt(seconds: float) -> str:
+    if seconds < 1e-6:
+        return f"{seconds * 1e9:9.1f} ns"
     return f"{seconds * 1e6:9.2f} us" if seconds < 1e-3 else f"{seconds * 1e3:9.1f} ms"
 
 
@@ -38,7 +40,29 @@ def main(path: str) -> int:
     one = medians.get("test_shape_one_float")
     if plain and one:
         print(f"{'plain numpy / scalar path, one float':42s} {plain / one:9.2f} x")
+    c_json = Path(path).with_name("benchmarks_c.json")
+    if c_json.exists():
+        _c_summary(json.loads(c_json.read_text()), one)
     return 0
+
+
+def _c_summary(c: dict, python_scalar_s: float | None) -> None:
+    """The exported C header's medians (``benchmarks/c_speed.py``) beside their targets and the Python scalar path."""
+    print(f"\nthe exported C header ({c['compiler']}, -O2), same run:")
+    for precision in ("double", "float"):
+        for name in ("shape", "pressure_for_opening"):
+            median = c[precision][f"{name}_ns"] * 1e-9
+            target = C_SPEED_TARGETS_S[name] if precision == "double" else None
+            verdict = "" if target is None else ("meets" if median <= target else "MISSES")
+            label = f"C {name} ({precision})"
+            print(f"{label:42s} {_fmt(median)} {_fmt(target) if target else '':>12s}  {verdict}")
+        print(f"{'C sin + cos loop, ' + precision:42s} {_fmt(c[precision]['sincos_loop_ns'] * 1e-9)}")
+    if python_scalar_s:
+        speedup = python_scalar_s / (c["double"]["shape_ns"] * 1e-9)
+        verdict = "meets" if speedup >= C_SPEEDUP_TARGET else "MISSES"
+        print(
+            f"{'Python scalar shape / C shape (double)':42s} {speedup:9.1f} x  {f'>= {C_SPEEDUP_TARGET:g} x':>11s}  {verdict}"
+        )
 
 
 if __name__ == "__main__":

@@ -4,7 +4,8 @@ Reproduces and extends Actuators 2022, 11(2), 58 (doi:10.3390/act11020058).
 
 The package is grouped by job, in the order data flows: :mod:`dak.io` (inputs and outputs),
 :mod:`dak.stats` (fits, order selection, uncertainty, metrics), :mod:`dak.core` (the model and
-its Eq. 4-7 kernel, numpy only), :mod:`dak.baselines` and :mod:`dak.gripper` (uses of the model),
+its Eq. 4-7 kernel, numpy only), :mod:`dak.baselines`, :mod:`dak.gripper` and :mod:`dak.export`
+(uses of the model: other shapes, two fingers, C for a controller),
 :mod:`dak.paper` (this paper's printed numbers and claims), :mod:`dak.viz` (figures and the
 explorer), and :mod:`dak.notebook`, :mod:`dak.report`, :mod:`dak.cli` on top.
 
@@ -41,11 +42,25 @@ _EXPORTS = {
     "validation_summary": "dak.stats.metrics",
     "load_paper_reported": "dak.paper.printed",
     "Gripper": "dak.gripper",
+    "export_c": "dak.export",
     "shape_table": "dak.io.outputs",
 }
 
 #: the subpackages and modules ``dak.<name>`` gives after a plain ``import dak``
-SUBPACKAGES = ("baselines", "cli", "core", "gripper", "io", "notebook", "paper", "report", "stats", "synthetic", "viz")
+SUBPACKAGES = (
+    "baselines",
+    "cli",
+    "core",
+    "export",
+    "gripper",
+    "io",
+    "notebook",
+    "paper",
+    "report",
+    "stats",
+    "synthetic",
+    "viz",
+)
 
 __all__ = sorted(_EXPORTS) + list(SUBPACKAGES)
 

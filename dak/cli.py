@@ -1,4 +1,4 @@
-"""Command-line interface: ``dak fit``, ``dak shape`` and ``dak report`` (also ``python -m dak``; ``python -m dak.report`` is ``dak report``).
+"""Command-line interface: ``dak fit``, ``dak shape``, ``dak export`` and ``dak report`` (also ``python -m dak``; ``python -m dak.report`` is ``dak report``).
 
 Every malformed input ends with one line on standard error naming the file and,
 where it applies, the row and column, a non-zero exit code, no traceback and no
@@ -12,7 +12,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from dak.core.exceptions import DataError, UsageError
+from dak.core.exceptions import DataError, OpeningError, UsageError
 
 EXIT_BAD_INPUT = 2
 EXIT_FAILURE = 1
@@ -41,6 +41,14 @@ the paper's own (recognised by their checksums), the report compares with the pa
 `python -m dak.report` takes the same flags."""
 
 
+EXPORT_EXAMPLE = """example:
+  dak export model.json --lang c -o dak_model.h --gripper-base-gap-mm 100
+
+writes one C99 header (math.h and stdint.h only) with dak_angles, dak_relative_angles and
+dak_shape, and with a gripper mount dak_opening and dak_pressure_for_opening; define DAK_REAL
+as float before including it for single precision. See examples/controller/."""
+
+
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # one line, exit code 2, as argparse does, without usage noise
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
@@ -52,6 +60,7 @@ def _parser() -> argparse.ArgumentParser:
         description="DAK model of planar bending soft actuators: fit, shape, report.",
         epilog="examples:\n  dak fit ANGLES.csv --geometry GEOMETRY.json -o MODEL.json\n"
         "  dak shape MODEL.json --pressure 0.3 0.6\n"
+        "  dak export MODEL.json --lang c -o dak_model.h\n"
         "  dak report --angles ANGLES.csv --geometry GEOMETRY.json --out DIR\n\n"
         "`dak COMMAND --help` describes each command.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -84,6 +93,25 @@ def _parser() -> argparse.ArgumentParser:
     shape.add_argument("model", type=Path, metavar="MODEL.json")
     shape.add_argument("--pressure", type=float, nargs="+", required=True, metavar="P", help="pressures in bar")
     shape.add_argument("--extrapolate", action="store_true", help="allow pressures outside the calibrated range")
+
+    export = command("export", "write the model as a dependency-free C99 header for a controller", EXPORT_EXAMPLE)
+    export.add_argument("model", type=Path, metavar="MODEL.json")
+    export.add_argument("--lang", required=True, choices=["c"], help="the language of the export (c: one C99 header)")
+    export.add_argument("-o", "--output", type=Path, required=True, metavar="HEADER.h", help="file to write")
+    export.add_argument(
+        "--gripper-base-gap-mm",
+        type=float,
+        metavar="G",
+        help="also export the opening of two opposed fingers with bases G mm apart (as dak.Gripper)",
+    )
+    export.add_argument(
+        "--pad-thickness-mm",
+        type=float,
+        default=0.0,
+        metavar="T",
+        help="gripping pads T mm thick on the bending side (default 0)",
+    )
+    export.add_argument("--prefix", default="dak", help="prefix of the C names (default dak: dak_shape, DAK_N_LINKS)")
 
     report = command("report", "run the notebook sequence on your data (default: the paper's)", REPORT_EXAMPLE)
     report.add_argument("--angles", type=Path, metavar="ANGLES.csv", help="measured angles (default: Table 2)")
@@ -173,6 +201,21 @@ def _shape(args: argparse.Namespace) -> int:
     return 0
 
 
+def _export(args: argparse.Namespace) -> int:
+    from dak.core.modelfile import load_model
+    from dak.export import export_c
+
+    model = load_model(args.model)
+    command = f"dak export {args.model.name} --lang {args.lang} -o {args.output.name}"
+    if args.gripper_base_gap_mm is not None:
+        command += f" --gripper-base-gap-mm {args.gripper_base_gap_mm:g} --pad-thickness-mm {args.pad_thickness_mm:g}"
+    if args.prefix != "dak":
+        command += f" --prefix {args.prefix}"
+    export_c(model, args.output, args.gripper_base_gap_mm, args.pad_thickness_mm, args.prefix, args.model, command)
+    print(f"dak export: wrote {args.output}", file=sys.stderr)
+    return 0
+
+
 def _report(args: argparse.Namespace) -> int:
     import shutil
 
@@ -206,10 +249,10 @@ def _report(args: argparse.Namespace) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``dak``, ``python -m dak`` and ``python -m dak.report``; returns the exit code."""
     args = _parser().parse_args(argv)
-    handler = {"fit": _fit, "shape": _shape, "report": _report}[args.command]
+    handler = {"fit": _fit, "shape": _shape, "export": _export, "report": _report}[args.command]
     try:
         return handler(args)
-    except (DataError, UsageError) as exc:
+    except (DataError, UsageError, OpeningError) as exc:
         print(f"dak {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except BrokenPipeError:  # e.g. `dak shape ... | head`: the reader left, which is not an error of ours

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import contextlib
 import io
 import json
 import subprocess
@@ -12,33 +11,17 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from cli_run import run, run_process
 from scipy import stats
 from table2_edits import TABLE2, replace_cell, write_lines
 
 import dak
-from dak import cli
 from dak.core.modelfile import SCHEMA_VERSION, load_model, save_model
 from dak.io.config import DATA_DIR, NOTEBOOKS_DIR
 from dak.synthetic import default_coefficients, make_angles, make_geometry
 
 PAPER_ANGLES = DATA_DIR / "table2_angles.csv"
 PAPER_GEOMETRY = DATA_DIR / "geometry.json"
-
-
-def run(*args: str) -> subprocess.CompletedProcess:
-    """``dak ARGS`` in this process (the same :func:`dak.cli.main` the console script calls), as a finished process."""
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            code = cli.main([str(a) for a in args])
-        except SystemExit as exc:  # argparse's --help and usage errors
-            code = exc.code
-    return subprocess.CompletedProcess(["dak", *map(str, args)], code, out.getvalue(), err.getvalue())
-
-
-def run_process(*args: str, module: str = "dak") -> subprocess.CompletedProcess:
-    """``python -m MODULE ARGS`` in a new process: the real exit code, standard error and no traceback."""
-    return subprocess.run([sys.executable, "-m", module, *map(str, args)], capture_output=True, text=True)
 
 
 def write_synthetic(folder: Path, n: int, seed: int = 1, trials: int = 2) -> tuple[Path, Path, np.ndarray]:
@@ -151,7 +134,7 @@ def test_load_model_needs_only_numpy(tmp_path, model_m2):
 
 
 # -- help --------------------------------------------------------------------------------------------
-@pytest.mark.parametrize("command", [[], ["fit"], ["shape"], ["report"]])
+@pytest.mark.parametrize("command", [[], ["fit"], ["shape"], ["export"], ["report"]])
 def test_help_has_an_example(command):
     result = run(*command, "--help")
     assert result.returncode == 0

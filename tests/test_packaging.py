@@ -36,7 +36,8 @@ def _third_party_imports(folder: Path) -> dict[str, set[str]]:
                 names = [node.module]
             for name in names:
                 top = name.split(".")[0]
-                if top not in sys.stdlib_module_names and top not in ("dak", "conftest", "table2_edits"):
+                local = (ROOT / "tests" / f"{top}.py").exists()  # the tests' own helper modules
+                if top not in sys.stdlib_module_names and top != "dak" and not local:
                     found.setdefault(top, set()).add(str(path.relative_to(ROOT)))
     return found
 

@@ -17,7 +17,7 @@ import pandas as pd
 import pytest
 from scipy import stats
 
-from dak.core.targets import SHAPE_TO_SINCOS_RATIO_TARGET, SPEED_TARGETS_S
+from dak.core.targets import C_SPEED_TARGETS_S, C_SPEEDUP_TARGET, SHAPE_TO_SINCOS_RATIO_TARGET, SPEED_TARGETS_S
 from dak.gripper import DEFAULT_BASE_GAP_MM
 from dak.io.config import NOTEBOOKS_DIR, ROOT
 
@@ -236,3 +236,6 @@ def test_readme_speed_targets_are_the_benchmarks_targets():
     for name, seconds in SPEED_TARGETS_S.items():
         assert f"target {fmt(seconds)}" in readme, name
     assert f"target {SHAPE_TO_SINCOS_RATIO_TARGET:g} ×" in readme
+    for name, seconds in C_SPEED_TARGETS_S.items():
+        assert f"`dak_{name}` " in readme and f"(target {fmt(seconds)}" in readme, name
+    assert f"(target {C_SPEEDUP_TARGET:g} ×)" in readme

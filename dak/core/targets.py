@@ -14,3 +14,12 @@ SPEED_TARGETS_S: dict[str, float] = {
 
 #: ``shape`` of 10^6 pressures may take at most this many times numpy's sin + cos of 7 x 10^6 angles
 SHAPE_TO_SINCOS_RATIO_TARGET = 2.0
+
+#: median seconds per call of the exported C header in double (``benchmarks/c_speed.py``)
+C_SPEED_TARGETS_S: dict[str, float] = {
+    "shape": 0.15e-6,
+    "pressure_for_opening": 2e-6,
+}
+
+#: the C ``shape`` must be at least this many times faster than the Python scalar path of the same run
+C_SPEEDUP_TARGET = 15.0

@@ -1,0 +1,26 @@
+# The controller example: fit the paper's finger, export it as C, build and run a 1 kHz loop.
+#   make run                      (from a checkout with .venv, after `make test` or `make report`)
+#   make run OUT=/tmp/x DAK=dak   (outputs elsewhere; another dak)
+ROOT ?= ../..
+DAK  ?= $(ROOT)/.venv/bin/dak
+OUT  ?= build
+CC   ?= cc
+CFLAGS ?= -std=c99 -O2 -Wall -Wextra -Werror -pedantic
+
+.PHONY: run clean
+
+run: $(OUT)/controller
+	$(OUT)/controller
+
+$(OUT)/model.json: $(ROOT)/data/table2_angles.csv $(ROOT)/data/geometry.json
+	mkdir -p $(OUT)
+	$(DAK) fit $(ROOT)/data/table2_angles.csv --geometry $(ROOT)/data/geometry.json -o $@
+
+$(OUT)/dak_model.h: $(OUT)/model.json
+	$(DAK) export $< --lang c -o $@ --gripper-base-gap-mm 100
+
+$(OUT)/controller: controller.c $(OUT)/dak_model.h
+	$(CC) $(CFLAGS) -I$(OUT) controller.c -o $@ -lm
+
+clean:
+	rm -rf build
