@@ -38,6 +38,7 @@ _EXPORTS = {
     "fit": "dak.stats.regression",
     "fit_models": "dak.stats.regression",
     "coefficient_table": "dak.stats.regression",
+    "calibrate": "dak.stats.calibration",
     "validation_table": "dak.stats.metrics",
     "validation_summary": "dak.stats.metrics",
     "load_paper_reported": "dak.paper.printed",

@@ -123,6 +123,7 @@ class Gripper:
         self._B = np.array([f.base_mm for f in self.fingers], dtype=float)  # (F, 2)
         self._a0 = np.asarray(model.geometry.base_mm, dtype=float)
         self._tables: dict[str, tuple] = {}
+        self._safe_tables: dict[tuple[str, float], tuple] = {}
         # plain-Python constants for the scalar inverse
         dR = self._R[0] - self._R[1]
         self._dR = tuple(float(v) for v in dR.ravel())
@@ -169,13 +170,17 @@ class Gripper:
                 narrow = np.minimum(narrow, _polyline_distance(surfaces[..., a, :, :, :], surfaces[..., b, :, :, :]))
         return Opening(tip_gap, narrow)
 
-    def object_size_at_contact(self, p: ArrayLike) -> np.ndarray:
+    def object_size_at_contact(self, p: ArrayLike, level: float | None = None):
         """Size (mm) of the object the fingers touch at contact pressure ``p``: the narrowest gap then.
 
         Size recognition: the finger bends freely until it meets the object, so at the moment
         of contact the object's width across the fingers equals the free-bending narrowest gap.
+        With ``level`` (e.g. 0.95) it returns ``(size, lower, upper)``: the size with its ``level``
+        interval (:meth:`opening_band`; a calibrated model's interval covers the measurements).
         """
-        return self.opening(p).narrowest_gap_mm
+        if level is None:
+            return self.opening(p).narrowest_gap_mm
+        return self.opening_band(p, kind="narrowest", alpha=1 - level)
 
     # -- inverse --------------------------------------------------------------------------------
     def _table(self, kind: Kind):
@@ -229,12 +234,17 @@ class Gripper:
         gap = math.hypot(gx, gy)
         return gap, (gx * dgx + gy * dgy) / gap
 
-    def pressure_for_opening(self, width_mm: ArrayLike, kind: Kind = "tip") -> np.ndarray | float:
+    def pressure_for_opening(
+        self, width_mm: ArrayLike, kind: Kind = "tip", confidence: float | None = None
+    ) -> np.ndarray | float:
         """The pressure (bar) that brings the opening to ``width_mm``; a float or an array.
 
         Inverts the opening over the calibrated range: a cubic Hermite interpolant of the
         inverse on a dense table, then one Newton step on the exact opening (tip gap) or a
         secant refinement (narrowest gap). Accurate to about 1e-12 bar for the tip gap.
+
+        With ``confidence`` (e.g. 0.95) it returns instead the pressure at which the opening is at
+        least ``width_mm`` with that confidence (:meth:`pressure_for_safe_opening`).
 
         Raises
         ------
@@ -242,6 +252,8 @@ class Gripper:
             If the opening is not monotone over the calibrated range, or a target is NaN,
             negative, or outside the reachable range (the message gives the range).
         """
+        if confidence is not None:
+            return self.pressure_for_safe_opening(width_mm, confidence, kind)
         w_sorted, p_sorted, dpdw, w_list, p_list, d_list = self._table(kind)
         if isinstance(width_mm, float):
             return self._invert_scalar(width_mm, w_list, p_list, d_list, kind)
@@ -318,14 +330,49 @@ class Gripper:
         )
 
     # -- uncertainty ---------------------------------------------------------------------------
+    def opening_sd(self, p: ArrayLike, kind: Kind = "tip") -> tuple[np.ndarray, np.ndarray]:
+        """Opening (mm) and its predictive standard deviation (mm) at pressure(s) ``p``.
+
+        The angle fits' prediction uncertainty (independent angles, :func:`dak.stats.uncertainty.angle_prediction_sd`)
+        carried to the opening to first order; for a calibrated model (:class:`dak.stats.calibration.CalibratedModel`)
+        plus its shape error term at the fingertip. Both fingers follow the same model, so a model error moves them
+        alike: the error term is taken as fully correlated between the fingers (mirrored), the cautious choice.
+        """
+        from dak.stats.uncertainty import angle_prediction_sd
+
+        pressures = np.atleast_1d(np.asarray(p, dtype=float)).ravel()
+        sds = angle_prediction_sd(self.model, pressures)  # (M, N)
+        phi = self.model.angles(pressures)
+        if kind == "tip":
+            width, grad, direction = self._tip_gap_angle_gradient(pressures)
+        else:
+            eps = 1e-6
+            width = np.array([self._width_from_angles(a, kind) for a in phi])
+            eye = np.eye(phi.shape[1])
+            grad = np.array(
+                [
+                    [(self._width_from_angles(a + eps * eye[k], kind) - w) / eps for k in range(len(a))]
+                    for a, w in zip(phi, width)
+                ]
+            )
+            direction = self._tip_gap_angle_gradient(pressures)[2]  # the error term, projected as at the tip
+        var = np.sum((grad * sds) ** 2, axis=-1)
+        error = getattr(self.model, "shape_error", None)
+        if error is not None:
+            s_tip = np.ones(len(pressures))
+            E = error.covariance(s_tip, np.deg2rad(phi[:, -1]))  # (M, 2, 2) at the tip, finger frame
+            var = var + np.einsum("ma,mab,mb->m", direction, E, direction)
+        shape = np.shape(p)
+        return width.reshape(shape), np.sqrt(var).reshape(shape)
+
     def opening_band(
         self, p: ArrayLike, kind: Kind = "tip", alpha: float = 0.05
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Opening with a (1 - alpha) band from the angle-fit uncertainty (delta method).
+        """Opening with a (1 - alpha) band: ``width -+ z sd`` of :meth:`opening_sd`.
 
-        Both fingers follow the same model, so a model error moves them alike (fully correlated
-        between fingers); the angles' errors are independent (as in :mod:`dak.stats.uncertainty`).
-        The band covers the angle-fit uncertainty only, not the validation error (notebook 05).
+        With a calibrated model (``dak.calibrate(model, markers)``) the band includes the shape error term
+        estimated from measured markers and so covers the measurements; with a plain fitted model it covers
+        the angle-fit uncertainty only, which notebook 05 shows to be far too narrow.
 
         Returns
         -------
@@ -333,24 +380,84 @@ class Gripper:
         """
         from scipy import stats
 
-        from dak.stats.uncertainty import angle_prediction_sd
-
-        pressures = np.atleast_1d(np.asarray(p, dtype=float))
+        width, sd = self.opening_sd(p, kind)
         z = stats.norm.ppf(1 - alpha / 2)
-        width, sd = [], []
-        eps = 1e-6
-        for q in pressures:
-            sds = angle_prediction_sd(self.model, float(q))
-            phi = self.model.angles(float(q))
-            base = self._width_from_angles(phi, kind)
-            grad = np.array(
-                [(self._width_from_angles(phi + eps * np.eye(len(phi))[k], kind) - base) / eps for k in range(len(phi))]
+        return width, width - z * sd, width + z * sd
+
+    def _tip_gap_angle_gradient(self, pressures: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Fingertip gap ``(M,)``, its exact gradient in the angles ``(M, N)`` (mm/deg), and the finger-frame
+        direction ``(M, 2)`` along which a mirrored tip displacement changes the gap (``dR^T g / |g|``)."""
+        phi = np.deg2rad(self.model.angles(pressures))
+        L = self.model.kernel.lengths
+        c, s = np.cos(phi), np.sin(phi)
+        du, dv = -L * s * _kernel.DEG, L * c * _kernel.DEG  # d(u, v) / d phi_k, per degree
+        u, v = (L * c).sum(axis=1), (L * s).sum(axis=1)
+        t = self.pad_thickness_mm
+        if t:
+            u, v = u - t * s[:, -1], v + t * c[:, -1]
+            du[:, -1] -= t * c[:, -1] * _kernel.DEG
+            dv[:, -1] -= t * s[:, -1] * _kernel.DEG
+        r00, r01, r10, r11 = self._dR
+        gx = self._dB[0] + r00 * u + r01 * v
+        gy = self._dB[1] + r10 * u + r11 * v
+        gap = np.hypot(gx, gy)
+        ex, ey = gx / gap, gy / gap
+        direction = np.stack([ex * r00 + ey * r10, ex * r01 + ey * r11], axis=-1)
+        grad = direction[:, :1] * du + direction[:, 1:] * dv
+        return gap, grad, direction
+
+    def pressure_for_safe_opening(
+        self, width_mm: ArrayLike, confidence: float, kind: Kind = "tip"
+    ) -> np.ndarray | float:
+        """The pressure at which the opening is at least ``width_mm`` with probability ``confidence``.
+
+        Where the point estimate (:meth:`pressure_for_opening`) puts the opening at ``width_mm`` exactly, this
+        leaves room for the model's error: the one-sided lower bound ``width - z_c sd`` (:meth:`opening_sd`,
+        ``z_c`` the normal quantile) equals ``width_mm``. For a fragile object it is the approach pressure that
+        does not touch it, with that confidence. Higher confidence leaves more room.
+
+        Raises
+        ------
+        OpeningError
+            If the lower bound is not monotone over the calibrated range, or never reaches ``width_mm`` there.
+        """
+        from scipy import stats
+
+        if not 0 < confidence < 1:
+            raise ValueError(f"confidence must lie strictly between 0 and 1, not {confidence}")
+        low, high = self.model.pressure_range_bar
+        key = (kind, float(confidence))
+        if key not in self._safe_tables:
+            grid = np.linspace(low, high, _TABLE_SIZE)
+            width, sd = self.opening_sd(grid, kind)
+            safe = width - stats.norm.ppf(confidence) * sd
+            diffs = np.diff(safe)
+            if not (np.all(diffs < 0) or np.all(diffs > 0)):
+                raise OpeningError(
+                    f"the {confidence:.0%} lower bound of the {kind} opening is not monotone over "
+                    f"{low:g}-{high:g} bar, so a width does not fix one pressure"
+                )
+            order = slice(None) if diffs[0] > 0 else slice(None, None, -1)
+            self._safe_tables[key] = (safe[order], grid[order])
+        safe_w, safe_p = self._safe_tables[key]
+        targets = np.asarray(width_mm, dtype=float)
+        flat = targets.ravel()
+        bad = np.flatnonzero(~((flat >= safe_w[0]) & (flat <= safe_w[-1])))
+        if bad.size:
+            raise OpeningError(
+                f"target width {flat[bad[0]]:g} mm: the opening is at least that with {confidence:.0%} confidence "
+                f"nowhere in {low:g}-{high:g} bar (that bound spans {safe_w[0]:.3f}-{safe_w[-1]:.3f} mm)"
             )
-            width.append(base)
-            sd.append(float(np.sqrt(np.sum((grad * sds) ** 2))))
-        width_a, sd_a = np.array(width), np.array(sd)
-        shape = np.shape(p)
-        return (width_a.reshape(shape), (width_a - z * sd_a).reshape(shape), (width_a + z * sd_a).reshape(shape))
+        p = np.interp(flat, safe_w, safe_p)
+        z, h = stats.norm.ppf(confidence), 1e-7 * max(high - low, 1.0)
+        for _ in range(2):  # secant steps on the bound itself, beyond the table's interpolation
+            q = np.clip(p, low, high - h)
+            width, sd = self.opening_sd(q, kind)
+            width_h, sd_h = self.opening_sd(q + h, kind)
+            f, f_h = width - z * sd - flat, width_h - z * sd_h - flat
+            p = q - f * h / (f_h - f)
+        p = np.clip(p, low, high).reshape(targets.shape)
+        return float(p) if np.ndim(width_mm) == 0 else p
 
     def _width_from_angles(self, phi_deg: np.ndarray, kind: Kind) -> float:
         joints = _kernel.chain(np.deg2rad(phi_deg), self.model.kernel.lengths, (0.0, 0.0))
@@ -399,10 +506,12 @@ class Gripper:
             {"contact_pressure_bar": pressures, "object_size_mm": self.object_size_at_contact(pressures)}
         )
         if self.model.fits is not None:
-            _, table["size_lower_mm"], table["size_upper_mm"] = self.opening_band(pressures, kind="narrowest")
+            _, table["size_lower_mm"], table["size_upper_mm"] = self.object_size_at_contact(pressures, level=0.95)
         return table
 
-    def grasp_plan(self, objects: Mapping[str, float], clearance_mm: float = 10.0, n_grid: int = 2001) -> pd.DataFrame:
+    def grasp_plan(
+        self, objects: Mapping[str, float], clearance_mm: float = 10.0, n_grid: int = 2001, confidence: float = 0.95
+    ) -> pd.DataFrame:
         """Approach and contact pressures for objects of known size, with the contact pressure's 95 % range.
 
         The plan pre-shapes the gripper to the object's size plus ``clearance_mm`` while approaching
@@ -424,7 +533,9 @@ class Gripper:
         -------
         pandas.DataFrame
             ``object, size_mm, approach_pressure_bar, contact_pressure_bar[, contact_pressure_low_bar,
-            contact_pressure_high_bar]``, one row per reachable object. Objects the gripper cannot hold
+            contact_pressure_high_bar, safe_pressure_bar]``, one row per reachable object;
+            ``safe_pressure_bar`` is the highest pressure at which the opening is still at least the size
+            with probability ``confidence`` (:meth:`pressure_for_safe_opening`; NaN where there is none). Objects the gripper cannot hold
             are left out and listed, with the reason, in ``plan.attrs["unreachable"]``.
         """
         import pandas as pd
@@ -448,6 +559,10 @@ class Gripper:
                 crossing = [edge(float(size)) for edge in edges]
                 row["contact_pressure_low_bar"] = float(np.min(crossing))
                 row["contact_pressure_high_bar"] = float(np.max(crossing))
+                try:
+                    row["safe_pressure_bar"] = self.pressure_for_opening(float(size), confidence=confidence)
+                except OpeningError:
+                    row["safe_pressure_bar"] = float("nan")
             rows.append(row)
         plan = pd.DataFrame(rows)
         plan.attrs["unreachable"] = unreachable

@@ -119,6 +119,28 @@ def facts(tables: Path) -> dict[str, str]:
     out["inside_ind"] = f"{int(inside['independent'])} of {n}"
     out["inside_cor"] = f"{int(inside['correlated'])} of {n}"
 
+    cov = read["shape_coverage"].set_index(["method", "evaluation", "nominal"])
+    cal95 = cov.loc[("calibrated", "leave-one-pressure-out", 0.95)]
+    fit95 = cov.loc[("angle_fit", "leave-one-pressure-out", 0.95)]
+    n_markers = int(cal95["n"])
+    lo, hi = (stats.binom.ppf(q, n_markers, 0.95) for q in (0.025, 0.975))
+    out["cal95"] = f"{int(cal95['covered'])} of {n_markers}"
+    out["cal95_words"] = f"{int(cal95['covered'])} of the {n_markers}"
+    out["fit95"] = f"{int(fit95['covered'])} of {n_markers}"
+    out["band95"] = f"{lo:.0f}-{hi:.0f}"
+    out["cal_radius"] = f"{cal95['mean_radius_mm']:.1f} mm"
+    out["fit_radius"] = f"{fit95['mean_radius_mm']:.1f} mm"
+    lopo = cov.xs(("calibrated", "leave-one-pressure-out"), level=("method", "evaluation"))
+    inside = all(
+        stats.binom.ppf(0.025, n_markers, q) <= r["covered"] <= stats.binom.ppf(0.975, n_markers, q)
+        for q, r in lopo.iterrows()
+    )
+    out["other_levels"] = "fall inside their bands too" if inside else "do not all fall inside their bands"
+    validation_markers = pd.read_csv(ROOT / "data" / "validation_markers.csv")
+    residuals = _residuals(validation_markers, read["validation"])
+    out["rms_a1"] = f"{residuals.loc[1]:.1f} mm"
+    out["rms_tip"] = f"{residuals.loc[residuals.index.max()]:.1f} mm"
+
     baselines = read["baselines"]
     overall = baselines.groupby("model").agg(
         mean=("mean_euclid_mm", "mean"), worst=("max_euclid_mm", "max"), n=("n_params", "first")
@@ -158,6 +180,12 @@ def facts(tables: Path) -> dict[str, str]:
     return out
 
 
+def _residuals(markers: pd.DataFrame, validation: pd.DataFrame) -> pd.Series:
+    """RMS distance (mm) of the markers from the model's estimates, by joint (from ``validation.csv``)."""
+    d = np.hypot(validation["Ax_meas"] - validation["Ax_est"], validation["Ay_meas"] - validation["Ay_est"])
+    return pd.Series(d.to_numpy(), index=validation["joint"]).groupby(level=0).apply(lambda x: np.sqrt(np.mean(x**2)))
+
+
 QUOTES: dict[str, list[str]] = {
     "README.md": [
         "Table 3 is reproduced ({t3_cells} cells within one unit of the\n  last printed digit)",
@@ -171,6 +199,7 @@ QUOTES: dict[str, list[str]] = {
         "semi-major axes run from {axis_a1} at A1 to {axis_tip} at the tip (up to {axis_tip_corr} if\n  the errors are fully correlated), and only {inside_ind} measured markers falls inside its region",
         "miss the markers by {arcs}; {m2_mean}",
         "A variable-curvature Euler spiral\n  with {spiral} of DAK M2 on average",
+        "gives regions that hold {cal95} markers at 95 % out of\n  sample (leave one pressure out; a correct region shows {band95} on 28 independent points), against {fit95}\n  for the angle-fit regions; their mean equal-area radius is {cal_radius}, against {fit_radius}.",
     ],
     "data/README.md": [
         "| 13 points, with (P, phi) = (0, 0) | {t3_cells}; the {t3_last}th is `119.050`, which is {phi6_b1} printed",
@@ -193,6 +222,9 @@ QUOTES: dict[str, list[str]] = {
         "their semi-major axes run from {axis_a1} at $A_1$ to {axis_tip} at the tip",
         "make the tip's region {tip_ratio} as large, up to {axis_tip_corr}",
         "({inside_ind} with independent errors, {inside_cor} fully correlated)",
+        "is already off by {rms_a1} RMS, more than half of the tip's {rms_tip}",
+        "Out of sample the calibrated 95% regions hold {cal95_words} markers, at the lower edge of what a correct 95% region\nshows on 28 independent points ({band95}), and the 50%, 80% and 90% regions {other_levels}; the angle-fit regions hold {fit95}\nat 95%",
+        "the calibrated regions have a mean radius of {cal_radius} at 95%, against {fit_radius} for the angle-fit ones",
     ],
     "06-baselines.ipynb": [
         "DAK with M2 is accurate to {m2_about}",

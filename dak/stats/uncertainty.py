@@ -120,15 +120,21 @@ def coefficient_intervals(models: Mapping[str, DAKModel], alpha: float = 0.05) -
     return pd.DataFrame(rows)
 
 
-def angle_prediction_sd(model: DAKModel, pressure_bar: float) -> np.ndarray:
-    """Standard deviation of a new observation of each angle at ``p``: ``S sqrt(1 + h)`` (deg), shape ``(N,)``."""
-    out = []
-    for result in _results(model):
-        order = len(result.params) - 1
-        x = np.vander([float(pressure_bar)], order + 1, increasing=True)
-        se_mean = float(np.sqrt(x @ result.cov_params().to_numpy() @ x.T).item())
-        out.append(np.sqrt(se_mean**2 + result.scale))
-    return np.asarray(out)
+def angle_prediction_sd(model: DAKModel, pressure_bar: ArrayLike) -> np.ndarray:
+    """Standard deviation of a new observation of each angle: ``S sqrt(1 + h)`` (deg), shape ``(..., N)``.
+
+    ``pressure_bar`` is a float (giving ``(N,)``) or an array of pressures.
+    """
+    p = np.asarray(pressure_bar, dtype=float)
+    results = _results(model)
+    covariances = [(r.cov_params().to_numpy(), len(r.params), r.scale) for r in results]
+    out = np.empty((p.size, len(results)))
+    for m, pressure in enumerate(p.ravel()):
+        for j, (cov, width, scale) in enumerate(covariances):
+            x = np.vander([float(pressure)], width, increasing=True)  # Eq. 4/5's design row
+            se_mean = float(np.sqrt(x @ cov @ x.T).item())
+            out[m, j] = np.sqrt(se_mean**2 + scale)
+    return out.reshape(p.shape + (len(results),))
 
 
 def _angle_covariance(sd: np.ndarray, correlation: Correlation) -> np.ndarray:

@@ -83,12 +83,14 @@ class Explorer:
         ax.clear()
         joints = self.model.shape(p, extrapolate=False)
         if show_band and self.model.fits is not None:
-            from dak.stats.uncertainty import delta_method
+            from dak.stats.calibration import angle_fit_region
 
-            mean, cov = delta_method(self.model, p)
-            for m, c in zip(mean, cov):
-                ax.add_patch(covariance_ellipse(m, c, color="C0", alpha=0.3, lw=0))
-            ax.plot([], [], color="C0", alpha=0.3, lw=4, label="95% region per joint")
+            calibrated = hasattr(self.model, "shape_region")  # a calibrated model's regions cover the markers
+            region = self.model.shape_region(p) if calibrated else angle_fit_region(self.model, p)
+            for m, c in zip(region.mean_mm, region.cov_mm2):
+                ax.add_patch(covariance_ellipse(m, c, region.level, color="C0", alpha=0.3, lw=0))
+            what = "calibrated" if calibrated else "angle fits only"
+            ax.plot([], [], color="C0", alpha=0.3, lw=4, label=f"95% region per joint ({what})")
         label = f"DAK ({model_label(self.model)})"
         ax.plot(joints[:, 0], joints[:, 1], "o-", color="C0", lw=1.6, ms=3.5, label=label, gid="dak-shape")
         if show_baseline and self.baseline is not None:

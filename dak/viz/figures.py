@@ -37,7 +37,8 @@ FIGURES = {
     "gripper_opening": "gripper opening vs pressure with its 95% band (07-gripper)",
     "gripper_shapes": "two opposed fingers and fruit-sized objects at contact (07-gripper)",
     "diagnostics_m2": "residual diagnostics of M2: Q-Q, residuals, influence (05-uncertainty)",
-    "fig11_uncertainty": "Figure 11 with each joint's 95% region (05-uncertainty)",
+    "fig11_uncertainty": "Figure 11 with each joint's 95% region, calibrated and angle-fit only (05-uncertainty)",
+    "shape_coverage": "coverage of the measured markers, nominal against observed, out of sample (05-uncertainty)",
 }
 
 
@@ -429,56 +430,107 @@ def diagnostics(model: DAKModel, angles: pd.DataFrame, axes=None):
     return fig
 
 
-def uncertainty_shapes(model: DAKModel, validation: pd.DataFrame, bands: dict[str, pd.DataFrame], axes=None):
-    """Measured vs estimated shapes with each joint's 95 % region (delta method), for two correlation assumptions.
+def uncertainty_shapes(
+    model: DAKModel, validation: pd.DataFrame, regions: Mapping[str, Mapping[float, object]], axes=None
+):
+    """Measured markers and each joint's region at every validation pressure, for several kinds of region.
 
-    ``bands`` maps a label (e.g. ``"independent"``) to :func:`dak.stats.uncertainty.position_uncertainty`
-    rows of one method and correlation.
+    Parameters
+    ----------
+    model
+        The model whose shape is drawn.
+    validation
+        The measured markers.
+    regions
+        Label to ``{pressure: ShapeRegion}`` (:mod:`dak.stats.calibration`), e.g. the calibrated regions
+        held out pressure by pressure and the angle-fit regions. The first label's regions are filled,
+        and each title counts the markers inside them.
     """
-    fig, axes, groups = _pressure_panels(validation, 0.45, axes)
-    colors = {label: f"C{i + 1}" for i, label in enumerate(bands)}
-    filled = {label: i == 0 for i, label in enumerate(bands)}
+    fig, axes, groups = _pressure_panels(validation, 0.42, axes)
+    colors = {label: f"C{i + 1}" for i, label in enumerate(regions)}
+    first = next(iter(regions))
+    points = []
     for ax, (p, g) in zip(axes.flat, groups):
-        est = model.shape(p)
+        est = model.shape(float(p))
         ax.plot(est[:, 0], est[:, 1], "-", color="C0", lw=0.7, label=f"DAK ({model_label(model)})")
-        for label, table in bands.items():
-            rows = table[np.isclose(table["pressure_bar"], p)]
-            for r in rows.itertuples(index=False):
-                cov = np.array([[r.x_sd**2, r.xy_cov], [r.xy_cov, r.y_sd**2]])
+        for label, by_pressure in regions.items():
+            region = by_pressure[float(p)]
+            filled = label == first
+            for mean, cov in zip(region.mean_mm, region.cov_mm2):
                 ax.add_patch(
                     covariance_ellipse(
-                        (r.x_mean, r.y_mean),
+                        mean,
                         cov,
-                        fill=filled[label],
-                        alpha=0.5 if filled[label] else 1.0,
+                        region.level,
+                        fill=filled,
+                        alpha=0.45 if filled else 1.0,
                         color=colors[label],
                         lw=0.7,
                         zorder=4,
                     )
                 )
-            ax.plot(
-                [],
-                [],
-                color=colors[label],
-                lw=3 if filled[label] else 0.7,
-                alpha=0.5 if filled[label] else 1.0,
-                label=f"95% region, {label} angle errors",
-            )
+            reach = np.sqrt(region.threshold * np.linalg.eigvalsh(region.cov_mm2).max(axis=-1).clip(0))
+            points.extend([region.mean_mm - reach[:, None], region.mean_mm + reach[:, None]])
         meas = g[["x_mm", "y_mm"]].to_numpy()
+        points.extend([est, meas])
         ax.plot(meas[:, 0], meas[:, 1], "s", color="k", mfc="none", ms=3.5, mew=0.7, label="measured")
-        first = bands[next(iter(bands))]
-        rows = first[np.isclose(first["pressure_bar"], p)]
-        if "measured_inside_95" in rows:
-            ax.set_title(
-                f"P = {p:g} bar: {int(rows['measured_inside_95'].sum())} of {len(rows)} markers inside "
-                f"the {next(iter(bands))} region"
-            )
-        else:
-            ax.set_title(f"P = {p:g} bar")
-        label_shape_axes(ax, adjustable="datalim")
-    for ax in axes.flat[len(groups) :]:
-        ax.set_visible(False)
+        inside = int(regions[first][float(p)].contains(meas, g["joint"].to_numpy()).sum())
+        ax.set_title(f"P = {p:g} bar: {inside} of {len(g)} inside")
+    _share_shape_limits(axes, len(groups), points, 1.0)
+    for label in regions:
+        level = next(iter(regions[label].values())).level
+        filled = label == first
+        axes.flat[0].plot(
+            [],
+            [],
+            color=colors[label],
+            lw=3 if filled else 0.7,
+            alpha=0.45 if filled else 1.0,
+            label=f"{level:.0%} region, {label}",
+        )
     axes.flat[0].legend(loc="upper left", fontsize=6)
+    return fig
+
+
+def coverage(table: pd.DataFrame, ax=None):
+    """Nominal against observed coverage of the shape regions, with the exact binomial band for the markers.
+
+    Parameters
+    ----------
+    table
+        :func:`dak.stats.calibration.shape_coverage` (``method, evaluation, nominal, n, covered, coverage``).
+    """
+    from dak.stats.calibration import binomial_band
+
+    fig, ax = new_axes(ax, "column", aspect=0.9)
+    n = int(table["n"].iloc[0])
+    grid = np.linspace(0.01, 0.99, 197)
+    band = np.array([binomial_band(n, q) for q in grid])
+    ax.fill_between(
+        grid, band[:, 0], band[:, 1], color=GREY, alpha=0.3, lw=0, label=f"95% band of a correct region, n = {n}"
+    )
+    ax.plot([0, 1], [0, 1], color=GREY, lw=0.7, ls="--")
+    styles = {"leave-one-pressure-out": {"ls": "-", "mfc": None}, "in-sample": {"ls": ":", "mfc": "white"}}
+    for (method, evaluation), rows in table.groupby(["method", "evaluation"], sort=False):
+        color = "C1" if method == "calibrated" else "C3"
+        style = styles.get(evaluation, {"ls": "-", "mfc": None})
+        ax.plot(
+            rows["nominal"],
+            rows["coverage"],
+            marker="o",
+            ms=3.5,
+            color=color,
+            ls=style["ls"],
+            lw=0.9,
+            mfc=style["mfc"] or color,
+            label=f"{method.replace('_', ' ')}, {evaluation}",
+        )
+    ax.set_xlim(0, 1)
+    ax.set_ylim(0, 1.02)
+    ax.set_xlabel("nominal coverage")
+    ax.set_ylabel("markers inside their region")
+    ax.legend(loc="upper left", fontsize=6)
+    ax.set_title("Coverage of the measured markers")
     return fig
 
 
