@@ -242,13 +242,8 @@ def _coverage_row(regions, validation: pd.DataFrame, level: float) -> dict:
 
 
 def compare_error_forms(model: DAKModel, validation: pd.DataFrame, levels: Sequence[float] = LEVELS) -> pd.DataFrame:
-    """Leave-one-pressure-out coverage of every error form of :data:`FORMS`, to choose one from the data.
-
-    Returns
-    -------
-    pandas.DataFrame
-        ``form, n_params, nominal, n, covered, coverage, mean_radius_mm``.
-    """
+    """Leave-one-pressure-out coverage of every error form of :data:`FORMS`, to choose one from the data:
+    a table of ``form, n_params, nominal, n, covered, coverage, mean_radius_mm``."""
     rows = []
     for form, n_params in FORMS.items():
         held_out = leave_one_pressure_out(model, validation, form)
