@@ -57,3 +57,26 @@ def test_pressure_for_opening_100k(benchmark, gripper):
     w = np.random.default_rng(2).uniform(lo, hi, 100_000)
     p = benchmark.pedantic(gripper.pressure_for_opening, args=(w,), rounds=7, iterations=1, warmup_rounds=1)
     assert p.shape == (100_000,)
+
+
+@pytest.fixture(scope="module")
+def photograph(model):
+    """A synthetic 1600 x 1200 photograph of the paper's finger at 0.9 bar (about 16 px/mm)."""
+    from dak.vision.render import EXAMPLE_FRAME, camera_for, render
+
+    joints = model.shape(0.9)
+    extent = np.vstack(
+        [joints, joints + 12.0, joints - 12.0, EXAMPLE_FRAME["reference_mm"], joints[0] + [-30.0, -12.0]]
+    )
+    camera = camera_for(extent, (1200, 1600), 16.0, 10.0)
+    return render(joints, EXAMPLE_FRAME["reference_mm"], camera, (1200, 1600), seed=1)
+
+
+def test_measure_one_photograph_1600x1200(benchmark, model, photograph):
+    from dak.vision.measure import Frame, measure_image
+
+    frame = Frame((-9.25, 4.0), 3.0)
+    result = benchmark.pedantic(
+        measure_image, args=(photograph, model.geometry, frame), rounds=7, iterations=1, warmup_rounds=1
+    )
+    assert np.abs(result.joints_mm - model.shape(0.9)).max() < 0.05

@@ -60,6 +60,7 @@ SUBPACKAGES = (
     "report",
     "stats",
     "synthetic",
+    "vision",
     "viz",
 )
 

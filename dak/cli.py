@@ -1,4 +1,4 @@
-"""Command-line interface: ``dak fit``, ``dak shape``, ``dak export`` and ``dak report`` (also ``python -m dak``; ``python -m dak.report`` is ``dak report``).
+"""Command-line interface: ``dak fit``, ``dak shape``, ``dak measure``, ``dak export`` and ``dak report`` (also ``python -m dak``; ``python -m dak.report`` is ``dak report``).
 
 Every malformed input ends with one line on standard error naming the file and,
 where it applies, the row and column, a non-zero exit code, no traceback and no
@@ -40,6 +40,14 @@ Without arguments it is `make report`: the paper's data into reports/. When the 
 the paper's own (recognised by their checksums), the report compares with the paper too.
 `python -m dak.report` takes the same flags."""
 
+
+MEASURE_EXAMPLE = """example:
+  dak measure data/examples/images/IMAGES.csv --geometry data/geometry.json \\
+              --frame data/examples/images/FRAME.json -o markers.csv --angles-out angles.csv
+
+IMAGES.csv: image, pressure_bar[, trial], image paths relative to the CSV. FRAME.json:
+{"reference_mm": [x, y], "marker": {"diameter_mm": d, "appearance": "dark" | "bright" | [r, g, b]},
+ "mirror": false}. MARKERS.csv is what dak report --validation reads; ANGLES.csv what dak fit reads."""
 
 EXPORT_EXAMPLE = """example:
   dak export model.json --lang c -o dak_model.h --gripper-base-gap-mm 100
@@ -93,6 +101,26 @@ def _parser() -> argparse.ArgumentParser:
     shape.add_argument("model", type=Path, metavar="MODEL.json")
     shape.add_argument("--pressure", type=float, nargs="+", required=True, metavar="P", help="pressures in bar")
     shape.add_argument("--extrapolate", action="store_true", help="allow pressures outside the calibrated range")
+
+    measure = command(
+        "measure", "measure the markers in photographs (Figure 9) into markers and angles", MEASURE_EXAMPLE
+    )
+    measure.add_argument("images", type=Path, metavar="IMAGES.csv", help="image, pressure_bar[, trial]")
+    measure.add_argument("--geometry", type=Path, required=True, metavar="GEOMETRY.json")
+    measure.add_argument("--frame", type=Path, required=True, metavar="FRAME.json")
+    measure.add_argument("-o", "--output", type=Path, required=True, metavar="MARKERS.csv")
+    measure.add_argument("--angles-out", type=Path, metavar="ANGLES.csv", help="link angles phi_i, for dak fit")
+    measure.add_argument(
+        "--detections", type=Path, metavar="DETECTIONS.csv", help="every marker in pixels, f_k, residuals"
+    )
+    measure.add_argument("--overlay", type=Path, metavar="DIR", help="one PNG per photograph, like Figure 9b-d")
+    measure.add_argument(
+        "--link-tolerance-mm",
+        type=float,
+        default=1.0,
+        metavar="T",
+        help="refuse a photograph whose measured link lengths differ from the geometry by more (1 mm)",
+    )
 
     export = command("export", "write the model as a dependency-free C99 header for a controller", EXPORT_EXAMPLE)
     export.add_argument("model", type=Path, metavar="MODEL.json")
@@ -201,6 +229,37 @@ def _shape(args: argparse.Namespace) -> int:
     return 0
 
 
+def _measure(args: argparse.Namespace) -> int:
+    import pandas as pd
+
+    from dak.core._files import read_json
+    from dak.io.inputs import load_geometry, load_images_table
+    from dak.io.outputs import write_csv
+    from dak.vision.measure import frame_from_dict, measure_images, overlay
+
+    geometry = load_geometry(args.geometry)
+    frame = frame_from_dict(read_json(args.frame, "frame"), args.frame)
+    table = load_images_table(args.images)
+    has_trial = "trial" in pd.read_csv(args.images, nrows=0).columns
+    measured = measure_images(table, geometry, frame, link_tolerance_mm=args.link_tolerance_mm)
+    shots = measured.shots
+    markers_frame = measured.markers if has_trial else measured.markers.drop(columns="trial")
+    outputs = [(args.output, markers_frame)]
+    if args.angles_out is not None:
+        outputs.append((args.angles_out, measured.angles))
+    if args.detections is not None:
+        outputs.append((args.detections, measured.detections))
+    for path, frame_out in outputs:  # every photograph measured before anything is written
+        write_csv(frame_out, path)
+    if args.overlay is not None:
+        args.overlay.mkdir(parents=True, exist_ok=True)
+        for image, result, row in shots:
+            title = f"{Path(row.image).name}: {row.pressure_bar:g} bar, f = {result.scale_px_per_mm:.3f} px/mm"
+            overlay(image, result, args.overlay / f"{Path(row.image).stem}_overlay.png", title)
+    print(f"dak measure: {len(shots)} photographs, wrote {args.output}", file=sys.stderr)
+    return 0
+
+
 def _export(args: argparse.Namespace) -> int:
     from dak.core.modelfile import load_model
     from dak.export import export_c
@@ -249,7 +308,7 @@ def _report(args: argparse.Namespace) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``dak``, ``python -m dak`` and ``python -m dak.report``; returns the exit code."""
     args = _parser().parse_args(argv)
-    handler = {"fit": _fit, "shape": _shape, "export": _export, "report": _report}[args.command]
+    handler = {"fit": _fit, "shape": _shape, "measure": _measure, "export": _export, "report": _report}[args.command]
     try:
         return handler(args)
     except (DataError, UsageError, OpeningError) as exc:

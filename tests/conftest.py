@@ -67,3 +67,15 @@ def build_once(folder: Path, **kwargs) -> Path:
 def built_report(shared_tmp) -> Path:
     """The paper's full report (every notebook executed), built once for the run."""
     return build_once(shared_tmp / "paper_report")
+
+
+def pytest_collection_modifyitems(items):
+    """Start the long builds first, so that the short tests fill the workers' time around them."""
+    first = ("rebuild", "cli_report", "report")
+
+    def rank(item) -> int:
+        marker = item.get_closest_marker("xdist_group")
+        name = (marker.args or [marker.kwargs.get("name")])[0] if marker else None
+        return first.index(name) if name in first else len(first)
+
+    items.sort(key=rank)

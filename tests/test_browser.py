@@ -27,7 +27,7 @@ CHROMIUM_ARGS = [
     "--disable-sync",
 ]
 
-pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("report")]
+pytestmark = pytest.mark.slow
 
 
 @pytest.fixture(scope="module")
@@ -94,6 +94,7 @@ def _check_page(page, problems: list[str], folder: Path, root_url: str) -> list[
     return problems
 
 
+@pytest.mark.xdist_group("report")
 def test_index_and_every_report_load_cleanly(browser, served):
     root_url, built_report = served
     page, problems = _visit(browser, f"{root_url}/index.html")

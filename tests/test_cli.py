@@ -134,7 +134,7 @@ def test_load_model_needs_only_numpy(tmp_path, model_m2):
 
 
 # -- help --------------------------------------------------------------------------------------------
-@pytest.mark.parametrize("command", [[], ["fit"], ["shape"], ["export"], ["report"]])
+@pytest.mark.parametrize("command", [[], ["fit"], ["shape"], ["measure"], ["export"], ["report"]])
 def test_help_has_an_example(command):
     result = run(*command, "--help")
     assert result.returncode == 0

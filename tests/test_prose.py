@@ -21,7 +21,7 @@ from dak.core.targets import C_SPEED_TARGETS_S, C_SPEEDUP_TARGET, SHAPE_TO_SINCO
 from dak.gripper import DEFAULT_BASE_GAP_MM
 from dak.io.config import NOTEBOOKS_DIR, ROOT
 
-pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("report")]
+pytestmark = pytest.mark.slow
 
 
 def _latex_list(angles: list[str]) -> str:
@@ -248,6 +248,7 @@ def quoted(built_report):
     return facts(built_report / "tables")
 
 
+@pytest.mark.xdist_group("report")
 @pytest.mark.parametrize("source", list(QUOTES))
 def test_every_quoted_result_matches_the_tables(source, quoted):
     text = " ".join(_text(source).split())  # line breaks and indentation are layout, not content
@@ -259,6 +260,7 @@ def test_every_quoted_result_matches_the_tables(source, quoted):
     assert not stale, f"{source} no longer says what the tables say:\n" + "\n".join(stale)
 
 
+@pytest.mark.xdist_group("report")
 def test_readme_speed_targets_are_the_benchmarks_targets():
     readme = " ".join((ROOT / "README.md").read_text().split())
 

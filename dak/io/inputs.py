@@ -256,7 +256,8 @@ def load_validation(path: str | Path | None = None, n_chambers: int | None = Non
     Parameters
     ----------
     path
-        CSV with columns ``pressure_bar, joint, x_mm, y_mm`` (or ``pressure_kpa``, ``pressure_psi``).
+        CSV with columns ``pressure_bar, joint, x_mm, y_mm`` (or ``pressure_kpa``, ``pressure_psi``), and
+        optionally ``trial`` (any label), as ``dak measure`` writes it.
     n_chambers
         If given, joints must be numbered 1..n_chambers.
 
@@ -268,7 +269,7 @@ def load_validation(path: str | Path | None = None, n_chambers: int | None = Non
     path = Path(path) if path is not None else VALIDATION_CSV
     frame = _read_raw(path)
     pcol = _pressure_column(frame, path)
-    allowed = (pcol, *VALIDATION_COLUMNS[1:])
+    allowed = (pcol, *VALIDATION_COLUMNS[1:], *(("trial",) if "trial" in frame.columns else ()))
     for col in allowed:
         if col not in frame.columns:
             raise DataError(f"missing column '{col}' (found: {', '.join(frame.columns)})", path)
@@ -285,16 +286,53 @@ def load_validation(path: str | Path | None = None, n_chambers: int | None = Non
         if j < 1 or (n_chambers is not None and j > n_chambers):
             top = f"1..{n_chambers}" if n_chambers is not None else ">= 1"
             raise DataError(f"joint {j} out of range (must be {top})", path, i, "joint")
-    dup = pd.DataFrame({"p": pressure, "j": joint}).duplicated().to_numpy()
+    trial = _labels(frame, "trial", path) if "trial" in frame.columns else None
+    keys = {"p": pressure, "j": joint, **({"t": trial} if trial is not None else {})}
+    dup = pd.DataFrame(keys).duplicated().to_numpy()
     if dup.any():
         i = int(np.flatnonzero(dup)[0]) + 1
-        raise DataError(
-            f"duplicate marker: joint {joint[i - 1]} at {pressure[i - 1]:g} bar appears twice", path, i, "joint"
-        )
+        within = " in one trial" if trial is not None else ""
+        message = f"duplicate marker: joint {joint[i - 1]} at {pressure[i - 1]:g} bar appears twice{within}"
+        raise DataError(message, path, i, "joint")
     out = pd.DataFrame({"pressure_bar": pressure, "joint": joint, "x_mm": x, "y_mm": y})
+    if trial is not None:
+        out["trial"] = pd.Series(trial, dtype=str)
     out = out.sort_values(["pressure_bar", "joint"], kind="stable").reset_index(drop=True)
     out.attrs["pressure_unit"] = PRESSURE_COLUMNS[pcol]
     return out
+
+
+def load_images_table(path: str | Path) -> pd.DataFrame:
+    """Read ``IMAGES.csv`` for ``dak measure``: ``image, pressure_bar[, trial]``, one photograph a row.
+
+    Image paths are relative to the CSV's folder; ``pressure_kpa`` or ``pressure_psi`` may replace
+    ``pressure_bar``. Two photographs at one pressure in one trial are refused.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``image`` (absolute paths), ``pressure_bar``, ``trial`` (str, "1" when not given), ``row`` (1-based file row).
+    """
+    path = Path(path)
+    frame = _read_raw(path)
+    if "image" not in frame.columns:
+        raise DataError(f"missing column 'image' (found: {', '.join(frame.columns)})", path)
+    pcol = _pressure_column(frame, path)
+    unknown = [c for c in frame.columns if c not in ("image", pcol, "trial")]
+    if unknown:
+        raise DataError(f"unknown column '{unknown[0]}' (allowed: image, {pcol}, trial)", path)
+    images = _labels(frame, "image", path)
+    pressure = _pressures_bar(frame, pcol, path)
+    trial = _labels(frame, "trial", path) if "trial" in frame.columns else np.full(len(frame), "1", dtype=object)
+    _check_pressures(pressure, path, pd.DataFrame({"trial": trial}), pcol)
+    return pd.DataFrame(
+        {
+            "image": [str((path.parent / name).resolve()) for name in images],
+            "pressure_bar": pressure,
+            "trial": pd.Series(trial, dtype=str),
+            "row": np.arange(1, len(frame) + 1),
+        }
+    )
 
 
 def load_geometry(path: str | Path | None = None) -> Geometry:

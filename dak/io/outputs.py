@@ -43,10 +43,14 @@ def write_table(frame: pd.DataFrame, name: str, reports_dir: str | Path | None =
     Floats are written with 17 significant digits (``repr`` round-trips), no index,
     Unix line endings; the file appears only once it is complete.
     """
-    target = output_dirs(reports_dir)["tables"] / f"{name}.csv"
-    with atomic_write(target) as stream:
+    return write_csv(frame, output_dirs(reports_dir)["tables"] / f"{name}.csv")
+
+
+def write_csv(frame: pd.DataFrame, path: str | Path) -> Path:
+    """Write ``frame`` as CSV to ``path`` (no index, Unix line endings), atomically."""
+    with atomic_write(path) as stream:
         frame.to_csv(stream, index=False, lineterminator="\n")
-    return target
+    return Path(path)
 
 
 def write_text(destination: str | Path, text: str) -> Path:

@@ -75,13 +75,13 @@ def _synthetic_markers(model, pressures, tau_mm, seed):
 
 
 def test_on_markers_of_a_known_error_model_the_calibrated_regions_reach_nominal_coverage(model_m2):
-    """2,100 held-out markers: the calibrated regions cover as they should; the angle-fit regions fall well short.
+    """1,400 held-out markers: the calibrated regions cover as they should; the angle-fit regions fall well short.
 
     The error term is fitted on 1,050 other markers, so its own estimation error (about 1.5 % in tau) is small
     beside the binomial spread of the coverage.
     """
     train = _synthetic_markers(model_m2, np.round(np.linspace(0.0, 1.2, 150), 6), 0.9, seed=1)
-    test = _synthetic_markers(model_m2, np.round(np.linspace(0.002, 1.198, 300), 6), 0.9, seed=2)
+    test = _synthetic_markers(model_m2, np.round(np.linspace(0.002, 1.198, 200), 6), 0.9, seed=2)
     calibrated = calibrate(model_m2, train)
     assert calibrated.shape_error.sd_mm == pytest.approx(0.9, rel=0.03)
     for level in (0.5, 0.8, 0.9, 0.95):

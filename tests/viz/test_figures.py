@@ -81,7 +81,7 @@ def test_readme_figures_exist_and_committed_pngs_are_regenerated_identically(rep
 
 
 @pytest.mark.slow
-@pytest.mark.xdist_group("rebuild")
+@pytest.mark.xdist_group("rebuild")  # beside the first build, on another worker
 def test_two_builds_are_byte_identical(shared_tmp, tmp_path):
     from conftest import build_once
 
