@@ -7,14 +7,12 @@ repos:
         name: ruff check
         entry: .venv/bin/ruff check
         language: system
-        types: [python]
-        files: ^(dak|tests|benchmarks)/
+        types_or: [python, jupyter]
       - id: ruff-format
         name: ruff format --check
         entry: .venv/bin/ruff format --check
         language: system
-        types: [python]
-        files: ^(dak|tests|benchmarks)/
+        types_or: [python, jupyter]
       - id: notebook-outputs
         name: notebooks committed without outputs
         entry: .venv/bin/python .ci/check_notebook_outputs.py

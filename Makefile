@@ -24,8 +24,8 @@ test: lint
 	$(PY) -m pytest -n 2 --dist loadgroup --durations=10
 
 lint: $(STAMP)
-	$(VENV)/bin/ruff check dak tests benchmarks
-	$(VENV)/bin/ruff format --check dak tests benchmarks
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
 
 ## speed of the control-loop paths (pytest-benchmark, and the exported C header); writes reports/benchmarks*.json
 bench: $(STAMP)
