@@ -230,7 +230,6 @@ def _shape(args: argparse.Namespace) -> int:
 
 
 def _measure(args: argparse.Namespace) -> int:
-    import pandas as pd
 
     from dak.core._files import read_json
     from dak.io.inputs import load_geometry, load_images_table
@@ -240,10 +239,9 @@ def _measure(args: argparse.Namespace) -> int:
     geometry = load_geometry(args.geometry)
     frame = frame_from_dict(read_json(args.frame, "frame"), args.frame)
     table = load_images_table(args.images)
-    has_trial = "trial" in pd.read_csv(args.images, nrows=0).columns
     measured = measure_images(table, geometry, frame, link_tolerance_mm=args.link_tolerance_mm)
     shots = measured.shots
-    markers_frame = measured.markers if has_trial else measured.markers.drop(columns="trial")
+    markers_frame = measured.markers if table.attrs["has_trial"] else measured.markers.drop(columns="trial")
     outputs = [(args.output, markers_frame)]
     if args.angles_out is not None:
         outputs.append((args.angles_out, measured.angles))

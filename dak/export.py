@@ -225,9 +225,9 @@ def _gripper_part(model: DAKModel, base_gap_mm: float, pad_thickness_mm: float, 
         lo_w, hi_w = gripper.reachable_range_mm("tip")
     except OpeningError as exc:
         raise OpeningError(f"the fingers cannot reach across a {base_gap_mm:g} mm mount: {exc}") from None
-    w_sorted, p_sorted, dpdw = gripper._table("tip")[:3]  # the inverse the Python path starts from
+    w_sorted, p_sorted, dpdw = gripper.inverse_table("tip")  # the inverse the Python path starts from
     pick = np.unique(np.round(np.linspace(0, len(w_sorted) - 1, INVERSE_TABLE_SIZE)).astype(int))
-    dR, dB = gripper._dR, gripper._dB  # noqa: SLF001 - the same constants as the Python scalar path
+    dR, dB = gripper.gap_constants  # the same constants as the Python scalar path
     return f"""
 /* ---- the gripper: two opposed fingers, bases {base_gap_mm:g} mm apart, pads {pad_thickness_mm:g} mm (dak.Gripper) ---- */
 #define {M}_GRIPPER_BASE_GAP_MM {_c(base_gap_mm)}

@@ -305,10 +305,23 @@ class Gripper:
             du = du - t * c_last * dphi_last
             dv = dv - t * s_last * dphi_last
         r00, r01, r10, r11 = self._dR
-        gx = self._dB[0] + r00 * u + r01 * v
-        gy = self._dB[1] + r10 * u + r11 * v
+        gx, gy = self._gap_vector(u, v)
         gap = np.hypot(gx, gy)
         return gap, (gx * (r00 * du + r01 * dv) + gy * (r10 * du + r11 * dv)) / gap
+
+    def _gap_vector(self, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The gap vector tip_0 - tip_1 = dB + dR (u, v), for fingertips at (u, v) from A0 in the finger frame."""
+        r00, r01, r10, r11 = self._dR
+        return self._dB[0] + r00 * u + r01 * v, self._dB[1] + r10 * u + r11 * v
+
+    @property
+    def gap_constants(self) -> tuple[tuple[float, float, float, float], tuple[float, float]]:
+        """``(dR, dB)``: the gap vector between fingers 0 and 1 is ``dB + dR (u, v)`` (dR row-major)."""
+        return self._dR, self._dB
+
+    def inverse_table(self, kind: Kind = "tip") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The inverse opening on the calibrated range: widths (increasing), pressures, d pressure / d width."""
+        return self._table(kind)[:3]
 
     def _check_targets(self, targets: np.ndarray, w_sorted: np.ndarray, kind: Kind) -> None:
         lo, hi = float(w_sorted[0]), float(w_sorted[-1])
@@ -398,8 +411,7 @@ class Gripper:
             du[:, -1] -= t * c[:, -1] * _kernel.DEG
             dv[:, -1] -= t * s[:, -1] * _kernel.DEG
         r00, r01, r10, r11 = self._dR
-        gx = self._dB[0] + r00 * u + r01 * v
-        gy = self._dB[1] + r10 * u + r11 * v
+        gx, gy = self._gap_vector(u, v)
         gap = np.hypot(gx, gy)
         ex, ey = gx / gap, gy / gap
         direction = np.stack([ex * r00 + ey * r10, ex * r01 + ey * r11], axis=-1)

@@ -311,7 +311,8 @@ def load_images_table(path: str | Path) -> pd.DataFrame:
     Returns
     -------
     pandas.DataFrame
-        ``image`` (absolute paths), ``pressure_bar``, ``trial`` (str, "1" when not given), ``row`` (1-based file row).
+        ``image`` (absolute paths), ``pressure_bar``, ``trial`` (str, "1" when not given), ``row`` (1-based file row);
+        ``attrs["has_trial"]`` says whether the file gave trials.
     """
     path = Path(path)
     frame = _read_raw(path)
@@ -325,7 +326,7 @@ def load_images_table(path: str | Path) -> pd.DataFrame:
     pressure = _pressures_bar(frame, pcol, path)
     trial = _labels(frame, "trial", path) if "trial" in frame.columns else np.full(len(frame), "1", dtype=object)
     _check_pressures(pressure, path, pd.DataFrame({"trial": trial}), pcol)
-    return pd.DataFrame(
+    table = pd.DataFrame(
         {
             "image": [str((path.parent / name).resolve()) for name in images],
             "pressure_bar": pressure,
@@ -333,6 +334,8 @@ def load_images_table(path: str | Path) -> pd.DataFrame:
             "row": np.arange(1, len(frame) + 1),
         }
     )
+    table.attrs["has_trial"] = "trial" in frame.columns
+    return table
 
 
 def load_geometry(path: str | Path | None = None) -> Geometry:
