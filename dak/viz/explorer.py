@@ -1,9 +1,14 @@
-"""An interactive explorer of the DAK finger (JupyterLab, ipywidgets) and its bending animation.
+"""An interactive explorer of the DAK finger (JupyterLab, Voila, ipywidgets) and its bending animation.
 
 :class:`Explorer` owns one matplotlib figure. :meth:`Explorer.update` redraws it for a
 pressure and a set of overlays and returns a read-out of the angles, the relative angles
 and the gripper opening; it is what the slider calls, and it can be called directly (tests,
-headless reports). :meth:`Explorer.widget` wraps it in a pressure slider and toggles.
+headless reports). :meth:`Explorer.widget` wraps it in a pressure slider, toggles, a read-out
+and a target-opening box.
+
+The figure is a :class:`matplotlib.figure.Figure` that pyplot does not manage, so that the
+inline backend never shows it on its own (in JupyterLab it used to appear, empty, above the
+widget); the widget shows it as a PNG image, and ``display(explorer.fig)`` shows it on request.
 """
 
 from __future__ import annotations
@@ -11,8 +16,12 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+import html
+import io
+
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.figure import Figure
 import pandas as pd
 
 from dak.core._files import atomic_path
@@ -47,7 +56,8 @@ class Explorer:
         self.validation = validation
         self.baseline = baseline
         self.gripper = gripper
-        self.fig, self.ax = plt.subplots(figsize=(COLUMN_WIDTH_IN * 1.3, COLUMN_WIDTH_IN * 1.2))
+        self.fig = Figure(figsize=(COLUMN_WIDTH_IN * 1.3, COLUMN_WIDTH_IN * 1.2))  # not pyplot's: shown only when asked
+        self.ax = self.fig.subplots()
         self._limits = self._shape_limits()
 
     def _shape_limits(self):
@@ -111,13 +121,39 @@ class Explorer:
         ax.set_ylim(lo[1], hi[1])
         label_shape_axes(ax, adjustable="box")
         ax.legend(loc="lower right", fontsize=6)
-        self.fig.canvas.draw_idle()
         return info
 
+    def png(self, dpi: int = 110) -> bytes:
+        """The figure as it is now, as PNG bytes (what the widget shows)."""
+        buffer = io.BytesIO()
+        self.fig.savefig(buffer, format="png", dpi=dpi)
+        return buffer.getvalue()
+
+    def target_pressure(self, width_mm: float) -> str:
+        """The answer of the target-opening box: the pressure that opens the gripper to ``width_mm``, as HTML."""
+        from dak.core.exceptions import OpeningError
+
+        if self.gripper is None:
+            return "no gripper: the opening is not defined"
+        try:
+            p = self.gripper.pressure_for_opening(float(width_mm))
+        except OpeningError as exc:
+            return f'<span class="dak-error">{html.escape(str(exc))}</span>'
+        return (
+            f"apply <b>P = <span class='dak-target-pressure'>{p:.4f}</span> bar</b> "
+            f"for a fingertip gap of {float(width_mm):g} mm"
+        )
+
     def widget(self):
-        """A pressure slider (calibrated range) and overlay toggles that redraw the figure live."""
+        """The live explorer: pressure slider, overlay toggles, figure, read-out and target-opening box.
+
+        The slider spans the calibrated range only. Every control redraws the figure and the
+        read-out (angles phi_j, relative angles q_j, gripper opening); the target box answers with
+        :meth:`dak.gripper.Gripper.pressure_for_opening`. Each part carries a CSS class
+        (``dak-pressure``, ``dak-figure``, ``dak-readout``, ``dak-target``, ``dak-target-answer``)
+        for the browser tests.
+        """
         import ipywidgets as w
-        from IPython.display import display
 
         low, high = self.model.pressure_range_bar
         slider = w.FloatSlider(
@@ -134,24 +170,35 @@ class Explorer:
             "show_markers": w.Checkbox(value=False, description="measured markers", disabled=self.validation is None),
             "show_band": w.Checkbox(value=False, description="95% band", disabled=self.model.fits is None),
         }
-        table = w.Output()
-        plot = w.Output()
+        slider.add_class("dak-pressure")
+        readout = w.HTML().add_class("dak-readout")
+        plot = w.Image(format="png").add_class("dak-figure")
+        target = w.BoundedFloatText(
+            value=None if self.gripper is None else round(float(self.gripper.opening(slider.value).tip_gap_mm), 1),
+            min=0.0,
+            max=1e4,
+            step=0.1,
+            description="opening (mm)",
+            disabled=self.gripper is None,
+        ).add_class("dak-target")
+        answer = w.HTML().add_class("dak-target-answer")
 
         def redraw(*_):
             info = self.update(slider.value, **{k: t.value for k, t in toggles.items()})
-            with table:
-                table.clear_output(wait=True)
-                display(readout_frame(info))
-            with plot:
-                plot.clear_output(wait=True)
-                display(self.fig)
+            plot.value = self.png()
+            readout.value = readout_html(info)
+
+        def solve(*_):
+            answer.value = self.target_pressure(target.value)
 
         slider.observe(redraw, names="value")
         for t in toggles.values():
             t.observe(redraw, names="value")
+        target.observe(solve, names="value")
         redraw()
-        plt.close(self.fig)  # shown through the Output widget only
-        return w.VBox([slider, w.HBox(list(toggles.values())), w.HBox([plot, table])])
+        solve()
+        aim = w.HBox([w.HTML("<b>Target opening</b>&nbsp;"), target, answer])
+        return w.VBox([slider, w.HBox(list(toggles.values())), w.HBox([plot, readout]), aim])
 
 
 def readout_frame(info: dict[str, Any]) -> pd.DataFrame:
@@ -162,6 +209,27 @@ def readout_frame(info: dict[str, Any]) -> pd.DataFrame:
         index=pd.Index([f"link {j}" for j in range(1, n + 1)], name=f"P = {info['pressure_bar']:.2f} bar"),
     )
     return frame.round(2)
+
+
+def readout_html(info: dict[str, Any]) -> str:
+    """The read-out as HTML: the table of :func:`readout_frame` and the gripper opening.
+
+    Numbers carry CSS classes (``dak-phi``, ``dak-opening``) so that a browser test can read them.
+    """
+    rows = "".join(
+        f"<tr><th>link {j}</th><td class='dak-phi'>{phi:.2f}</td><td>{q:.2f}</td></tr>"
+        for j, (phi, q) in enumerate(zip(info["phi_deg"], info["q_deg"]), start=1)
+    )
+    table = (
+        f"<table class='dak-readout-table'><thead><tr><th>P = {info['pressure_bar']:.2f} bar</th>"
+        f"<th>φ (deg)</th><th>q (deg)</th></tr></thead><tbody>{rows}</tbody></table>"
+    )
+    if "tip_gap_mm" in info:
+        table += (
+            f"<p>gripper opening: fingertip gap <span class='dak-opening'>{info['tip_gap_mm']:.2f}</span> mm, "
+            f"narrowest {info['narrowest_gap_mm']:.2f} mm</p>"
+        )
+    return table
 
 
 def bending_animation(

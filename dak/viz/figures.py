@@ -82,7 +82,7 @@ def constant_curvature(model: ArcModel, pressures_bar: Sequence[float], pressure
     ax.annotate("$A_0$", base, xytext=(-11, 3), textcoords="offset points", fontsize=7)
     ax.axvline(base[0], color=GREY, lw=0.5)
     label_shape_axes(ax)
-    ax.legend(loc="lower right", fontsize=6)
+    ax.legend(loc="upper right", fontsize=6)  # the arcs bend up and left of it; the straight P = 0 line stays visible
     ax.set_title(f"Constant curvature (Eq. 2-3), fitted to $\\varphi_{{{model.geometry.n_chambers}}}$")
     return fig
 

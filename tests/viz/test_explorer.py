@@ -42,13 +42,41 @@ def test_update_refuses_pressures_outside_the_calibrated_range(explorer):
         explorer.update(1.5)
 
 
-def test_widget_builds(explorer):
+def _parts(box):
+    """The widget's parts by their CSS class."""
+    found, todo = {}, [box]
+    while todo:
+        widget = todo.pop()
+        for name in getattr(widget, "_dom_classes", ()):
+            found[name] = widget
+        todo.extend(getattr(widget, "children", ()))
+    return found
+
+
+def test_widget_redraws_the_figure_and_the_readout_and_answers_the_target(explorer, model_m2):
     box = explorer.widget()
-    slider = box.children[0]
+    parts = _parts(box)
+    slider, image, readout = parts["dak-pressure"], parts["dak-figure"], parts["dak-readout"]
     assert (slider.min, slider.max) == (0.0, 1.2)
+    before = image.value
     slider.value = 0.9  # the observer redraws
     (line,) = [ln for ln in explorer.ax.lines if ln.get_gid() == "dak-shape"]
     assert line.get_ydata()[-1] == pytest.approx(explorer.model.shape(0.9)[-1, 1])
+    assert image.value != before and image.value[:8] == b"\x89PNG\r\n\x1a\n"
+    assert f"{model_m2.angles(0.9)[-1]:.2f}" in readout.value
+    assert f"{float(Gripper(model_m2).opening(0.9).tip_gap_mm):.2f}" in readout.value
+    parts["dak-target"].value = 40.0
+    expected = Gripper(model_m2).pressure_for_opening(40.0)
+    assert f"{expected:.4f}" in parts["dak-target-answer"].value
+    parts["dak-target"].value = 900.0  # out of reach: the gripper's own message, no exception
+    assert "dak-error" in parts["dak-target-answer"].value and "mm" in parts["dak-target-answer"].value
+
+
+def test_the_explorer_figure_is_not_pyplots(explorer):
+    """The inline backend shows every pyplot figure at the end of a cell: the explorer's must not be one."""
+    import matplotlib.pyplot as plt
+
+    assert explorer.fig not in [plt.figure(n) for n in plt.get_fignums()]
 
 
 def test_gif_has_one_frame_per_pressure_step_and_is_identical_across_builds(model_m2, tmp_path):

@@ -167,3 +167,24 @@ def test_figure_functions_draw_on_the_axes_they_are_given(model_m2, models, angl
     assert figures.shapes(model_m2, ax=ax) is fig and ax.lines
     fig2, axes = plt.subplots(1, 2)
     assert figures.fits(models, angles, axes=axes) is fig2 and all(a.lines for a in axes)
+
+
+def test_the_constant_curvature_legend_covers_no_line(model_m2, angles, geometry):
+    """Figure 2's legend sits where nothing is drawn: not on the straight P = 0 line, an arc or a radius."""
+    from dak.baselines import fit_constant_curvature
+
+    low, high = model_m2.pressure_range_bar
+    pressures = np.round(np.linspace(low, high, 5)[2:], 10)  # what notebook 03 draws
+    fig = figures.constant_curvature(fit_constant_curvature(angles, geometry), pressures, model_m2.pressure_range_bar)
+    fig.canvas.draw()
+    ax = fig.axes[0]
+    box = ax.get_legend().get_window_extent()
+    covered = []
+    for line in ax.lines:
+        data = np.c_[line.get_xdata(), line.get_ydata()]
+        t = np.linspace(0, 1, 50)[:, None, None]  # points along every segment, not only its ends
+        along = (data[:-1] + t * (data[1:] - data[:-1])).reshape(-1, 2) if len(data) > 1 else data
+        if box.count_contains(ax.transData.transform(along)):
+            covered.append(line.get_label())
+    assert covered == []
+    assert any(line.get_label() == "P = 0 (straight)" for line in ax.lines)
