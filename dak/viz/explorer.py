@@ -13,16 +13,15 @@ widget); the widget shows it as a PNG image, and ``display(explorer.fig)`` shows
 
 from __future__ import annotations
 
+import html
+import io
 from pathlib import Path
 from typing import Any
 
-import html
-import io
-
 import matplotlib.pyplot as plt
 import numpy as np
-from matplotlib.figure import Figure
 import pandas as pd
+from matplotlib.figure import Figure
 
 from dak.core._files import atomic_path
 from dak.core.model import DAKModel
