@@ -9,12 +9,22 @@ is the same program as ``dak report`` (one parser, :func:`dak.cli.main`). Each n
 new ``python3`` kernel, with the values of the cell tagged ``parameters`` overridden, so that
 the same notebooks can run on other data or write to another folder. The notebooks are
 independent of each other (each reads the inputs and writes its own tables and figures), so
-``--jobs`` runs several at once. This module writes ``html/`` and ``index.html``.
+``--jobs`` runs several at once.
+
+This module writes, besides the notebooks' own ``tables/`` and ``figures/``:
+
+- ``html/NN-name.html``, each executed notebook in full, and ``html/supplement/NN-name.html``,
+  the same without its code cells (nbconvert's ``exclude_input``), for reading as a paper supplement;
+- ``html/thumbs/NN-name.png``, each notebook's key figure (:func:`dak.gallery.key_figure`);
+- ``index.html``, the gallery of :mod:`dak.gallery`;
+- ``SHA256SUMS``, the checksum of every table, figure and thumbnail (``sha256sum -c SHA256SUMS``
+  checks a folder). The repository commits the paper report's, so that a test can tell a change
+  of any result, or a build that is not reproducible, from the committed run.
 """
 
 from __future__ import annotations
 
-import html
+import hashlib
 import os
 import re
 import shutil
@@ -130,18 +140,28 @@ MATHJAX_DIR = "mathjax"
 MATHJAX_CONFIG = "TeX-AMS-MML_HTMLorMML-full,Safe"
 
 
-def render_html(nb: Any, destination: Path) -> None:
+SUPPLEMENT_DIR = "supplement"
+THUMBS_DIR = "thumbs"
+MANIFEST = "SHA256SUMS"
+
+
+def render_html(nb: Any, destination: Path, no_input: bool = False, mathjax_prefix: str = "") -> None:
     """Write an executed notebook as HTML that works offline.
 
     nbconvert's lab template, without require.js, with MathJax loaded from a local copy in
-    ``<destination folder>/mathjax/`` (see :func:`install_mathjax`) instead of a CDN.
+    ``<destination folder>/<mathjax_prefix>mathjax/`` (see :func:`install_mathjax`) instead of a CDN.
+    With ``no_input`` the code cells and prompts are left out (nbconvert's ``--no-input``): the
+    markdown, tables and figures remain.
     """
     from nbconvert import HTMLExporter
 
     exporter = HTMLExporter(
         template_name="dak_lab",
         extra_template_basedirs=[str(TEMPLATES_DIR)],
-        mathjax_url=f"{MATHJAX_DIR}/MathJax.js?config={MATHJAX_CONFIG}",
+        mathjax_url=f"{mathjax_prefix}{MATHJAX_DIR}/MathJax.js?config={MATHJAX_CONFIG}",
+        exclude_input=no_input,
+        exclude_input_prompt=no_input,
+        exclude_output_prompt=no_input,
     )
     body, _ = exporter.from_notebook_node(nb)
     # links between notebooks (``02-regression.ipynb``) point to their HTML renderings in a report
@@ -169,28 +189,31 @@ def _title(nb: Any, fallback: str) -> str:
     return fallback
 
 
-def write_index(entries: Iterable[tuple[str, str]], destination: Path) -> None:
-    """Write ``index.html`` linking each rendered notebook, in order."""
-    items = "\n".join(f'    <li><a href="{html.escape(href)}">{html.escape(title)}</a></li>' for href, title in entries)
-    page = f"""<!DOCTYPE html>
-<html lang="en">
-<head><meta charset="utf-8"><title>dak: reproduction report</title><link rel="icon" href="data:,">
-<style>body{{font-family:sans-serif;max-width:44em;margin:2em auto;line-height:1.5}}</style></head>
-<body>
-  <h1>dak: reproduction of the DAK model (Actuators 2022, 11(2), 58)</h1>
-  <p>Each report below is a notebook of <code>notebooks/</code>, executed top to bottom in a fresh kernel.
-  Tables are in <a href="tables/">tables/</a>.</p>
-  <ol>
-{items}
-  </ol>
-</body>
-</html>
-"""
-    write_text(destination, page)
+def written_since(out_dir: Path, since: float) -> list[Path]:
+    """The tables, figures and thumbnails in ``out_dir`` modified at or after ``since`` (seconds since the epoch), sorted."""
+    out_dir = Path(out_dir)
+    return sorted(
+        p
+        for folder in ("tables", "figures", f"html/{THUMBS_DIR}")
+        for p in (out_dir / folder).rglob("*")
+        if p.is_file() and not p.name.endswith(".tmp") and p.stat().st_mtime >= since
+    )
 
 
-def _run_one(path: Path, params: dict[str, Any], html_dir: Path) -> tuple[str, float]:
-    """Execute one notebook and write its HTML; return its title and the seconds it took."""
+def write_manifest(out_dir: Path, files: Iterable[Path]) -> Path:
+    """Write ``out_dir/SHA256SUMS`` over ``files``, in ``sha256sum``'s format (``sha256sum -c`` checks it)."""
+    out_dir = Path(out_dir)
+    lines = [f"{hashlib.sha256(p.read_bytes()).hexdigest()}  {p.relative_to(out_dir).as_posix()}\n" for p in files]
+    return write_text(out_dir / MANIFEST, "".join(lines))
+
+
+def _run_one(path: Path, params: dict[str, Any], html_dir: Path) -> tuple[str, bool, float]:
+    """Execute one notebook and write its two HTML renderings and its thumbnail.
+
+    Returns its title, whether it has a key figure, and the seconds it took.
+    """
+    from dak.gallery import key_figure, write_thumbnail
+
     start = time.perf_counter()
     try:
         nb = execute_notebook(path, params)
@@ -199,7 +222,11 @@ def _run_one(path: Path, params: dict[str, Any], html_dir: Path) -> tuple[str, f
         notes = "".join(f"\n{note}" for note in getattr(exc, "__notes__", []))
         raise RuntimeError(f"{path.name} failed: {ename}: {evalue}{notes}") from None
     render_html(nb, html_dir / (path.stem + ".html"))
-    return _title(nb, path.stem), time.perf_counter() - start
+    render_html(nb, html_dir / SUPPLEMENT_DIR / (path.stem + ".html"), no_input=True, mathjax_prefix="../")
+    png = key_figure(nb)
+    if png is not None:
+        write_thumbnail(png, html_dir / THUMBS_DIR / (path.stem + ".png"))
+    return _title(nb, path.stem), png is not None, time.perf_counter() - start
 
 
 def build(
@@ -209,7 +236,7 @@ def build(
     log: Callable[[str], None] = print,
     jobs: int = 1,
 ) -> list[Path]:
-    """Execute every notebook and write ``out_dir/{tables,figures,html}`` and ``out_dir/index.html``.
+    """Execute every notebook and write ``out_dir/{tables,figures,html}``, ``index.html`` and ``SHA256SUMS``.
 
     Parameters
     ----------
@@ -227,6 +254,7 @@ def build(
     list of Path
         The HTML files written, in pipeline order.
     """
+    started = time.time()
     out_dir = Path(out_dir).resolve()
     dirs = output_dirs(out_dir)
     params = dict(parameters or {})
@@ -234,23 +262,48 @@ def build(
         params["reports_dir"] = str(out_dir)
     install_mathjax(dirs["html"])
     paths = notebook_paths() if notebooks is None else list(notebooks)
-    titles: dict[Path, str] = {}
+    titles: dict[Path, tuple[str, bool]] = {}
     if jobs > 1:
         with ProcessPoolExecutor(max_workers=jobs) as pool:
             futures = {path: pool.submit(_run_one, path, params, dirs["html"]) for path in paths}
             try:
                 for path, future in futures.items():  # pipeline order; the first failure stops the build
-                    titles[path], seconds = future.result()
+                    title, has_thumbnail, seconds = future.result()
+                    titles[path] = (title, has_thumbnail)
                     log(f"{path.name:28s} {seconds:6.1f} s")
             except BaseException:
                 pool.shutdown(cancel_futures=True)  # notebooks not yet started are not started
                 raise
     else:
         for path in paths:
-            titles[path], seconds = _run_one(path, params, dirs["html"])
+            title, has_thumbnail, seconds = _run_one(path, params, dirs["html"])
+            titles[path] = (title, has_thumbnail)
             log(f"{path.name:28s} {seconds:6.1f} s")
-    write_index([(f"html/{p.stem}.html", titles[p]) for p in paths], out_dir / "index.html")
+    written = written_since(out_dir, started)  # not the tables a previous build left in the same folder
+    write_gallery(out_dir, [(p.stem, *titles[p]) for p in paths], written)
+    write_manifest(out_dir, written)
     return [dirs["html"] / (p.stem + ".html") for p in paths]
+
+
+def write_gallery(out_dir: Path, reports: Iterable[tuple[str, str, bool]], files: Iterable[Path]) -> Path:
+    """Write ``out_dir/index.html`` from ``(stem, title, has_thumbnail)`` per report, reading only the tables in ``files``."""
+    from dak.gallery import Card, finding, table_reader, write_index
+
+    tables = table_reader(p for p in files if p.parent.name == "tables")
+    cards = [
+        Card(
+            stem=stem,
+            title=title,
+            href=f"html/{stem}.html",
+            supplement_href=f"html/{SUPPLEMENT_DIR}/{stem}.html",
+            thumbnail_href=f"html/{THUMBS_DIR}/{stem}.png" if has_thumbnail else None,
+            finding=finding(stem, tables),
+        )
+        for stem, title, has_thumbnail in reports
+    ]
+    destination = Path(out_dir) / "index.html"
+    write_index(cards, destination, tables("claims"))
+    return destination
 
 
 def main(argv: list[str] | None = None) -> int:

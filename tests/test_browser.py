@@ -1,7 +1,8 @@
 """The HTML reports in a real browser: headless Chromium (Debian's ``chromium``), driven by Playwright.
 
-Fails on a JavaScript error, a failed request, a broken image or a broken link between reports,
-and saves a screenshot of the index as ``reports/index_screenshot.png``. Without Chromium the test
+Loads the gallery index, every full report and every report without code (the supplement). Fails
+on a JavaScript error, a failed request, a broken image or a broken link between reports, and
+saves a screenshot of the index as ``reports/index_screenshot.png``. Without Chromium the test
 is skipped locally; under CI (``CI=true``) a missing browser is a failure (``.ci/run`` installs it).
 """
 
@@ -101,12 +102,32 @@ def test_index_and_every_report_load_cleanly(browser, served):
     problems = _check_page(page, problems, built_report, root_url)
     if page.evaluate("() => /\\$[^$]+\\$/.test(document.body.innerText)"):
         problems.append("index.html: TeX in a title (the index has no MathJax)")
-    links = page.evaluate("() => Array.from(document.querySelectorAll('a[href$=\".html\"]')).map(a => a.href)")
+    links = sorted(
+        set(page.evaluate("() => Array.from(document.querySelectorAll('a[href$=\".html\"]')).map(a => a.href)"))
+    )
+    cards = page.evaluate(
+        "() => Array.from(document.querySelectorAll('.card')).map(c => [c.querySelector('h2').innerText, "
+        "c.querySelector('img') ? c.querySelector('img').naturalWidth : 0])"
+    )
+    verdicts = page.evaluate(
+        "() => Array.from(document.querySelectorAll('table.claims tbody tr')).map(r => "
+        "[r.cells[4].innerText, getComputedStyle(r).backgroundColor])"
+    )
     REPORTS_DIR.mkdir(exist_ok=True)
     shot = REPORTS_DIR / "index_screenshot.png"  # git-ignored; never inside the shared build, which must stay as built
     page.screenshot(path=str(shot), full_page=True)
     page.close()
-    assert len(links) == len(list((built_report / "html").glob("*.html")))
+    rendered = list((built_report / "html").glob("*.html")) + list(
+        (built_report / "html" / "supplement").glob("*.html")
+    )
+    assert len(links) == len(rendered) == 2 * len(cards)
+    thumbnails = list((built_report / "html" / "thumbs").glob("*.png"))
+    assert thumbnails and sum(width > 0 for _, width in cards) == len(thumbnails)  # every key figure shows
+    colours = {verdict: set() for verdict, _ in verdicts}
+    for verdict, colour in verdicts:
+        colours[verdict].add(colour)
+    assert {"reproduced", "differs"} <= set(colours) and all(len(c) == 1 for c in colours.values())
+    assert colours["reproduced"] != colours["differs"]  # one colour per verdict
     for url in links:
         page, found = _visit(browser, url)
         problems += [f"{Path(urlparse(url).path).name}: {p}" for p in _check_page(page, found, built_report, root_url)]
@@ -114,6 +135,8 @@ def test_index_and_every_report_load_cleanly(browser, served):
             "() => document.querySelectorAll('.MathJax, .MathJax_CHTML, mjx-container').length"
         )
         has_tex = page.evaluate("() => /\\$[^$]+\\$/.test(document.body.innerText)")
+        if "/supplement/" in url and page.evaluate("() => document.querySelectorAll('.jp-CodeCell .highlight').length"):
+            problems.append(f"{url}: the supplement shows code")
         if has_tex:
             problems.append(f"{Path(urlparse(url).path).name}: TeX left untypeset ({rendered_math} formulas rendered)")
         page.close()

@@ -84,6 +84,9 @@ def test_committed_notebooks_set_up_with_one_call_and_import_only_what_they_use(
 def test_notebook_executes(path, built_report):
     page = (built_report / "html" / f"{path.stem}.html").read_text()
     assert len(page) > 10_000 and "Traceback (most recent call last)" not in page, path.name
+    supplement = (built_report / "html" / "supplement" / f"{path.stem}.html").read_text()
+    assert "hl-ipython3" in page and "hl-ipython3" not in supplement, "the supplement shows no code"
+    assert supplement.count("<img") == page.count("<img"), "and every figure"
 
 
 @pytest.mark.slow
@@ -98,7 +101,8 @@ def test_report_writes_the_tables_and_html(built_report):
         assert list(frame.columns) == columns, name
     claims = pd.read_csv(tmp_path / "tables" / "claims.csv")
     assert {"claim", "section", "paper_value", "reproduced_value", "verdict", "note"} <= set(claims.columns)
+    assert sorted(p.name for p in (tmp_path / "html" / "supplement").glob("*.html")) == [p.name for p in html]
     index = (tmp_path / "index.html").read_text()
     for p in NOTEBOOKS:
-        assert f'href="html/{p.stem}.html"' in index
+        assert f'href="html/{p.stem}.html"' in index and f'href="html/supplement/{p.stem}.html"' in index
     assert not list(tmp_path.rglob("*.tmp"))

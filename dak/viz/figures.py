@@ -542,7 +542,9 @@ def gripper_opening(gripper, n_grid: int = 121, band: bool = True, ax=None):
     fig, ax = new_axes(ax, "column", aspect=0.75)
     if band and gripper.model.fits is not None:
         _, lo, hi = gripper.opening_band(p)
-        ax.fill_between(p, lo, hi, color="C0", alpha=0.25, lw=0, label="95% band (angle-fit uncertainty)")
+        calibrated = getattr(gripper.model, "shape_error", None) is not None  # as opening_sd decides
+        what = "calibrated" if calibrated else "angle fits only"
+        ax.fill_between(p, lo, hi, color="C0", alpha=0.25, lw=0, label=f"95% band ({what})")
     ax.plot(p, op.tip_gap_mm, color="C0", label="fingertip gap")
     ax.plot(p, op.narrowest_gap_mm, color="C1", ls="--", label="narrowest gap")
     ax.set_xlabel("pressure $P$ (bar)")

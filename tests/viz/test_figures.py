@@ -24,7 +24,7 @@ def _hashes(folder: Path) -> dict[str, str]:
     return {
         str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()
         for p in sorted(folder.rglob("*"))
-        if p.is_file()
+        if p.is_file() and "mathjax" not in p.parts
     }
 
 
@@ -80,23 +80,53 @@ def test_readme_figures_exist_and_committed_pngs_are_regenerated_identically(rep
         assert committed.read_bytes() == (report / "figures" / name).read_bytes(), f"{name}: run make report and commit"
 
 
+REBUILT = ["04-validation", "08-explorer"]  # tables, figures, the claims, a widget's static view and the GIF
+
+
 @pytest.mark.slow
 @pytest.mark.xdist_group("rebuild")  # beside the first build, on another worker
-def test_two_builds_are_byte_identical(shared_tmp, tmp_path):
+def test_a_second_build_is_byte_identical(shared_tmp, tmp_path):
+    """Two notebooks built again in another process give the same bytes: tables, figures, thumbnails, both HTML sets.
+
+    Every other output is checked against the committed run by
+    :func:`test_every_table_and_figure_is_what_the_committed_run_wrote`, which makes a full second build
+    unnecessary.
+    """
     from conftest import build_once
 
     again = tmp_path / "again"
-    build(again, log=lambda *_: None, jobs=2)  # while another worker may be building the first
+    build(again, notebooks=[ROOT / "notebooks" / f"{stem}.ipynb" for stem in REBUILT], log=lambda *_: None, jobs=2)
     report = build_once(shared_tmp / "paper_report")
-    # the injected reports_dir differs between the two folders; everything else must be identical
-    first = {k: v for k, v in _hashes(report).items() if not k.startswith("html/")}
-    second = {k: v for k, v in _hashes(again).items() if not k.startswith("html/")}
-    assert first == second
-    for page in (report / "html").glob("*.html"):
-        a = page.read_text().replace(str(report), "<REPORT>")
-        b = (again / "html" / page.name).read_text().replace(str(again), "<REPORT>")
-        assert a == b, page.name
-    assert any(k.endswith(".html") for k in first) and any(k.endswith(".pdf") for k in first)
+    first, second = _hashes(report), _hashes(again)
+    rebuilt = {k: v for k, v in second.items() if k.startswith(("tables/", "figures/", "html/thumbs/"))}
+    assert rebuilt and {k: first[k] for k in rebuilt} == rebuilt
+    pages = [f"html/{stem}.html" for stem in REBUILT] + [f"html/supplement/{stem}.html" for stem in REBUILT]
+    for page in pages:  # the injected reports_dir differs between the two folders; nothing else may
+        a = (report / page).read_text().replace(str(report), "<REPORT>")
+        b = (again / page).read_text().replace(str(again), "<REPORT>")
+        assert a == b, page
+    assert any(k.endswith(".pdf") for k in rebuilt) and any(k.endswith(".gif") for k in rebuilt)
+
+
+@pytest.mark.slow
+@pytest.mark.xdist_group("report")
+def test_every_table_and_figure_is_what_the_committed_run_wrote(report):
+    """The build's ``SHA256SUMS`` is the committed ``reports/SHA256SUMS``, and it describes the build's files.
+
+    A difference is either a changed result (run ``make report`` and commit ``reports/SHA256SUMS``, naming the
+    change in the commit) or a build that is not reproducible.
+    """
+    from dak.report import MANIFEST
+
+    built = (report / MANIFEST).read_text().splitlines()
+    committed = (REPORTS_DIR / MANIFEST).read_text().splitlines()
+    for line in built:
+        digest, name = line.split("  ", 1)
+        assert hashlib.sha256((report / name).read_bytes()).hexdigest() == digest, name
+    on_disk = {k for k in _hashes(report) if k.startswith(("tables/", "figures/", "html/thumbs/"))}
+    assert {line.split("  ", 1)[1] for line in built} == on_disk
+    changed = sorted(set(built) ^ set(committed))
+    assert changed == [], "run make report and commit reports/SHA256SUMS:\n" + "\n".join(changed)
 
 
 def test_savefig_is_deterministic_and_atomic(tmp_path):

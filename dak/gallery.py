@@ -1,0 +1,300 @@
+"""The report's front page (``index.html``): a gallery of the reports, and the claims ledger.
+
+Each report of ``make report`` gets a card: its key figure as a thumbnail, its title, a
+one-line finding and links to the full report and to its rendering without code (the paper
+supplement). The findings are drawn from the report's own tables (``tables/*.csv``) when the
+index is written, never typed: :data:`FINDINGS` maps a notebook's number to the function that
+reads them, so the same index describes a report on the paper's data or on a user's. Below the
+cards, the claims ledger (``tables/claims.csv``, written only for the paper's data) is a small
+table coloured by verdict.
+
+The key figure of a notebook is the first PNG output of the cell tagged ``key-figure``, or
+else its first PNG output (:func:`key_figure`).
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from dak.io.outputs import write_text
+
+THUMBNAIL_WIDTH_PX = 360
+KEY_FIGURE_TAG = "key-figure"
+
+
+@dataclass(frozen=True)
+class Card:
+    """One report on the gallery page."""
+
+    stem: str
+    title: str
+    href: str
+    supplement_href: str
+    thumbnail_href: str | None
+    finding: str | None
+
+
+def key_figure(nb: Any) -> bytes | None:
+    """The PNG bytes of a notebook's key figure (cell tagged ``key-figure``, else its first PNG), or None."""
+    cells = [c for c in nb.cells if c.cell_type == "code"]
+    tagged = [c for c in cells if KEY_FIGURE_TAG in c.get("metadata", {}).get("tags", [])]
+    for cell in tagged + cells:
+        for output in cell.get("outputs", []):
+            data = output.get("data", {})
+            if "image/png" in data:
+                return base64.b64decode(data["image/png"])
+    return None
+
+
+def write_thumbnail(png: bytes, destination: Path, width_px: int = THUMBNAIL_WIDTH_PX) -> Path:
+    """Write ``png`` scaled to ``width_px`` wide (never enlarged) as a PNG; deterministic bytes."""
+    from PIL import Image
+
+    from dak.core._files import atomic_path
+
+    with Image.open(io.BytesIO(png)) as image:
+        image = image.convert("RGB")
+        if image.width > width_px:
+            image = image.resize((width_px, round(image.height * width_px / image.width)), Image.Resampling.LANCZOS)
+        destination.parent.mkdir(parents=True, exist_ok=True)
+        with atomic_path(destination) as tmp:
+            image.save(tmp, format="PNG", optimize=True)
+    return destination
+
+
+# --- findings: one line per notebook, from its tables -------------------------------------------
+
+
+Tables = Callable[[str], "pd.DataFrame | None"]
+"""Reads a report's table by name (``"table3"``), or gives None when the report did not write it."""
+
+
+def table_reader(files: Iterable[Path]) -> Tables:
+    """A :data:`Tables` reader over the CSV files ``files`` (those one build wrote)."""
+    paths = {Path(p).stem: Path(p) for p in files if Path(p).suffix == ".csv"}
+
+    def read(name: str) -> pd.DataFrame | None:
+        return pd.read_csv(paths[name]) if name in paths else None
+
+    return read
+
+
+def _range(values: Iterable[float]) -> str:
+    values = list(values)
+    return f"{min(values):g}-{max(values):g}"
+
+
+def _finding_index(tables: Tables) -> str | None:
+    claims = tables("claims")
+    if claims is None:
+        return None
+    counts = claims["verdict"].value_counts()
+    parts = [f"{n} {verdict}" for verdict, n in counts.items()]
+    return f"Of the paper's {len(claims)} checked claims: {', '.join(parts)} (ledger below)."
+
+
+def _finding_data(tables: Tables) -> str | None:
+    t3, pi = tables("table3"), tables("prediction_intervals")
+    if t3 is None or pi is None:
+        return None
+    n = t3["angle"].nunique()
+    return f"{n} link angles, calibrated over {_range(pi['pressure_bar'])} bar."
+
+
+def _finding_regression(tables: Tables) -> str | None:
+    t3 = tables("table3")
+    if t3 is None:
+        return None
+    if not {"M1", "M2"} <= set(t3["model"]):
+        return None
+    m1, m2 = (t3[t3["model"] == m].set_index("angle") for m in ("M1", "M2"))
+    ratio = m1["S"] / m2["S"]
+    return (
+        f"M2: adjusted R² {m2['adj_r2'].min():.3f} or more, S {m2['S'].min():.2f}-{m2['S'].max():.2f} deg; "
+        f"M1's S is {ratio.min():.2f}-{ratio.max():.2f} times M2's."
+    )
+
+
+def _finding_kinematics(tables: Tables) -> str | None:
+    shapes = tables("shapes")
+    if shapes is None:
+        return None
+    top = shapes[shapes["pressure_bar"] == shapes["pressure_bar"].max()]
+    tip = top[top["joint"] == top["joint"].max()].iloc[0]
+    return (
+        f"At {tip['pressure_bar']:g} bar the tip reaches ({tip['x_mm']:.1f}, {tip['y_mm']:.1f}) mm "
+        f"at φ = {tip['phi_deg']:.1f}°."
+    )
+
+
+def _finding_validation(tables: Tables) -> str | None:
+    summary = tables("validation_summary")
+    if summary is None:
+        return None
+    worst = summary.loc[(summary["MAE_x"] + summary["MAE_y"]).idxmax()]
+    return (
+        f"Mean absolute marker error at most {summary[['MAE_x', 'MAE_y']].to_numpy().max():.2f} mm "
+        f"over {len(summary)} pressures (largest at {worst['pressure_bar']:g} bar)."
+    )
+
+
+def _finding_uncertainty(tables: Tables) -> str | None:
+    coverage = tables("shape_coverage")
+    if coverage is None:
+        return None
+    held = coverage[(coverage["evaluation"] == "leave-one-pressure-out") & (coverage["nominal"] == 0.95)]
+    rows = {r["method"]: r for _, r in held.iterrows()}
+    if not {"calibrated", "angle_fit"} <= set(rows):
+        return None
+    cal, fit = rows["calibrated"], rows["angle_fit"]
+    return (
+        f"Leave-one-pressure-out, the calibrated 95% regions hold {cal['covered']} of {cal['n']} markers; "
+        f"the angle fits alone hold {fit['covered']}."
+    )
+
+
+def _finding_baselines(tables: Tables) -> str | None:
+    baselines = tables("baselines")
+    if baselines is None:
+        return None
+    mean = baselines.groupby("model")["mean_euclid_mm"].mean().sort_values()
+    best, worst = mean.index[0], mean.index[-1]
+    return f"Mean marker error: {best} {mean[best]:.2f} mm (best) to {worst} {mean[worst]:.2f} mm (worst)."
+
+
+def _finding_gripper(tables: Tables) -> str | None:
+    opening = tables("gripper_opening")
+    if opening is None:
+        return None
+    return (
+        f"The fingertip gap closes from {opening['tip_gap_mm'].max():.1f} to {opening['tip_gap_mm'].min():.1f} mm "
+        f"over {_range(opening['pressure_bar'])} bar."
+    )
+
+
+def _finding_explorer(tables: Tables) -> str | None:
+    opening = tables("gripper_opening")
+    if opening is None:
+        return None
+    return f"A live slider over {_range(opening['pressure_bar'])} bar (make app), and a static view here."
+
+
+def _finding_images(tables: Tables) -> str | None:
+    accuracy = tables("image_accuracy")
+    if accuracy is None:
+        return None
+    return (
+        f"Markers measured in the example photographs within {accuracy['max_error_mm'].max():.3f} mm "
+        f"of the truth ({len(accuracy)} photographs and scales)."
+    )
+
+
+FINDINGS: dict[str, Callable[[Tables], str | None]] = {
+    "00": _finding_index,
+    "01": _finding_data,
+    "02": _finding_regression,
+    "03": _finding_kinematics,
+    "04": _finding_validation,
+    "05": _finding_uncertainty,
+    "06": _finding_baselines,
+    "07": _finding_gripper,
+    "08": _finding_explorer,
+    "09": _finding_images,
+}
+
+
+def finding(stem: str, tables: Tables) -> str | None:
+    """The one-line finding of notebook ``stem`` (``"04-validation"``) from the report's ``tables``, or None."""
+    function = FINDINGS.get(stem[:2])
+    return None if function is None else function(tables)
+
+
+# --- the page ----------------------------------------------------------------------------------
+
+VERDICT_COLOURS = {"reproduced": "#d9f2d9", "differs": "#f9d6d5"}
+OTHER_VERDICT_COLOUR = "#fdf0c8"
+
+
+def _section(value: Any) -> str:
+    """A section number as the paper prints it: 5, not 5.0 (pandas reads the column as floats)."""
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+def claims_table(claims: pd.DataFrame) -> str:
+    """The claims ledger as an HTML table, each row coloured by its verdict."""
+    head = "<tr><th>§</th><th>claim</th><th>paper</th><th>reproduced</th><th>verdict</th></tr>"
+    rows = []
+    for _, c in claims.iterrows():
+        colour = VERDICT_COLOURS.get(c["verdict"], OTHER_VERDICT_COLOUR)
+        rows.append(
+            f'<tr class="verdict-{html.escape(str(c["verdict"]))}" style="background:{colour}">'
+            f"<td>{html.escape(_section(c['section']))}</td><td>{html.escape(str(c['claim']))}</td>"
+            f"<td>{c['paper_value']:g}</td><td>{c['reproduced_value']:.4g}</td>"
+            f"<td><b>{html.escape(str(c['verdict']))}</b></td></tr>"
+        )
+    return f'<table class="claims">\n<thead>{head}</thead>\n<tbody>\n' + "\n".join(rows) + "\n</tbody>\n</table>"
+
+
+STYLE = """
+body{font-family:sans-serif;max-width:72em;margin:2em auto;padding:0 1em;line-height:1.45;color:#222}
+.cards{display:grid;grid-template-columns:repeat(auto-fill,minmax(20em,1fr));gap:1.2em}
+.card{border:1px solid #ddd;border-radius:6px;padding:.8em;background:#fff}
+.card img{width:100%;height:13em;object-fit:contain;background:#fafafa;border-radius:4px}
+.card .nofig{height:13em;display:flex;align-items:center;justify-content:center;background:#f3f3f3;color:#888}
+.card h2{font-size:1.05em;margin:.5em 0 .3em}
+.card p{margin:.3em 0;font-size:.92em}
+.links a{margin-right:1em}
+table.claims{border-collapse:collapse;font-size:.85em;margin-top:.5em}
+table.claims td,table.claims th{border:1px solid #ccc;padding:.25em .5em;text-align:left;vertical-align:top}
+"""
+
+
+def write_index(cards: Iterable[Card], destination: Path, claims: pd.DataFrame | None = None) -> None:
+    """Write the gallery ``index.html``: one card per report, then the claims ledger when there is one."""
+    blocks = []
+    for card in cards:
+        title = html.escape(card.title)
+        figure = (
+            f'<a href="{html.escape(card.href)}"><img src="{html.escape(card.thumbnail_href)}" alt="{title}"></a>'
+            if card.thumbnail_href
+            else '<div class="nofig">no figure</div>'
+        )
+        text = f'<p class="finding">{html.escape(card.finding)}</p>' if card.finding else ""
+        blocks.append(
+            f'<div class="card" id="{html.escape(card.stem)}">\n  {figure}\n'
+            f'  <h2><a href="{html.escape(card.href)}">{title}</a></h2>\n  {text}\n'
+            f'  <p class="links"><a href="{html.escape(card.href)}">full report</a>'
+            f'<a href="{html.escape(card.supplement_href)}">without code</a></p>\n</div>'
+        )
+    ledger = ""
+    if claims is not None:
+        ledger = (
+            "<h2>The paper's claims, checked</h2>\n<p>Each claim the paper prints, its value, the value this code "
+            'reproduces and the verdict (<a href="tables/claims.csv">claims.csv</a>, with tolerances and notes).</p>\n'
+            + claims_table(claims)
+        )
+    page = f"""<!DOCTYPE html>
+<html lang="en">
+<head><meta charset="utf-8"><title>dak: reproduction report</title><link rel="icon" href="data:,">
+<style>{STYLE}</style></head>
+<body>
+<h1>dak: reproduction of the DAK model (Actuators 2022, 11(2), 58)</h1>
+<p>Each report below is a notebook of <code>notebooks/</code>, executed top to bottom in a fresh kernel. Its line is
+drawn from the report's tables (<a href="tables/">tables/</a>) when this page is written. "Without code" is the same
+report with its code cells hidden, for reading as a supplement.</p>
+<div class="cards">
+{chr(10).join(blocks)}
+</div>
+{ledger}
+</body>
+</html>
+"""
+    write_text(destination, page)
