@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: report test lint bench venv clean
+.PHONY: report test lint bench app venv clean
 
 venv: $(STAMP)
 
@@ -18,6 +18,11 @@ $(STAMP): environment.txt pyproject.toml
 ## execute every notebook in a fresh kernel and write reports/ (tables, figures, html)
 report: $(STAMP)
 	$(PY) -m dak.report --jobs 2
+
+## the web app (Voila): page 1 the paper's finger, page 2 your own; http://127.0.0.1:8866, Ctrl-C stops it
+APP_PORT ?= 8866
+app: $(STAMP)
+	$(PY) -m dak.app --port $(APP_PORT)
 
 ## one style (ruff), then the whole test suite on two workers, notebook execution included
 test: lint

@@ -10,9 +10,17 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from dak.core.exceptions import DataError, OpeningError, UsageError
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from dak.core.geometry import Geometry
+    from dak.core.model import DAKModel
 
 EXIT_BAD_INPUT = 2
 EXIT_FAILURE = 1
@@ -162,37 +170,84 @@ def _version() -> str:
     return f"dak {__version__}"
 
 
-def _fit(args: argparse.Namespace) -> int:
-    from dak.core.modelfile import save_model
+@dataclass(frozen=True)
+class Fitted:
+    """What :func:`fit_files` read and fitted."""
+
+    model: DAKModel
+    source: dict[str, Any]
+    angles: pd.DataFrame
+    geometry: Geometry
+
+
+def fit_files(angles_path: Path, geometry_path: Path, order: str = "2") -> Fitted:
+    """What ``dak fit`` does before it writes: load and check both files, fit, and describe the source.
+
+    Parameters
+    ----------
+    angles_path, geometry_path
+        The angles CSV (long or wide form) and the geometry JSON.
+    order
+        A whole number 0-6 (the order of every angle) or ``"auto"`` (nested F-tests, orders 1-3).
+
+    Returns
+    -------
+    Fitted
+        The fitted model, the ``source`` record of its model file (file names, SHA-256 of both
+        files, pressure unit, number of observations, how the order was chosen), and the angles
+        and geometry read. The web app (:mod:`dak.app`) calls this too, so that its download is
+        ``dak fit``'s file byte for byte.
+
+    Raises
+    ------
+    DataError
+        For a malformed file (naming the file, row and column).
+    UsageError
+        For an order that is neither a whole number 0-6 nor ``"auto"``.
+    """
     from dak.io.inputs import file_sha256, load_angles, load_geometry
     from dak.stats.regression import fit
 
-    geometry = load_geometry(args.geometry)
-    angles = load_angles(args.angles, n_chambers=geometry.n_chambers)
-    if args.order == "auto":
+    angles_path, geometry_path = Path(angles_path), Path(geometry_path)
+    geometry = load_geometry(geometry_path)
+    angles = load_angles(angles_path, n_chambers=geometry.n_chambers)
+    if order == "auto":
         from dak.stats.selection import fit_orders, selected_model
 
         model = selected_model(fit_orders(angles, geometry))
         how = "auto (nested F-tests, orders 1-3, alpha 0.05)"
     else:
         try:
-            order = int(args.order)
+            k = int(order)
         except ValueError:
-            raise UsageError(f"--order must be a whole number or 'auto', not {args.order!r}") from None
-        if not 0 <= order <= 6:
-            raise UsageError(f"--order must be between 0 and 6, not {order}")
-        model = fit(angles, order=order, geometry=geometry)
-        how = str(order)
+            raise UsageError(f"--order must be a whole number or 'auto', not {order!r}") from None
+        if not 0 <= k <= 6:
+            raise UsageError(f"--order must be between 0 and 6, not {k}")
+        model = fit(angles, order=k, geometry=geometry)
+        how = str(k)
     source = {
-        "angles_file": args.angles.name,
-        "angles_sha256": file_sha256(args.angles),
+        "angles_file": angles_path.name,
+        "angles_sha256": file_sha256(angles_path),
         "angles_pressure_unit": angles.attrs["pressure_unit"],
-        "geometry_file": args.geometry.name,
-        "geometry_sha256": file_sha256(args.geometry),
+        "geometry_file": geometry_path.name,
+        "geometry_sha256": file_sha256(geometry_path),
         "n_observations": int(len(angles)),
         "order_selection": how,
     }
-    save_model(model, args.output, source)
+    return Fitted(model, source, angles, geometry)
+
+
+def error_line(command: str, exc: BaseException) -> str:
+    """The one line the command line prints for a bad input: ``dak COMMAND: error: MESSAGE``."""
+    return f"dak {command}: error: {exc}"
+
+
+def _fit(args: argparse.Namespace) -> int:
+    from dak.core.modelfile import save_model
+
+    fitted = fit_files(args.angles, args.geometry, args.order)
+    model = fitted.model
+    save_model(model, args.output, fitted.source)
     print(f"dak fit: wrote {args.output} ({model.n_chambers} angles, orders {list(model.orders)})", file=sys.stderr)
     return 0
 
@@ -310,7 +365,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return handler(args)
     except (DataError, UsageError, OpeningError) as exc:
-        print(f"dak {args.command}: error: {exc}", file=sys.stderr)
+        print(error_line(args.command, exc), file=sys.stderr)
         return EXIT_BAD_INPUT
     except BrokenPipeError:  # e.g. `dak shape ... | head`: the reader left, which is not an error of ours
         import os

@@ -59,10 +59,10 @@ def test_every_import_of_the_package_is_a_declared_dependency():
     assert not missing, f"imported but not declared in pyproject.toml: {missing}"
 
 
-def test_core_dependencies_are_what_the_package_needs_outside_report_and_explorer():
+def test_core_dependencies_are_what_the_package_needs_outside_report_explorer_and_app():
     core = {_name(r) for r in PYPROJECT["project"]["dependencies"]}
     imports = _third_party_imports(ROOT / "dak")
-    needed = {m: f for m, f in imports.items() if f - {"dak/report.py", "dak/viz/explorer.py"}}
+    needed = {m: f for m, f in imports.items() if f - {"dak/report.py", "dak/viz/explorer.py", "dak/app.py"}}
     assert set(_distributions(needed)) == core
 
 

@@ -59,6 +59,11 @@ def model_to_dict(model: DAKModel, source: dict[str, Any] | None = None) -> dict
     }
 
 
+def model_json(model: DAKModel, source: dict[str, Any] | None = None) -> str:
+    """The text of the model file :func:`save_model` writes (``dak fit``'s output, byte for byte)."""
+    return json.dumps(model_to_dict(model, source), indent=2, allow_nan=False) + "\n"
+
+
 def save_model(model: DAKModel, path: str | Path, source: dict[str, Any] | None = None) -> Path:
     """Write a model to ``path`` atomically (temporary file, then rename).
 
@@ -68,7 +73,7 @@ def save_model(model: DAKModel, path: str | Path, source: dict[str, Any] | None 
         Provenance, e.g. ``{"angles_file": ..., "angles_sha256": ...}``.
     """
     path = Path(path)
-    text = json.dumps(model_to_dict(model, source), indent=2, allow_nan=False) + "\n"
+    text = model_json(model, source)
     with atomic_write(path) as stream:
         stream.write(text)
     return path

@@ -177,7 +177,8 @@ class Explorer:
             min=0.0,
             max=1e4,
             step=0.1,
-            description="opening (mm)",
+            description="fingertip gap (mm)",
+            style={"description_width": "initial"},
             disabled=self.gripper is None,
         ).add_class("dak-target")
         answer = w.HTML().add_class("dak-target-answer")
