@@ -59,10 +59,11 @@ def test_every_import_of_the_package_is_a_declared_dependency():
     assert not missing, f"imported but not declared in pyproject.toml: {missing}"
 
 
-def test_core_dependencies_are_what_the_package_needs_outside_report_explorer_and_app():
+def test_core_dependencies_are_what_the_package_needs_outside_its_jupyter_modules():
     core = {_name(r) for r in PYPROJECT["project"]["dependencies"]}
     imports = _third_party_imports(ROOT / "dak")
-    needed = {m: f for m, f in imports.items() if f - {"dak/report.py", "dak/viz/explorer.py", "dak/app.py"}}
+    optional = {"dak/report.py", "dak/viz/explorer.py", "dak/app.py", "dak/teaching.py"}  # need the report extra
+    needed = {m: f for m, f in imports.items() if f - optional}
     assert set(_distributions(needed)) == core
 
 
