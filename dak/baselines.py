@@ -20,8 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-import statsmodels.api as sm
 from numpy.typing import ArrayLike
+from statsmodels.regression.linear_model import OLS
 
 from dak.core import _kernel
 from dak.core.geometry import Geometry
@@ -135,7 +135,7 @@ def fit_constant_curvature(angles: pd.DataFrame, geometry: Geometry, quadratic: 
     tip = _tip_rows(angles)
     p = tip["pressure_bar"].to_numpy()
     X = pd.DataFrame({"D": p, "C": p**2}) if quadratic else pd.DataFrame({"D": p})
-    result = sm.OLS(tip["phi_deg"].to_numpy(), X).fit()
+    result = OLS(tip["phi_deg"].to_numpy(), X).fit()
     return ArcModel("eb_cc" if quadratic else "linear_cc", tuple(float(v) for v in result.params), geometry, result)
 
 
@@ -207,7 +207,7 @@ def fit_euler_spiral(angles: pd.DataFrame, geometry: Geometry, order: int = 2) -
         columns[f"a{k}"] = s * p**k
     for k in range(1, order + 1):
         columns[f"b{k}"] = s**2 / 2 * p**k
-    result = sm.OLS(angles["phi_deg"].to_numpy(), pd.DataFrame(columns)).fit()
+    result = OLS(angles["phi_deg"].to_numpy(), pd.DataFrame(columns)).fit()
     params = result.params
     return EulerSpiralModel(
         tuple(float(params[f"a{k}"]) for k in range(1, order + 1)),

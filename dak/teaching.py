@@ -122,7 +122,7 @@ def _angles(angles: pd.DataFrame | None) -> pd.DataFrame:
 
 def _fit_angle(angle: int, order: int, angles: pd.DataFrame | None = None, rest_point: bool = True):
     """statsmodels OLS of phi_angle on 1, P, ..., P^order (the reference of exercise 1)."""
-    import statsmodels.api as sm
+    from statsmodels.regression.linear_model import OLS
 
     data = _angles(angles)
     data = data[data["chamber"] == angle]
@@ -130,7 +130,7 @@ def _fit_angle(angle: int, order: int, angles: pd.DataFrame | None = None, rest_
         data = data[data["pressure_bar"] != 0]
     p = data["pressure_bar"].to_numpy(dtype=float)
     X = np.column_stack([p**k for k in range(order + 1)])
-    return sm.OLS(data["phi_deg"].to_numpy(dtype=float), X).fit()
+    return OLS(data["phi_deg"].to_numpy(dtype=float), X).fit()
 
 
 def check_coefficients(b: Any, angle: int = 7, order: int = 2, angles: pd.DataFrame | None = None) -> Check:
@@ -374,7 +374,7 @@ def _cc_model():
 
 def check_eq2_coefficients(D: Any, C: Any) -> Check:
     """Task 3a: Eq. 2's tip-angle law ``theta = D P + C P^2`` (no constant term) fitted to phi_N by least squares."""
-    import statsmodels.api as sm
+    from statsmodels.regression.linear_model import OLS
 
     task = "Eq. 2 fitted to the tip angle"
     if _unanswered(D) or _unanswered(C):
@@ -387,9 +387,7 @@ def check_eq2_coefficients(D: Any, C: Any) -> Check:
         tip = _angles(None)
         tip = tip[tip["chamber"] == tip["chamber"].max()]
         p = tip["pressure_bar"].to_numpy(dtype=float)
-        return (
-            sm.OLS(tip["phi_deg"].to_numpy(dtype=float), np.column_stack([np.ones_like(p), p, p**2])).fit().params[1:]
-        )
+        return OLS(tip["phi_deg"].to_numpy(dtype=float), np.column_stack([np.ones_like(p), p, p**2])).fit().params[1:]
 
     hint = _first_mistake(
         [D, C],

@@ -100,7 +100,7 @@ def browser():
 
 def pytest_collection_modifyitems(items):
     """Start the long builds first, so that the short tests fill the workers' time around them."""
-    first = ("rebuild", "cli_report", "report")
+    first = ("report", "cli_report")  # the two full builds, one per worker, at once
 
     def rank(item) -> int:
         marker = item.get_closest_marker("xdist_group")

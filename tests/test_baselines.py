@@ -150,7 +150,6 @@ def test_constant_curvature_is_worse_than_dak_at_every_validation_pressure(table
 
 
 @pytest.mark.slow
-@pytest.mark.slow
 @pytest.mark.xdist_group("report")
 def test_report_table_is_reproduced_from_the_api(built_report, table):
     written = pd.read_csv(built_report / "tables" / "baselines.csv")

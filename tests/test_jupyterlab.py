@@ -63,6 +63,7 @@ def lab(tmp_path_factory):
         "--allow-root",
         "--LabApp.news_url=None",
         "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate",
+        "--LabApp.expose_app_in_browser=True",  # window.jupyterapp: run the cells by command, not by menu clicks
     ]
     log_path = root / "lab.log"
     with open(log_path, "w") as log:
@@ -98,9 +99,12 @@ def test_notebook_08_in_jupyterlab_shows_exactly_one_figure_for_the_live_explore
     try:
         page.goto(f"{url}/lab/tree/08-explorer.ipynb", wait_until="load")
         page.wait_for_selector(".jp-Notebook .jp-CodeCell", timeout=90_000)
-        page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status='idle']", timeout=90_000)
-        page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click()
-        page.locator(".lm-Menu-itemLabel", has_text="Run All Cells").first.click()
+        page.wait_for_function("() => window.jupyterapp && window.jupyterapp.shell.currentWidget", timeout=90_000)
+        # what Run > Run All Cells does, once the notebook's kernel is ready
+        page.evaluate(
+            "async () => { const app = window.jupyterapp; await app.shell.currentWidget.sessionContext.ready;"
+            " await app.commands.execute('notebook:run-all-cells'); }"
+        )
         cells = page.locator(".jp-Notebook .jp-CodeCell")
         last = cells.nth(cells.count() - 1)
         try:

@@ -10,9 +10,8 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 import pandas as pd
-import statsmodels.api as sm
 from numpy.typing import ArrayLike
-from statsmodels.regression.linear_model import RegressionResultsWrapper
+from statsmodels.regression.linear_model import OLS, RegressionResultsWrapper
 
 from dak.core.exceptions import DataError
 from dak.core.geometry import Geometry
@@ -50,7 +49,7 @@ def fit_polynomial(pressure_bar: ArrayLike, phi_deg: ArrayLike, order: int) -> R
     X = design_matrix(pressure_bar, order)
     if len(phi) <= order + 1:
         raise DataError(f"{len(phi)} observations cannot fit a polynomial of order {order} with a residual error")
-    return sm.OLS(phi, X).fit()
+    return OLS(phi, X).fit()
 
 
 def fit_statistics(result: RegressionResultsWrapper) -> dict[str, float]:

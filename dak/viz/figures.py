@@ -382,7 +382,7 @@ def baselines_shapes(models: dict, validation: pd.DataFrame, axes=None):
 
 def diagnostics(model: DAKModel, angles: pd.DataFrame, axes=None):
     """Residual diagnostics of a fitted model: normal Q-Q, residuals vs pressure, influence (from its statsmodels results)."""
-    import statsmodels.api as sm
+    from statsmodels.graphics.gofplots import qqplot
 
     rows = []
     for (j, sub), result in zip(angles.groupby("chamber"), model.fits):
@@ -400,7 +400,7 @@ def diagnostics(model: DAKModel, angles: pd.DataFrame, axes=None):
         )
     data = pd.concat(rows, ignore_index=True)
     fig, (qq, rp, lev) = _panels(3, 0.36, axes, sharey=False)
-    sm.qqplot(data["studentized"].to_numpy(), line="45", ax=qq, markersize=2.5, color="C0")
+    qqplot(data["studentized"].to_numpy(), line="45", ax=qq, markersize=2.5, color="C0")
     qq.set_title(f"normal Q-Q ({len(data)} residuals)")
     qq.set_xlabel("theoretical quantile")
     qq.set_ylabel("studentized residual")

@@ -80,13 +80,13 @@ def test_readme_figures_exist_and_committed_pngs_are_regenerated_identically(rep
         assert committed.read_bytes() == (report / "figures" / name).read_bytes(), f"{name}: run make report and commit"
 
 
-REBUILT = ["04-validation", "08-explorer"]  # tables, figures, the claims, a widget's static view and the GIF
+REBUILT = ["04-validation"]  # tables, figures and the claims (the GIF's determinism: tests/viz/test_explorer.py)
 
 
 @pytest.mark.slow
-@pytest.mark.xdist_group("rebuild")  # beside the first build, on another worker
+@pytest.mark.xdist_group("cli_report")  # after the other full build, on the worker that is not building the first
 def test_a_second_build_is_byte_identical(shared_tmp, tmp_path):
-    """Two notebooks built again in another process give the same bytes: tables, figures, thumbnails, both HTML sets.
+    """A notebook built again in another process gives the same bytes: tables, figures, thumbnail, both HTML pages.
 
     Every other output is checked against the committed run by
     :func:`test_every_table_and_figure_is_what_the_committed_run_wrote`, which makes a full second build
@@ -105,7 +105,7 @@ def test_a_second_build_is_byte_identical(shared_tmp, tmp_path):
         a = (report / page).read_text().replace(str(report), "<REPORT>")
         b = (again / page).read_text().replace(str(again), "<REPORT>")
         assert a == b, page
-    assert any(k.endswith(".pdf") for k in rebuilt) and any(k.endswith(".gif") for k in rebuilt)
+    assert any(k.endswith(".pdf") for k in rebuilt) and any(k.startswith("tables/") for k in rebuilt)
 
 
 @pytest.mark.slow
