@@ -198,6 +198,10 @@ class FitPage:
             self._clear()
             line = self.error_line(failed.command, failed.error)
             self.message.value = f"<span class='dak-error'>{html.escape(line)}</span>"
+        except Exception as exc:  # noqa: BLE001 - as the command line: one line, no traceback, the page lives on
+            self._clear()
+            line = f"dak fit: error: {type(exc).__name__}: {exc}"
+            self.message.value = f"<span class='dak-error'>{html.escape(line)}</span>"
 
     @staticmethod
     def error_line(command: str, exc: BaseException) -> str:

@@ -114,6 +114,22 @@ def test_markers_add_the_validation_table_and_the_coefficients_are_the_fits(mode
     assert len(page.shape.children) == 1
 
 
+def test_an_unexpected_failure_is_one_line_too(monkeypatch):
+    import dak.cli
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("something no check foresaw")
+
+    monkeypatch.setattr(dak.cli, "fit_files", broken)
+    page = FitPage()
+    _upload(page.angles_upload, ANGLES)
+    _upload(page.geometry_upload, GEOMETRY)
+    assert (
+        page.message.value == "<span class='dak-error'>dak fit: error: RuntimeError: something no check foresaw</span>"
+    )
+    assert page.model is None
+
+
 def test_nothing_is_written_outside_a_temporary_folder(tmp_path, monkeypatch):
     work, scratch = tmp_path / "cwd", tmp_path / "scratch"
     work.mkdir()
