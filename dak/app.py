@@ -298,7 +298,8 @@ def voila_command(port: int = DEFAULT_PORT, ip: str = "127.0.0.1") -> tuple[list
         f"--Voila.ip={ip}",
         f"--template={TEMPLATE}",
         "--show_tracebacks=False",
-        "--VoilaConfiguration.extension_denylist=['@voila-dashboards/jupyterlab-preview']",
+        "--VoilaConfiguration.extension_denylist",
+        "@voila-dashboards/jupyterlab-preview",
     ]
     env = dict(os.environ)
     env["JUPYTER_PATH"] = os.pathsep.join(p for p in (str(TEMPLATES_ROOT), env.get("JUPYTER_PATH", "")) if p)
