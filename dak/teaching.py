@@ -381,7 +381,8 @@ def check_eq2_coefficients(D: Any, C: Any) -> Check:
         return _wrong(task, "not answered yet", "replace the ... with D (deg/bar) and C (deg/bar^2)")
     ref = np.asarray(_cc_model().coefficients)
     if _close([D, C], ref):
-        return _right(task, f"theta(P) = {ref[0]:.3f} P + {ref[1]:.3f} P^2 deg")
+        sign = "+" if ref[1] >= 0 else "-"
+        return _right(task, f"theta(P) = {ref[0]:.3f} P {sign} {abs(ref[1]):.3f} P^2 deg")
 
     def with_intercept():
         tip = _angles(None)

@@ -233,3 +233,18 @@ def test_the_solutions_run_and_every_check_passes(solution, monkeypatch):
     marks = "".join(shown)
     calls = sum(len(re.findall(r"\bcheck_\w+\(", c.source)) for c in executed.cells if c.cell_type == "code")
     assert calls >= 2 and marks.count("✓") == calls and "✗" not in marks
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("solution", SOLUTIONS, ids=[p.stem for p in SOLUTIONS])
+def test_the_exercises_as_handed_out_run_to_the_end_and_every_check_says_what_is_missing(solution):
+    from dak.report import execute_notebook
+
+    executed = execute_notebook(teaching.TEACHING_DIR / solution.name)  # raises on any error in a cell
+    marks = "".join(
+        out.get("data", {}).get("text/plain", out.get("text", ""))
+        for cell in executed.cells
+        if cell.cell_type == "code"
+        for out in cell.get("outputs", [])
+    )
+    assert "✓" not in marks and marks.count("✗") >= 2 and "hint:" in marks
