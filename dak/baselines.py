@@ -219,6 +219,14 @@ def fit_euler_spiral(angles: pd.DataFrame, geometry: Geometry, order: int = 2) -
 
 # -- comparison on the same work ------------------------------------------------------------
 MODEL_NAMES = ("eb_cc", "linear_cc", "euler_spiral", "dak_m1", "dak_m2")
+#: How figures and the report's index name each model.
+MODEL_LABELS = {
+    "eb_cc": "E-B constant curvature (Eq. 2)",
+    "linear_cc": "linear constant curvature (Eq. 1)",
+    "euler_spiral": "Euler spiral (variable curvature)",
+    "dak_m1": "DAK, M1",
+    "dak_m2": "DAK, M2",
+}
 
 
 def fit_all(

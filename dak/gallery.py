@@ -165,9 +165,12 @@ def _finding_baselines(tables: Tables) -> str | None:
     baselines = tables("baselines")
     if baselines is None:
         return None
+    from dak.baselines import MODEL_LABELS
+
     mean = baselines.groupby("model")["mean_euclid_mm"].mean().sort_values()
     best, worst = mean.index[0], mean.index[-1]
-    return f"Mean marker error: {best} {mean[best]:.2f} mm (best) to {worst} {mean[worst]:.2f} mm (worst)."
+    named = {model: MODEL_LABELS.get(model, model) for model in (best, worst)}
+    return f"Mean marker error from {mean[best]:.2f} mm ({named[best]}) to {mean[worst]:.2f} mm ({named[worst]})."
 
 
 def _finding_gripper(tables: Tables) -> str | None:

@@ -17,7 +17,7 @@ import pandas as pd
 import seaborn as sns
 from matplotlib.patches import Arc
 
-from dak.baselines import ArcModel, arc_points
+from dak.baselines import MODEL_LABELS, ArcModel, arc_points
 from dak.core.model import DAKModel
 from dak.stats.regression import MODEL_ORDERS, prediction_frame
 from dak.viz.style import FULL_WIDTH_IN, covariance_ellipse, label_shape_axes, new_axes, pressure_colors
@@ -345,13 +345,6 @@ def estimated_vs_measured(model: DAKModel, validation: pd.DataFrame, error_scale
     return fig
 
 
-MODEL_LABELS = {
-    "eb_cc": "E-B constant curvature (Eq. 2)",
-    "linear_cc": "linear constant curvature (Eq. 1)",
-    "euler_spiral": "Euler spiral (variable curvature)",
-    "dak_m1": "DAK, M1",
-    "dak_m2": "DAK, M2",
-}
 MODEL_STYLES = {
     "eb_cc": {"color": "C4", "ls": "--"},
     "linear_cc": {"color": "C5", "ls": ":"},
