@@ -251,7 +251,7 @@ body{font-family:sans-serif;max-width:72em;margin:2em auto;padding:0 1em;line-he
 .cards{display:grid;grid-template-columns:repeat(auto-fill,minmax(20em,1fr));gap:1.2em}
 .card{border:1px solid #ddd;border-radius:6px;padding:.8em;background:#fff}
 .card img{width:100%;height:13em;object-fit:contain;background:#fafafa;border-radius:4px}
-.card .nofig{height:13em;display:flex;align-items:center;justify-content:center;background:#f3f3f3;color:#888}
+.card .nofig{height:13em;display:flex;align-items:center;justify-content:center;background:#f7f7f7;color:#999;font-size:.85em}
 .card h2{font-size:1.05em;margin:.5em 0 .3em}
 .card p{margin:.3em 0;font-size:.92em}
 .links a{margin-right:1em}
@@ -268,7 +268,7 @@ def write_index(cards: Iterable[Card], destination: Path, claims: pd.DataFrame |
         figure = (
             f'<a href="{html.escape(card.href)}"><img src="{html.escape(card.thumbnail_href)}" alt="{title}"></a>'
             if card.thumbnail_href
-            else '<div class="nofig">no figure</div>'
+            else '<div class="nofig">(text and tables only)</div>'
         )
         text = f'<p class="finding">{html.escape(card.finding)}</p>' if card.finding else ""
         blocks.append(
@@ -292,7 +292,8 @@ def write_index(cards: Iterable[Card], destination: Path, claims: pd.DataFrame |
 <h1>dak: reproduction of the DAK model (Actuators 2022, 11(2), 58)</h1>
 <p>Each report below is a notebook of <code>notebooks/</code>, executed top to bottom in a fresh kernel. Its line is
 drawn from the report's tables (<a href="tables/">tables/</a>) when this page is written. "Without code" is the same
-report with its code cells hidden, for reading as a supplement.</p>
+report with its code cells hidden, for reading as a supplement. To explore the model live, or fit your own finger in the
+browser, run <code>make app</code>; a lab class's exercises are in <code>notebooks/teaching/</code>.</p>
 <div class="cards">
 {chr(10).join(blocks)}
 </div>

@@ -123,5 +123,5 @@ def test_the_index_has_one_card_per_report(tmp_path, with_claims):
     )
     gallery.write_index(cards, tmp_path / "index.html", claims if with_claims else None)
     page = (tmp_path / "index.html").read_text()
-    assert page.count('class="card"') == 2 and "no figure" in page and '<p class="finding">one</p>' in page
+    assert page.count('class="card"') == 2 and "text and tables only" in page and '<p class="finding">one</p>' in page
     assert ('class="claims"' in page) is with_claims
