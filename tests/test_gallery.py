@@ -50,6 +50,8 @@ def test_a_report_without_its_table_has_no_finding_and_stale_tables_are_not_read
     assert gallery.finding("42-my-own-notebook", gallery.table_reader([stale])) is None
 
 
+@pytest.mark.slow
+@pytest.mark.xdist_group("report")
 def test_every_numbered_notebook_has_a_finding(built_report):
     from dak.report import notebook_paths
 
