@@ -308,6 +308,10 @@ def test_report_on_the_smallest_actuator_that_runs_every_notebook(tmp_path):
     assert (out / "figures" / "fig08_shapes.pdf").exists() and (out / "index.html").exists()
     t3 = pd.read_csv(out / "tables" / "table3.csv")
     assert list(t3["angle"].unique()) == [f"phi{j}" for j in range(1, n + 1)]
+    index = (out / "index.html").read_text()  # the gallery of this actuator: a card per report, no paper ledger
+    assert index.count('class="card"') == len(notebooks) and 'class="claims"' not in index
+    assert "2 link angles" in index and "Of the paper" not in index
+    assert sorted(p.name for p in (out / "html" / "supplement").glob("*.html")) == html
 
 
 def test_report_and_python_m_dak_report_are_one_program(tmp_path):
