@@ -11,14 +11,12 @@ from __future__ import annotations
 
 import datetime
 import io
-import socket
-import subprocess
 import time
-import urllib.request
 from pathlib import Path
 
 import numpy as np
 import pytest
+from servers import serve
 
 import dak
 from dak.app import FitPage, voila_command
@@ -149,41 +147,13 @@ def test_nothing_is_written_outside_a_temporary_folder(tmp_path, monkeypatch):
 # --- both pages in Chromium, served by Voila -----------------------------------------------------------
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 @pytest.fixture(scope="module")
 def voila(tmp_path_factory):
     """Voila serving the app on a free port; fails with the server's log if it does not come up."""
-    port = _free_port()
-    command, env = voila_command(port)
     log_path = tmp_path_factory.mktemp("voila") / "voila.log"
-    with open(log_path, "w") as log:
-        server = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, env=env)
-    url = f"http://127.0.0.1:{port}"
-    try:
-        deadline = time.monotonic() + 90
-        while True:
-            try:
-                with urllib.request.urlopen(url + "/", timeout=2) as response:
-                    if response.status == 200:
-                        break
-            except OSError:
-                pass
-            if server.poll() is not None or time.monotonic() > deadline:
-                pytest.fail(f"Voila did not start on {url}:\n{log_path.read_text()[-4000:]}")
-            time.sleep(0.2)
+    env = voila_command(0)[1]  # the environment is the same for every port
+    with serve(lambda port: voila_command(port)[0], log_path, "/", env=env, name="Voila") as url:
         yield url, log_path
-    finally:
-        server.terminate()
-        try:
-            server.wait(timeout=15)
-        except subprocess.TimeoutExpired:
-            server.kill()
-            server.wait()
 
 
 @pytest.fixture

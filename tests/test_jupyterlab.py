@@ -12,23 +12,14 @@ from __future__ import annotations
 
 import json
 import os
-import socket
-import subprocess
 import sys
-import time
-import urllib.request
 
 import pytest
+from servers import serve
 
 from dak.io.config import NOTEBOOKS_DIR, REPORTS_DIR
 
 pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("lab")]
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 @pytest.fixture(scope="module")
@@ -40,7 +31,6 @@ def lab(tmp_path_factory):
             cell["source"] = [line for line in cell["source"] if not line.startswith("reports_dir")]
             cell["source"].append(f"\nreports_dir = {str(root / 'reports')!r}\n")
     (root / "08-explorer.ipynb").write_text(json.dumps(nb))
-    port = _free_port()
     env = dict(os.environ)
     env.pop("DAK_HEADLESS", None)
     for name, sub in (
@@ -50,45 +40,27 @@ def lab(tmp_path_factory):
         ("JUPYTERLAB_WORKSPACES_DIR", "workspaces"),
     ):
         env[name] = str(root / sub)
-    command = [
-        sys.executable,
-        "-m",
-        "jupyterlab",
-        "--no-browser",
-        f"--port={port}",
-        "--ServerApp.ip=127.0.0.1",
-        "--IdentityProvider.token=",
-        "--ServerApp.password=",
-        f"--ServerApp.root_dir={root}",
-        "--allow-root",
-        "--LabApp.news_url=None",
-        "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate",
-        "--LabApp.expose_app_in_browser=True",  # window.jupyterapp: run the cells by command, not by menu clicks
-    ]
+
+    def command(port: int) -> list[str]:
+        return [
+            sys.executable,
+            "-m",
+            "jupyterlab",
+            "--no-browser",
+            f"--port={port}",
+            "--ServerApp.ip=127.0.0.1",
+            "--IdentityProvider.token=",
+            "--ServerApp.password=",
+            f"--ServerApp.root_dir={root}",
+            "--allow-root",
+            "--LabApp.news_url=None",
+            "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate",
+            "--LabApp.expose_app_in_browser=True",  # window.jupyterapp: run the cells by command, not by menu clicks
+        ]
+
     log_path = root / "lab.log"
-    with open(log_path, "w") as log:
-        server = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, env=env, cwd=root)
-    url = f"http://127.0.0.1:{port}"
-    try:
-        deadline = time.monotonic() + 90
-        while True:
-            try:
-                with urllib.request.urlopen(url + "/api", timeout=2) as response:
-                    if response.status == 200:
-                        break
-            except OSError:
-                pass
-            if server.poll() is not None or time.monotonic() > deadline:
-                pytest.fail(f"JupyterLab did not start on {url}:\n{log_path.read_text()[-4000:]}")
-            time.sleep(0.2)
+    with serve(command, log_path, "/api", env=env, cwd=root, name="JupyterLab") as url:
         yield url, log_path
-    finally:
-        server.terminate()
-        try:
-            server.wait(timeout=15)
-        except subprocess.TimeoutExpired:
-            server.kill()
-            server.wait()
 
 
 def test_notebook_08_in_jupyterlab_shows_exactly_one_figure_for_the_live_explorer(browser, lab):
