@@ -254,7 +254,7 @@ def build(
     list of Path
         The HTML files written, in pipeline order.
     """
-    started = time.time()
+    started = time.time() - 2.0  # file times come from a coarser clock than time.time(); none is 2 s behind
     out_dir = Path(out_dir).resolve()
     dirs = output_dirs(out_dir)
     params = dict(parameters or {})

@@ -30,3 +30,24 @@ def test_a_failing_notebook_stops_a_parallel_build_with_its_name_and_kernels_are
     assert not (tmp_path / "out" / "index.html").exists()
     captured = capfd.readouterr()
     assert captured.err == "" and captured.out == ""  # the kernels' own log lines stay out of the build's output
+
+
+def test_the_manifest_and_the_gallery_see_only_what_this_build_wrote(tmp_path):
+    """A table a previous build left in the folder is neither checksummed nor read for a finding."""
+    import hashlib
+    import os
+    import time
+
+    from dak.report import write_manifest, written_since
+
+    (tmp_path / "tables").mkdir()
+    (tmp_path / "figures").mkdir()
+    stale, fresh = tmp_path / "tables" / "claims.csv", tmp_path / "figures" / "fig.png"
+    stale.write_text("verdict\nreproduced\n")
+    os.utime(stale, (time.time() - 3600, time.time() - 3600))
+    started = time.time() - 2.0
+    fresh.write_bytes(b"png")
+    files = written_since(tmp_path, started)
+    assert files == [fresh]
+    lines = write_manifest(tmp_path, files).read_text().splitlines()
+    assert lines == [f"{hashlib.sha256(b'png').hexdigest()}  figures/fig.png"]  # sha256sum's format
