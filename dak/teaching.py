@@ -240,8 +240,8 @@ def check_residual_reading(answer: Any, angle: int = 7, angles: pd.DataFrame | N
     task = f"reading the residuals of phi{angle}"
     if _unanswered(answer):
         return _wrong(task, "not answered yet", 'answer "M1" or "M2"')
-    runs = {m: len(re.findall(r"\+\++|-+", residual_pattern(angle, k, angles))) for m, k in (("M1", 1), ("M2", 2))}
     patterns = {m: residual_pattern(angle, k, angles) for m, k in (("M1", 1), ("M2", 2))}
+    runs = {m: len(re.findall(r"\++|-+", pattern)) for m, pattern in patterns.items()}  # blocks of one sign
     curved = min(runs, key=runs.get)  # fewer, longer runs of one sign: a shape the model misses
     said = str(answer).strip().upper()
     evidence = f"mean residual signs by pressure: M1 {patterns['M1']}, M2 {patterns['M2']}"
@@ -462,32 +462,29 @@ def check_arc(arc_joints: Any) -> Check:
 
 
 def marker_errors_mm(model: Any, validation: pd.DataFrame | None = None) -> np.ndarray:
-    """Euclidean distance (mm) of each measured marker from the model's joint at its pressure."""
+    """Euclidean distance (mm) of each measured marker from the model's joint at its pressure, row by row."""
     from dak.io.inputs import load_validation
 
     markers = load_validation() if validation is None else validation
-    out = []
-    for p, group in markers.groupby("pressure_bar", sort=True):
-        joints = model.shape(float(p))
-        est = joints[group["joint"].to_numpy()]
-        out.append(np.linalg.norm(est - group[["x_mm", "y_mm"]].to_numpy(), axis=1))
-    return np.concatenate(out)
+    joints = model.shape(markers["pressure_bar"].to_numpy(dtype=float))  # (M, N + 1, 2), one shape per row
+    est = joints[np.arange(len(markers)), markers["joint"].to_numpy()]
+    return np.linalg.norm(est - markers[["x_mm", "y_mm"]].to_numpy(), axis=1)  # in the rows' order
 
 
 def check_marker_error(mean_error_mm: Any) -> Check:
     """Task 3c: the mean Euclidean distance between the constant-curvature joints and the 28 markers."""
-    from dak.io.inputs import load_geometry
+    from dak.io.inputs import load_geometry, load_validation
     from dak.stats.regression import fit
 
     task = "mean marker error of constant curvature"
     if _unanswered(mean_error_mm):
         return _wrong(task, "not answered yet", "replace the ... with the mean distance in mm")
-    errors = marker_errors_mm(_cc_model())
+    markers = load_validation()
+    errors = marker_errors_mm(_cc_model(), markers)
     ref = float(errors.mean())
-    dak_error = float(marker_errors_mm(fit(_angles(None), order=2, geometry=load_geometry())).mean())
+    dak_error = float(marker_errors_mm(fit(_angles(None), order=2, geometry=load_geometry()), markers).mean())
     if _close(mean_error_mm, ref):
         return _right(task, f"{ref:.2f} mm over {len(errors)} markers, against {dak_error:.2f} mm for DAK (M2)")
-    markers = _load_markers()
     tips = markers["joint"] == markers["joint"].max()
     hint = _first_mistake(
         mean_error_mm,
@@ -508,12 +505,6 @@ def check_marker_error(mean_error_mm: Any) -> Check:
         "not the mean distance",
         hint or "for each marker, the distance to the arc's joint of the same number, then the mean",
     )
-
-
-def _load_markers() -> pd.DataFrame:
-    from dak.io.inputs import load_validation
-
-    return load_validation().sort_values(["pressure_bar", "joint"], kind="stable").reset_index(drop=True)
 
 
 WHY_CHOICES = {
