@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from dak.core.exceptions import DataError, OpeningError, UsageError
+from dak.core.exceptions import DataError, OpeningError, ReportError, UsageError
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -24,6 +24,7 @@ if TYPE_CHECKING:
 
 EXIT_BAD_INPUT = 2
 EXIT_FAILURE = 1
+MAX_ORDER = 6
 
 FIT_EXAMPLE = """example:
   dak fit data/examples/angles_long.csv --geometry data/examples/geometry.json --order auto -o model.json
@@ -107,7 +108,14 @@ def _parser() -> argparse.ArgumentParser:
 
     shape = command("shape", "print joint positions and angles as CSV", SHAPE_EXAMPLE)
     shape.add_argument("model", type=Path, metavar="MODEL.json")
-    shape.add_argument("--pressure", type=float, nargs="+", required=True, metavar="P", help="pressures in bar")
+    given = shape.add_mutually_exclusive_group(required=True)
+    given.add_argument("--pressure", "--pressure-bar", nargs="+", metavar="P", help="pressures in bar")
+    given.add_argument(
+        "--pressure-kpa", nargs="+", metavar="P", help="pressures in kPa (the output column is pressure_kpa)"
+    )
+    given.add_argument(
+        "--pressure-psi", nargs="+", metavar="P", help="pressures in psi (the output column is pressure_psi)"
+    )
     shape.add_argument("--extrapolate", action="store_true", help="allow pressures outside the calibrated range")
 
     measure = command(
@@ -188,7 +196,7 @@ def fit_files(angles_path: Path, geometry_path: Path, order: str = "2") -> Fitte
     angles_path, geometry_path
         The angles CSV (long or wide form) and the geometry JSON.
     order
-        A whole number 0-6 (the order of every angle) or ``"auto"`` (nested F-tests, orders 1-3).
+        A whole number 1-6 (the order of every angle) or ``"auto"`` (nested F-tests, orders 1-3).
 
     Returns
     -------
@@ -203,14 +211,14 @@ def fit_files(angles_path: Path, geometry_path: Path, order: str = "2") -> Fitte
     DataError
         For a malformed file (naming the file, row and column).
     UsageError
-        For an order that is neither a whole number 0-6 nor ``"auto"``.
+        For an order that is neither a whole number 1-6 nor ``"auto"``.
     """
-    from dak.io.inputs import file_sha256, load_angles, load_geometry
+    from dak.io.inputs import angles_for_geometry, file_sha256, load_geometry
     from dak.stats.regression import fit
 
     angles_path, geometry_path = Path(angles_path), Path(geometry_path)
     geometry = load_geometry(geometry_path)
-    angles = load_angles(angles_path, n_chambers=geometry.n_chambers)
+    angles = angles_for_geometry(angles_path, geometry, geometry_path)
     if order == "auto":
         from dak.stats.selection import fit_orders, selected_model
 
@@ -221,8 +229,9 @@ def fit_files(angles_path: Path, geometry_path: Path, order: str = "2") -> Fitte
             k = int(order)
         except ValueError:
             raise UsageError(f"--order must be a whole number or 'auto', not {order!r}") from None
-        if not 0 <= k <= 6:
-            raise UsageError(f"--order must be between 0 and 6, not {k}")
+        if not 1 <= k <= MAX_ORDER:
+            why = " (order 0 is a constant angle, not a model of bending)" if k == 0 else ""
+            raise UsageError(f"--order must be between 1 and {MAX_ORDER}, not {k}{why}")
         model = fit(angles, order=k, geometry=geometry)
         how = str(k)
     source = {
@@ -243,8 +252,10 @@ def error_line(command: str, exc: BaseException) -> str:
 
 
 def _fit(args: argparse.Namespace) -> int:
+    from dak.core._files import writable_folder
     from dak.core.modelfile import save_model
 
+    writable_folder(args.output)  # before any work: a missing folder is a bad argument, said at once
     fitted = fit_files(args.angles, args.geometry, args.order)
     model = fitted.model
     save_model(model, args.output, fitted.source)
@@ -257,40 +268,77 @@ def _shape(args: argparse.Namespace) -> int:
 
     import numpy as np
 
-    from dak.core.modelfile import load_model
+    from dak.core._files import read_json
+    from dak.core.modelfile import model_from_dict
+    from dak.io.inputs import UNIT_NAMES, pressures_to_bar
     from dak.io.outputs import shape_table
 
-    model = load_model(args.model)
-    pressures = np.asarray(args.pressure, dtype=float)
-    if np.isnan(pressures).any():
-        raise UsageError("--pressure: NaN is not a pressure")
+    unit, option, texts = next(
+        (u, f"--pressure-{u}" if u != "bar" else "--pressure", v)
+        for u, v in (("bar", args.pressure), ("kpa", args.pressure_kpa), ("psi", args.pressure_psi))
+        if v is not None
+    )
+    doc = read_json(args.model, "model")
+    model = model_from_dict(doc, args.model)
+    data_unit = (doc.get("source") or {}).get("angles_pressure_unit", "bar")
+    given = np.asarray([_number(option, text) for text in texts], dtype=float)
+    pressures = pressures_to_bar(texts, unit)
     low, high = model.pressure_range_bar
-    outside = pressures[(pressures < low) | (pressures > high)]
+    outside = np.flatnonzero((pressures < low) | (pressures > high))
     if outside.size and not args.extrapolate:
+        k = int(outside[0])
+        per_bar = float(pressures_to_bar(["1"], unit)[0])  # bar in one of the given unit
+        lo, hi = low / per_bar, high / per_bar
+        hint = ""
+        if data_unit != unit:
+            hint = (
+                f"; {option} takes {UNIT_NAMES[unit]}, and this model's data came in {UNIT_NAMES[data_unit]}: "
+                f"use --pressure-{data_unit} if {texts[k]} is in {UNIT_NAMES[data_unit]}"
+                if data_unit != "bar"
+                else f"; {option} takes {UNIT_NAMES[unit]}, and this model's data came in bar: use --pressure"
+            )
         raise UsageError(
-            f"--pressure {outside[0]:g} bar is outside the calibrated range {low:g}-{high:g} bar "
-            f"(use --extrapolate to evaluate it anyway)"
+            f"{option} {texts[k]} {UNIT_NAMES[unit]} is outside the calibrated range {lo:g}-{hi:g} {UNIT_NAMES[unit]}"
+            f"{hint} (use --extrapolate to evaluate it anyway)"
         )
     if outside.size:
         print(
-            f"dak shape: warning: {outside[0]:g} bar is outside the calibrated range {low:g}-{high:g} bar; "
-            "extrapolating",
+            f"dak shape: warning: {texts[int(outside[0])]} {UNIT_NAMES[unit]} is outside the calibrated range; extrapolating",
             file=sys.stderr,
         )
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # reported above
         table = shape_table(model, pressures, extrapolate=True)
+    if unit != "bar":  # the pressures as given, in the column named for their unit
+        table = table.drop(columns="pressure_bar")
+        table.insert(0, f"pressure_{unit}", np.repeat(given, model.n_chambers + 1))
     table.to_csv(sys.stdout, index=False, lineterminator="\n")
     return 0
 
 
+def _number(option: str, text: str) -> float:
+    """One command-line pressure: a finite number, or a :class:`UsageError` naming the option."""
+    import math
+
+    try:
+        value = float(text)
+    except ValueError:
+        raise UsageError(f"{option}: {text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise UsageError(f"{option}: {text} is not a pressure")
+    return value
+
+
 def _measure(args: argparse.Namespace) -> int:
 
-    from dak.core._files import read_json
+    from dak.core._files import read_json, writable_folder
     from dak.io.inputs import load_geometry, load_images_table
     from dak.io.outputs import write_csv
     from dak.vision.measure import frame_from_dict, measure_images, overlay
 
+    for path in (args.output, args.angles_out, args.detections):
+        if path is not None:
+            writable_folder(path)
     geometry = load_geometry(args.geometry)
     frame = frame_from_dict(read_json(args.frame, "frame"), args.frame)
     table = load_images_table(args.images)
@@ -314,9 +362,11 @@ def _measure(args: argparse.Namespace) -> int:
 
 
 def _export(args: argparse.Namespace) -> int:
+    from dak.core._files import writable_folder
     from dak.core.modelfile import load_model
     from dak.export import export_c
 
+    writable_folder(args.output)
     model = load_model(args.model)
     command = f"dak export {args.model.name} --lang {args.lang} -o {args.output.name}"
     if args.gripper_base_gap_mm is not None:
@@ -331,10 +381,11 @@ def _export(args: argparse.Namespace) -> int:
 def _report(args: argparse.Namespace) -> int:
     import shutil
 
-    from dak.io.config import REPORTS_DIR
+    from dak.io.config import REPORTS_DIR, require_checkout
     from dak.io.inputs import load_inputs
     from dak.report import build
 
+    require_checkout("dak report")
     if args.jobs < 1:
         raise UsageError(f"--jobs must be at least 1, not {args.jobs}")
     # check every input before starting any kernel, so bad input fails fast and cleanly
@@ -351,6 +402,8 @@ def _report(args: argparse.Namespace) -> int:
     created = not out.exists()
     try:
         build(out, params, log=lambda line: print(line, file=sys.stderr), jobs=args.jobs)
+    except ReportError:
+        raise  # every report was written, the failed one as far as it ran: they are kept for reading
     except BaseException:
         if created and out.exists():
             shutil.rmtree(out)  # nothing half-written is left behind
@@ -367,6 +420,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (DataError, UsageError, OpeningError) as exc:
         print(error_line(args.command, exc), file=sys.stderr)
         return EXIT_BAD_INPUT
+    except ReportError as exc:
+        print(error_line(args.command, exc), file=sys.stderr)
+        return EXIT_FAILURE
     except BrokenPipeError:  # e.g. `dak shape ... | head`: the reader left, which is not an error of ours
         import os
 

@@ -40,6 +40,7 @@ class Card:
     supplement_href: str
     thumbnail_href: str | None
     finding: str | None
+    error: str | None = None  # the notebook failed: the first line of its error
 
 
 def key_figure(nb: Any) -> bytes | None:
@@ -194,9 +195,12 @@ def _finding_images(tables: Tables) -> str | None:
     accuracy = tables("image_accuracy")
     if accuracy is None:
         return None
+    photographs = accuracy["pressure_bar"].nunique()
+    scales = accuracy["scale"].nunique() if "scale" in accuracy else 1
+    methods = f", each with {scales} ways of fixing the scale" if scales > 1 else ""
     return (
-        f"Markers measured in the example photographs within {accuracy['max_error_mm'].max():.3f} mm "
-        f"of the truth ({len(accuracy)} photographs and scales)."
+        f"Markers measured in {photographs} synthetic photographs{methods}, within "
+        f"{accuracy['max_error_mm'].max():.3f} mm of the truth."
     )
 
 
@@ -250,6 +254,7 @@ STYLE = """
 body{font-family:sans-serif;max-width:72em;margin:2em auto;padding:0 1em;line-height:1.45;color:#222}
 .cards{display:grid;grid-template-columns:repeat(auto-fill,minmax(20em,1fr));gap:1.2em}
 .card{border:1px solid #ddd;border-radius:6px;padding:.8em;background:#fff}
+.failed-card{border-color:#b3261e}.failed{color:#b3261e}
 .card img{width:100%;height:13em;object-fit:contain;background:#fafafa;border-radius:4px}
 .card .nofig{height:13em;display:flex;align-items:center;justify-content:center;background:#f7f7f7;color:#999;font-size:.85em}
 .card h2{font-size:1.05em;margin:.5em 0 .3em}
@@ -260,22 +265,36 @@ table.claims td,table.claims th{border:1px solid #ccc;padding:.25em .5em;text-al
 """
 
 
-def write_index(cards: Iterable[Card], destination: Path, claims: pd.DataFrame | None = None) -> None:
-    """Write the gallery ``index.html``: one card per report, then the claims ledger when there is one."""
+def write_index(
+    cards: Iterable[Card], destination: Path, claims: pd.DataFrame | None = None, actuator: str | None = None
+) -> None:
+    """Write the gallery ``index.html``: one card per report, then the claims ledger when there is one.
+
+    ``actuator`` is the name of the actuator a report on other data describes; ``None`` titles the
+    page as the paper's reproduction.
+    """
     blocks = []
     for card in cards:
         title = html.escape(card.title)
         figure = (
             f'<a href="{html.escape(card.href)}"><img src="{html.escape(card.thumbnail_href)}" alt="{title}"></a>'
-            if card.thumbnail_href
+            if card.thumbnail_href and card.href
             else '<div class="nofig">(text and tables only)</div>'
         )
         text = f'<p class="finding">{html.escape(card.finding)}</p>' if card.finding else ""
+        if card.error:
+            text = f'<p class="failed"><b>This notebook failed:</b> {html.escape(card.error)}</p>'
+        heading = f'<a href="{html.escape(card.href)}">{title}</a>' if card.href else title
+        links = (
+            f'<p class="links"><a href="{html.escape(card.href)}">full report</a>'
+            f'<a href="{html.escape(card.supplement_href)}">without code</a></p>'
+            if card.href
+            else ""
+        )
+        css = "card failed-card" if card.error else "card"
         blocks.append(
-            f'<div class="card" id="{html.escape(card.stem)}">\n  {figure}\n'
-            f'  <h2><a href="{html.escape(card.href)}">{title}</a></h2>\n  {text}\n'
-            f'  <p class="links"><a href="{html.escape(card.href)}">full report</a>'
-            f'<a href="{html.escape(card.supplement_href)}">without code</a></p>\n</div>'
+            f'<div class="{css}" id="{html.escape(card.stem)}">\n  {figure}\n'
+            f"  <h2>{heading}</h2>\n  {text}\n  {links}\n</div>"
         )
     ledger = ""
     if claims is not None:
@@ -284,13 +303,26 @@ def write_index(cards: Iterable[Card], destination: Path, claims: pd.DataFrame |
             'reproduces and the verdict (<a href="tables/claims.csv">claims.csv</a>, with tolerances and notes).</p>\n'
             + claims_table(claims)
         )
+    if actuator is None:
+        head = "dak: reproduction report"
+        heading = "dak: reproduction of the DAK model (Actuators 2022, 11(2), 58)"
+        about = "Each report below is a notebook of <code>notebooks/</code>, executed top to bottom in a fresh kernel."
+    else:
+        name = html.escape(actuator or "your actuator")
+        head = f"dak report: {name}"
+        heading = f"{name}: its DAK model"
+        about = (
+            f"The DAK method (data-driven approximation kinematics, Actuators 2022, 11(2), 58) applied to {name}: each "
+            "report below is a notebook of <code>notebooks/</code> executed on this actuator's files, top to bottom in a "
+            "fresh kernel."
+        )
     page = f"""<!DOCTYPE html>
 <html lang="en">
-<head><meta charset="utf-8"><title>dak: reproduction report</title><link rel="icon" href="data:,">
+<head><meta charset="utf-8"><title>{head}</title><link rel="icon" href="data:,">
 <style>{STYLE}</style></head>
 <body>
-<h1>dak: reproduction of the DAK model (Actuators 2022, 11(2), 58)</h1>
-<p>Each report below is a notebook of <code>notebooks/</code>, executed top to bottom in a fresh kernel. Its line is
+<h1>{heading}</h1>
+<p>{about} Its line is
 drawn from the report's tables (<a href="tables/">tables/</a>) when this page is written. "Without code" is the same
 report with its code cells hidden, for reading as a supplement. To explore the model live, or fit your own finger in the
 browser, run <code>make app</code>; a lab class's exercises are in <code>notebooks/teaching/</code>.</p>

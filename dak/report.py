@@ -33,9 +33,11 @@ import tempfile
 import time
 from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from dak.core.exceptions import ReportError
 from dak.io.config import HEADLESS_ENV, NOTEBOOKS_DIR, REPORTS_DIR
 from dak.io.outputs import output_dirs, write_text
 
@@ -96,10 +98,12 @@ def execute_notebook(path: Path, parameters: dict[str, Any] | None = None, timeo
     previous = os.environ.get(HEADLESS_ENV)
     os.environ[HEADLESS_ENV] = "1"  # inherited by the kernel papermill starts
     kernel_log = tempfile.TemporaryFile(mode="w+", encoding="utf-8")
+    scratch = tempfile.TemporaryDirectory(prefix="dak-report-")
+    partial = Path(scratch.name) / path.name  # papermill writes the notebook here when a cell fails
     try:
         executed = papermill.execute_notebook(
             nb,
-            None,
+            str(partial),
             parameters=given,
             kernel_name=KERNEL_NAME,
             cwd=str(path.parent),
@@ -112,19 +116,36 @@ def execute_notebook(path: Path, parameters: dict[str, Any] | None = None, timeo
     except Exception as exc:
         kernel_log.seek(0)
         tail = kernel_log.read().strip()[-2000:]
-        if tail:
+        if tail and not partial.exists():  # a kernel that died; a failing cell shows its own traceback
             exc.add_note(f"kernel log:\n{tail}")
+        if partial.exists():  # the cells run so far, the failing one with its traceback, marked by papermill
+            exc.notebook = _stable_ids(nbformat.read(partial, as_version=4))
         raise
     finally:
         kernel_log.close()
+        scratch.cleanup()
         if previous is None:
             os.environ.pop(HEADLESS_ENV, None)
         else:
             os.environ[HEADLESS_ENV] = previous
-    for cell in executed.cells:  # papermill gives its injected cell a random id; the HTML must not change
-        if "injected-parameters" in cell.get("metadata", {}).get("tags", []):
-            cell.id = "injected-parameters"
-    return executed
+    return _stable_ids(executed)
+
+
+def _stable_ids(nb: Any) -> Any:
+    """Fixed ids for the cells papermill adds (it draws random ones) and no scratch path in the metadata.
+
+    So that the HTML of a notebook is the same bytes from build to build.
+    """
+    seen: dict[str, int] = {}
+    for cell in nb.cells:
+        for tag in ("injected-parameters", "papermill-error-cell-tag"):
+            if tag in cell.get("metadata", {}).get("tags", []):
+                seen[tag] = seen.get(tag, 0) + 1
+                cell.id = tag if seen[tag] == 1 else f"{tag}-{seen[tag]}"
+    record = nb.metadata.get("papermill", {})
+    for key in ("input_path", "output_path"):
+        record.pop(key, None)
+    return nb
 
 
 def _declared_parameters(nb: Any) -> set[str]:
@@ -207,26 +228,67 @@ def write_manifest(out_dir: Path, files: Iterable[Path]) -> Path:
     return write_text(out_dir / MANIFEST, "".join(lines))
 
 
-def _run_one(path: Path, params: dict[str, Any], html_dir: Path) -> tuple[str, bool, float]:
+@dataclass(frozen=True)
+class Outcome:
+    """One notebook of a build: its title, whether it has a key figure, the seconds it took, and its error if it failed."""
+
+    path: Path
+    title: str
+    has_thumbnail: bool
+    seconds: float
+    error: str | None = None
+
+    def line(self) -> str:
+        """The build's line for this notebook: its name and time, and FAILED with the error when it failed."""
+        status = f"  FAILED: {self.error.splitlines()[0]}" if self.error else ""
+        return f"{self.path.name:28s} {self.seconds:6.1f} s{status}"
+
+
+def _run_one(path: Path, params: dict[str, Any], html_dir: Path, keep: set[str] | None = None) -> Outcome:
     """Execute one notebook and write its two HTML renderings and its thumbnail.
 
-    Returns its title, whether it has a key figure, and the seconds it took.
+    A notebook whose cell fails is rendered as far as it ran, with the failing cell and its
+    traceback marked at the top (papermill's marker), so the report shows where it stopped.
+    ``keep`` is passed to :func:`select_cells`.
     """
     from dak.gallery import key_figure, write_thumbnail
 
     start = time.perf_counter()
+    error = None
     try:
         nb = execute_notebook(path, params)
     except Exception as exc:
         ename, evalue = getattr(exc, "ename", type(exc).__name__), getattr(exc, "evalue", str(exc))
         notes = "".join(f"\n{note}" for note in getattr(exc, "__notes__", []))
-        raise RuntimeError(f"{path.name} failed: {ename}: {evalue}{notes}") from None
+        error = f"{ename}: {evalue}{notes}".strip()
+        nb = getattr(exc, "notebook", None)
+        if nb is None:  # the kernel never ran a cell: there is nothing to render
+            return Outcome(path, path.stem, False, time.perf_counter() - start, error)
+    nb = select_cells(nb, keep)
     render_html(nb, html_dir / (path.stem + ".html"))
     render_html(nb, html_dir / SUPPLEMENT_DIR / (path.stem + ".html"), no_input=True, mathjax_prefix="../")
     png = key_figure(nb)
     if png is not None:
         write_thumbnail(png, html_dir / THUMBS_DIR / (path.stem + ".png"))
-    return _title(nb, path.stem), png is not None, time.perf_counter() - start
+    return Outcome(path, _title(nb, path.stem), png is not None, time.perf_counter() - start, error)
+
+
+#: a markdown cell tagged so reads the paper's finger (its numbers, its seven chambers): it is dropped from a report on other data
+PAPER_TAG = "paper-reading"
+
+
+def select_cells(nb: Any, keep: set[str] | None = None) -> Any:
+    """Drop the markdown cells tagged :data:`PAPER_TAG` unless ``"paper"`` is in ``keep``.
+
+    The readings that quote the paper's finger stay in a report on the paper's data and leave a
+    report on anyone else's, where the cells that print that data's own numbers remain.
+    """
+    if keep is not None and "paper" in keep:
+        return nb
+    nb.cells = [
+        c for c in nb.cells if not (c.cell_type == "markdown" and PAPER_TAG in c.get("metadata", {}).get("tags", []))
+    ]
+    return nb
 
 
 def build(
@@ -238,6 +300,10 @@ def build(
 ) -> list[Path]:
     """Execute every notebook and write ``out_dir/{tables,figures,html}``, ``index.html`` and ``SHA256SUMS``.
 
+    A notebook that fails does not stop the others: every report is written, the failing one as far
+    as it ran with its failing cell marked, the gallery names it, and then :class:`ReportError` is
+    raised naming every failed notebook.
+
     Parameters
     ----------
     out_dir
@@ -245,7 +311,7 @@ def build(
     parameters
         Further notebook parameters (``angles_path``, ``geometry_path``, ``validation_path``).
     log
-        Called with one line per notebook: its name and the seconds it took.
+        Called with one line per notebook: its name and the seconds it took (and FAILED with the error).
     jobs
         Notebooks executed at once, each in its own process and kernel.
 
@@ -253,56 +319,77 @@ def build(
     -------
     list of Path
         The HTML files written, in pipeline order.
+
+    Raises
+    ------
+    ReportError
+        After everything is written, when a notebook failed.
     """
+    from dak.io.inputs import load_inputs
+
     started = time.time() - 2.0  # file times come from a coarser clock than time.time(); none is 2 s behind
     out_dir = Path(out_dir).resolve()
     dirs = output_dirs(out_dir)
     params = dict(parameters or {})
     if out_dir != REPORTS_DIR.resolve():  # the default needs no injection, so no local path enters the HTML
         params["reports_dir"] = str(out_dir)
+    inputs = load_inputs(params.get("angles_path"), params.get("geometry_path"), params.get("validation_path"))
+    keep = {"paper"} if inputs.is_paper_data else set()
     install_mathjax(dirs["html"])
     paths = notebook_paths() if notebooks is None else list(notebooks)
-    titles: dict[Path, tuple[str, bool]] = {}
+    outcomes: dict[Path, Outcome] = {}
     if jobs > 1:
         with ProcessPoolExecutor(max_workers=jobs) as pool:
-            futures = {path: pool.submit(_run_one, path, params, dirs["html"]) for path in paths}
+            futures = {path: pool.submit(_run_one, path, params, dirs["html"], keep) for path in paths}
             try:
-                for path, future in futures.items():  # pipeline order; the first failure stops the build
-                    title, has_thumbnail, seconds = future.result()
-                    titles[path] = (title, has_thumbnail)
-                    log(f"{path.name:28s} {seconds:6.1f} s")
+                for path, future in futures.items():  # pipeline order
+                    outcomes[path] = future.result()
+                    log(outcomes[path].line())
             except BaseException:
-                pool.shutdown(cancel_futures=True)  # notebooks not yet started are not started
+                pool.shutdown(cancel_futures=True)  # interrupted: notebooks not yet started are not started
                 raise
     else:
         for path in paths:
-            title, has_thumbnail, seconds = _run_one(path, params, dirs["html"])
-            titles[path] = (title, has_thumbnail)
-            log(f"{path.name:28s} {seconds:6.1f} s")
+            outcomes[path] = _run_one(path, params, dirs["html"], keep)
+            log(outcomes[path].line())
     written = written_since(out_dir, started)  # not the tables a previous build left in the same folder
-    write_gallery(out_dir, [(p.stem, *titles[p]) for p in paths], written)
+    title = None if inputs.is_paper_data else (inputs.geometry.name or Path(params.get("geometry_path", "")).stem)
+    write_gallery(out_dir, [outcomes[p] for p in paths], written, title)
     write_manifest(out_dir, written)
+    failed = [o for o in outcomes.values() if o.error]
+    if failed:
+        raise ReportError(out_dir, [(o.path.name, o.error) for o in failed], len(paths))
     return [dirs["html"] / (p.stem + ".html") for p in paths]
 
 
-def write_gallery(out_dir: Path, reports: Iterable[tuple[str, str, bool]], files: Iterable[Path]) -> Path:
-    """Write ``out_dir/index.html`` from ``(stem, title, has_thumbnail)`` per report, reading only the tables in ``files``."""
+def write_gallery(
+    out_dir: Path, reports: Iterable[Outcome], files: Iterable[Path], actuator: str | None = None
+) -> Path:
+    """Write ``out_dir/index.html`` from each notebook's :class:`Outcome`, reading only the tables in ``files``.
+
+    ``actuator`` names the actuator of a report on other data than the paper's (its geometry's
+    ``name``); ``None`` is the paper's reproduction.
+    """
     from dak.gallery import Card, finding, table_reader, write_index
 
     tables = table_reader(p for p in files if p.parent.name == "tables")
-    cards = [
-        Card(
-            stem=stem,
-            title=title,
-            href=f"html/{stem}.html",
-            supplement_href=f"html/{SUPPLEMENT_DIR}/{stem}.html",
-            thumbnail_href=f"html/{THUMBS_DIR}/{stem}.png" if has_thumbnail else None,
-            finding=finding(stem, tables),
+    cards = []
+    for outcome in reports:
+        stem = outcome.path.stem
+        rendered = outcome.error is None or (Path(out_dir) / "html" / f"{stem}.html").exists()
+        cards.append(
+            Card(
+                stem=stem,
+                title=outcome.title,
+                href=f"html/{stem}.html" if rendered else "",
+                supplement_href=f"html/{SUPPLEMENT_DIR}/{stem}.html" if rendered else "",
+                thumbnail_href=f"html/{THUMBS_DIR}/{stem}.png" if outcome.has_thumbnail else None,
+                finding=finding(stem, tables) if outcome.error is None else None,
+                error=outcome.error.splitlines()[0] if outcome.error else None,
+            )
         )
-        for stem, title, has_thumbnail in reports
-    ]
     destination = Path(out_dir) / "index.html"
-    write_index(cards, destination, tables("claims"))
+    write_index(cards, destination, tables("claims"), actuator)
     return destination
 
 

@@ -86,12 +86,35 @@ def _unanswered(answer: Any) -> bool:
     return answer is Ellipsis or answer is None
 
 
+def _as_numbers(value: Any) -> np.ndarray:
+    """An answer as a float array: any real number type (int, Fraction, Decimal, numpy scalars) or array of them.
+
+    Raises TypeError or ValueError when it is not numbers.
+    """
+    if isinstance(value, (list, tuple)) and value and all(np.size(v) == 1 for v in value):
+        # [D, C], each a number or a one-element array
+        return np.array([np.asarray(v, dtype=float).reshape(-1)[0] for v in value], dtype=float)
+    return np.asarray(value, dtype=float)
+
+
 def _close(answer: Any, reference: Any, rtol: float = RTOL, atol: float = 1e-9) -> bool:
+    """Whether the answer is the reference; a one-element array (``np.linalg.lstsq``'s residuals) counts as its number."""
     try:
-        a, r = np.asarray(answer, dtype=float), np.asarray(reference, dtype=float)
+        a, r = _as_numbers(answer), np.asarray(reference, dtype=float)
     except (TypeError, ValueError):
         return False
+    if a.shape != r.shape and a.size == r.size and np.squeeze(a).shape == np.squeeze(r).shape:
+        a, r = np.squeeze(a), np.squeeze(r)
     return a.shape == r.shape and bool(np.allclose(a, r, rtol=rtol, atol=atol))
+
+
+def _shown(answer: Any) -> str:
+    """An answer as a check's message prints it: a number with four significant digits, else its repr."""
+    try:
+        values = _as_numbers(answer)
+    except (TypeError, ValueError):
+        return repr(answer)
+    return f"{float(values.reshape(-1)[0]):.4g}" if values.size == 1 else np.array2string(values, precision=4)
 
 
 def _first_mistake(answer: Any, mistakes: Sequence[tuple[str, Callable[[], Any]]]) -> str | None:
@@ -196,7 +219,7 @@ def check_s(S: Any, angle: int = 7, order: int = 2, angles: pd.DataFrame | None 
     )
     return _wrong(
         task,
-        f"S is not {float(np.asarray(S, dtype=float)):.4g}",
+        f"S is not {_shown(S)}",
         hint or "S = sqrt(SSR / (n - p)), SSR the sum of squared residuals",
     )
 
@@ -612,6 +635,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     handout = sub.add_parser("handout", help="write the exercise notebooks, without solutions, into DIR")
     handout.add_argument("destination", type=Path, metavar="DIR")
     args = parser.parse_args(argv)
+    from dak.core.exceptions import UsageError
+    from dak.io.config import require_checkout
+
+    try:
+        require_checkout("python -m dak.teaching handout")
+    except UsageError as exc:
+        print(f"python -m dak.teaching: error: {exc}", file=sys.stderr)
+        return 2
     for path in write_handout(args.destination):
         print(path)
     return 0

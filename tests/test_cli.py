@@ -206,7 +206,11 @@ def test_chamber_count_must_match_the_geometry(tmp_path):
     geometry = tmp_path / "g.json"
     geometry.write_text('{"base_mm": [0, 0], "lengths_mm": [10, 10, 10]}')
     result = run("fit", PAPER_ANGLES, "--geometry", geometry, "-o", tmp_path / "m.json")
-    assert result.returncode == 2 and "7 chambers but 3 are expected" in result.stderr
+    # the geometry is the file with the link too few: it is named, with both counts
+    assert (
+        result.returncode == 2
+        and f"{geometry}: 'lengths_mm' has 3 links but table2_angles.csv has 7 chambers" in result.stderr
+    )
     assert not (tmp_path / "m.json").exists()
 
 

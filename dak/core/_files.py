@@ -16,9 +16,11 @@ from dak.core.exceptions import DataError
 def read_json(path: Path, what: str) -> Any:
     """Parse a JSON file, turning a missing, empty or malformed file into one :class:`DataError`."""
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")  # a byte-order mark, as Windows editors write, is not content
     except OSError as exc:
         raise DataError(f"cannot read {what} file ({exc.strerror or exc})", path) from None
+    except UnicodeDecodeError as exc:
+        raise DataError(f"not a UTF-8 text file ({exc.reason} at byte {exc.start})", path) from None
     if not text.strip():
         raise DataError(f"the {what} file is empty", path)
     try:
@@ -27,12 +29,35 @@ def read_json(path: Path, what: str) -> Any:
         raise DataError(f"invalid JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}", path) from None
 
 
+def umask_mode(mode: int = 0o666) -> int:
+    """The permission bits a plain ``open()`` (``mode`` 0o666) gives a new file under this process's umask."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return mode & ~mask
+
+
+def writable_folder(path: str | Path) -> Path:
+    """The folder ``path`` will be written into; :class:`DataError` naming it when it does not exist.
+
+    Called by every writer before any work, so that ``-o /nonexistent/dir/m.json`` says what is wrong
+    instead of naming an internal temporary file.
+    """
+    path = Path(path)
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        what = "is not a folder" if folder.exists() else "does not exist"
+        raise DataError(f"cannot write {path.name}: the folder {folder} {what}", path)
+    return folder
+
+
 @contextmanager
 def atomic_write(path: str | Path, mode: str = "w") -> Iterator[IO[Any]]:
     """Open a temporary file beside ``path``; rename it to ``path`` only when the block succeeds.
 
     A failure inside the block (or a crash) leaves no partial ``path`` and no temporary file.
-    Text mode writes UTF-8 with Unix line endings.
+    Text mode writes UTF-8 with Unix line endings. The file gets the mode a plain ``open()``
+    would give it under the umask (0644 under umask 022), not the 0600 of a temporary file, so
+    a report copied to a lab drive can be read by others.
 
     Examples
     --------
@@ -40,9 +65,10 @@ def atomic_write(path: str | Path, mode: str = "w") -> Iterator[IO[Any]]:
     ...     stream.write(text)
     """
     path = Path(path)
-    folder = path.parent if str(path.parent) else Path(".")
+    folder = writable_folder(path)
     handle, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=".tmp")
     try:
+        os.fchmod(handle, umask_mode())
         text = "b" not in mode
         kwargs = {"encoding": "utf-8", "newline": ""} if text else {}
         with os.fdopen(handle, mode, **kwargs) as stream:
@@ -61,6 +87,7 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     write to the stream of :func:`atomic_write`. The temporary name keeps the suffix.
     """
     path = Path(path)
+    writable_folder(path)
     tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
     try:
         yield tmp

@@ -50,5 +50,31 @@ class OpeningError(ValueError):
     """A target opening that the gripper cannot reach in its calibrated pressure range."""
 
 
+class ReportError(RuntimeError):
+    """Notebooks of a report failed; every report, the failed ones as far as they ran, was written first.
+
+    Attributes
+    ----------
+    out_dir
+        The report folder.
+    failures
+        ``(notebook file name, error)`` of each failed notebook, in pipeline order.
+    n_notebooks
+        How many notebooks the build ran.
+    """
+
+    def __init__(self, out_dir: str | Path, failures: list[tuple[str, str]], n_notebooks: int) -> None:
+        self.out_dir = Path(out_dir)
+        self.failures = failures
+        self.n_notebooks = n_notebooks
+        name, error = failures[0]
+        more = f" (and {len(failures) - 1} more)" if len(failures) > 1 else ""
+        page = self.out_dir / "html" / name.replace(".ipynb", ".html")
+        super().__init__(
+            f"{name} failed{more}: {error.splitlines()[0]}; {page} shows the cell that failed, and the other "
+            f"{n_notebooks - len(failures)} reports are in {self.out_dir}"
+        )
+
+
 class ExtrapolationWarning(UserWarning):
     """A pressure lies outside the range the model was fitted on."""

@@ -29,7 +29,7 @@ class Geometry:
     name
         Free text.
     extra
-        Any further keys of the geometry file (kept, never interpreted).
+        The descriptive keys of the geometry file, ``notes`` and ``frame_length_mm`` (kept, never interpreted).
     """
 
     base_mm: tuple[float, float]
@@ -58,13 +58,18 @@ class Geometry:
         return out
 
 
+#: the keys a geometry file may have: the two the model needs, and three that describe it (kept, never used)
+GEOMETRY_KEYS = ("base_mm", "lengths_mm", "name", "notes", "frame_length_mm")
+
+
 def geometry_from_dict(raw: Any, source: str | Path | None = None) -> Geometry:
     """Validate a geometry mapping (``base_mm``, ``lengths_mm``) and build a :class:`Geometry`.
 
     Raises
     ------
     DataError
-        If a key is missing, a value is not a finite number, or a length is not positive.
+        If a key is missing or unknown (see :data:`GEOMETRY_KEYS`), a value is not a finite number,
+        or a length is not positive.
     """
     if not isinstance(raw, dict):
         raise DataError("geometry must be a JSON object with 'base_mm' and 'lengths_mm'", source)
@@ -82,6 +87,17 @@ def geometry_from_dict(raw: Any, source: str | Path | None = None) -> Geometry:
             raise DataError(f"'lengths_mm' entry {i} ({value!r}) is not a finite number", source)
         if value <= 0:
             raise DataError(f"'lengths_mm' entry {i} ({value!r}) is not positive", source)
+    unknown = [k for k in raw if k not in GEOMETRY_KEYS]
+    if unknown:
+        raise DataError(
+            f"unknown key '{unknown[0]}' (a geometry has {', '.join(GEOMETRY_KEYS)}; lengths are in mm, as the names say)",
+            source,
+        )
+    for key in ("name", "notes"):
+        if key in raw and not isinstance(raw[key], str):
+            raise DataError(f"'{key}' must be text, not {raw[key]!r}", source)
+    if "frame_length_mm" in raw and not (_is_number(raw["frame_length_mm"]) and raw["frame_length_mm"] > 0):
+        raise DataError(f"'frame_length_mm' ({raw['frame_length_mm']!r}) is not a positive number", source)
     extra = {k: v for k, v in raw.items() if k not in ("base_mm", "lengths_mm", "name")}
     return Geometry(
         base_mm=(float(base[0]), float(base[1])),

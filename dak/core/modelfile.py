@@ -24,6 +24,8 @@ from dak.core.model import DAKModel
 
 SCHEMA = "dak-model"
 SCHEMA_VERSION = 1
+#: the units of every number in a model file; a file that says otherwise is refused, never reinterpreted
+UNITS = {"pressure": "bar", "angle": "deg", "length": "mm"}
 
 
 def file_sha256(path: str | Path) -> str:
@@ -51,7 +53,7 @@ def model_to_dict(model: DAKModel, source: dict[str, Any] | None = None) -> dict
         "schema_version": SCHEMA_VERSION,
         "created_by": f"dak {__version__}",
         "description": "DAK model: phi_j(P) = sum_k coefficients[k] * P**k (deg, bar); joints by Eq. 6 with link j at phi_j",
-        "units": {"pressure": "bar", "angle": "deg", "length": "mm"},
+        "units": dict(UNITS),
         "pressure_range_bar": list(model.pressure_range_bar),
         "geometry": model.geometry.to_dict(),
         "angles": angles,
@@ -86,23 +88,53 @@ def model_from_dict(doc: Any, source: str | Path | None = None) -> DAKModel:
     version = doc.get("schema_version")
     if version != SCHEMA_VERSION:
         raise DataError(f"unknown model schema version {version!r} (this dak reads version {SCHEMA_VERSION})", source)
+    units = doc.get("units", UNITS)
+    if not isinstance(units, dict):
+        raise DataError(f"'units' must be {json.dumps(UNITS)}", source)
+    for key in sorted(set(units) | set(UNITS)):
+        if units.get(key) != UNITS.get(key):
+            raise DataError(
+                f"'units' '{key}' is {units.get(key)!r}, not {UNITS.get(key)!r}: a model file is always in "
+                "bar, deg and mm (the unit the data came in is recorded in source.angles_pressure_unit)",
+                source,
+            )
     try:
         geometry = geometry_from_dict(doc["geometry"], source)
-        low, high = (float(v) for v in doc["pressure_range_bar"])
+        bounds = doc["pressure_range_bar"]
+        if not isinstance(bounds, list) or len(bounds) != 2 or not all(_is_number(v) for v in bounds):
+            raise DataError(f"'pressure_range_bar' must be two numbers [low, high], not {bounds!r}", source)
+        low, high = (float(v) for v in bounds)
         if not (math.isfinite(low) and math.isfinite(high)) or low > high:
             raise DataError(f"'pressure_range_bar' [{low:g}, {high:g}] is not a finite range from low to high", source)
         entries = doc["angles"]
-        orders = [int(e["order"]) for e in entries]
+        if not isinstance(entries, list) or not entries:
+            raise DataError("'angles' must be a non-empty list, one entry per angle", source)
+        orders = []
+        for j, entry in enumerate(entries):
+            order = entry["order"]
+            if isinstance(order, bool) or not isinstance(order, int) or order < 1:
+                raise DataError(f"angle {j + 1}: 'order' is {order!r}, not a whole number of at least 1", source)
+            orders.append(order)
         coef = np.zeros((len(entries), max(orders) + 1))
         for j, entry in enumerate(entries):
-            values = [float(v) for v in entry["coefficients"]]
+            raw = entry["coefficients"]
+            if not isinstance(raw, list):
+                raise DataError(f"angle {j + 1}: 'coefficients' must be a list of numbers, not {raw!r}", source)
+            for k, v in enumerate(raw):
+                if isinstance(v, bool) or not isinstance(v, (int, float)):
+                    raise DataError(f"angle {j + 1}: coefficient b{k} is {v!r}, not a number", source)
+            values = [float(v) for v in raw]
             bad = [k for k, v in enumerate(values) if not math.isfinite(v)]
             if bad:
                 raise DataError(
                     f"angle {j + 1}: coefficient b{bad[0]} is {values[bad[0]]!r}, not a finite number", source
                 )
             if len(values) != orders[j] + 1:
-                raise DataError(f"angle {j + 1}: {len(values)} coefficients for order {orders[j]}", source)
+                raise DataError(
+                    f"angle {j + 1}: {len(values)} coefficients for order {orders[j]}, which has "
+                    f"{orders[j] + 1} (b0..b{orders[j]})",
+                    source,
+                )
             coef[j, : len(values)] = values
         statistics = [e["statistics"] for e in entries] if all("statistics" in e for e in entries) else None
     except DataError:
@@ -112,6 +144,10 @@ def model_from_dict(doc: Any, source: str | Path | None = None) -> DAKModel:
     if len(entries) != geometry.n_chambers:
         raise DataError(f"{len(entries)} angles but {geometry.n_chambers} links in the geometry", source)
     return DAKModel(coef, geometry, (low, high), orders, statistics)
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
 def load_model(path: str | Path) -> DAKModel:

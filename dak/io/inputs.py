@@ -12,6 +12,7 @@ used is kept in ``frame.attrs["pressure_unit"]``.
 from __future__ import annotations
 
 import hashlib
+import io
 import re
 from fractions import Fraction
 from pathlib import Path
@@ -36,24 +37,56 @@ PRESSURE_UNITS: dict[str, Fraction] = {
     "psi": Fraction("0.45359237") * Fraction("9.80665") / Fraction("0.0254") ** 2 / 100_000,
 }
 PRESSURE_COLUMNS = {f"pressure_{unit}": unit for unit in PRESSURE_UNITS}
+#: each unit as it is written in a sentence
+UNIT_NAMES = {"bar": "bar", "kpa": "kPa", "psi": "psi"}
+
+
+def pressures_to_bar(texts: list[str], unit: str) -> np.ndarray:
+    """Pressures given as decimal text in ``unit`` (``"bar"``, ``"kpa"`` or ``"psi"``), in bar, each converted exactly.
+
+    The same conversion as the loaders': the decimal text as an exact fraction times the unit's exact
+    factor, rounded once to the nearest double.
+    """
+    factor = PRESSURE_UNITS[unit]
+    return np.array([float(_exact(str(t), float(t)) * factor) for t in texts], dtype=float)
 
 
 def _read_raw(path: Path) -> pd.DataFrame:
     """Read a CSV as strings, so that every cell can be checked and located."""
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(
+            encoding="utf-8-sig"
+        )  # a byte-order mark, as Excel and Windows editors write, is not content
     except OSError as exc:
         raise DataError(f"cannot read file ({exc.strerror or exc})", path) from None
+    except UnicodeDecodeError as exc:
+        raise DataError(
+            f"not a UTF-8 text file ({exc.reason} at byte {exc.start}); save it as UTF-8 CSV", path
+        ) from None
     if not text.strip():
         raise DataError("the file is empty", path)
+    header = text.lstrip().splitlines()[0]
+    if "," not in header:
+        for separator, name in ((";", "';'"), ("\t", "a tab")):
+            if separator in header:
+                raise DataError(
+                    f"the separator looks like {name}: dak reads comma-separated files (header: {header.strip()!r})",
+                    path,
+                )
     try:
-        frame = pd.read_csv(path, dtype=str, keep_default_na=False, skipinitialspace=True)
-    except (pd.errors.ParserError, UnicodeDecodeError) as exc:
+        frame = pd.read_csv(io.StringIO(text), dtype=str, keep_default_na=False, skipinitialspace=True)
+    except pd.errors.ParserError as exc:
         raise DataError(f"not a readable CSV file ({str(exc).strip()})", path) from None
-    frame.columns = [str(c).strip() for c in frame.columns]
+    frame.columns = [_column_name(c) for c in frame.columns]
     if len(frame) == 0:
         raise DataError("the file has a header but no data rows", path)
     return frame
+
+
+def _column_name(name: object) -> str:
+    """A header cell, stripped; a pressure column's unit is not case-sensitive (``pressure_kPa`` is ``pressure_kpa``)."""
+    text = str(name).strip()
+    return text.lower() if text.lower() in PRESSURE_COLUMNS else text
 
 
 def _numeric(frame: pd.DataFrame, column: str, path: Path | None, integer: bool = False) -> np.ndarray:
@@ -99,12 +132,27 @@ def _exact(text: str, value: float) -> Fraction:
         return Fraction(value)
 
 
+def _in_file_unit(frame: pd.DataFrame, column: str, row: int) -> str:
+    """The pressure of 1-based ``row`` as the file writes it, with its unit (``"10 kPa"``)."""
+    unit = UNIT_NAMES[PRESSURE_COLUMNS[column]]
+    return f"{str(frame[column].iloc[row - 1]).strip()} {unit}"
+
+
 def _check_pressures(
-    pressure: np.ndarray, path: Path | None, groups: pd.DataFrame | None = None, column: str = "pressure_bar"
+    pressure: np.ndarray,
+    path: Path | None,
+    groups: pd.DataFrame | None = None,
+    column: str = "pressure_bar",
+    frame: pd.DataFrame | None = None,
 ) -> None:
+    """No negative pressure, and no pressure twice within a group; ``frame`` (the raw table) names values in its unit."""
+
+    def shown(i: int) -> str:
+        return _in_file_unit(frame, column, i) if frame is not None else f"{pressure[i - 1]:g} bar"
+
     for i, value in enumerate(pressure, start=1):
         if value < 0:
-            raise DataError(f"negative pressure {value:g} bar", path, i, column)
+            raise DataError(f"negative pressure {shown(i)}", path, i, column)
     keys = pd.DataFrame({"pressure_bar": pressure})
     if groups is not None:
         keys = pd.concat([groups.reset_index(drop=True), keys], axis=1)
@@ -112,7 +160,7 @@ def _check_pressures(
     if dup.any():
         i = int(np.flatnonzero(dup)[0]) + 1
         scope = " within the same " + " and ".join(groups.columns) if groups is not None else ""
-        raise DataError(f"duplicate pressure {pressure[i - 1]:g} bar{scope}", path, i, column)
+        raise DataError(f"duplicate pressure {shown(i)}{scope}", path, i, column)
 
 
 def angles_from_frame(frame: pd.DataFrame, path: Path | None = None, n_chambers: int | None = None) -> pd.DataFrame:
@@ -156,7 +204,7 @@ def angles_from_frame(frame: pd.DataFrame, path: Path | None = None, n_chambers:
             if c < 1:
                 raise DataError(f"chamber numbers start at 1, found {c}", path, i, "chamber")
         groups = pd.DataFrame({"chamber": chamber, "trial": trial})
-        _check_pressures(pressure, path, groups if "trial" in columns else groups[["chamber"]], pcol)
+        _check_pressures(pressure, path, groups if "trial" in columns else groups[["chamber"]], pcol, frame)
         long = pd.DataFrame({"pressure_bar": pressure, "chamber": chamber, "phi_deg": phi, "trial": trial})
     elif wide:
         unknown = [c for c in columns if c != pcol and c not in wide]
@@ -169,7 +217,7 @@ def angles_from_frame(frame: pd.DataFrame, path: Path | None = None, n_chambers:
             what = f"phi{missing[0]}_deg" if missing else "phi1_deg"
             raise DataError(f"missing column '{what}' (angle columns must be phi1_deg .. phiN_deg)", path)
         pressure = _pressures_bar(frame, pcol, path)
-        _check_pressures(pressure, path, column=pcol)
+        _check_pressures(pressure, path, column=pcol, frame=frame)
         parts = []
         for j in numbers:
             col = f"phi{j}_deg"
@@ -282,7 +330,7 @@ def load_validation(path: str | Path | None = None, n_chambers: int | None = Non
     y = _numeric(frame, "y_mm", path)
     for i, (p, j) in enumerate(zip(pressure, joint), start=1):
         if p < 0:
-            raise DataError(f"negative pressure {p:g} bar", path, i, pcol)
+            raise DataError(f"negative pressure {_in_file_unit(frame, pcol, i)}", path, i, pcol)
         if j < 1 or (n_chambers is not None and j > n_chambers):
             top = f"1..{n_chambers}" if n_chambers is not None else ">= 1"
             raise DataError(f"joint {j} out of range (must be {top})", path, i, "joint")
@@ -292,7 +340,7 @@ def load_validation(path: str | Path | None = None, n_chambers: int | None = Non
     if dup.any():
         i = int(np.flatnonzero(dup)[0]) + 1
         within = " in one trial" if trial is not None else ""
-        message = f"duplicate marker: joint {joint[i - 1]} at {pressure[i - 1]:g} bar appears twice{within}"
+        message = f"duplicate marker: joint {joint[i - 1]} at {_in_file_unit(frame, pcol, i)} appears twice{within}"
         raise DataError(message, path, i, "joint")
     out = pd.DataFrame({"pressure_bar": pressure, "joint": joint, "x_mm": x, "y_mm": y})
     if trial is not None:
@@ -325,7 +373,7 @@ def load_images_table(path: str | Path) -> pd.DataFrame:
     images = _labels(frame, "image", path)
     pressure = _pressures_bar(frame, pcol, path)
     trial = _labels(frame, "trial", path) if "trial" in frame.columns else np.full(len(frame), "1", dtype=object)
-    _check_pressures(pressure, path, pd.DataFrame({"trial": trial}), pcol)
+    _check_pressures(pressure, path, pd.DataFrame({"trial": trial}), pcol, frame)
     table = pd.DataFrame(
         {
             "image": [str((path.parent / name).resolve()) for name in images],
@@ -336,6 +384,25 @@ def load_images_table(path: str | Path) -> pd.DataFrame:
     )
     table.attrs["has_trial"] = "trial" in frame.columns
     return table
+
+
+def angles_for_geometry(
+    angles_path: str | Path, geometry: Geometry, geometry_path: str | Path | None = None
+) -> pd.DataFrame:
+    """Load an angles file for a geometry; a chamber count that differs from the links is the geometry's error.
+
+    The angles file is read on its own first, so that a geometry with a link too few or too many is
+    reported against the geometry file, with both counts, rather than against the angles.
+    """
+    angles = load_angles(angles_path)
+    found = int(angles["chamber"].max())
+    if found != geometry.n_chambers:
+        raise DataError(
+            f"'lengths_mm' has {geometry.n_chambers} link{'s' if geometry.n_chambers != 1 else ''} but "
+            f"{Path(angles_path).name} has {found} chambers (one link per chamber)",
+            geometry_path,
+        )
+    return angles
 
 
 def load_geometry(path: str | Path | None = None) -> Geometry:
@@ -401,7 +468,7 @@ def load_inputs(
     angles_path = Path(angles_path) if angles_path is not None else ANGLES_CSV
     geometry_path = Path(geometry_path) if geometry_path is not None else GEOMETRY_JSON
     geometry = load_geometry(geometry_path)
-    angles = load_angles(angles_path, n_chambers=geometry.n_chambers)
+    angles = angles_for_geometry(angles_path, geometry, geometry_path)
     paper_model = is_paper_file(angles_path, ANGLES_CSV.name) and is_paper_file(geometry_path, GEOMETRY_JSON.name)
     if validation_path is None and paper_model:
         validation_path = VALIDATION_CSV

@@ -95,6 +95,10 @@ def fit(angles: pd.DataFrame, order: int | Sequence[int] = 2, geometry: Geometry
     orders = [int(order)] * len(chambers) if np.ndim(order) == 0 else [int(o) for o in order]
     if len(orders) != len(chambers):
         raise ValueError(f"{len(orders)} orders given for {len(chambers)} angles")
+    if min(orders) < 1:
+        raise ValueError(
+            f"order {min(orders)} is a constant angle, not a model of bending: the order must be at least 1"
+        )
     results = []
     for j, k in zip(chambers, orders):
         sub = angles[angles["chamber"] == j]

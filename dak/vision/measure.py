@@ -211,9 +211,11 @@ def _refine(score: np.ndarray, centroid_rc, radius: float, iterations: int = 3) 
         )
         bg = background[sector]
         alpha = np.clip((window - bg) / np.maximum(peak - bg, 1e-6), 0.0, 1.0) * (dist < 1.35 * radius)
-        total = alpha.sum()
+        total = float(alpha.sum())
+        if not total > 0:  # nothing above the background (a flat window): keep the region's own centroid
+            break
         r0, c0 = float((alpha * rr).sum() / total), float((alpha * cc).sum() / total)
-    return Detection(c0, r0, float(math.sqrt(alpha.sum() / math.pi)))
+    return Detection(c0, r0, float(math.sqrt(max(float(alpha.sum()), 0.0) / math.pi)))
 
 
 def identify(detections: list[Detection], geometry: Geometry, frame: Frame, source=None) -> list[Detection]:
@@ -227,7 +229,8 @@ def identify(detections: list[Detection], geometry: Geometry, frame: Frame, sour
     n = geometry.n_chambers
     if len(detections) != n + 2:
         raise DataError(
-            f"found {len(detections)} markers, expected {n + 2} (R, A0..A{n}): one is hidden or one is extra", source
+            f"found {len(detections)} markers, expected {n + 2} (R, A0..A{n}){_count_reason(len(detections), n + 2)}",
+            source,
         )
     pts = np.array([[d.u_px, d.v_px] for d in detections])
     dist = np.linalg.norm(pts[:, None] - pts[None], axis=-1)
@@ -248,6 +251,15 @@ def identify(detections: list[Detection], geometry: Geometry, frame: Frame, sour
             if cost < best_cost:
                 best, best_cost = chain, cost
     return [detections[k] for k in best]
+
+
+def _count_reason(found: int, expected: int) -> str:
+    """What a wrong marker count means, with the count: ``": 4 are extra"``, ``": 1 is hidden or out of the picture"``."""
+    if found > expected:
+        extra = found - expected
+        return f": {extra} {'is' if extra == 1 else 'are'} extra (spots of the markers' size and colour)"
+    missing = expected - found
+    return f": {missing} {'is' if missing == 1 else 'are'} hidden, out of the picture or not distinct enough"
 
 
 @dataclass(frozen=True)
@@ -324,6 +336,15 @@ def measure_image(
         found = detect(image, frame.appearance)
     except ValueError as exc:
         raise DataError(str(exc), source) from None
+    if len(found) != geometry.n_chambers + 2 and frame.appearance in ("dark", "bright"):
+        other = "bright" if frame.appearance == "dark" else "dark"
+        if len(detect(image, other)) == geometry.n_chambers + 2:
+            expected = geometry.n_chambers + 2
+            raise DataError(
+                f'found {len(found)} markers with "appearance": "{frame.appearance}", expected {expected}; '
+                f'"appearance": "{other}" finds {expected}: are the markers {other}er than their surroundings?',
+                source,
+            )
     chain = identify(found, geometry, frame, source)
     result = to_frame(chain, geometry, frame, scale)
     diameter_mm = 2 * np.median([d.radius_px for d in chain]) / result.scale_px_per_mm

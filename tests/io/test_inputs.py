@@ -177,7 +177,7 @@ def test_trials_may_carry_any_label(tmp_path):
     model = dak.fit(angles, order=1, geometry=dak.core.geometry_from_dict({"base_mm": [0, 0], "lengths_mm": [5.0]}))
     assert model.statistics[0]["n_obs"] == 12
     rows.append("1.0,1,10.2,run-A")
-    with pytest.raises(DataError, match="duplicate pressure 1 bar within the same chamber and trial"):
+    with pytest.raises(DataError, match="duplicate pressure 1.0 bar within the same chamber and trial"):
         dak.load_angles(write_lines(tmp_path, rows, "trials.csv"))
 
 
