@@ -350,6 +350,10 @@ class Gripper:
         carried to the opening to first order; for a calibrated model (:class:`dak.stats.calibration.CalibratedModel`)
         plus its shape error term at the fingertip. Both fingers follow the same model, so a model error moves them
         alike: the error term is taken as fully correlated between the fingers (mirrored), the cautious choice.
+
+        First order: where the narrowest gap is a minimum over several joints (the paper's finger at rest), it
+        is not smooth in the angles, and Monte Carlo on the full angle errors spreads about 9% wider than this sd
+        (``tests/test_gripper.py``); once the fingers curl the narrowest gap is the tip gap and first order holds.
         """
         from dak.stats.uncertainty import angle_prediction_sd
 

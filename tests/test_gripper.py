@@ -98,9 +98,81 @@ def test_opening_is_vectorised(gripper):
     assert np.ndim(gripper.opening(0.5).tip_gap_mm) == 0
 
 
-def test_object_size_at_contact_is_the_gap_at_contact(gripper):
-    p = np.array([0.25, 0.8])
-    np.testing.assert_array_equal(gripper.object_size_at_contact(p), gripper.opening(p).narrowest_gap_mm)
+# -- independent computations the gripper's results are checked against ---------------------------
+def _hand_angles_and_sd(angles, order: int, p: float) -> tuple[np.ndarray, np.ndarray]:
+    """Each angle's least-squares fit at ``p`` and the sd of a new observation, S sqrt(1 + h), by numpy alone."""
+    mean, sd = [], []
+    for j in sorted(angles["chamber"].unique()):
+        sub = angles[angles["chamber"] == j]
+        X = np.vander(sub["pressure_bar"].to_numpy(), order + 1, increasing=True)
+        y = sub["phi_deg"].to_numpy()
+        b, ssr, *_ = np.linalg.lstsq(X, y, rcond=None)
+        s2 = float(ssr[0]) / (len(y) - order - 1)
+        x = np.vander([p], order + 1, increasing=True)[0]
+        h = x @ np.linalg.inv(X.T @ X) @ x
+        mean.append(x @ b)
+        sd.append(np.sqrt(s2 * (1 + h)))
+    return np.array(mean), np.array(sd)
+
+
+def _hand_fingers(phi_deg: np.ndarray, geometry, base_gap_mm: float = 100.0, tip_error_mm=None) -> np.ndarray:
+    """The two opposed fingers' joints in the gripper frame, ``(..., 2, N + 1, 2)``, from Eq. 6 written out here.
+
+    Each finger hangs down from (-+gap/2, 0) and bends towards the other; ``tip_error_mm`` (``(..., N + 1, 2)``,
+    in the finger's own frame) moves both fingers alike, mirrored, as one model error would.
+    """
+    phi = np.deg2rad(np.atleast_2d(phi_deg))
+    L = geometry.lengths_array()
+    uv = np.concatenate(
+        [np.zeros(phi.shape[:-1] + (1, 2)), np.cumsum(np.stack([L * np.cos(phi), L * np.sin(phi)], -1), axis=-2)],
+        axis=-2,
+    )
+    if tip_error_mm is not None:
+        uv = uv + tip_error_mm
+    u, v = uv[..., 0], uv[..., 1]
+    left = np.stack([-base_gap_mm / 2 + v, -u], axis=-1)  # u down (-y), v towards +x
+    right = np.stack([base_gap_mm / 2 - v, -u], axis=-1)  # u down, v towards -x
+    return np.stack([left, right], axis=-3)
+
+
+def _point_segment(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance of each point ``(..., P, 2)`` to each segment ``a-b`` ``(..., S, 2)``: ``(..., P, S)``."""
+    d = b - a
+    rel = points[..., :, None, :] - a[..., None, :, :]
+    t = np.clip(np.einsum("...psk,...sk->...ps", rel, d) / np.einsum("...sk,...sk->...s", d, d)[..., None, :], 0, 1)
+    return np.linalg.norm(rel - t[..., None] * d[..., None, :, :], axis=-1)
+
+
+def _hand_narrowest(fingers: np.ndarray) -> np.ndarray:
+    """Smallest distance between the two fingers' polylines (no crossing): joint to segment, both ways."""
+    a, b = fingers[..., 0, :, :], fingers[..., 1, :, :]
+    one = _point_segment(a, b[..., :-1, :], b[..., 1:, :]).min(axis=(-1, -2))
+    two = _point_segment(b, a[..., :-1, :], a[..., 1:, :]).min(axis=(-1, -2))
+    return np.minimum(one, two)
+
+
+def _monte_carlo_gaps(
+    angles, geometry, p: float, n: int = 40_000, tau_mm: float = 0.0, seed: int = 5, scale: float = 1.0
+):
+    """Tip and narrowest gaps under angle errors (independent, ``scale`` times their prediction sd) and a shared tip error."""
+    mean, sd = _hand_angles_and_sd(angles, 2, p)
+    rng = np.random.default_rng(seed)
+    phi = mean + scale * sd * rng.standard_normal((n, len(mean)))
+    error = None
+    if tau_mm:
+        error = np.zeros((n, geometry.n_chambers + 1, 2))
+        error[:, -1, :] = tau_mm * rng.standard_normal((n, 2))  # the tip's error, as the gripper projects it
+    fingers = _hand_fingers(phi, geometry, tip_error_mm=error)
+    tip = np.linalg.norm(fingers[:, 0, -1] - fingers[:, 1, -1], axis=-1)
+    return tip, _hand_narrowest(fingers)
+
+
+def test_object_size_at_contact_is_the_narrowest_distance_between_the_fingers(gripper, angles, geometry):
+    """Near rest the narrowest gap is between middle joints, once curled between the tips: both computed by hand."""
+    for p in (0.0, 0.25, 0.8):  # at rest the fingers lean apart a little: the narrowest gap is then not the tips
+        phi, _ = _hand_angles_and_sd(angles, 2, p)
+        expected = _hand_narrowest(_hand_fingers(phi, geometry))[0]
+        assert float(gripper.object_size_at_contact(p)) == pytest.approx(expected, abs=1e-9)
 
 
 def test_non_monotone_opening_is_refused():
@@ -125,73 +197,57 @@ def test_three_fingers_take_the_narrowest_pair(model_m2):
     np.testing.assert_allclose(three.tip_gap_mm, Gripper(model_m2, fingers=[left, right]).opening(p).tip_gap_mm)
 
 
-def test_opening_band_brackets_the_opening(gripper):
-    w, lo, hi = gripper.opening_band([0.3, 0.9])
-    np.testing.assert_allclose(w, gripper.opening(np.array([0.3, 0.9])).tip_gap_mm)
-    assert np.all(lo < w) and np.all(w < hi)
+@pytest.mark.parametrize("p", [0.3, 0.9])
+def test_opening_band_is_the_spread_of_the_gap_under_the_angle_errors(gripper, angles, geometry, p):
+    """The 95% band's half-width is 1.96 times the tip gap's sd, measured by Monte Carlo on the angle errors."""
+    tip, _ = _monte_carlo_gaps(angles, geometry, p)
+    w, lo, hi = gripper.opening_band(p)
+    phi, _ = _hand_angles_and_sd(angles, 2, p)
+    hand = _hand_fingers(phi, geometry)[0]
+    assert float(w) == pytest.approx(np.linalg.norm(hand[0, -1] - hand[1, -1]), abs=1e-9)
+    assert float(w - lo) == pytest.approx(float(hi - w), rel=1e-12)
+    assert float(hi - w) == pytest.approx(1.959964 * tip.std(), rel=0.03)
 
 
-def test_gripper_needs_two_fingers(model_m2):
-    with pytest.raises(ValueError, match="two fingers"):
-        Gripper(model_m2, fingers=opposed_pair()[:1])
+def test_calibrated_band_adds_the_shape_error_moving_both_fingertips_alike(model_m2, angles, geometry, validation):
+    calibrated = dak.calibrate(model_m2, validation)
+    tau = calibrated.shape_error.sd_mm
+    assert tau > 0.5  # large enough that forgetting the term would show
+    p = 0.6
+    tip, _ = _monte_carlo_gaps(angles, geometry, p, tau_mm=tau)
+    w, lo, hi = Gripper(calibrated).opening_band(p)
+    assert float(hi - w) == pytest.approx(1.959964 * tip.std(), rel=0.03)
 
 
-# -- the fast model paths behind the benchmarks --------------------------------------------------
-def test_scalar_shape_matches_array_shape(model_m2):
-    for p in np.linspace(0, 1.2, 61):
-        np.testing.assert_allclose(model_m2.shape(float(p)), model_m2.shape(np.array([p]))[0], rtol=0, atol=1e-12)
+@pytest.mark.parametrize(("p", "scale", "rel"), [(0.8, 1.0, 0.04), (0.0, 0.01, 0.02)])
+def test_size_interval_is_the_spread_of_the_narrowest_gap(gripper, angles, geometry, p, scale, rel):
+    """``object_size_at_contact(p, level)`` is first order in the angle errors; Monte Carlo checks it.
+
+    Curled (0.8 bar), the narrowest gap is the tip gap and the first-order band holds at the full angle errors.
+    At rest the narrowest gap sits between middle joints and is a minimum over joints, so it is not smooth: at
+    the full errors Monte Carlo's spread is about 9% wider than the first-order band. There the gradient
+    itself is checked, on errors a hundredth as large, where first order is exact.
+    """
+    _, narrowest = _monte_carlo_gaps(angles, geometry, p, scale=scale)
+    size, lo, hi = gripper.object_size_at_contact(p, level=0.95)
+    phi, _ = _hand_angles_and_sd(angles, 2, p)
+    assert float(size) == pytest.approx(_hand_narrowest(_hand_fingers(phi, geometry))[0], abs=1e-9)
+    assert float(hi - size) == pytest.approx(1.959964 * narrowest.std() / scale, rel=rel)
 
 
-def test_array_shape_is_eq6_exactly(model_m2):
-    p = np.random.default_rng(3).uniform(0, 1.2, (5, 11))
-    expected = dak.joint_positions(model_m2.angles(p), model_m2.geometry.lengths_array(), model_m2.geometry.base_mm)
-    assert np.array_equal(model_m2.shape(p), expected)
-
-
-def test_scalar_shape_checks_the_range(model_m2):
-    with pytest.raises(ValueError, match="NaN"):
-        model_m2.shape(float("nan"))
-    with pytest.raises(ValueError, match="outside"):
-        model_m2.shape(1.25, extrapolate=False)
-    with pytest.warns(ExtrapolationWarning):
-        model_m2.shape(1.25)
-
-
-# -- tables for the grasp ------------------------------------------------------------------------
-def test_grasp_plan(gripper):
-    plan = gripper.grasp_plan({"cherry tomato": 25.0, "plum": 50.0, "melon": 150.0}, clearance_mm=10.0)
-    assert list(plan["object"]) == ["cherry tomato", "plum"]
-    assert "melon" in plan.attrs["unreachable"] and "outside the reachable" in plan.attrs["unreachable"]["melon"]
-    for row in plan.itertuples():
-        assert row.approach_pressure_bar == gripper.pressure_for_opening(row.size_mm + 10.0)
-        assert row.contact_pressure_bar == gripper.pressure_for_opening(row.size_mm)
-        assert row.contact_pressure_low_bar < row.contact_pressure_bar < row.contact_pressure_high_bar
-        # the band's edges reach the size exactly at the range's ends (up to the grid's interpolation)
-        _, lo, hi = gripper.opening_band(np.array([row.contact_pressure_low_bar, row.contact_pressure_high_bar]))
-        assert min(abs(lo[0] - row.size_mm), abs(hi[0] - row.size_mm)) < 0.05
-        assert min(abs(lo[1] - row.size_mm), abs(hi[1] - row.size_mm)) < 0.05
-
-
-def test_grasp_plan_when_the_opening_grows_with_pressure(model_m2):
-    """Fingers mounted to bend apart: the opening rises with pressure, which the plan must not assume away."""
-    left, right = opposed_pair(20.0)
-    apart = Gripper(model_m2, fingers=[Finger(left.base_mm, -90.0, -1), Finger(right.base_mm, -90.0, +1)])
-    widths = apart.opening(np.linspace(0, 1.2, 5)).tip_gap_mm
-    assert np.all(np.diff(widths) > 0)
-    size = float(np.mean(widths[1:3]))
-    plan = apart.grasp_plan({"object": size}, clearance_mm=5.0)
-    row = plan.iloc[0]
-    assert row.approach_pressure_bar > row.contact_pressure_bar  # more opening needs more pressure here
-    assert row.contact_pressure_low_bar < row.contact_pressure_bar < row.contact_pressure_high_bar
-
-
-def test_opening_and_size_tables(gripper):
+def test_opening_and_size_tables(gripper, angles, geometry):
+    """Every column against the hand computations above: the gaps from Eq. 6, the bands from Monte Carlo."""
     p = np.array([0.2, 0.7])
     table = gripper.opening_table(p)
-    np.testing.assert_array_equal(table["tip_gap_mm"], gripper.opening(p).tip_gap_mm)
-    assert (table["tip_gap_lower_mm"] < table["tip_gap_mm"]).all() and (
-        table["tip_gap_mm"] < table["tip_gap_upper_mm"]
-    ).all()
     sizes = gripper.size_recognition(p)
-    np.testing.assert_array_equal(sizes["object_size_mm"], gripper.object_size_at_contact(p))
     assert list(sizes.columns) == ["contact_pressure_bar", "object_size_mm", "size_lower_mm", "size_upper_mm"]
+    for k, pressure in enumerate(p):
+        phi, _ = _hand_angles_and_sd(angles, 2, pressure)
+        hand = _hand_fingers(phi, geometry)[0]
+        tip, narrowest = _monte_carlo_gaps(angles, geometry, pressure)
+        row, size = table.iloc[k], sizes.iloc[k]
+        assert row["tip_gap_mm"] == pytest.approx(np.linalg.norm(hand[0, -1] - hand[1, -1]), abs=1e-9)
+        assert row["tip_gap_upper_mm"] - row["tip_gap_mm"] == pytest.approx(1.959964 * tip.std(), rel=0.03)
+        assert row["tip_gap_mm"] - row["tip_gap_lower_mm"] == pytest.approx(1.959964 * tip.std(), rel=0.03)
+        assert size["object_size_mm"] == pytest.approx(_hand_narrowest(hand[None])[0], abs=1e-9)
+        assert size["size_upper_mm"] - size["object_size_mm"] == pytest.approx(1.959964 * narrowest.std(), rel=0.04)

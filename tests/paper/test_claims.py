@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 import dak
-from dak.paper.claims import claims_ledger
+from dak.paper.claims import _verdict, claims_ledger
 from dak.paper.printed import last_digit_unit
 
 
@@ -20,16 +20,39 @@ def test_every_printed_claim_is_checked(ledger):
     assert {"claim", "section", "paper_value", "reproduced_value", "verdict", "note"} <= set(ledger.columns)
 
 
-def test_each_verdict_follows_from_the_value_and_the_claim(ledger):
-    """Recomputed here from the ledger's own numbers: within tolerance, below or above the bound."""
-    for claim_id, row in ledger.iterrows():
-        if row.kind == "value":
-            holds = abs(row.reproduced_value - row.paper_value) <= row.tolerance + 1e-12
-        elif row.kind == "upper_bound":
-            holds = row.reproduced_value < row.paper_value
-        else:
-            holds = row.reproduced_value > row.paper_value
-        assert row.verdict == ("reproduced" if holds else "differs"), claim_id
+@pytest.mark.parametrize(
+    ("kind", "paper", "value", "tolerance", "verdict"),
+    [
+        ("value", 8.54, 8.5449, 0.01, "reproduced"),  # within one unit of the last printed digit
+        ("value", 8.54, 15.0, 0.01, "differs"),  # the S ratio's maximum
+        ("value", 8.54, 8.5301, 0.01, "reproduced"),
+        ("value", 8.54, 8.5299, 0.01, "differs"),  # just past the tolerance, below
+        ("upper_bound", 1.5, 1.2, 0.0, "reproduced"),  # MAE < 1.5 mm
+        ("upper_bound", 1.5, 1.5, 0.0, "differs"),  # "less than" is strict
+        ("upper_bound", 2.5, 3.3, 0.0, "differs"),
+        ("lower_bound", 0.95, 0.924, 0.0, "differs"),  # M1's adjusted R² of phi1
+        ("lower_bound", 0.95, 0.99, 0.0, "reproduced"),
+    ],
+)
+def test_verdicts_on_claims_whose_answer_is_known(kind, paper, value, tolerance, verdict):
+    assert _verdict(kind, paper, value, tolerance) == verdict
+
+
+def test_an_unknown_claim_kind_is_refused():
+    with pytest.raises(ValueError, match="unknown claim kind 'median'"):
+        _verdict("median", 1.0, 1.0, 0.0)
+
+
+def test_the_ledger_s_known_verdicts(ledger):
+    """The verdicts the README states, from the paper's data: the adjusted R² "in general", the S ratio's
+    maximum and "95% within 2.5 deg" differ, the conclusions' MRE and MAE bounds hold."""
+    assert ledger.loc["adj_r2_min_M1", "verdict"] == "differs"
+    assert ledger.loc["adj_r2_min_M1", "reproduced_value"] == pytest.approx(0.924, abs=5e-4)
+    assert ledger.loc["s_ratio_max", "verdict"] == "differs"
+    assert ledger.loc["mre_bound", "verdict"] == ledger.loc["mae_bound", "verdict"] == "reproduced"
+    # the exact 95% prediction half-width of M2 reaches 3.3 deg, beyond the paper's +-2.5 deg
+    assert ledger.loc["m2_pi95_bound", "verdict"] == "differs"
+    assert ledger.loc["m2_pi95_bound", "reproduced_value"] == pytest.approx(3.33, abs=0.01)
 
 
 def test_printed_claims_keep_their_printed_precision(ledger):

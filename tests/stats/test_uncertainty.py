@@ -7,6 +7,7 @@ import pytest
 from scipy import stats
 
 import dak
+from dak.synthetic import default_coefficients, make_angles, make_geometry
 from dak.stats.uncertainty import (
     DEFAULT_SAMPLES,
     angle_prediction_sd,
@@ -52,9 +53,27 @@ def test_prediction_intervals_match_the_design_matrix_computation(angles, models
         np.testing.assert_allclose(rows["two_S_upper"] - rows["fit"], 2 * S, rtol=1e-10)
 
 
-def test_two_S_understates_the_exact_interval(models):
-    table = prediction_intervals(models, np.linspace(0, 1.2, 13))
-    assert ((table["pi_upper"] - table["pi_lower"]) > (table["two_S_upper"] - table["two_S_lower"])).all()
+def test_how_much_two_S_understates_the_exact_interval(models, angles):
+    """The ratio of the exact half-width to 2S is t(0.975, n - p) sqrt(1 + h) / 2, h the leverage, computed here by numpy."""
+    grid = np.linspace(0, 1.2, 13)
+    table = prediction_intervals(models, grid)
+    for (angle, model), rows in table.groupby(["angle", "model"]):
+        order = {"M1": 1, "M2": 2}[model]
+        p = angles.loc[angles["chamber"] == int(angle[3:]), "pressure_bar"].to_numpy()
+        X, x = np.vander(p, order + 1, increasing=True), np.vander(rows["pressure_bar"].to_numpy(), order + 1, increasing=True)
+        h = np.einsum("ij,jk,ik->i", x, np.linalg.inv(X.T @ X), x)
+        expected = stats.t.ppf(0.975, len(p) - order - 1) * np.sqrt(1 + h) / 2
+        ratio = (rows["pi_upper"] - rows["fit"]) / (rows["two_S_upper"] - rows["fit"])
+        np.testing.assert_allclose(ratio, expected, rtol=1e-9)
+        assert ratio.min() > 1  # with 13 points, 2S understates the interval everywhere
+
+
+def test_two_S_overstates_the_exact_interval_with_many_points():
+    """With 400 points t(0.975, 397) < 2 and h is small mid-range: there 2S is wider than the exact interval."""
+    angles = make_angles(default_coefficients(2), np.linspace(0, 1.2, 400), noise_sd_deg=0.5, seed=3)
+    fitted = {"M2": dak.fit(angles, order=2, geometry=make_geometry(2))}
+    table = prediction_intervals(fitted, np.array([0.6]))
+    assert ((table["pi_upper"] - table["pi_lower"]) < (table["two_S_upper"] - table["two_S_lower"])).all()
 
 
 def test_coefficient_intervals(models):

@@ -1,0 +1,187 @@
+"""A report on someone else's actuator quotes only that actuator: its name, its numbers, never the paper's.
+
+Two kinds of check. The static one reads the committed notebooks: every markdown cell that is not tagged
+``paper-reading`` (the cells a report on other data keeps, :func:`dak.report.select_cells`) states no number
+but references (equations, sections, tables, figures, confidence levels) and the example's own inputs, so
+every result a user's report shows is printed by a code cell from that user's data. The built ones run
+``dak report`` as the README prints it, and on a 5-chamber actuator logged in kPa with three named trials,
+and read what they wrote.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import shlex
+import stat
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from dak.io.config import ROOT
+from dak.report import PAPER_TAG, notebook_paths
+from dak.synthetic import default_coefficients, make_angles
+
+NOTEBOOKS = notebook_paths()
+
+#: what a sentence may cite without quoting a result
+REFERENCES = [
+    r"^# \d\d ·",
+    r"Eqs?\. \d+(?:[-/]\d+)*(?: and \d+)?",
+    r"Sections? \d+(?:\.\d+)?(?:(?:, | and )\d+(?:\.\d+)?)*",
+    r"Tables? \d+(?:-\d+)?(?:(?:, | and )\d+(?:-\d+)?)*",
+    r"Figures? \d+[a-d]?(?:-[a-d\d]+)?(?:(?:, | and )\d+)*",
+    r"\b\d\d-[a-z][a-z-]*",
+    r"notebooks? \d\d(?: and \d\d)?",
+    r"Actuators\*?\*? 2022, 11\(2\), 58",
+    r"10\.3390/act11020058",
+    r"\b(?:5|50|80|90|95)%",
+    r"orders? 1-3",
+    r"orders 1, 2 and 3",
+    r"page \d of the app",
+]
+#: the inputs an example sets (not results): each notebook's own
+INPUTS = {
+    "06": ["| 2 |", "| 1 |", "| 4 |"],  # the baselines' parameter counts, by definition
+    "07": ["100 mm apart", "pad thickness 0", "tomato 25 mm", "strawberry 35 mm", "plum 50 mm", "plus 10 mm of clearance"],
+    "08": ["One frame per 0.05 bar"],
+    "09": ["at 10 px/mm"],
+}
+NUMBER = re.compile(r"(?<![\w.])\d+(?:\.\d+)?(?![\w])")
+
+
+def _numbers_in_prose(text: str, stem: str) -> list[str]:
+    """The numbers a markdown cell states, after its math, code, links, references and inputs are taken out."""
+    text = re.sub(r"\$\$.*?\$\$", " ", text, flags=re.S)
+    text = re.sub(r"\$[^$]*\$", " ", text)
+    text = re.sub(r"`[^`]*`", " ", text)
+    text = re.sub(r"\]\([^)]*\)", "]", text)
+    for phrase in INPUTS.get(stem[:2], []):
+        text = text.replace(phrase, " ")
+    for pattern in REFERENCES:
+        text = re.sub(pattern, " ", text, flags=re.M)
+    return [m.group(0) for m in NUMBER.finditer(text)]
+
+
+def _kept_markdown(path: Path) -> list[dict]:
+    nb = json.loads(path.read_text())
+    return [c for c in nb["cells"] if c["cell_type"] == "markdown" and PAPER_TAG not in c["metadata"].get("tags", [])]
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_the_prose_a_users_report_keeps_quotes_no_result(path):
+    quoted = {c["id"]: found for c in _kept_markdown(path) if (found := _numbers_in_prose("".join(c["source"]), path.stem))}
+    assert not quoted, (
+        f"{path.name}: markdown cells a user's report keeps state numbers {quoted}; print them from a code cell, "
+        f"or tag the cell {PAPER_TAG!r} if it reads the paper's finger"
+    )
+
+
+def test_the_scan_finds_a_quoted_result():
+    """The scan is not blind: the paper's readings it must catch, and references it must let pass."""
+    assert _numbers_in_prose("M2's $S$ for $\\varphi_5$ (0.33 deg) is the smallest", "04") == ["0.33"]
+    assert _numbers_in_prose("With n = 13 points per angle", "05") == ["13"]
+    assert _numbers_in_prose("as Eq. 6 and Tables 4-7 do, at 95% (Section 4.1; notebook 05)", "04") == []
+
+
+# -- reports built on other data ---------------------------------------------------------------------------
+README_REPORT = re.compile(r"^dak report --angles .*?--out my_report$", re.M | re.S)
+
+
+def _readme_report_command() -> list[str]:
+    """The README's ``dak report`` example, exactly as printed (its line continuation joined)."""
+    block = README_REPORT.search((ROOT / "README.md").read_text())
+    assert block, "the README no longer prints the dak report example"
+    return shlex.split(block.group(0).replace("\\\n", " "))
+
+
+def _dak(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "dak", *args[1:]], cwd=cwd, capture_output=True, text=True)
+
+
+def _visible_text(page: Path) -> str:
+    """The words of an HTML report, without tags and scripts, whitespace collapsed."""
+    text = page.read_text()
+    text = re.sub(r"<(script|style)\b.*?</\1>", " ", text, flags=re.S)
+    text = re.sub(r"<[^>]+>", " ", text)
+    return " ".join(text.replace("&#x27;", "'").replace("&amp;", "&").split())
+
+
+def _paper_readings() -> list[str]:
+    """A sentence of every ``paper-reading`` cell, as it would appear in a report."""
+    phrases = []
+    for path in NOTEBOOKS:
+        for cell in json.loads(path.read_text())["cells"]:
+            if PAPER_TAG in cell["metadata"].get("tags", []):
+                words = " ".join(re.sub(r"[*$`]", "", "".join(cell["source"])).split())
+                phrases.append((path.stem, words[:60]))
+    return phrases
+
+
+def _check_a_users_report(out: Path, name: str, n_points: int) -> None:
+    """What every user's report must be: complete, readable by others, and about that actuator only."""
+    html = sorted(p.stem for p in (out / "html").glob("*.html"))
+    assert html == [p.stem for p in NOTEBOOKS]
+    for path in [out / "index.html", *(out / "tables").iterdir(), *(out / "html").glob("*.html")]:
+        assert stat.S_IMODE(path.stat().st_mode) & 0o044 == 0o044, f"{path} is not readable by others"
+    index = _visible_text(out / "index.html")
+    assert f"{name}: its DAK model" in index and "reproduction of the DAK model" not in index
+    assert "Of the paper" not in index and not (out / "tables" / "claims.csv").exists()
+    pages = {p.stem: _visible_text(p) for p in (out / "html").glob("*.html")}
+    for stem, phrase in _paper_readings():
+        assert phrase not in pages[stem], f"{stem} keeps a reading of the paper's finger: {phrase!r}"
+    assert name in pages["01-data-import"]
+    # numbers the report states are this actuator's, from its own data and tables
+    assert f"n = {n_points} points per angle" in pages["05-uncertainty"]
+    accuracy = pd.read_csv(out / "tables" / "image_accuracy.csv")
+    assert f"Markers measured in {accuracy['pressure_bar'].nunique()} synthetic photographs" in index
+
+
+@pytest.mark.slow
+@pytest.mark.xdist_group("cli_report")
+def test_the_readme_report_example_exactly_as_printed(tmp_path):
+    """Run from a copy of the README's folder layout (data/examples), into my_report, with validation markers."""
+    command = _readme_report_command()
+    (tmp_path / "data").symlink_to(ROOT / "data")
+    result = _dak(command + ["--jobs", "2"], tmp_path)
+    assert result.returncode == 0, result.stderr[-3000:]
+    out = tmp_path / "my_report"
+    lines = result.stderr.splitlines()
+    assert [line.split()[0] for line in lines] == [p.name for p in NOTEBOOKS] and "FAILED" not in result.stderr
+    geometry = json.loads((ROOT / "data" / "examples" / "geometry.json").read_text())
+    angles = pd.read_csv(ROOT / "data" / "examples" / "angles_long.csv")
+    _check_a_users_report(out, geometry["name"], int(angles.groupby("chamber").size().max()))
+    assert len(pd.read_csv(out / "tables" / "validation.csv")) > 0
+
+
+def write_kpa_actuator(folder: Path) -> tuple[Path, Path, str]:
+    """A 5-chamber actuator logged in kPa, three trials named run-A, run-B, run-C, 11 pressures each (33 per angle)."""
+    coef = default_coefficients(5)
+    pressures_bar = np.round(np.linspace(0.0, 0.8, 11), 10)
+    angles = make_angles(coef, pressures_bar, noise_sd_deg=0.6, trials=3, seed=21)
+    angles["trial"] = angles["trial"].map({1: "run-A", 2: "run-B", 3: "run-C"})
+    angles.insert(0, "pressure_kPa", (angles.pop("pressure_bar") * 100).round(6))
+    angles_csv = folder / "five_chambers_kpa.csv"
+    angles.to_csv(angles_csv, index=False)
+    name = "five-chamber test finger (kPa, three runs)"
+    geometry_json = folder / "five.json"
+    geometry_json.write_text(json.dumps({"name": name, "base_mm": [0.0, 0.0], "lengths_mm": [9.0, 9.0, 9.0, 9.0, 11.0]}))
+    return angles_csv, geometry_json, name
+
+
+@pytest.mark.slow
+@pytest.mark.xdist_group("cli_report")
+def test_a_five_chamber_kpa_actuator_without_markers(tmp_path):
+    angles_csv, geometry_json, name = write_kpa_actuator(tmp_path)
+    out = tmp_path / "five"
+    command = ["dak", "report", "--angles", str(angles_csv), "--geometry", str(geometry_json), "--out", str(out)]
+    result = _dak(command + ["--jobs", "2"], tmp_path)
+    assert result.returncode == 0, result.stderr[-3000:]
+    _check_a_users_report(out, name, 33)
+    t3 = pd.read_csv(out / "tables" / "table3.csv")
+    assert list(t3["angle"].unique()) == [f"phi{j}" for j in range(1, 6)]
+    assert not (out / "tables" / "validation.csv").exists()
