@@ -17,7 +17,7 @@ from table2_edits import TABLE2, replace_cell, write_lines
 
 import dak
 from dak.core.modelfile import SCHEMA_VERSION, load_model, save_model
-from dak.io.config import DATA_DIR, NOTEBOOKS_DIR
+from dak.io.config import DATA_DIR
 from dak.synthetic import default_coefficients, make_angles, make_geometry
 
 PAPER_ANGLES = DATA_DIR / "table2_angles.csv"
@@ -260,62 +260,6 @@ def test_report_rejects_bad_input_before_running_and_leaves_nothing(tmp_path):
     result = run("report", "--angles", bad, "--geometry", PAPER_GEOMETRY, "--out", out)
     assert result.returncode == 2 and "row 4" in result.stderr
     assert not out.exists()
-
-
-@pytest.mark.slow
-@pytest.mark.xdist_group("cli_report")
-def test_report_on_the_smallest_actuator_that_runs_every_notebook(tmp_path):
-    """Two chambers (the smallest with a Figure 4 close-up), through ``python -m dak.report``: same flags as ``dak report``."""
-    n = 2
-    angles_csv, geometry_json, coef = write_synthetic(tmp_path, n)
-    model = dak.fit(dak.load_angles(angles_csv), geometry=dak.load_geometry(geometry_json))
-    markers = tmp_path / "markers.csv"
-    rows = []
-    for p in (0.4, 0.9):
-        for j, (x, y) in enumerate(model.shape(p)[1:], start=1):
-            rows.append({"pressure_bar": p, "joint": j, "x_mm": x + 0.2, "y_mm": y - 0.1})
-    pd.DataFrame(rows).to_csv(markers, index=False)
-    out = tmp_path / "report"
-    result = run_process(
-        "--angles",
-        angles_csv,
-        "--geometry",
-        geometry_json,
-        "--validation",
-        markers,
-        "--out",
-        out,
-        "--jobs",
-        "2",
-        module="dak.report",
-    )
-    assert result.returncode == 0, result.stderr[-2000:]
-    notebooks = sorted(p.stem for p in NOTEBOOKS_DIR.glob("[0-9][0-9]-*.ipynb"))
-    # one line per notebook with its time, and nothing else (no kernel warnings)
-    lines = result.stderr.splitlines()
-    assert [line.split()[0] for line in lines] == [f"{name}.ipynb" for name in notebooks], result.stderr
-    assert all(line.endswith(" s") for line in lines) and result.stdout == ""
-    html = sorted(p.name for p in (out / "html").glob("*.html"))
-    assert html == [f"{name}.html" for name in notebooks]
-    tables = {p.name for p in (out / "tables").iterdir()}
-    assert {
-        "table3.csv",
-        "validation.csv",
-        "validation_summary.csv",
-        "baselines.csv",
-        "model_selection.csv",
-        "prediction_intervals.csv",
-        "position_uncertainty.csv",
-    } <= tables
-    assert "claims.csv" not in tables  # the paper's claims are checked only on the paper's data
-    assert len(pd.read_csv(out / "tables" / "validation.csv")) == 2 * n
-    assert (out / "figures" / "fig08_shapes.pdf").exists() and (out / "index.html").exists()
-    t3 = pd.read_csv(out / "tables" / "table3.csv")
-    assert list(t3["angle"].unique()) == [f"phi{j}" for j in range(1, n + 1)]
-    index = (out / "index.html").read_text()  # the gallery of this actuator: a card per report, no paper ledger
-    assert index.count('class="card"') == len(notebooks) and 'class="claims"' not in index
-    assert "2 link angles" in index and "Of the paper" not in index
-    assert sorted(p.name for p in (out / "html" / "supplement").glob("*.html")) == html
 
 
 def test_report_and_python_m_dak_report_are_one_program(tmp_path):

@@ -235,6 +235,60 @@ def test_size_interval_is_the_spread_of_the_narrowest_gap(gripper, angles, geome
     assert float(hi - size) == pytest.approx(1.959964 * narrowest.std() / scale, rel=rel)
 
 
+def test_gripper_needs_two_fingers(model_m2):
+    with pytest.raises(ValueError, match="two fingers"):
+        Gripper(model_m2, fingers=opposed_pair()[:1])
+
+
+# -- the fast model paths behind the benchmarks --------------------------------------------------
+def test_scalar_shape_matches_array_shape(model_m2):
+    for p in np.linspace(0, 1.2, 61):
+        np.testing.assert_allclose(model_m2.shape(float(p)), model_m2.shape(np.array([p]))[0], rtol=0, atol=1e-12)
+
+
+def test_array_shape_is_eq6_exactly(model_m2):
+    p = np.random.default_rng(3).uniform(0, 1.2, (5, 11))
+    expected = dak.joint_positions(model_m2.angles(p), model_m2.geometry.lengths_array(), model_m2.geometry.base_mm)
+    assert np.array_equal(model_m2.shape(p), expected)
+
+
+def test_scalar_shape_checks_the_range(model_m2):
+    with pytest.raises(ValueError, match="NaN"):
+        model_m2.shape(float("nan"))
+    with pytest.raises(ValueError, match="outside"):
+        model_m2.shape(1.25, extrapolate=False)
+    with pytest.warns(ExtrapolationWarning):
+        model_m2.shape(1.25)
+
+
+# -- tables for the grasp ------------------------------------------------------------------------
+def test_grasp_plan(gripper):
+    plan = gripper.grasp_plan({"cherry tomato": 25.0, "plum": 50.0, "melon": 150.0}, clearance_mm=10.0)
+    assert list(plan["object"]) == ["cherry tomato", "plum"]
+    assert "melon" in plan.attrs["unreachable"] and "outside the reachable" in plan.attrs["unreachable"]["melon"]
+    for row in plan.itertuples():
+        assert row.approach_pressure_bar == gripper.pressure_for_opening(row.size_mm + 10.0)
+        assert row.contact_pressure_bar == gripper.pressure_for_opening(row.size_mm)
+        assert row.contact_pressure_low_bar < row.contact_pressure_bar < row.contact_pressure_high_bar
+        # the band's edges reach the size exactly at the range's ends (up to the grid's interpolation)
+        _, lo, hi = gripper.opening_band(np.array([row.contact_pressure_low_bar, row.contact_pressure_high_bar]))
+        assert min(abs(lo[0] - row.size_mm), abs(hi[0] - row.size_mm)) < 0.05
+        assert min(abs(lo[1] - row.size_mm), abs(hi[1] - row.size_mm)) < 0.05
+
+
+def test_grasp_plan_when_the_opening_grows_with_pressure(model_m2):
+    """Fingers mounted to bend apart: the opening rises with pressure, which the plan must not assume away."""
+    left, right = opposed_pair(20.0)
+    apart = Gripper(model_m2, fingers=[Finger(left.base_mm, -90.0, -1), Finger(right.base_mm, -90.0, +1)])
+    widths = apart.opening(np.linspace(0, 1.2, 5)).tip_gap_mm
+    assert np.all(np.diff(widths) > 0)
+    size = float(np.mean(widths[1:3]))
+    plan = apart.grasp_plan({"object": size}, clearance_mm=5.0)
+    row = plan.iloc[0]
+    assert row.approach_pressure_bar > row.contact_pressure_bar  # more opening needs more pressure here
+    assert row.contact_pressure_low_bar < row.contact_pressure_bar < row.contact_pressure_high_bar
+
+
 def test_opening_and_size_tables(gripper, angles, geometry):
     """Every column against the hand computations above: the gaps from Eq. 6, the bands from Monte Carlo."""
     p = np.array([0.2, 0.7])

@@ -47,7 +47,14 @@ REFERENCES = [
 #: the inputs an example sets (not results): each notebook's own
 INPUTS = {
     "06": ["| 2 |", "| 1 |", "| 4 |"],  # the baselines' parameter counts, by definition
-    "07": ["100 mm apart", "pad thickness 0", "tomato 25 mm", "strawberry 35 mm", "plum 50 mm", "plus 10 mm of clearance"],
+    "07": [
+        "100 mm apart",
+        "pad thickness 0",
+        "tomato 25 mm",
+        "strawberry 35 mm",
+        "plum 50 mm",
+        "plus 10 mm of clearance",
+    ],
     "08": ["One frame per 0.05 bar"],
     "09": ["at 10 px/mm"],
 }
@@ -74,7 +81,9 @@ def _kept_markdown(path: Path) -> list[dict]:
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
 def test_the_prose_a_users_report_keeps_quotes_no_result(path):
-    quoted = {c["id"]: found for c in _kept_markdown(path) if (found := _numbers_in_prose("".join(c["source"]), path.stem))}
+    quoted = {
+        c["id"]: found for c in _kept_markdown(path) if (found := _numbers_in_prose("".join(c["source"]), path.stem))
+    }
     assert not quoted, (
         f"{path.name}: markdown cells a user's report keeps state numbers {quoted}; print them from a code cell, "
         f"or tag the cell {PAPER_TAG!r} if it reads the paper's finger"
@@ -169,19 +178,36 @@ def write_kpa_actuator(folder: Path) -> tuple[Path, Path, str]:
     angles.to_csv(angles_csv, index=False)
     name = "five-chamber test finger (kPa, three runs)"
     geometry_json = folder / "five.json"
-    geometry_json.write_text(json.dumps({"name": name, "base_mm": [0.0, 0.0], "lengths_mm": [9.0, 9.0, 9.0, 9.0, 11.0]}))
+    geometry_json.write_text(
+        json.dumps({"name": name, "base_mm": [0.0, 0.0], "lengths_mm": [9.0, 9.0, 9.0, 9.0, 11.0]})
+    )
     return angles_csv, geometry_json, name
 
 
 @pytest.mark.slow
 @pytest.mark.xdist_group("cli_report")
 def test_a_five_chamber_kpa_actuator_without_markers(tmp_path):
+    """Through ``python -m dak.report`` (the same program as ``dak report``), without validation markers."""
     angles_csv, geometry_json, name = write_kpa_actuator(tmp_path)
     out = tmp_path / "five"
-    command = ["dak", "report", "--angles", str(angles_csv), "--geometry", str(geometry_json), "--out", str(out)]
-    result = _dak(command + ["--jobs", "2"], tmp_path)
+    command = ["--angles", angles_csv, "--geometry", geometry_json, "--out", out, "--jobs", "2"]
+    result = subprocess.run([sys.executable, "-m", "dak.report", *map(str, command)], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr[-3000:]
+    # one line per notebook with its time, and nothing else (no kernel warnings)
+    lines = result.stderr.splitlines()
+    assert [line.split()[0] for line in lines] == [p.name for p in NOTEBOOKS], result.stderr
+    assert all(line.endswith(" s") for line in lines) and result.stdout == ""
     _check_a_users_report(out, name, 33)
     t3 = pd.read_csv(out / "tables" / "table3.csv")
     assert list(t3["angle"].unique()) == [f"phi{j}" for j in range(1, 6)]
+    tables = {p.name for p in (out / "tables").iterdir()}
+    assert {"table3.csv", "model_selection.csv", "prediction_intervals.csv", "baselines_angles.csv"} <= tables
+    assert (
+        not {"validation.csv", "position_uncertainty.csv", "shape_coverage.csv"} & tables
+    )  # no markers, no validation
+    assert (out / "figures" / "fig08_shapes.pdf").exists()
+    index = (out / "index.html").read_text()  # the gallery of this actuator: a card per report, no paper ledger
+    assert index.count('class="card"') == len(NOTEBOOKS) and 'class="claims"' not in index
+    assert "5 link angles" in index
+    assert sorted(p.name for p in (out / "html" / "supplement").glob("*.html")) == [f"{p.stem}.html" for p in NOTEBOOKS]
     assert not (out / "tables" / "validation.csv").exists()

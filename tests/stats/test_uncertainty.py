@@ -7,7 +7,6 @@ import pytest
 from scipy import stats
 
 import dak
-from dak.synthetic import default_coefficients, make_angles, make_geometry
 from dak.stats.uncertainty import (
     DEFAULT_SAMPLES,
     angle_prediction_sd,
@@ -19,6 +18,7 @@ from dak.stats.uncertainty import (
     position_uncertainty,
     prediction_intervals,
 )
+from dak.synthetic import default_coefficients, make_angles, make_geometry
 
 
 def _t_interval(p_obs, y, order, p_new, obs=True):
@@ -60,7 +60,10 @@ def test_how_much_two_S_understates_the_exact_interval(models, angles):
     for (angle, model), rows in table.groupby(["angle", "model"]):
         order = {"M1": 1, "M2": 2}[model]
         p = angles.loc[angles["chamber"] == int(angle[3:]), "pressure_bar"].to_numpy()
-        X, x = np.vander(p, order + 1, increasing=True), np.vander(rows["pressure_bar"].to_numpy(), order + 1, increasing=True)
+        X, x = (
+            np.vander(p, order + 1, increasing=True),
+            np.vander(rows["pressure_bar"].to_numpy(), order + 1, increasing=True),
+        )
         h = np.einsum("ij,jk,ik->i", x, np.linalg.inv(X.T @ X), x)
         expected = stats.t.ppf(0.975, len(p) - order - 1) * np.sqrt(1 + h) / 2
         ratio = (rows["pi_upper"] - rows["fit"]) / (rows["two_S_upper"] - rows["fit"])
