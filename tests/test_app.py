@@ -273,5 +273,5 @@ def test_page_2_upload_fit_download_and_a_broken_file(page, tmp_path, capsys, mo
     _choose(page, "angles", ANGLES)  # and the page keeps working
     page.wait_for_selector(".dak-message .dak-error", state="detached", timeout=60_000)
     page.wait_for_selector(".dak-coefficients table", timeout=60_000)
-    assert page.locator(".dak-message").inner_text().startswith("Fitted 3 angles")
+    assert page.locator(".dak-message").inner_text().startswith("Fitted 5 angles")
     assert page.problems == []

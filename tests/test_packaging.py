@@ -124,3 +124,97 @@ def test_readme_layout_names_every_module_in_one_line_each():
     for line in lines:
         if line.startswith("dak"):
             assert len(line.split(None, 1)) == 2, f"no description: {line}"
+
+
+# -- the wheel, installed where there is no checkout ------------------------------------------------------
+def _readme_python_example() -> str:
+    """The first Python block under the README's "Python API", as printed."""
+    section = (ROOT / "README.md").read_text().split("## Python API", 1)[1]
+    return section.split("```python\n", 1)[1].split("```", 1)[0]
+
+
+def test_listed_packages_are_the_package_folders():
+    """pyproject lists the packages (data/ is mapped in as dak._data); a new subpackage must be added there."""
+    listed = set(PYPROJECT["tool"]["setuptools"]["packages"])
+    folders = {".".join(p.parent.relative_to(ROOT).parts) for p in (ROOT / "dak").rglob("__init__.py")}
+    assert listed == folders | {"dak._data"}
+    assert PYPROJECT["tool"]["setuptools"]["package-dir"] == {"dak._data": "data"}
+
+
+@pytest.mark.slow
+def test_the_wheel_finds_its_own_data_outside_the_checkout(tmp_path):
+    """Build the wheel offline, install it in a fresh venv away from the checkout, run the README's example.
+
+    The fresh venv sees the project venv's third-party packages through a ``.pth`` line (no network, no
+    second install of numpy and friends); it does not see the checkout, whose editable finder is not loaded.
+    """
+    import shutil
+
+    source = tmp_path / "source"  # a copy, so the build's build/ and egg-info stay out of the checkout
+    source.mkdir()
+    for name in ("pyproject.toml", "README.md", "LICENSE"):
+        shutil.copy(ROOT / name, source / name)
+    for folder in ("dak", "data"):
+        shutil.copytree(ROOT / folder, source / folder, ignore=shutil.ignore_patterns("__pycache__"))
+    wheels = tmp_path / "wheels"
+    build = [
+        sys.executable,
+        "-m",
+        "pip",
+        "wheel",
+        "--no-deps",
+        "--no-build-isolation",
+        "--no-index",
+        "-q",
+        "-w",
+        wheels,
+        source,
+    ]
+    subprocess.run([str(a) for a in build], check=True, capture_output=True, text=True)
+    (wheel,) = wheels.glob("dak-*.whl")
+    env_dir = tmp_path / "fresh"
+    subprocess.run([sys.executable, "-m", "venv", "--without-pip", env_dir], check=True)
+    python = env_dir / "bin" / "python"
+    site = Path(
+        subprocess.run(
+            [python, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.strip()
+    )
+    install = [sys.executable, "-m", "pip", "--python", python, "install", "--no-deps", "--no-index", "-q", wheel]
+    subprocess.run([str(a) for a in install], check=True, capture_output=True, text=True)
+    project_site = next(p for p in map(Path, sys.path) if p.name == "site-packages" and (p / "numpy").is_dir())
+    (site / "zz_project_deps.pth").write_text(f"{project_site}\n")
+    work = tmp_path / "elsewhere"
+    work.mkdir()
+    code = f"import dak\nassert dak.__file__.startswith({str(site)!r}), dak.__file__\n" + _readme_python_example()
+    ran = subprocess.run([python, "-c", code], cwd=work, capture_output=True, text=True)
+    assert ran.returncode == 0, ran.stderr[-3000:]
+    assert (work / "model.json").exists()
+    # the command line on a user's files works; what needs the notebooks says so in one line
+    dak_cli = env_dir / "bin" / "dak"
+    fit = subprocess.run(
+        [
+            dak_cli,
+            "fit",
+            ROOT / "data" / "examples" / "angles_long.csv",
+            "--geometry",
+            ROOT / "data" / "examples" / "geometry.json",
+            "-o",
+            work / "m.json",
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert fit.returncode == 0 and (work / "m.json").exists(), fit.stderr
+    report = subprocess.run([dak_cli, "report", "--out", work / "r"], cwd=work, capture_output=True, text=True)
+    assert report.returncode == 2 and report.stderr.count("\n") == 1, report.stderr
+    assert "dak report needs the notebooks of a checkout of the repository" in report.stderr
+    for module in ("dak.app", "dak.teaching"):
+        args = [python, "-m", module] + (["handout", work / "h"] if module == "dak.teaching" else [])
+        ran = subprocess.run(args, cwd=work, capture_output=True, text=True)
+        assert (
+            ran.returncode == 2 and "needs the notebooks of a checkout" in ran.stderr and "Traceback" not in ran.stderr
+        ), ran.stderr

@@ -4,8 +4,8 @@ Two kinds of check. The static one reads the committed notebooks: every markdown
 ``paper-reading`` (the cells a report on other data keeps, :func:`dak.report.select_cells`) states no number
 but references (equations, sections, tables, figures, confidence levels) and the example's own inputs, so
 every result a user's report shows is printed by a code cell from that user's data. The built ones run
-``dak report`` as the README prints it, and on a 5-chamber actuator logged in kPa with three named trials,
-and read what they wrote.
+``dak report`` as the README prints it, with and without its markers (the example is a 5-chamber actuator logged in kPa
+with three named trials, ``run-A`` to ``run-C``), and read what they wrote.
 """
 
 from __future__ import annotations
@@ -18,13 +18,11 @@ import subprocess
 import sys
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 import pytest
 
 from dak.io.config import ROOT
 from dak.report import PAPER_TAG, notebook_paths
-from dak.synthetic import default_coefficients, make_angles
 
 NOTEBOOKS = notebook_paths()
 
@@ -150,10 +148,29 @@ def _check_a_users_report(out: Path, name: str, n_points: int) -> None:
     assert f"Markers measured in {accuracy['pressure_bar'].nunique()} synthetic photographs" in index
 
 
+EXAMPLE_GEOMETRY = ROOT / "data" / "examples" / "geometry.json"
+
+
+def _example_points_per_angle() -> int:
+    from dak.io.inputs import load_angles
+
+    angles = load_angles(ROOT / "data" / "examples" / "angles_long.csv")
+    return int(angles.groupby("chamber").size().max())
+
+
+def test_the_readme_example_is_a_five_chamber_actuator_in_kpa_with_named_trials():
+    """The example the report tests run is the kind of data the issue names: 5 chambers, kPa, trials run-A..C."""
+    from dak.io.inputs import load_angles
+
+    angles = load_angles(ROOT / "data" / "examples" / "angles_long.csv")
+    assert angles.attrs["pressure_unit"] == "kpa" and angles["chamber"].nunique() == 5
+    assert sorted(angles["trial"].unique()) == ["run-A", "run-B", "run-C"] and _example_points_per_angle() == 33
+
+
 @pytest.mark.slow
 @pytest.mark.xdist_group("cli_report")
 def test_the_readme_report_example_exactly_as_printed(tmp_path):
-    """Run from a copy of the README's folder layout (data/examples), into my_report, with validation markers."""
+    """The README's command, run where the README's relative paths hold, into my_report, with validation markers."""
     command = _readme_report_command()
     (tmp_path / "data").symlink_to(ROOT / "data")
     result = _dak(command + ["--jobs", "2"], tmp_path)
@@ -161,43 +178,29 @@ def test_the_readme_report_example_exactly_as_printed(tmp_path):
     out = tmp_path / "my_report"
     lines = result.stderr.splitlines()
     assert [line.split()[0] for line in lines] == [p.name for p in NOTEBOOKS] and "FAILED" not in result.stderr
-    geometry = json.loads((ROOT / "data" / "examples" / "geometry.json").read_text())
-    angles = pd.read_csv(ROOT / "data" / "examples" / "angles_long.csv")
-    _check_a_users_report(out, geometry["name"], int(angles.groupby("chamber").size().max()))
-    assert len(pd.read_csv(out / "tables" / "validation.csv")) > 0
-
-
-def write_kpa_actuator(folder: Path) -> tuple[Path, Path, str]:
-    """A 5-chamber actuator logged in kPa, three trials named run-A, run-B, run-C, 11 pressures each (33 per angle)."""
-    coef = default_coefficients(5)
-    pressures_bar = np.round(np.linspace(0.0, 0.8, 11), 10)
-    angles = make_angles(coef, pressures_bar, noise_sd_deg=0.6, trials=3, seed=21)
-    angles["trial"] = angles["trial"].map({1: "run-A", 2: "run-B", 3: "run-C"})
-    angles.insert(0, "pressure_kPa", (angles.pop("pressure_bar") * 100).round(6))
-    angles_csv = folder / "five_chambers_kpa.csv"
-    angles.to_csv(angles_csv, index=False)
-    name = "five-chamber test finger (kPa, three runs)"
-    geometry_json = folder / "five.json"
-    geometry_json.write_text(
-        json.dumps({"name": name, "base_mm": [0.0, 0.0], "lengths_mm": [9.0, 9.0, 9.0, 9.0, 11.0]})
-    )
-    return angles_csv, geometry_json, name
+    _check_a_users_report(out, json.loads(EXAMPLE_GEOMETRY.read_text())["name"], _example_points_per_angle())
+    tables = {p.name for p in (out / "tables").iterdir()}
+    assert {"validation.csv", "validation_summary.csv", "position_uncertainty.csv", "shape_coverage.csv"} <= tables
+    assert len(pd.read_csv(out / "tables" / "validation.csv")) == 2 * 5  # two pressures, five joints
+    assert "2 pressures" in _visible_text(out / "index.html")
 
 
 @pytest.mark.slow
 @pytest.mark.xdist_group("cli_report")
-def test_a_five_chamber_kpa_actuator_without_markers(tmp_path):
-    """Through ``python -m dak.report`` (the same program as ``dak report``), without validation markers."""
-    angles_csv, geometry_json, name = write_kpa_actuator(tmp_path)
-    out = tmp_path / "five"
-    command = ["--angles", angles_csv, "--geometry", geometry_json, "--out", out, "--jobs", "2"]
-    result = subprocess.run([sys.executable, "-m", "dak.report", *map(str, command)], capture_output=True, text=True)
+def test_the_readme_report_example_without_markers(tmp_path):
+    """The same command without ``--validation``, through ``python -m dak.report`` (the same program as ``dak report``)."""
+    command = _readme_report_command()
+    i = command.index("--validation")
+    args = [ROOT / a if a.startswith("data/") else a for a in command[2:i] + command[i + 2 :]]
+    out = tmp_path / "my_report"
+    args = [*args[:-1], out, "--jobs", "2"]
+    result = subprocess.run([sys.executable, "-m", "dak.report", *map(str, args)], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr[-3000:]
     # one line per notebook with its time, and nothing else (no kernel warnings)
     lines = result.stderr.splitlines()
     assert [line.split()[0] for line in lines] == [p.name for p in NOTEBOOKS], result.stderr
     assert all(line.endswith(" s") for line in lines) and result.stdout == ""
-    _check_a_users_report(out, name, 33)
+    _check_a_users_report(out, json.loads(EXAMPLE_GEOMETRY.read_text())["name"], _example_points_per_angle())
     t3 = pd.read_csv(out / "tables" / "table3.csv")
     assert list(t3["angle"].unique()) == [f"phi{j}" for j in range(1, 6)]
     tables = {p.name for p in (out / "tables").iterdir()}
@@ -208,6 +211,5 @@ def test_a_five_chamber_kpa_actuator_without_markers(tmp_path):
     assert (out / "figures" / "fig08_shapes.pdf").exists()
     index = (out / "index.html").read_text()  # the gallery of this actuator: a card per report, no paper ledger
     assert index.count('class="card"') == len(NOTEBOOKS) and 'class="claims"' not in index
-    assert "5 link angles" in index
+    assert "5 link angles, calibrated over 0-0.8 bar" in index
     assert sorted(p.name for p in (out / "html" / "supplement").glob("*.html")) == [f"{p.stem}.html" for p in NOTEBOOKS]
-    assert not (out / "tables" / "validation.csv").exists()
