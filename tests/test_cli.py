@@ -308,3 +308,141 @@ def test_shape_prints_the_shape_table(tmp_path, model_m2):
     path = save_model(model_m2, tmp_path / "m.json")
     printed = pd.read_csv(io.StringIO(run("shape", path, "--pressure", 0.3, 1.1).stdout))
     pd.testing.assert_frame_equal(printed, dak.shape_table(model_m2, [0.3, 1.1]), check_exact=True)
+
+
+# -- units and messages as a kPa user meets them -----------------------------------------------------------
+EXAMPLE = DATA_DIR / "examples"
+
+
+def _kpa_model(tmp_path: Path) -> Path:
+    out = tmp_path / "kpa.json"
+    assert run("fit", EXAMPLE / "angles_long.csv", "--geometry", EXAMPLE / "geometry.json", "-o", out).returncode == 0
+    return out
+
+
+def test_shape_takes_kpa_and_psi_and_says_which_unit_a_kpa_model_came_in(tmp_path):
+    model = _kpa_model(tmp_path)
+    in_bar = run("shape", model, "--pressure", "50")
+    assert in_bar.returncode == 2 and in_bar.stderr.count("\n") == 1
+    assert "--pressure 50 bar is outside the calibrated range 0-0.8 bar" in in_bar.stderr
+    assert "this model's data came in kPa: use --pressure-kpa if 50 is in kPa" in in_bar.stderr
+    kpa = run("shape", model, "--pressure-kpa", "50")
+    bar = run("shape", model, "--pressure", "0.5")
+    assert kpa.returncode == bar.returncode == 0
+    a, b = pd.read_csv(io.StringIO(kpa.stdout)), pd.read_csv(io.StringIO(bar.stdout))
+    assert list(a.columns)[0] == "pressure_kpa" and (a["pressure_kpa"] == 50).all()
+    pd.testing.assert_frame_equal(a.drop(columns="pressure_kpa"), b.drop(columns="pressure_bar"))
+    psi = run("shape", model, "--pressure-psi", "7.2519")  # 0.5 bar
+    assert psi.returncode == 0 and "pressure_psi" in psi.stdout.splitlines()[0]
+    outside = run("shape", model, "--pressure-kpa", "90")
+    assert (
+        outside.returncode == 2 and "--pressure-kpa 90 kPa is outside the calibrated range 0-80 kPa" in outside.stderr
+    )
+    assert (
+        run("shape", model, "--pressure-kpa", "abc").stderr.strip()
+        == "dak shape: error: --pressure-kpa: 'abc' is not a number"
+    )
+
+
+def test_order_zero_is_refused(tmp_path):
+    out = tmp_path / "m.json"
+    result = run("fit", EXAMPLE / "angles_long.csv", "--geometry", EXAMPLE / "geometry.json", "--order", "0", "-o", out)
+    assert result.returncode == 2 and "order 0 is a constant angle, not a model of bending" in result.stderr
+    assert not out.exists()
+    with pytest.raises(ValueError, match="order must be at least 1"):
+        dak.fit(dak.load_angles(), order=0)
+
+
+def test_an_output_folder_that_does_not_exist_is_a_bad_argument(tmp_path):
+    target = tmp_path / "nonexistent" / "dir" / "m.json"
+    result = run("fit", EXAMPLE / "angles_long.csv", "--geometry", EXAMPLE / "geometry.json", "-o", target)
+    assert result.returncode == 2 and result.stderr.count("\n") == 1
+    assert (
+        f"cannot write m.json: the folder {target.parent} does not exist" in result.stderr
+        and ".tmp" not in result.stderr
+    )
+    model = _kpa_model(tmp_path)
+    result = run("export", model, "--lang", "c", "-o", tmp_path / "nowhere" / "dak_model.h")
+    assert result.returncode == 2 and "the folder" in result.stderr and "does not exist" in result.stderr
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (lambda d: d["units"].update(pressure="kPa"), "'units' 'pressure' is 'kPa', not 'bar'"),
+        (lambda d: d["units"].update(angle="rad"), "'units' 'angle' is 'rad', not 'deg'"),
+        (
+            lambda d: d["angles"][0]["coefficients"].__setitem__(1, "8.99"),
+            "angle 1: coefficient b1 is '8.99', not a number",
+        ),
+        (lambda d: d["angles"][0].update(order="2"), "angle 1: 'order' is '2', not a whole number"),
+        (lambda d: d["geometry"].update(units="cm"), "unknown key 'units'"),
+        (
+            lambda d: d["angles"][0].update(order=3),
+            "angle 1: 3 coefficients for order 3, which has 4 (b0..b3)",
+        ),
+    ],
+    ids=["pressure-kpa", "angle-rad", "string-coefficient", "string-order", "geometry-units", "order-3"],
+)
+def test_a_model_file_in_other_units_or_types_is_refused(tmp_path, model_m2, edit, message):
+    path = save_model(model_m2, tmp_path / "m.json")
+    doc = json.loads(path.read_text())
+    edit(doc)
+    path.write_text(json.dumps(doc))
+    result = run("shape", path, "--pressure", "0.5")
+    assert result.returncode == 2 and message in result.stderr and str(path) in result.stderr, result.stderr
+
+
+def test_a_geometry_with_a_link_too_few_is_named_with_both_counts(tmp_path):
+    geometry = tmp_path / "four.json"
+    doc = json.loads((EXAMPLE / "geometry.json").read_text())
+    doc["lengths_mm"] = doc["lengths_mm"][:-1]
+    geometry.write_text(json.dumps(doc))
+    for command in (
+        ["fit", EXAMPLE / "angles_long.csv", "--geometry", geometry, "-o", tmp_path / "m.json"],
+        ["report", "--angles", EXAMPLE / "angles_long.csv", "--geometry", geometry, "--out", tmp_path / "r"],
+    ):
+        result = run(*command)
+        assert result.returncode == 2
+        assert f"{geometry}: 'lengths_mm' has 4 links but angles_long.csv has 5 chambers" in result.stderr
+
+
+def test_written_files_have_the_mode_of_a_plain_open_under_the_umask(tmp_path):
+    """Model, markers, C header, handout: 0644 under umask 022 and 0640 under 027, never the 0600 of a temporary file."""
+    import os
+    import stat
+
+    from dak.teaching import write_handout
+
+    previous = os.umask(0o022)
+    try:
+        for mask in (0o022, 0o027):
+            os.umask(mask)
+            folder = tmp_path / f"umask{mask:03o}"
+            folder.mkdir()
+            model = folder / "m.json"
+            assert (
+                run("fit", EXAMPLE / "angles_long.csv", "--geometry", EXAMPLE / "geometry.json", "-o", model).returncode
+                == 0
+            )
+            assert run("export", model, "--lang", "c", "-o", folder / "dak_model.h").returncode == 0
+            images = DATA_DIR / "examples" / "images"
+            measured = run(
+                "measure",
+                images / "IMAGES.csv",
+                "--geometry",
+                DATA_DIR / "geometry.json",
+                "--frame",
+                images / "FRAME.json",
+                "-o",
+                folder / "markers.csv",
+                "--angles-out",
+                folder / "angles.csv",
+            )
+            assert measured.returncode == 0, measured.stderr
+            written = [model, folder / "dak_model.h", folder / "markers.csv", folder / "angles.csv"]
+            written += write_handout(folder / "handout")
+            for path in written:
+                assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~mask, (path, oct(path.stat().st_mode))
+    finally:
+        os.umask(previous)

@@ -86,6 +86,37 @@ def test_adjusted_r2_right_and_its_mistakes(phi7):
     _fails_with(teaching.check_adjusted_r2(1 - (1 - r2) * (n - 1) / (n - p - 1), 7, 1), "b0 included")
 
 
+def test_answers_from_lstsq_are_one_element_arrays_and_any_real_number_type_counts(phi7):
+    """np.linalg.lstsq, as exercise 1 says to use it, returns the residual sum of squares with shape (1,)."""
+    from decimal import Decimal
+    from fractions import Fraction
+
+    P, y = phi7
+    X = np.column_stack([P**k for k in range(3)])
+    b, res, *_ = np.linalg.lstsq(X, y, rcond=None)
+    assert res.shape == (1,)
+    n = len(y)
+    S = np.sqrt(res / (n - 3))
+    assert teaching.check_s(S, angle=7, order=2).passed
+    _fails_with(teaching.check_s(np.sqrt(res / n), 7, 2), "n - p")
+    assert "S is not 0.7722" in str(teaching.check_s(np.sqrt(res / n), 7, 2))
+    r2 = 1 - res / np.sum((y - y.mean()) ** 2)
+    adj = 1 - (1 - r2) * (n - 1) / (n - 3)
+    assert teaching.check_adjusted_r2(adj, 7, 2).passed
+    assert teaching.check_adjusted_r2(np.array([[float(adj[0])]]), 7, 2).passed  # (1, 1) too
+    _fails_with(teaching.check_adjusted_r2(r2, 7, 2), "plain R²")
+    value = float(S[0])
+    for kind in (np.float32(value), Decimal(repr(value)), Fraction(value), [value]):
+        assert teaching.check_s(kind, 7, 2).passed, type(kind)
+    assert not teaching.check_s(S[:0], 7, 2).passed  # an empty array is not an answer
+
+
+def test_the_handed_out_exercise_1_does_not_give_task_1a_away():
+    exercise = next(p for p in (teaching.TEACHING_DIR).glob("1-*.ipynb"))
+    code = [c["source"] for c in json.loads(exercise.read_text())["cells"] if c["cell_type"] == "code"]
+    assert not any("lstsq" in "".join(source) for source in code), "a handed-out cell computes the coefficients"
+
+
 def test_the_residual_reading_is_decided_by_the_data():
     assert teaching.check_residual_reading("M1").passed
     _fails_with(teaching.check_residual_reading("M2"), "runs of one sign")

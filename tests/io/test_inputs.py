@@ -235,3 +235,44 @@ def test_the_papers_files_are_recognised_by_checksum_wherever_they_are(tmp_path)
     edited.write_text(ANGLES_CSV.read_text().replace("4.85", "4.86"))
     other = dak.load_inputs(edited, GEOMETRY_JSON)
     assert not other.is_paper_data and other.validation is None
+
+
+# -- files as other tools save them ----------------------------------------------------------------------
+def test_a_byte_order_mark_is_not_content(tmp_path, angles, geometry):
+    csv = tmp_path / "bom.csv"
+    csv.write_bytes(b"\xef\xbb\xbf" + (DATA_DIR / "table2_angles.csv").read_bytes())
+    json_file = tmp_path / "bom.json"
+    json_file.write_bytes(b"\xef\xbb\xbf" + (DATA_DIR / "geometry.json").read_bytes())
+    assert dak.load_angles(csv).equals(angles)
+    assert dak.load_geometry(json_file) == geometry
+
+
+@pytest.mark.parametrize(("separator", "named"), [(";", "';'"), ("\t", "a tab")])
+def test_a_csv_with_another_separator_says_so(tmp_path, separator, named):
+    path = tmp_path / "semicolons.csv"
+    path.write_text("\n".join(line.replace(",", separator) for line in TABLE2) + "\n")
+    with pytest.raises(DataError, match=f"the separator looks like {named}: dak reads comma-separated files"):
+        dak.load_angles(path)
+
+
+def test_pressure_units_are_not_case_sensitive_and_messages_use_the_files_unit(tmp_path):
+    path = tmp_path / "kpa.csv"
+    path.write_text("pressure_kPa,chamber,phi_deg\n0,1,0\n10,1,5\n20,1,9\n30,1,12\n")
+    angles = dak.load_angles(path)
+    assert angles.attrs["pressure_unit"] == "kpa" and angles["pressure_bar"].tolist() == [0.0, 0.1, 0.2, 0.3]
+    path.write_text("pressure_KPA,chamber,phi_deg\n0,1,0\n10,1,5\n10,1,9\n30,1,12\n")
+    with pytest.raises(DataError, match=r"row 3 .*duplicate pressure 10 kPa within the same chamber"):
+        dak.load_angles(path)
+    path.write_text("pressure_psi,chamber,phi_deg\n0,1,0\n-1.5,1,5\n")
+    with pytest.raises(DataError, match="negative pressure -1.5 psi"):
+        dak.load_angles(path)
+
+
+def test_a_geometry_key_the_schema_does_not_have_is_refused(tmp_path):
+    path = tmp_path / "g.json"
+    path.write_text('{"base_mm": [0, 0], "lengths_mm": [10, 10], "units": "cm"}')
+    with pytest.raises(DataError, match="unknown key 'units'"):
+        dak.load_geometry(path)
+    path.write_text('{"base_mm": [0, 0], "lengths_mm": [10, 10], "name": 3}')
+    with pytest.raises(DataError, match="'name' must be text"):
+        dak.load_geometry(path)

@@ -78,6 +78,39 @@ def test_a_hidden_or_an_extra_marker_is_named(model_m2):
         identify(found + found[:1], model_m2.geometry, Frame(REFERENCE, 3.0), "shot.png")
 
 
+def test_the_count_says_how_many_are_extra_or_missing(model_m2):
+    """Nine detections where five are expected: four are extra, said so, not "one is hidden or one is extra"."""
+    three = dak.DAKModel(default_coefficients(3), make_geometry(3, 12.0), (0.0, 1.0))
+    image, _ = _photo(model_m2.shape(0.6))
+    found = detect(image)  # nine discs: R and A0..A7 of the paper's finger
+    with pytest.raises(DataError, match=r"found 9 markers, expected 5 \(R, A0..A3\): 4 are extra"):
+        identify(found, three.geometry, Frame(REFERENCE, 3.0), "shot.png")
+    with pytest.raises(DataError, match=r"found 7 markers, expected 9 \(R, A0..A7\): 2 are hidden"):
+        identify(found[:7], model_m2.geometry, Frame(REFERENCE, 3.0), "shot.png")
+    with pytest.raises(DataError, match=r"found 8 markers, expected 9 \(R, A0..A7\): 1 is hidden"):
+        identify(found[:8], model_m2.geometry, Frame(REFERENCE, 3.0), "shot.png")
+
+
+def test_bright_markers_measured_as_dark_suggest_the_other_appearance(model_m2):
+    image, _ = _photo(model_m2.shape(0.6), appearance="bright")
+    with pytest.raises(
+        DataError, match='"appearance": "bright" finds 9: are the markers brighter than their surroundings'
+    ):
+        measure_image(image, model_m2.geometry, Frame(REFERENCE, 3.0, "dark"), "shot.png")
+    dark, _ = _photo(model_m2.shape(0.6), appearance="dark")
+    with pytest.raises(DataError, match='"appearance": "dark" finds 9: are the markers darker'):
+        measure_image(dark, model_m2.geometry, Frame(REFERENCE, 3.0, "bright"), "shot.png")
+
+
+def test_a_centre_in_a_flat_window_is_not_nan():
+    """No pixel above its background (a flat patch): the region's own centroid is kept, never 0/0."""
+    from dak.vision.measure import _refine
+
+    flat = np.full((60, 60), 0.4)
+    d = _refine(flat, (30.2, 29.7), 5.0)
+    assert (d.u_px, d.v_px) == (29.7, 30.2) and np.isfinite(d.radius_px)
+
+
 def test_markers_of_another_size_than_stated_are_refused(model_m2):
     image, _ = _photo(model_m2.shape(0.6))
     with pytest.raises(DataError, match="not the stated 5 mm"):
