@@ -212,6 +212,10 @@ def test_the_wheel_finds_its_own_data_outside_the_checkout(tmp_path):
     report = subprocess.run([dak_cli, "report", "--out", work / "r"], cwd=work, capture_output=True, text=True)
     assert report.returncode == 2 and report.stderr.count("\n") == 1, report.stderr
     assert "dak report needs the notebooks of a checkout of the repository" in report.stderr
+    # a student's handout checks run from the wheel: they read the paper's data it carries
+    check = "from dak import teaching\nprint(teaching.check_residual_reading('M1'))"
+    ran = subprocess.run([python, "-c", check], cwd=work, capture_output=True, text=True)
+    assert ran.returncode == 0 and ran.stdout.startswith("✓"), ran.stderr[-2000:]
     for module in ("dak.app", "dak.teaching"):
         args = [python, "-m", module] + (["handout", work / "h"] if module == "dak.teaching" else [])
         ran = subprocess.run(args, cwd=work, capture_output=True, text=True)

@@ -106,6 +106,33 @@ def _readme_report_command() -> list[str]:
     return shlex.split(block.group(0).replace("\\\n", " "))
 
 
+def test_the_readme_fit_and_shape_lines_exactly_as_printed(tmp_path):
+    """``dak fit`` and ``dak shape`` of the README's "your own actuator" block, each line as printed."""
+    section = (ROOT / "README.md").read_text().split("## Your own actuator, from the command line", 1)[1]
+    block = section.split("```sh\n", 1)[1].split("```", 1)[0]
+    lines = [line for line in block.splitlines() if line.startswith(("dak fit", "dak shape"))]
+    assert len(lines) == 2
+    (tmp_path / "data").symlink_to(ROOT / "data")
+    for line in lines:
+        command = line.split("#", 1)[0].strip()
+        ran = subprocess.run(
+            command,
+            shell=True,
+            cwd=tmp_path,
+            capture_output=True,
+            text=True,
+            env={"PATH": f"{Path(sys.executable).parent}:/usr/bin:/bin"},
+        )
+        assert ran.returncode == 0, (command, ran.stderr)
+    shape = pd.read_csv(tmp_path / "shape.csv")
+    assert list(shape.columns)[:2] == ["pressure_kpa", "joint"] and sorted(shape["pressure_kpa"].unique()) == [
+        20,
+        50,
+        80,
+    ]
+    assert shape["joint"].max() == 5
+
+
 def _dak(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "dak", *args[1:]], cwd=cwd, capture_output=True, text=True)
 
