@@ -90,19 +90,50 @@ def execute_notebook(path: Path, parameters: dict[str, Any] | None = None, timeo
         The executed notebook (nothing is written to disk).
     """
     import nbformat
-    import papermill
 
     nb = nbformat.read(path, as_version=4)
     declared = _declared_parameters(nb)
     given = {k: v for k, v in (parameters or {}).items() if k in declared}
     previous = os.environ.get(HEADLESS_ENV)
     os.environ[HEADLESS_ENV] = "1"  # inherited by the kernel papermill starts
+    try:
+        for attempt in range(1, KERNEL_START_ATTEMPTS + 1):
+            try:
+                return _execute_once(nb, path, given, timeout)
+            except _KernelStartFailed as failed:
+                if attempt == KERNEL_START_ATTEMPTS:
+                    raise failed.error from None
+    finally:
+        if previous is None:
+            os.environ.pop(HEADLESS_ENV, None)
+        else:
+            os.environ[HEADLESS_ENV] = previous
+    raise AssertionError("not reached")
+
+
+#: a kernel that dies before its first reply is started again, this many times in all: two kernels starting at
+#: once can be given the same free port (jupyter_client chooses ports, releases them, and the kernel binds them
+#: later; jupyter/jupyter_client#154, nteract/papermill#511), which fails the start, never a cell
+KERNEL_START_ATTEMPTS = 3
+
+
+class _KernelStartFailed(Exception):
+    def __init__(self, error: BaseException) -> None:
+        self.error = error
+
+
+def _execute_once(nb: Any, path: Path, given: dict[str, Any], timeout: int) -> Any:
+    import copy
+
+    import nbformat
+    import papermill
+
     kernel_log = tempfile.TemporaryFile(mode="w+", encoding="utf-8")
     scratch = tempfile.TemporaryDirectory(prefix="dak-report-")
     partial = Path(scratch.name) / path.name  # papermill writes the notebook here when a cell fails
     try:
         executed = papermill.execute_notebook(
-            nb,
+            copy.deepcopy(nb),
             str(partial),
             parameters=given,
             kernel_name=KERNEL_NAME,
@@ -116,18 +147,17 @@ def execute_notebook(path: Path, parameters: dict[str, Any] | None = None, timeo
     except Exception as exc:
         kernel_log.seek(0)
         tail = kernel_log.read().strip()[-2000:]
-        if tail and not partial.exists():  # a kernel that died; a failing cell shows its own traceback
-            exc.add_note(f"kernel log:\n{tail}")
         if partial.exists():  # the cells run so far, the failing one with its traceback, marked by papermill
             exc.notebook = _stable_ids(nbformat.read(partial, as_version=4))
+            raise
+        if tail:  # a kernel that died; a failing cell shows its own traceback
+            exc.add_note(f"kernel log:\n{tail}")
+        if "Kernel died before replying to kernel_info" in str(exc) or "Address already in use" in tail:
+            raise _KernelStartFailed(exc) from None
         raise
     finally:
         kernel_log.close()
         scratch.cleanup()
-        if previous is None:
-            os.environ.pop(HEADLESS_ENV, None)
-        else:
-            os.environ[HEADLESS_ENV] = previous
     return _stable_ids(executed)
 
 

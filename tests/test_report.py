@@ -79,3 +79,30 @@ def test_the_manifest_and_the_gallery_see_only_what_this_build_wrote(tmp_path):
     assert files == [fresh]
     lines = write_manifest(tmp_path, files).read_text().splitlines()
     assert lines == [f"{hashlib.sha256(b'png').hexdigest()}  figures/fig.png"]  # sha256sum's format
+
+
+def test_a_kernel_that_dies_before_its_first_reply_is_started_again(tmp_path, monkeypatch):
+    """Two kernels started at once can draw the same port (jupyter_client#154): the start is retried, a cell never."""
+    import papermill
+
+    import dak.report
+
+    real = papermill.execute_notebook
+    calls = []
+
+    def flaky(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 1:
+            raise RuntimeError("Kernel died before replying to kernel_info")
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(papermill, "execute_notebook", flaky)
+    executed = dak.report.execute_notebook(_notebook(tmp_path, "01-ok", "print('ran')"))
+    assert len(calls) == 2 and "ran" in executed.cells[1].outputs[0]["text"]
+    monkeypatch.setattr(
+        papermill,
+        "execute_notebook",
+        lambda *a, **k: (_ for _ in ()).throw(RuntimeError("Kernel died before replying to kernel_info")),
+    )
+    with pytest.raises(RuntimeError, match="Kernel died"):
+        dak.report.execute_notebook(_notebook(tmp_path, "02-never", "print('never')"))
