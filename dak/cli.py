@@ -47,7 +47,8 @@ runs the notebook sequence on these data and writes my_report/tables, my_report/
 my_report/html and my_report/index.html, printing one line per notebook with its time.
 Without arguments it is `make report`: the paper's data into reports/. When the files are
 the paper's own (recognised by their checksums), the report compares with the paper too.
-`python -m dak.report` takes the same flags."""
+A notebook that fails does not stop the others: every report is written, and the command then
+exits with 1 naming the failed notebook. `python -m dak.report` takes the same flags."""
 
 
 MEASURE_EXAMPLE = """example:

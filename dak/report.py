@@ -11,6 +11,13 @@ the same notebooks can run on other data or write to another folder. The noteboo
 independent of each other (each reads the inputs and writes its own tables and figures), so
 ``--jobs`` runs several at once.
 
+A notebook that fails does not stop the others: each is executed and rendered, the failed one as far as
+it ran with papermill's marker at its failing cell, the gallery card says it failed, and :func:`build`
+then raises :class:`~dak.core.exceptions.ReportError` (``dak report`` exits with 1). On data that are not
+the paper's, the markdown cells tagged ``paper-reading`` (readings that quote the paper's finger) are
+left out of the rendered reports (:func:`select_cells`), and ``index.html`` is titled with the
+geometry's name.
+
 This module writes, besides the notebooks' own ``tables/`` and ``figures/``:
 
 - ``html/NN-name.html``, each executed notebook in full, and ``html/supplement/NN-name.html``,
