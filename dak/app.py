@@ -33,7 +33,7 @@ from pathlib import Path
 from typing import Any
 
 from dak.core.exceptions import DataError, UsageError
-from dak.io.config import NOTEBOOKS_DIR, require_checkout
+from dak.io.config import NOTEBOOKS_DIR, missing_checkout
 
 APP_DIR = NOTEBOOKS_DIR / "app"
 TEMPLATES_ROOT = Path(__file__).with_name("templates")  # holds voila/templates/dak_app
@@ -312,10 +312,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m dak.app", description=main.__doc__)
     parser.add_argument("--port", type=int, default=DEFAULT_PORT, help=f"port on 127.0.0.1 (default {DEFAULT_PORT})")
     args = parser.parse_args(argv)
-    try:
-        require_checkout("the app (make app)")
-    except UsageError as exc:
-        print(f"dak app: error: {exc}", file=sys.stderr)
+    if missing := missing_checkout("the app (make app)"):
+        print(f"dak app: error: {missing}", file=sys.stderr)
         return 2
     command, env = voila_command(args.port)
     print(f"dak app: http://127.0.0.1:{args.port}/ (page 1: paper-finger, page 2: your-finger); Ctrl-C stops it")

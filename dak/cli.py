@@ -382,11 +382,12 @@ def _export(args: argparse.Namespace) -> int:
 def _report(args: argparse.Namespace) -> int:
     import shutil
 
-    from dak.io.config import REPORTS_DIR, require_checkout
+    from dak.io.config import REPORTS_DIR, missing_checkout
     from dak.io.inputs import load_inputs
     from dak.report import build
 
-    require_checkout("dak report")
+    if missing := missing_checkout("dak report"):
+        raise UsageError(missing)
     if args.jobs < 1:
         raise UsageError(f"--jobs must be at least 1, not {args.jobs}")
     # check every input before starting any kernel, so bad input fails fast and cleanly

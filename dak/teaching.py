@@ -635,13 +635,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     handout = sub.add_parser("handout", help="write the exercise notebooks, without solutions, into DIR")
     handout.add_argument("destination", type=Path, metavar="DIR")
     args = parser.parse_args(argv)
-    from dak.core.exceptions import UsageError
-    from dak.io.config import require_checkout
+    from dak.io.config import missing_checkout
 
-    try:
-        require_checkout("python -m dak.teaching handout")
-    except UsageError as exc:
-        print(f"python -m dak.teaching: error: {exc}", file=sys.stderr)
+    if missing := missing_checkout("python -m dak.teaching handout"):
+        print(f"python -m dak.teaching: error: {missing}", file=sys.stderr)
         return 2
     for path in write_handout(args.destination):
         print(path)

@@ -7,7 +7,7 @@ so nothing depends on the current working directory (cookiecutter-data-science's
 In a git checkout the paper's files are read from ``data/``. An installed wheel has no checkout:
 the wheel carries ``data/`` as the package ``dak._data`` (see ``pyproject.toml``), found with
 :mod:`importlib.resources`, so ``dak.load_angles()`` works wherever ``dak`` is installed. What only a
-checkout has, the notebook sequence and the app's pages, is asked for by :func:`require_checkout`.
+checkout has, the notebook sequence and the app's pages, is asked for by :func:`missing_checkout`.
 """
 
 from __future__ import annotations
@@ -35,17 +35,16 @@ HEADLESS_ENV = "DAK_HEADLESS"
 CHECKOUT_HINT = "git clone the dak repository and run it there (make report, make app)"
 
 
-def require_checkout(what: str) -> None:
-    """Raise :class:`~dak.core.exceptions.UsageError` when ``what`` needs the repository's notebooks and this dak has none.
+def missing_checkout(what: str) -> str | None:
+    """The one line to print when ``what`` needs the repository's notebooks and this dak has none; else None.
 
     ``dak report``, ``make app`` and the classroom handout run notebooks that a wheel does not carry.
     """
-    if not NOTEBOOKS_DIR.is_dir():
-        from dak.core.exceptions import UsageError
-
-        raise UsageError(
-            f"{what} needs the notebooks of a checkout of the repository, which this installed dak has not: {CHECKOUT_HINT}"
-        )
+    if NOTEBOOKS_DIR.is_dir():
+        return None
+    return (
+        f"{what} needs the notebooks of a checkout of the repository, which this installed dak has not: {CHECKOUT_HINT}"
+    )
 
 
 def is_headless() -> bool:
