@@ -390,7 +390,8 @@ def _report(args: argparse.Namespace) -> int:
         raise UsageError(missing)
     if args.jobs < 1:
         raise UsageError(f"--jobs must be at least 1, not {args.jobs}")
-    # check every input before starting any kernel, so bad input fails fast and cleanly
+    # checked here with the paths as the user typed them, so the line names the file that way (build() checks
+    # again, with the absolute paths the kernels need)
     load_inputs(args.angles, args.geometry, args.validation)
     params = {}
     for key, value in (

@@ -104,18 +104,20 @@ def execute_notebook(path: Path, parameters: dict[str, Any] | None = None, timeo
     previous = os.environ.get(HEADLESS_ENV)
     os.environ[HEADLESS_ENV] = "1"  # inherited by the kernel papermill starts
     try:
-        for attempt in range(1, KERNEL_START_ATTEMPTS + 1):
+        for _ in range(KERNEL_START_ATTEMPTS - 1):
             try:
                 return _execute_once(nb, path, given, timeout)
-            except _KernelStartFailed as failed:
-                if attempt == KERNEL_START_ATTEMPTS:
-                    raise failed.error from None
+            except _KernelStartFailed:
+                continue  # a fresh kernel, on fresh ports
+        try:
+            return _execute_once(nb, path, given, timeout)
+        except _KernelStartFailed as failed:
+            raise failed.error from None
     finally:
         if previous is None:
             os.environ.pop(HEADLESS_ENV, None)
         else:
             os.environ[HEADLESS_ENV] = previous
-    raise AssertionError("not reached")
 
 
 #: a kernel that dies before its first reply is started again, this many times in all: two kernels starting at
@@ -365,12 +367,13 @@ def build(
     from dak.io.inputs import load_inputs
 
     started = time.time() - 2.0  # file times come from a coarser clock than time.time(); none is 2 s behind
+    params = dict(parameters or {})
+    # every input checked before any folder is made or kernel started: bad input fails fast and leaves nothing
+    inputs = load_inputs(params.get("angles_path"), params.get("geometry_path"), params.get("validation_path"))
     out_dir = Path(out_dir).resolve()
     dirs = output_dirs(out_dir)
-    params = dict(parameters or {})
     if out_dir != REPORTS_DIR.resolve():  # the default needs no injection, so no local path enters the HTML
         params["reports_dir"] = str(out_dir)
-    inputs = load_inputs(params.get("angles_path"), params.get("geometry_path"), params.get("validation_path"))
     keep = {"paper"} if inputs.is_paper_data else set()
     install_mathjax(dirs["html"])
     paths = notebook_paths() if notebooks is None else list(notebooks)
