@@ -6,7 +6,7 @@ import json
 import sys
 from pathlib import Path
 
-from dak.core.targets import C_SPEED_TARGETS_S, C_SPEEDUP_TARGET, SHAPE_TO_SINCOS_RATIO_TARGET, SPEED_TARGETS_S
+from targets import C_SPEED_TARGETS_S, C_SPEEDUP_TARGET, SHAPE_TO_SINCOS_RATIO_TARGET, SPEED_TARGETS_S
 
 
 def _fmt(seconds: float) -> str:

@@ -1,6 +1,6 @@
 """Speed of the control-loop paths (``make bench``; never part of ``make test``).
 
-The targets live in :mod:`dak.core.targets` (``SPEED_TARGETS_S`` by benchmark name, and the ratio of
+The targets live in ``benchmarks/targets.py`` (``SPEED_TARGETS_S`` by benchmark name, and the ratio of
 ``shape`` of 10^6 pressures to numpy's ``sin`` + ``cos`` of 7 x 10^6 angles); ``benchmarks/summary.py``
 prints each median beside its target.
 """

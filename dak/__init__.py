@@ -34,7 +34,7 @@ _EXPORTS = {
     "load_geometry": "dak.io.inputs",
     "load_angles": "dak.io.inputs",
     "load_validation": "dak.io.inputs",
-    "load_inputs": "dak.io.inputs",
+    "load_inputs": "dak.workflows.inputs",
     "fit": "dak.stats.regression",
     "fit_models": "dak.stats.regression",
     "coefficient_table": "dak.stats.regression",

@@ -7,12 +7,12 @@
   a geometry JSON (optionally validation markers), choose the order (or auto), and see the fits
   with their prediction bands, the coefficients, the shape under a pressure slider and, with
   markers, the validation table; download the ``MODEL.json`` that ``dak fit`` would write, byte
-  for byte (both call :func:`dak.cli.fit_files`).
+  for byte (both call :func:`dak.workflows.fitting.fit_files`).
 
 A malformed upload shows the one line the command line prints for that file
-(:func:`dak.cli.error_line`, naming the file by its uploaded name, the row and the column), and
-the page keeps working. Uploads are written only to a temporary folder, removed after each fit;
-nothing else touches the disk. The pages load nothing from the network.
+(:func:`dak.workflows.error_line`, naming the file by its uploaded name, the row and the column), and
+the page keeps working. Uploads are read in memory (:class:`dak.core._files.NamedBytes`): nothing
+touches the disk. The pages load nothing from the network.
 
 Every part carries a CSS class (``dak-upload-angles``, ``dak-order``, ``dak-message``,
 ``dak-coefficients``, ``dak-fits``, ``dak-download``, ``dak-validation``, and those of
@@ -27,13 +27,13 @@ import html
 import io
 import os
 import sys
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from dak.core.exceptions import DataError, UsageError
 from dak.io.config import NOTEBOOKS_DIR, missing_checkout
+from dak.workflows import error_line
 
 APP_DIR = NOTEBOOKS_DIR / "app"
 TEMPLATES_ROOT = Path(__file__).with_name("templates")  # holds voila/templates/dak_app
@@ -83,13 +83,6 @@ def _upload_content(upload: Any) -> tuple[str, bytes] | None:
     return name, bytes(item["content"])
 
 
-def _named_as_uploaded(exc: DataError) -> DataError:
-    """The same error naming the file by its uploaded name, as the command line does for ``dak fit NAME``."""
-    if exc.path is None:
-        return exc
-    return DataError(exc.reason, Path(exc.path).name, exc.row, exc.column)
-
-
 class _Failed(Exception):
     """A bad upload, with the command whose line the command line would print for it."""
 
@@ -115,18 +108,11 @@ def coefficient_html(model) -> str:
 
 
 class FitPage:
-    """Page 2: fit your own finger from uploaded files, in the browser.
+    """Page 2: fit your own finger from uploaded files, in the browser; the uploads stay in memory."""
 
-    Parameters
-    ----------
-    tmp_root
-        Where the temporary folder of each fit is made (default: the system's).
-    """
-
-    def __init__(self, tmp_root: str | Path | None = None) -> None:
+    def __init__(self) -> None:
         import ipywidgets as w
 
-        self.tmp_root = None if tmp_root is None else str(tmp_root)
         wide = w.Layout(width="auto")
         self.angles_upload = w.FileUpload(
             accept=".csv", multiple=False, description="angles CSV", layout=wide
@@ -205,42 +191,33 @@ class FitPage:
 
     @staticmethod
     def error_line(command: str, exc: BaseException) -> str:
-        """The command line's line for ``exc`` (:func:`dak.cli.error_line`), the file named as uploaded."""
-        from dak.cli import error_line
-
-        return error_line(command, _named_as_uploaded(exc) if isinstance(exc, DataError) else exc)
+        """The command line's line for ``exc`` (:func:`dak.workflows.error_line`); uploads are named as uploaded."""
+        return error_line(command, exc)
 
     def _fit(self, angles: tuple[str, bytes], geometry: tuple[str, bytes], markers: tuple[str, bytes] | None) -> None:
         import matplotlib.pyplot as plt
 
-        from dak.cli import fit_files
+        from dak.core._files import NamedBytes
         from dak.core.modelfile import model_json
         from dak.io.inputs import load_validation
         from dak.stats.metrics import validation_summary, validation_table
         from dak.viz import figures
         from dak.viz.explorer import Explorer
         from dak.viz.style import use_style
+        from dak.workflows.fitting import fit_files
 
         use_style()
-        with tempfile.TemporaryDirectory(prefix="dak-app-", dir=self.tmp_root) as tmp:
-            paths = {}
-            for key, (name, content) in (("angles", angles), ("geometry", geometry), ("markers", markers or ("", b""))):
-                if key == "markers" and markers is None:
-                    continue
-                folder = Path(tmp) / key  # one folder per upload: two uploads of one name do not collide
-                folder.mkdir()
-                paths[key] = folder / name
-                paths[key].write_bytes(content)
-            try:
-                fitted = fit_files(paths["angles"], paths["geometry"], self.order.value)
-            except (DataError, UsageError) as exc:
-                raise _Failed("fit", exc) from None
-            validation = None
-            if "markers" in paths:
-                try:  # on the command line, dak report --validation reads the markers
-                    validation = load_validation(paths["markers"], n_chambers=fitted.geometry.n_chambers)
-                except DataError as exc:
-                    raise _Failed("report", exc) from None
+        angles_file, geometry_file = NamedBytes(*angles), NamedBytes(*geometry)
+        try:
+            fitted = fit_files(angles_file, geometry_file, self.order.value)
+        except (DataError, UsageError) as exc:
+            raise _Failed("fit", exc) from None
+        validation = None
+        if markers is not None:
+            try:  # on the command line, dak report --validation reads the markers
+                validation = load_validation(NamedBytes(*markers), n_chambers=fitted.geometry.n_chambers)
+            except DataError as exc:
+                raise _Failed("report", exc) from None
         model = fitted.model
         self.model = model
         self.model_text = model_json(model, fitted.source)

@@ -246,7 +246,7 @@ def fit_all(
         ``angles(p)`` and ``shape(p)``.
     """
     if dak_models is None:
-        dak_models = {name: fit(angles, order, geometry) for name, order in MODEL_ORDERS.items()}
+        dak_models = {name: fit(angles, geometry, order) for name, order in MODEL_ORDERS.items()}
     return {
         "eb_cc": fit_constant_curvature(angles, geometry, quadratic=True),
         "linear_cc": fit_constant_curvature(angles, geometry, quadratic=False),

@@ -1,4 +1,6 @@
-"""Command-line interface: ``dak fit``, ``dak shape``, ``dak measure``, ``dak export`` and ``dak report`` (also ``python -m dak``; ``python -m dak.report`` is ``dak report``).
+"""Command-line interface: ``dak fit``, ``dak shape``, ``dak detect``, ``dak measure``, ``dak calibrate-camera``, ``dak export`` and ``dak report`` (also ``python -m dak``; ``python -m dak.report`` is ``dak report``).
+
+The command line parses arguments and prints lines; the work is done by :mod:`dak.workflows`.
 
 Every malformed input ends with one line on standard error naming the file and,
 where it applies, the row and column, a non-zero exit code, no traceback and no
@@ -10,21 +12,13 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Sequence
-from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
 
 from dak.core.exceptions import DataError, OpeningError, ReportError, UsageError
-
-if TYPE_CHECKING:
-    import pandas as pd
-
-    from dak.core.geometry import Geometry
-    from dak.core.model import DAKModel
+from dak.workflows import error_line
 
 EXIT_BAD_INPUT = 2
 EXIT_FAILURE = 1
-MAX_ORDER = 6
 
 FIT_EXAMPLE = """example:
   dak fit data/examples/angles_long.csv --geometry data/examples/geometry.json --order auto -o model.json
@@ -219,209 +213,55 @@ def _version() -> str:
     return f"dak {__version__}"
 
 
-@dataclass(frozen=True)
-class Fitted:
-    """What :func:`fit_files` read and fitted."""
-
-    model: DAKModel
-    source: dict[str, Any]
-    angles: pd.DataFrame
-    geometry: Geometry
-
-
-def fit_files(angles_path: Path, geometry_path: Path, order: str = "2") -> Fitted:
-    """What ``dak fit`` does before it writes: load and check both files, fit, and describe the source.
-
-    Parameters
-    ----------
-    angles_path, geometry_path
-        The angles CSV (long or wide form) and the geometry JSON.
-    order
-        A whole number 1-6 (the order of every angle) or ``"auto"`` (nested F-tests, orders 1-3).
-
-    Returns
-    -------
-    Fitted
-        The fitted model, the ``source`` record of its model file (file names, SHA-256 of both
-        files, pressure unit, number of observations, how the order was chosen), and the angles
-        and geometry read. The web app (:mod:`dak.app`) calls this too, so that its download is
-        ``dak fit``'s file byte for byte.
-
-    Raises
-    ------
-    DataError
-        For a malformed file (naming the file, row and column).
-    UsageError
-        For an order that is neither a whole number 1-6 nor ``"auto"``.
-    """
-    from dak.io.inputs import angles_for_geometry, file_sha256, load_geometry
-    from dak.stats.regression import fit
-
-    angles_path, geometry_path = Path(angles_path), Path(geometry_path)
-    geometry = load_geometry(geometry_path)
-    angles = angles_for_geometry(angles_path, geometry, geometry_path)
-    if order == "auto":
-        from dak.stats.selection import fit_orders, selected_model
-
-        model = selected_model(fit_orders(angles, geometry))
-        how = "auto (nested F-tests, orders 1-3, alpha 0.05)"
-    else:
-        try:
-            k = int(order)
-        except ValueError:
-            raise UsageError(f"--order must be a whole number or 'auto', not {order!r}") from None
-        if not 1 <= k <= MAX_ORDER:
-            why = " (order 0 is a constant angle, not a model of bending)" if k == 0 else ""
-            raise UsageError(f"--order must be between 1 and {MAX_ORDER}, not {k}{why}")
-        model = fit(angles, order=k, geometry=geometry)
-        how = str(k)
-    source = {
-        "angles_file": angles_path.name,
-        "angles_sha256": file_sha256(angles_path),
-        "angles_pressure_unit": angles.attrs["pressure_unit"],
-        "geometry_file": geometry_path.name,
-        "geometry_sha256": file_sha256(geometry_path),
-        "n_observations": int(len(angles)),
-        "order_selection": how,
-    }
-    return Fitted(model, source, angles, geometry)
-
-
-def error_line(command: str, exc: BaseException) -> str:
-    """The one line the command line prints for a bad input: ``dak COMMAND: error: MESSAGE``."""
-    return f"dak {command}: error: {exc}"
-
-
 def _fit(args: argparse.Namespace) -> int:
-    from dak.core._files import writable_folder
-    from dak.core.modelfile import save_model
+    from dak.workflows.fitting import fit_to_file
 
-    writable_folder(args.output)  # before any work: a missing folder is a bad argument, said at once
-    fitted = fit_files(args.angles, args.geometry, args.order)
-    model = fitted.model
-    save_model(model, args.output, fitted.source)
+    model = fit_to_file(args.angles, args.geometry, args.order, args.output).model
     print(f"dak fit: wrote {args.output} ({model.n_chambers} angles, orders {list(model.orders)})", file=sys.stderr)
     return 0
 
 
 def _shape(args: argparse.Namespace) -> int:
-    import warnings
+    from dak.workflows.shaping import shape_from_file
 
-    import numpy as np
-
-    from dak.core._files import read_json
-    from dak.core.modelfile import model_from_dict
-    from dak.io.inputs import UNIT_NAMES, pressures_to_bar
-    from dak.io.outputs import shape_table
-
-    unit, option, texts = next(
-        (u, f"--pressure-{u}" if u != "bar" else "--pressure", v)
+    unit, texts = next(
+        (u, v)
         for u, v in (("bar", args.pressure), ("kpa", args.pressure_kpa), ("psi", args.pressure_psi))
         if v is not None
     )
-    doc = read_json(args.model, "model")
-    model = model_from_dict(doc, args.model)
-    data_unit = (doc.get("source") or {}).get("angles_pressure_unit", "bar")
-    given = np.asarray([_number(option, text) for text in texts], dtype=float)
-    pressures = pressures_to_bar(texts, unit)
-    low, high = model.pressure_range_bar
-    outside = np.flatnonzero((pressures < low) | (pressures > high))
-    if outside.size and not args.extrapolate:
-        k = int(outside[0])
-        per_bar = float(pressures_to_bar(["1"], unit)[0])  # bar in one of the given unit
-        lo, hi = low / per_bar, high / per_bar
-        hint = ""
-        if data_unit != unit:
-            hint = (
-                f"; {option} takes {UNIT_NAMES[unit]}, and this model's data came in {UNIT_NAMES[data_unit]}: "
-                f"use --pressure-{data_unit} if {texts[k]} is in {UNIT_NAMES[data_unit]}"
-                if data_unit != "bar"
-                else f"; {option} takes {UNIT_NAMES[unit]}, and this model's data came in bar: use --pressure"
-            )
-        raise UsageError(
-            f"{option} {texts[k]} {UNIT_NAMES[unit]} is outside the calibrated range {lo:g}-{hi:g} {UNIT_NAMES[unit]}"
-            f"{hint} (use --extrapolate to evaluate it anyway)"
-        )
-    if outside.size:
+    shaped = shape_from_file(args.model, texts, unit, args.extrapolate)
+    if shaped.extrapolated:
         print(
-            f"dak shape: warning: {texts[int(outside[0])]} {UNIT_NAMES[unit]} is outside the calibrated range; extrapolating",
-            file=sys.stderr,
+            f"dak shape: warning: {shaped.extrapolated} is outside the calibrated range; extrapolating", file=sys.stderr
         )
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # reported above
-        table = shape_table(model, pressures, extrapolate=True)
-    if unit != "bar":  # the pressures as given, in the column named for their unit
-        table = table.drop(columns="pressure_bar")
-        table.insert(0, f"pressure_{unit}", np.repeat(given, model.n_chambers + 1))
-    table.to_csv(sys.stdout, index=False, lineterminator="\n")
+    shaped.table.to_csv(sys.stdout, index=False, lineterminator="\n")
     return 0
 
 
-def _number(option: str, text: str) -> float:
-    """One command-line pressure: a finite number, or a :class:`UsageError` naming the option."""
-    import math
-
-    try:
-        value = float(text)
-    except ValueError:
-        raise UsageError(f"{option}: {text!r} is not a number") from None
-    if not math.isfinite(value):
-        raise UsageError(f"{option}: {text} is not a pressure")
-    return value
-
-
 def _measure(args: argparse.Namespace) -> int:
-    from dak.core._files import writable_folder
-    from dak.io.outputs import write_csv
-    from dak.vision.files import measure_files
+    from dak.workflows.measuring import measure_to_files
 
-    for path in (args.output, args.angles_out, args.detections, args.quality):
-        if path is not None:
-            writable_folder(path)
-    measured = measure_files(
+    measured = measure_to_files(
         args.images,
         args.geometry,
         args.frame,
-        args.camera,
-        args.points,
-        args.link_tolerance_mm,
-        args.overlay is not None,
+        args.output,
+        angles_out=args.angles_out,
+        detections_out=args.detections,
+        quality_out=args.quality,
+        overlay_dir=args.overlay,
+        camera_path=args.camera,
+        points_path=args.points,
+        link_tolerance_mm=args.link_tolerance_mm,
     )
-    outputs = [(args.output, measured.markers)]
-    for path, table in (
-        (args.angles_out, measured.angles),
-        (args.detections, measured.detections),
-        (args.quality, measured.quality),
-    ):
-        if path is not None:
-            outputs.append((path, table))
-    for path, table in outputs:  # every photograph measured before anything is written
-        write_csv(table, path)
-    _write_pictures(args.overlay, measured.overlays)
     print(f"dak measure: {len(measured.shots)} photographs, wrote {args.output}", file=sys.stderr)
     return 0
 
 
-def _write_pictures(folder: Path | None, pictures: list) -> None:
-    from dak.core._files import atomic_write
-
-    if folder is None:
-        return
-    folder.mkdir(parents=True, exist_ok=True)
-    for name, data in pictures:
-        with atomic_write(folder / name, "wb") as stream:
-            stream.write(data)
-
-
 def _detect(args: argparse.Namespace) -> int:
-    from dak.core._files import writable_folder
-    from dak.io.outputs import write_csv
-    from dak.vision.files import detect_files
+    from dak.workflows.measuring import detect_to_files
 
-    writable_folder(args.output)
-    found = detect_files(args.images, args.appearance, args.diameter_px, args.overlay is not None)
-    write_csv(found.table, args.output)
-    _write_pictures(args.overlay, found.overlays)
+    found = detect_to_files(args.images, args.appearance, args.output, args.diameter_px, args.overlay)
     counts = found.table.groupby("image", sort=False).size()
     each = ", ".join(f"{counts.get(Path(p).name, 0)}" for p in args.images)
     print(f"dak detect: {len(args.images)} photographs, markers found: {each}; wrote {args.output}", file=sys.stderr)
@@ -429,20 +269,9 @@ def _detect(args: argparse.Namespace) -> int:
 
 
 def _calibrate(args: argparse.Namespace) -> int:
-    import json
+    from dak.workflows.measuring import calibrate_to_file
 
-    from dak.core._files import atomic_write, writable_folder
-    from dak.vision.files import calibrate_files, parse_inner_corners
-
-    writable_folder(args.output)
-    lens, per_view = calibrate_files(args.boards, args.inner_corners, args.square_mm)
-    record = lens.to_dict() | {
-        "inner_corners": list(parse_inner_corners(args.inner_corners)),
-        "square_mm": args.square_mm,
-        "views": [{"image": Path(p).name, "rms_px": round(e, 4)} for p, e in zip(args.boards, per_view)],
-    }
-    with atomic_write(args.output) as stream:
-        stream.write(json.dumps(record, indent=2) + "\n")
+    lens, per_view = calibrate_to_file(args.boards, args.inner_corners, args.square_mm, args.output)
     print(
         f"dak calibrate-camera: {len(args.boards)} views, RMS reprojection error {lens.rms_px:.3f} px "
         f"(worst view {max(per_view):.3f} px); wrote {args.output}",
@@ -452,54 +281,19 @@ def _calibrate(args: argparse.Namespace) -> int:
 
 
 def _export(args: argparse.Namespace) -> int:
-    from dak.core._files import writable_folder
-    from dak.core.modelfile import load_model
-    from dak.export import export_c
+    from dak.workflows.exporting import export_file
 
-    writable_folder(args.output)
-    model = load_model(args.model)
-    command = f"dak export {args.model.name} --lang {args.lang} -o {args.output.name}"
-    if args.gripper_base_gap_mm is not None:
-        command += f" --gripper-base-gap-mm {args.gripper_base_gap_mm:g} --pad-thickness-mm {args.pad_thickness_mm:g}"
-    if args.prefix != "dak":
-        command += f" --prefix {args.prefix}"
-    export_c(model, args.output, args.gripper_base_gap_mm, args.pad_thickness_mm, args.prefix, args.model, command)
+    export_file(args.model, args.output, args.lang, args.gripper_base_gap_mm, args.pad_thickness_mm, args.prefix)
     print(f"dak export: wrote {args.output}", file=sys.stderr)
     return 0
 
 
 def _report(args: argparse.Namespace) -> int:
-    import shutil
+    from dak.workflows.reporting import report_files
 
-    from dak.io.config import REPORTS_DIR, missing_checkout
-    from dak.io.inputs import load_inputs
-    from dak.report import build
-
-    if missing := missing_checkout("dak report"):
-        raise UsageError(missing)
-    if args.jobs < 1:
-        raise UsageError(f"--jobs must be at least 1, not {args.jobs}")
-    # checked here with the paths as the user typed them, so the line names the file that way (build() checks
-    # again, with the absolute paths the kernels need)
-    load_inputs(args.angles, args.geometry, args.validation)
-    params = {}
-    for key, value in (
-        ("angles_path", args.angles),
-        ("geometry_path", args.geometry),
-        ("validation_path", args.validation),
-    ):
-        if value is not None:
-            params[key] = str(value.resolve())
-    out = (args.out if args.out is not None else REPORTS_DIR).resolve()
-    created = not out.exists()
-    try:
-        build(out, params, log=lambda line: print(line, file=sys.stderr), jobs=args.jobs)
-    except ReportError:
-        raise  # every report was written, the failed one as far as it ran: they are kept for reading
-    except BaseException:
-        if created and out.exists():
-            shutil.rmtree(out)  # nothing half-written is left behind
-        raise
+    report_files(
+        args.angles, args.geometry, args.validation, args.out, args.jobs, log=lambda line: print(line, file=sys.stderr)
+    )
     return 0
 
 

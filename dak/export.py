@@ -98,7 +98,7 @@ def c_header(
     header_name: str = "dak_model.h",
 ) -> str:
     """The text of the header :func:`export_c` writes."""
-    from dak.io.inputs import file_sha256
+    from dak.core._files import file_sha256
 
     P, M = prefix, prefix.upper()
     n, width = model.n_chambers, model.coefficient_array.shape[1]

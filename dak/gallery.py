@@ -3,8 +3,9 @@
 Each report of ``make report`` gets a card: its key figure as a thumbnail, its title, a
 one-line finding and links to the full report and to its rendering without code (the paper
 supplement). The findings are drawn from the report's own tables (``tables/*.csv``) when the
-index is written, never typed: :data:`FINDINGS` maps a notebook's number to the function that
-reads them, so the same index describes a report on the paper's data or on a user's. Below the
+index is written, never typed: each notebook names its finding in its metadata
+(``{"dak": {"finding": "validation"}}``), and :data:`FINDINGS` maps that name to the function that
+reads the tables, so a renumbered notebook keeps its line, and the same index describes a report on the paper's data or on a user's. Below the
 cards, the claims ledger (``tables/claims.csv``, written only for the paper's data) is a small
 table coloured by verdict.
 
@@ -24,7 +25,7 @@ from typing import Any
 
 import pandas as pd
 
-from dak.io.outputs import write_text
+from dak.io.outputs import SUPPLEMENT_DIR, THUMBS_DIR, write_text
 
 THUMBNAIL_WIDTH_PX = 360
 KEY_FIGURE_TAG = "key-figure"
@@ -93,27 +94,34 @@ def _range(values: Iterable[float]) -> str:
     return f"{min(values):g}-{max(values):g}"
 
 
-def _finding_index(tables: Tables) -> str | None:
-    claims = tables("claims")
-    if claims is None:
-        return None
-    counts = claims["verdict"].value_counts()
-    parts = [f"{n} {verdict}" for verdict, n in counts.items()]
+#: finding name (declared by a notebook in its metadata, ``{"dak": {"finding": NAME}}``) to the function
+#: that writes its line, and the tables that function reads
+FINDINGS: dict[str, tuple[tuple[str, ...], Callable[..., str | None]]] = {}
+
+
+def _finding(name: str, *table_names: str) -> Callable:
+    """Register a finding: it is called with the named tables, and not at all when one of them is missing."""
+
+    def register(function: Callable[..., str | None]) -> Callable[..., str | None]:
+        FINDINGS[name] = (table_names, function)
+        return function
+
+    return register
+
+
+@_finding("claims", "claims")
+def _claims(claims: pd.DataFrame) -> str:
+    parts = [f"{n} {verdict}" for verdict, n in claims["verdict"].value_counts().items()]
     return f"Of the paper's {len(claims)} checked claims: {', '.join(parts)} (ledger below)."
 
 
-def _finding_data(tables: Tables) -> str | None:
-    t3, pi = tables("table3"), tables("prediction_intervals")
-    if t3 is None or pi is None:
-        return None
-    n = t3["angle"].nunique()
-    return f"{n} link angles, calibrated over {_range(pi['pressure_bar'])} bar."
+@_finding("data", "table3", "prediction_intervals")
+def _data(t3: pd.DataFrame, intervals: pd.DataFrame) -> str:
+    return f"{t3['angle'].nunique()} link angles, calibrated over {_range(intervals['pressure_bar'])} bar."
 
 
-def _finding_regression(tables: Tables) -> str | None:
-    t3 = tables("table3")
-    if t3 is None:
-        return None
+@_finding("regression", "table3")
+def _regression(t3: pd.DataFrame) -> str | None:
     if not {"M1", "M2"} <= set(t3["model"]):
         return None
     m1, m2 = (t3[t3["model"] == m].set_index("angle") for m in ("M1", "M2"))
@@ -124,33 +132,26 @@ def _finding_regression(tables: Tables) -> str | None:
     )
 
 
-def _finding_kinematics(tables: Tables) -> str | None:
-    shapes = tables("shapes")
-    if shapes is None:
-        return None
+@_finding("kinematics", "shapes")
+def _kinematics(shapes: pd.DataFrame) -> str:
     top = shapes[shapes["pressure_bar"] == shapes["pressure_bar"].max()]
     tip = top[top["joint"] == top["joint"].max()].iloc[0]
-    return (
-        f"At {tip['pressure_bar']:g} bar the tip reaches ({tip['x_mm']:.1f}, {tip['y_mm']:.1f}) mm "
-        f"at φ = {tip['phi_deg']:.1f}°."
-    )
+    where = f"({tip['x_mm']:.1f}, {tip['y_mm']:.1f}) mm"
+    return f"At {tip['pressure_bar']:g} bar the tip reaches {where} at φ = {tip['phi_deg']:.1f}°."
 
 
-def _finding_validation(tables: Tables) -> str | None:
-    summary = tables("validation_summary")
-    if summary is None:
-        return None
+@_finding("validation", "validation_summary")
+def _validation(summary: pd.DataFrame) -> str:
     worst = summary.loc[(summary["MAE_x"] + summary["MAE_y"]).idxmax()]
+    largest = summary[["MAE_x", "MAE_y"]].to_numpy().max()
     return (
-        f"Mean absolute marker error at most {summary[['MAE_x', 'MAE_y']].to_numpy().max():.2f} mm "
-        f"over {len(summary)} pressures (largest at {worst['pressure_bar']:g} bar)."
+        f"Mean absolute marker error at most {largest:.2f} mm over {len(summary)} pressures "
+        f"(largest at {worst['pressure_bar']:g} bar)."
     )
 
 
-def _finding_uncertainty(tables: Tables) -> str | None:
-    coverage = tables("shape_coverage")
-    if coverage is None:
-        return None
+@_finding("uncertainty", "shape_coverage")
+def _uncertainty(coverage: pd.DataFrame) -> str | None:
     held = coverage[(coverage["evaluation"] == "leave-one-pressure-out") & (coverage["nominal"] == 0.95)]
     rows = {r["method"]: r for _, r in held.iterrows()}
     if not {"calibrated", "angle_fit"} <= set(rows):
@@ -162,10 +163,8 @@ def _finding_uncertainty(tables: Tables) -> str | None:
     )
 
 
-def _finding_baselines(tables: Tables) -> str | None:
-    baselines = tables("baselines")
-    if baselines is None:
-        return None
+@_finding("baselines", "baselines")
+def _baselines(baselines: pd.DataFrame) -> str:
     from dak.baselines import MODEL_LABELS
 
     mean = baselines.groupby("model")["mean_euclid_mm"].mean().sort_values()
@@ -174,67 +173,50 @@ def _finding_baselines(tables: Tables) -> str | None:
     return f"Mean marker error from {mean[best]:.2f} mm ({named[best]}) to {mean[worst]:.2f} mm ({named[worst]})."
 
 
-def _finding_gripper(tables: Tables) -> str | None:
-    opening = tables("gripper_opening")
-    if opening is None:
-        return None
-    return (
-        f"The fingertip gap closes from {opening['tip_gap_mm'].max():.1f} to {opening['tip_gap_mm'].min():.1f} mm "
-        f"over {_range(opening['pressure_bar'])} bar."
-    )
+@_finding("gripper", "gripper_opening")
+def _gripper(opening: pd.DataFrame) -> str:
+    gap = opening["tip_gap_mm"]
+    return f"The fingertip gap closes from {gap.max():.1f} to {gap.min():.1f} mm over {_range(opening['pressure_bar'])} bar."
 
 
-def _finding_explorer(tables: Tables) -> str | None:
-    opening = tables("gripper_opening")
-    if opening is None:
-        return None
+@_finding("explorer", "gripper_opening")
+def _explorer(opening: pd.DataFrame) -> str:
     return f"A live slider over {_range(opening['pressure_bar'])} bar (make app), and a static view here."
 
 
-def _finding_images(tables: Tables) -> str | None:
-    accuracy = tables("image_accuracy")
-    if accuracy is None:
-        return None
+@_finding("images", "image_accuracy")
+def _images(accuracy: pd.DataFrame) -> str:
     photographs = accuracy["pressure_bar"].nunique()
     scales = accuracy["scale"].nunique() if "scale" in accuracy else 1
     methods = f", each with {scales} ways of fixing the scale" if scales > 1 else ""
-    return (
-        f"Markers measured in {photographs} synthetic photographs{methods}, within "
-        f"{accuracy['max_error_mm'].max():.3f} mm of the truth."
-    )
+    worst = accuracy["max_error_mm"].max()
+    return f"Markers measured in {photographs} synthetic photographs{methods}, within {worst:.3f} mm of the truth."
 
 
-def _finding_photographs(tables: Tables) -> str | None:
-    accuracy = tables("photo_accuracy")
-    if accuracy is None:
-        return None
+@_finding("photographs", "photo_accuracy")
+def _photographs(accuracy: pd.DataFrame) -> str:
     whole = accuracy[(accuracy["bead"] == "whole") & (accuracy["centres"] == "detected")]
     references = ", ".join(sorted(whole["reference"].unique()))
-    return (
-        f"Beads on synthetic phone photographs, camera out of square: within {whole['max_error_mm'].max():.3f} mm "
-        f"with a {references} reference."
-    )
+    worst = whole["max_error_mm"].max()
+    return f"Beads on synthetic phone photographs, camera out of square: within {worst:.3f} mm with a {references} reference."
 
 
-FINDINGS: dict[str, Callable[[Tables], str | None]] = {
-    "00": _finding_index,
-    "01": _finding_data,
-    "02": _finding_regression,
-    "03": _finding_kinematics,
-    "04": _finding_validation,
-    "05": _finding_uncertainty,
-    "06": _finding_baselines,
-    "07": _finding_gripper,
-    "08": _finding_explorer,
-    "09": _finding_images,
-    "10": _finding_photographs,
-}
+def declared_finding(nb: Any) -> str | None:
+    """The finding a notebook declares in its metadata (``nb.metadata["dak"]["finding"]``), or None."""
+    return (nb.get("metadata", {}).get("dak") or {}).get("finding")
 
 
-def finding(stem: str, tables: Tables) -> str | None:
-    """The one-line finding of notebook ``stem`` (``"04-validation"``) from the report's ``tables``, or None."""
-    function = FINDINGS.get(stem[:2])
-    return None if function is None else function(tables)
+def finding(name: str | None, tables: Tables) -> str | None:
+    """The one-line finding ``name`` (as a notebook declares it, :func:`declared_finding`) from the report's ``tables``.
+
+    None when the name is None or unknown, when a table it reads was not written, or when the tables
+    do not hold what it describes.
+    """
+    if name not in FINDINGS:
+        return None
+    names, function = FINDINGS[name]
+    frames = [tables(t) for t in names]
+    return None if any(f is None for f in frames) else function(*frames)
 
 
 # --- the page ----------------------------------------------------------------------------------
@@ -347,3 +329,30 @@ browser, run <code>make app</code>; a lab class's exercises are in <code>noteboo
 </html>
 """
     write_text(destination, page)
+
+
+def write_gallery(out_dir: Path, reports: Iterable[Any], files: Iterable[Path], actuator: str | None = None) -> Path:
+    """Write ``out_dir/index.html`` from each notebook's :class:`~dak.report.builder.Outcome`, reading only the tables in ``files``.
+
+    ``actuator`` names the actuator of a report on other data than the paper's (its geometry's
+    ``name``); ``None`` is the paper's reproduction.
+    """
+    tables = table_reader(p for p in files if p.parent.name == "tables")
+    cards = []
+    for outcome in reports:
+        stem = outcome.path.stem
+        rendered = outcome.error is None or (Path(out_dir) / "html" / f"{stem}.html").exists()
+        cards.append(
+            Card(
+                stem=stem,
+                title=outcome.title,
+                href=f"html/{stem}.html" if rendered else "",
+                supplement_href=f"html/{SUPPLEMENT_DIR}/{stem}.html" if rendered else "",
+                thumbnail_href=f"html/{THUMBS_DIR}/{stem}.png" if outcome.has_thumbnail else None,
+                finding=finding(outcome.finding, tables) if outcome.error is None else None,
+                error=outcome.error.splitlines()[0] if outcome.error else None,
+            )
+        )
+    destination = Path(out_dir) / "index.html"
+    write_index(cards, destination, tables("claims"), actuator)
+    return destination

@@ -19,10 +19,10 @@ import pandas as pd
 
 from dak.core.geometry import Geometry
 from dak.core.model import DAKModel
-from dak.io.inputs import load_inputs
 from dak.io.outputs import output_dirs, write_table
 from dak.stats.regression import fit_models
 from dak.viz.style import savefig, use_style
+from dak.workflows.inputs import load_inputs
 
 
 @dataclass(frozen=True)

@@ -57,7 +57,7 @@ def shared_tmp(tmp_path_factory, worker_id) -> Path:
 
 def build_once(folder: Path, **kwargs) -> Path:
     """Build the report into ``folder`` unless a worker already did (``index.html`` is written last)."""
-    from dak.report import build
+    from dak.workflows.reporting import build
 
     with FileLock(str(folder) + ".lock"):
         if not (folder / "index.html").exists():

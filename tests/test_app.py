@@ -113,12 +113,12 @@ def test_markers_add_the_validation_table_and_the_coefficients_are_the_fits(mode
 
 
 def test_an_unexpected_failure_is_one_line_too(monkeypatch):
-    import dak.cli
+    import dak.workflows.fitting
 
     def broken(*args, **kwargs):
         raise RuntimeError("something no check foresaw")
 
-    monkeypatch.setattr(dak.cli, "fit_files", broken)
+    monkeypatch.setattr(dak.workflows.fitting, "fit_files", broken)
     page = FitPage()
     _upload(page.angles_upload, ANGLES)
     _upload(page.geometry_upload, GEOMETRY)
@@ -128,12 +128,15 @@ def test_an_unexpected_failure_is_one_line_too(monkeypatch):
     assert page.model is None
 
 
-def test_nothing_is_written_outside_a_temporary_folder(tmp_path, monkeypatch):
+def test_uploads_are_fitted_in_memory_and_nothing_is_written(tmp_path, monkeypatch):
+    import tempfile
+
     work, scratch = tmp_path / "cwd", tmp_path / "scratch"
     work.mkdir()
     scratch.mkdir()
     monkeypatch.chdir(work)
-    page = FitPage(tmp_root=scratch)
+    monkeypatch.setattr(tempfile, "tempdir", str(scratch))  # where a temporary file would go
+    page = FitPage()
     for widget, path in (
         (page.angles_upload, ANGLES),
         (page.geometry_upload, GEOMETRY),
@@ -141,7 +144,7 @@ def test_nothing_is_written_outside_a_temporary_folder(tmp_path, monkeypatch):
     ):
         _upload(widget, path)
     _upload(page.angles_upload, _misspelt(tmp_path))
-    assert list(work.iterdir()) == [] and list(scratch.iterdir()) == []  # each fit's folder is gone after it
+    assert list(work.iterdir()) == [] and list(scratch.iterdir()) == []
 
 
 # --- both pages in Chromium, served by Voila -----------------------------------------------------------

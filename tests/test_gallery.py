@@ -31,23 +31,35 @@ def test_findings_are_drawn_from_the_tables_and_follow_them(tmp_path):
         }
     )
     tables = gallery.table_reader([_write(tmp_path, "validation_summary", summary)])
-    assert gallery.finding("04-validation", tables) == (
+    assert gallery.finding("validation", tables) == (
         "Mean absolute marker error at most 1.75 mm over 2 pressures (largest at 0.6 bar)."
     )
     summary.loc[0, "MAE_y"] = 3.0
     tables = gallery.table_reader([_write(tmp_path, "validation_summary", summary)])
-    assert "at most 3.00 mm" in gallery.finding("04-validation", tables) and "at 0.3 bar" in gallery.finding(
-        "04-validation", tables
+    assert "at most 3.00 mm" in gallery.finding("validation", tables) and "at 0.3 bar" in gallery.finding(
+        "validation", tables
     )
 
 
 def test_a_report_without_its_table_has_no_finding_and_stale_tables_are_not_read(tmp_path):
     stale = _write(tmp_path, "claims", pd.DataFrame({"verdict": ["reproduced"]}))
-    assert gallery.finding("00-index", gallery.table_reader([])) is None
-    assert gallery.finding("00-index", gallery.table_reader([stale])) == (
+    assert gallery.finding("claims", gallery.table_reader([])) is None
+    assert gallery.finding("claims", gallery.table_reader([stale])) == (
         "Of the paper's 1 checked claims: 1 reproduced (ledger below)."
     )
-    assert gallery.finding("42-my-own-notebook", gallery.table_reader([stale])) is None
+    assert gallery.finding("no-such-finding", gallery.table_reader([stale])) is None
+    assert gallery.finding(None, gallery.table_reader([stale])) is None  # a notebook that declares none
+
+
+def test_every_numbered_notebook_declares_a_finding_the_gallery_knows():
+    """Keyed on the notebook's own metadata, so renumbering a notebook keeps its line."""
+    import nbformat
+
+    from dak.report import notebook_paths
+
+    declared = [gallery.declared_finding(nbformat.read(p, as_version=4)) for p in notebook_paths()]
+    assert all(name in gallery.FINDINGS for name in declared), declared
+    assert len(set(declared)) == len(declared)
 
 
 @pytest.mark.slow
@@ -56,8 +68,10 @@ def test_every_numbered_notebook_has_a_finding(built_report):
     from dak.report import notebook_paths
 
     tables = gallery.table_reader((built_report / "tables").glob("*.csv"))
+    import nbformat
+
     for path in notebook_paths():
-        text = gallery.finding(path.stem, tables)
+        text = gallery.finding(gallery.declared_finding(nbformat.read(path, as_version=4)), tables)
         assert text and any(ch.isdigit() for ch in text), path.stem
     index = (built_report / "index.html").read_text()
     claims = pd.read_csv(built_report / "tables" / "claims.csv")

@@ -172,7 +172,7 @@ def test_object_size_at_contact_is_the_narrowest_distance_between_the_fingers(gr
     for p in (0.0, 0.25, 0.8):  # at rest the fingers lean apart a little: the narrowest gap is then not the tips
         phi, _ = _hand_angles_and_sd(angles, 2, p)
         expected = _hand_narrowest(_hand_fingers(phi, geometry))[0]
-        assert float(gripper.object_size_at_contact(p)) == pytest.approx(expected, abs=1e-9)
+        assert float(gripper.object_size_at_contact(p).size_mm) == pytest.approx(expected, abs=1e-9)
 
 
 def test_non_monotone_opening_is_refused():

@@ -36,7 +36,7 @@ def _third_party_imports(folder: Path) -> dict[str, set[str]]:
                 names = [node.module]
             for name in names:
                 top = name.split(".")[0]
-                local = (ROOT / "tests" / f"{top}.py").exists()  # the tests' own helper modules
+                local = any((ROOT / d / f"{top}.py").exists() for d in ("tests", "benchmarks"))  # their own helpers
                 if top not in sys.stdlib_module_names and top != "dak" and not local:
                     found.setdefault(top, set()).add(str(path.relative_to(ROOT)))
     return found
@@ -62,8 +62,8 @@ def test_every_import_of_the_package_is_a_declared_dependency():
 def test_core_dependencies_are_what_the_package_needs_outside_its_jupyter_modules():
     core = {_name(r) for r in PYPROJECT["project"]["dependencies"]}
     imports = _third_party_imports(ROOT / "dak")
-    optional = {"dak/report.py", "dak/viz/explorer.py", "dak/app.py", "dak/teaching.py"}  # need the report extra
-    needed = {m: f for m, f in imports.items() if f - optional}
+    optional = ("dak/report/", "dak/viz/explorer.py", "dak/app.py", "dak/teaching.py")  # need the report extra
+    needed = {m: f for m, f in imports.items() if {x for x in f if not x.startswith(optional)}}
     assert set(_distributions(needed)) == core
 
 

@@ -6,7 +6,7 @@ import nbformat
 import pytest
 
 from dak.core.exceptions import ReportError
-from dak.report import build
+from dak.workflows.reporting import build
 
 
 def _notebook(folder, name: str, code: str):
@@ -47,10 +47,10 @@ def test_a_failing_notebook_is_reported_and_the_others_are_written_and_kernels_a
 def test_dak_report_exits_1_naming_the_failed_notebook_and_keeps_the_report(tmp_path, monkeypatch):
     from cli_run import run
 
-    import dak.report
+    import dak.report.builder
 
     bad = _notebook(tmp_path, "01-bad", "assert 0.083 <= 0.02, 'a quality number'")
-    monkeypatch.setattr(dak.report, "notebook_paths", lambda: [bad])
+    monkeypatch.setattr(dak.report.builder, "notebook_paths", lambda: [bad])
     out = tmp_path / "report"
     result = run("report", "--out", out)
     assert result.returncode == 1

@@ -1,20 +1,66 @@
-"""Reading JSON and writing any file atomically: the two file operations every layer shares (stdlib only)."""
+"""The file operations every layer shares (stdlib only): reading JSON, checksums, in-memory files, atomic writes."""
 
 from __future__ import annotations
 
+import hashlib
 import json
+import math
 import os
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
 
 from dak.core.exceptions import DataError
 
 
-def read_json(path: Path, what: str) -> Any:
-    """Parse a JSON file, turning a missing, empty or malformed file into one :class:`DataError`."""
+@dataclass(frozen=True)
+class NamedBytes:
+    """A file held in memory, e.g. an upload to the web app: its name and its bytes.
+
+    The loaders of :mod:`dak.io.inputs` take one wherever they take a path, and name it in their
+    errors as they would name a file (``angles.csv, row 3 (line 4), column 'phi_deg': ...``), so
+    that the app reports an upload with the line ``dak fit`` prints for the same file on disk.
+    """
+
+    name: str
+    content: bytes
+
+    def read_bytes(self) -> bytes:
+        """The bytes, as :meth:`pathlib.Path.read_bytes`."""
+        return self.content
+
+    def read_text(self, encoding: str = "utf-8") -> str:
+        """The text, as :meth:`pathlib.Path.read_text` (raises :class:`UnicodeDecodeError` likewise)."""
+        return self.content.decode(encoding)
+
+    def __str__(self) -> str:
+        return self.name
+
+
+#: what a loader reads: a path on disk or a file in memory
+FileLike = str | Path | NamedBytes
+
+
+def as_file(path: FileLike) -> Path | NamedBytes:
+    """A :class:`~pathlib.Path` for a path given as text, a :class:`NamedBytes` unchanged."""
+    return path if isinstance(path, NamedBytes) else Path(path)
+
+
+def file_sha256(path: FileLike) -> str:
+    """Hex SHA-256 of a file's bytes (a model file's record of its source data, the paper's files' checksums)."""
+    return hashlib.sha256(as_file(path).read_bytes()).hexdigest()
+
+
+def is_json_number(value: Any) -> bool:
+    """True for a finite JSON number (``int`` or ``float``); ``True``/``False`` are not numbers here."""
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def read_json(path: Path | NamedBytes, what: str) -> Any:
+    """Parse a JSON file (or :class:`NamedBytes`), turning a missing, empty or malformed file into one :class:`DataError`."""
     try:
         text = path.read_text(encoding="utf-8-sig")  # a byte-order mark, as Windows editors write, is not content
     except OSError as exc:

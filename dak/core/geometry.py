@@ -6,13 +6,13 @@ control loop without pandas. Reading a geometry file is :func:`dak.io.inputs.loa
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from dak.core._files import is_json_number
 from dak.core.exceptions import DataError
 
 
@@ -77,13 +77,13 @@ def geometry_from_dict(raw: Any, source: str | Path | None = None) -> Geometry:
         if key not in raw:
             raise DataError(f"missing key '{key}'", source)
     base = raw["base_mm"]
-    if not isinstance(base, list) or len(base) != 2 or not all(_is_number(v) for v in base):
+    if not isinstance(base, list) or len(base) != 2 or not all(is_json_number(v) for v in base):
         raise DataError("'base_mm' must be a list of two finite numbers [x, y]", source)
     lengths = raw["lengths_mm"]
     if not isinstance(lengths, list) or len(lengths) == 0:
         raise DataError("'lengths_mm' must be a non-empty list of link lengths", source)
     for i, value in enumerate(lengths, start=1):
-        if not _is_number(value):
+        if not is_json_number(value):
             raise DataError(f"'lengths_mm' entry {i} ({value!r}) is not a finite number", source)
         if value <= 0:
             raise DataError(f"'lengths_mm' entry {i} ({value!r}) is not positive", source)
@@ -96,7 +96,7 @@ def geometry_from_dict(raw: Any, source: str | Path | None = None) -> Geometry:
     for key in ("name", "notes"):
         if key in raw and not isinstance(raw[key], str):
             raise DataError(f"'{key}' must be text, not {raw[key]!r}", source)
-    if "frame_length_mm" in raw and not (_is_number(raw["frame_length_mm"]) and raw["frame_length_mm"] > 0):
+    if "frame_length_mm" in raw and not (is_json_number(raw["frame_length_mm"]) and raw["frame_length_mm"] > 0):
         raise DataError(f"'frame_length_mm' ({raw['frame_length_mm']!r}) is not a positive number", source)
     extra = {k: v for k, v in raw.items() if k not in ("base_mm", "lengths_mm", "name")}
     return Geometry(
@@ -105,7 +105,3 @@ def geometry_from_dict(raw: Any, source: str | Path | None = None) -> Geometry:
         name=str(raw.get("name", "")),
         extra=extra,
     )
-
-
-def _is_number(value: Any) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)

@@ -8,7 +8,6 @@ shapes as the fitted one to the last bit. Never pickle.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import math
 from pathlib import Path
@@ -17,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from dak import __version__
-from dak.core._files import atomic_write, read_json
+from dak.core._files import atomic_write, is_json_number, read_json
 from dak.core.exceptions import DataError
 from dak.core.geometry import geometry_from_dict
 from dak.core.model import DAKModel
@@ -26,11 +25,6 @@ SCHEMA = "dak-model"
 SCHEMA_VERSION = 1
 #: the units of every number in a model file; a file that says otherwise is refused, never reinterpreted
 UNITS = {"pressure": "bar", "angle": "deg", "length": "mm"}
-
-
-def file_sha256(path: str | Path) -> str:
-    """Hex SHA-256 of a file's bytes (the model's record of its source data)."""
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
 def model_to_dict(model: DAKModel, source: dict[str, Any] | None = None) -> dict[str, Any]:
@@ -101,7 +95,7 @@ def model_from_dict(doc: Any, source: str | Path | None = None) -> DAKModel:
     try:
         geometry = geometry_from_dict(doc["geometry"], source)
         bounds = doc["pressure_range_bar"]
-        if not isinstance(bounds, list) or len(bounds) != 2 or not all(_is_number(v) for v in bounds):
+        if not isinstance(bounds, list) or len(bounds) != 2 or not all(is_json_number(v) for v in bounds):
             raise DataError(f"'pressure_range_bar' must be two numbers [low, high], not {bounds!r}", source)
         low, high = (float(v) for v in bounds)
         if not (math.isfinite(low) and math.isfinite(high)) or low > high:
@@ -144,10 +138,6 @@ def model_from_dict(doc: Any, source: str | Path | None = None) -> DAKModel:
     if len(entries) != geometry.n_chambers:
         raise DataError(f"{len(entries)} angles but {geometry.n_chambers} links in the geometry", source)
     return DAKModel(coef, geometry, (low, high), orders, statistics)
-
-
-def _is_number(value: Any) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
 def load_model(path: str | Path) -> DAKModel:

@@ -11,20 +11,18 @@ used is kept in ``frame.attrs["pressure_unit"]``.
 
 from __future__ import annotations
 
-import hashlib
 import io
 import re
 from fractions import Fraction
 from pathlib import Path
-from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
 
-from dak.core._files import read_json
+from dak.core._files import FileLike, NamedBytes, as_file, read_json
 from dak.core.exceptions import DataError
 from dak.core.geometry import Geometry, geometry_from_dict
-from dak.io.config import ANGLES_CSV, CHECKSUMS, GEOMETRY_JSON, VALIDATION_CSV
+from dak.io.config import ANGLES_CSV, GEOMETRY_JSON, VALIDATION_CSV
 
 _WIDE_COLUMN = re.compile(r"^phi(\d+)_deg$")
 LONG_COLUMNS = ("pressure_bar", "chamber", "phi_deg")
@@ -51,7 +49,7 @@ def pressures_to_bar(texts: list[str], unit: str) -> np.ndarray:
     return np.array([float(_exact(str(t), float(t)) * factor) for t in texts], dtype=float)
 
 
-def _read_raw(path: Path) -> pd.DataFrame:
+def _read_raw(path: Path | NamedBytes) -> pd.DataFrame:
     """Read a CSV as strings, so that every cell can be checked and located."""
     try:
         text = path.read_text(
@@ -253,7 +251,7 @@ def _labels(frame: pd.DataFrame, column: str, path: Path | None) -> np.ndarray:
     return raw.to_numpy(dtype=object)
 
 
-def load_angles(path: str | Path | None = None, n_chambers: int | None = None) -> pd.DataFrame:
+def load_angles(path: FileLike | None = None, n_chambers: int | None = None) -> pd.DataFrame:
     """Load measured absolute angles phi_j(P); the paper's Table 2 by default.
 
     Parameters
@@ -274,7 +272,7 @@ def load_angles(path: str | Path | None = None, n_chambers: int | None = None) -
     DataError
         Naming the file, row and column of the first problem found.
     """
-    path = Path(path) if path is not None else ANGLES_CSV
+    path = as_file(path) if path is not None else ANGLES_CSV
     return angles_from_frame(_read_raw(path), path, n_chambers)
 
 
@@ -285,20 +283,7 @@ def angles_wide(angles: pd.DataFrame) -> pd.DataFrame:
     return wide.reset_index()
 
 
-def increases_with_chamber(angles: pd.DataFrame) -> pd.DataFrame:
-    """Sanity check of Section 3.2: each absolute angle accumulates chambers 1..j, so it grows with j.
-
-    Returns
-    -------
-    pandas.DataFrame
-        ``pressure_bar`` and ``phi increases with j`` (bool) per pressure of the trial means.
-    """
-    wide = angles_wide(angles)
-    ok = (np.diff(wide.drop(columns="pressure_bar").to_numpy(), axis=1) >= 0).all(axis=1)
-    return pd.DataFrame({"pressure_bar": wide["pressure_bar"], "phi increases with j": ok})
-
-
-def load_validation(path: str | Path | None = None, n_chambers: int | None = None) -> pd.DataFrame:
+def load_validation(path: FileLike | None = None, n_chambers: int | None = None) -> pd.DataFrame:
     """Load image-measured marker positions A1..AN (Tables 4-7 by default).
 
     Parameters
@@ -314,7 +299,7 @@ def load_validation(path: str | Path | None = None, n_chambers: int | None = Non
     pandas.DataFrame
         Sorted by pressure and joint.
     """
-    path = Path(path) if path is not None else VALIDATION_CSV
+    path = as_file(path) if path is not None else VALIDATION_CSV
     frame = _read_raw(path)
     pcol = _pressure_column(frame, path)
     allowed = (pcol, *VALIDATION_COLUMNS[1:], *(("trial",) if "trial" in frame.columns else ()))
@@ -387,7 +372,7 @@ def load_images_table(path: str | Path) -> pd.DataFrame:
 
 
 def angles_for_geometry(
-    angles_path: str | Path, geometry: Geometry, geometry_path: str | Path | None = None
+    angles_path: FileLike, geometry: Geometry, geometry_path: FileLike | None = None
 ) -> pd.DataFrame:
     """Load an angles file for a geometry; a chamber count that differs from the links is the geometry's error.
 
@@ -399,13 +384,13 @@ def angles_for_geometry(
     if found != geometry.n_chambers:
         raise DataError(
             f"'lengths_mm' has {geometry.n_chambers} link{'s' if geometry.n_chambers != 1 else ''} but "
-            f"{Path(angles_path).name} has {found} chambers (one link per chamber)",
+            f"{as_file(angles_path).name} has {found} chambers (one link per chamber)",
             geometry_path,
         )
     return angles
 
 
-def load_geometry(path: str | Path | None = None) -> Geometry:
+def load_geometry(path: FileLike | None = None) -> Geometry:
     """Read a geometry JSON file; the paper's finger (``data/geometry.json``) by default.
 
     Parameters
@@ -422,56 +407,5 @@ def load_geometry(path: str | Path | None = None) -> Geometry:
     DataError
         On a missing file, invalid JSON, or an invalid value (see :func:`dak.core.geometry.geometry_from_dict`).
     """
-    path = Path(path) if path is not None else GEOMETRY_JSON
+    path = as_file(path) if path is not None else GEOMETRY_JSON
     return geometry_from_dict(read_json(path, "geometry"), path)
-
-
-def file_sha256(path: str | Path) -> str:
-    """Hex SHA-256 of a file's bytes."""
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-
-
-def is_paper_file(path: str | Path, name: str) -> bool:
-    """True if ``path`` holds exactly the paper's ``data/<name>``, by its checksum in ``data/SHA256SUMS``.
-
-    The paper's files are recognised by content, wherever they are and whatever they are called.
-    """
-    listed = dict(reversed(line.split()) for line in CHECKSUMS.read_text().splitlines() if line.strip())
-    try:
-        return file_sha256(path) == listed[name]
-    except OSError:
-        return False
-
-
-class Inputs(NamedTuple):
-    """The three inputs of a DAK analysis, validated together."""
-
-    geometry: Geometry
-    angles: pd.DataFrame
-    validation: pd.DataFrame | None
-    is_paper_data: bool
-
-
-def load_inputs(
-    angles_path: str | Path | None = None,
-    geometry_path: str | Path | None = None,
-    validation_path: str | Path | None = None,
-) -> Inputs:
-    """Load geometry, angles and (optionally) markers, checking that their chamber counts agree.
-
-    ``None`` for the angles or the geometry means the paper's file. The paper's markers are
-    used when no validation file is given and the angles and geometry are the paper's; a
-    user's actuator without a validation file has ``validation = None``. ``is_paper_data``
-    is True when all three files are the paper's, recognised by their checksums, so that
-    ``dak report --angles data/table2_angles.csv ...`` compares with the paper too.
-    """
-    angles_path = Path(angles_path) if angles_path is not None else ANGLES_CSV
-    geometry_path = Path(geometry_path) if geometry_path is not None else GEOMETRY_JSON
-    geometry = load_geometry(geometry_path)
-    angles = angles_for_geometry(angles_path, geometry, geometry_path)
-    paper_model = is_paper_file(angles_path, ANGLES_CSV.name) and is_paper_file(geometry_path, GEOMETRY_JSON.name)
-    if validation_path is None and paper_model:
-        validation_path = VALIDATION_CSV
-    validation = None if validation_path is None else load_validation(validation_path, n_chambers=geometry.n_chambers)
-    is_paper = paper_model and validation_path is not None and is_paper_file(validation_path, VALIDATION_CSV.name)
-    return Inputs(geometry, angles, validation, is_paper)

@@ -16,6 +16,11 @@ if TYPE_CHECKING:
     import pandas as pd
 
 
+#: inside a report's ``html/``: the renderings without code, and the gallery's thumbnails
+SUPPLEMENT_DIR = "supplement"
+THUMBS_DIR = "thumbs"
+
+
 def output_dirs(reports_dir: str | Path | None = None) -> dict[str, Path]:
     """Return (and create) the ``tables``, ``figures`` and ``html`` folders of a report.
 

@@ -1,9 +1,9 @@
 """What belongs to this one paper (Actuators 2022, 11(2), 58): its printed numbers
-(:mod:`~dak.paper.printed`), the comparisons with them (:mod:`~dak.paper.compare`), the evidence
+(:mod:`~dak.paper.printed`), its data files recognised by content (:mod:`~dak.paper.files`), the comparisons with them (:mod:`~dak.paper.compare`), the evidence
 behind each finding (:mod:`~dak.paper.evidence`) and the claims ledger (:mod:`~dak.paper.claims`).
 
 Nothing outside this package reads ``data/paper_reported/``."""
 
 from dak.core._lazy import lazy_submodules
 
-__getattr__ = lazy_submodules(__name__, ("claims", "compare", "evidence", "printed"))
+__getattr__ = lazy_submodules(__name__, ("claims", "compare", "evidence", "files", "printed"))

@@ -63,19 +63,22 @@ def fit_statistics(result: RegressionResultsWrapper) -> dict[str, float]:
     }
 
 
-def fit(angles: pd.DataFrame, order: int | Sequence[int] = 2, geometry: Geometry | None = None) -> DAKModel:
+def fit(angles: pd.DataFrame, geometry: Geometry | None = None, order: int | Sequence[int] = 2) -> DAKModel:
     """Fit the DAK approximation functions phi_j(P), one OLS per angle.
+
+    Every fitting function takes ``(angles, geometry, ...)`` in this order (:func:`fit_models`,
+    :func:`dak.stats.selection.fit_orders`).
 
     Parameters
     ----------
     angles
         Long table from :func:`dak.load_angles` (``pressure_bar, chamber, phi_deg[, trial]``).
         Every row is an observation, so repeated trials are all fitted.
+    geometry
+        Mechanism geometry; the paper's finger by default.
     order
         Polynomial order for all angles (2 = the paper's M2, Eq. 5; 1 = M1, Eq. 4),
         or one order per angle.
-    geometry
-        Mechanism geometry; the paper's finger by default.
 
     Returns
     -------
@@ -87,6 +90,8 @@ def fit(angles: pd.DataFrame, order: int | Sequence[int] = 2, geometry: Geometry
         from dak.io.inputs import load_geometry
 
         geometry = load_geometry()
+    if not isinstance(geometry, Geometry):
+        raise TypeError(f"fit(angles, geometry, order): geometry must be a Geometry, not {type(geometry).__name__}")
     chambers = sorted(int(c) for c in angles["chamber"].unique())
     if len(chambers) != geometry.n_chambers:
         raise DataError(
@@ -139,7 +144,7 @@ def fit_models(
     dict
         Model name to fitted :class:`DAKModel`, in the order of ``orders``.
     """
-    return {name: fit(angles, order, geometry) for name, order in orders.items()}
+    return {name: fit(angles, geometry, order) for name, order in orders.items()}
 
 
 def _results(model: DAKModel) -> list[RegressionResultsWrapper]:

@@ -34,7 +34,7 @@ def fit_orders(
         M1 and M2); they are reused instead of refitted.
     """
     known = {m.orders[0]: m for m in fitted if len(set(m.orders)) == 1}
-    return {int(k): known[int(k)] if int(k) in known else fit(angles, int(k), geometry) for k in orders}
+    return {int(k): known[int(k)] if int(k) in known else fit(angles, geometry, int(k)) for k in orders}
 
 
 def order_statistics(results: Sequence[RegressionResultsWrapper]) -> pd.DataFrame:

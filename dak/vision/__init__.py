@@ -4,7 +4,7 @@ One module per step, in the order a photograph goes through them: :mod:`~dak.vis
 :mod:`~dak.vision.detection` (the markers, not yet named), :mod:`~dak.vision.frame` (``FRAME.json`` and
 ``CAMERA.json``), :mod:`~dak.vision.plane` (lens, checkerboard, homography), :mod:`~dak.vision.identify`
 (which disc is which), :mod:`~dak.vision.measure` (the whole photograph, the tables and the checks),
-:mod:`~dak.vision.clicked` (points clicked by hand) and :mod:`~dak.vision.files` (what the commands do).
+:mod:`~dak.vision.clicked` (points clicked by hand); :mod:`dak.workflows.measuring` does what the commands do.
 :mod:`~dak.vision.render` and :mod:`~dak.vision.scene` draw synthetic photographs of a finger of known
 shape, :mod:`~dak.vision.examples` the committed ones.
 
@@ -21,7 +21,6 @@ MODULES = (
     "clicked",
     "detection",
     "examples",
-    "files",
     "frame",
     "identify",
     "images",

@@ -24,13 +24,13 @@ which bends counter-clockwise in the actuator frame, bends clockwise in the phot
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from dak.core._files import is_json_number
 from dak.core.exceptions import DataError
 from dak.vision.detection import parse_appearance
 
@@ -89,12 +89,8 @@ class Frame:
         return self.reference.kind == "markers"
 
 
-def _number(value: Any) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-
-
 def _pair(value: Any, name: str, source) -> tuple[float, float]:
-    if not (isinstance(value, list) and len(value) == 2 and all(_number(v) for v in value)):
+    if not (isinstance(value, list) and len(value) == 2 and all(is_json_number(v) for v in value)):
         raise DataError(f"'{name}' must be a list of two finite numbers [x, y], not {value!r}", source)
     return float(value[0]), float(value[1])
 
@@ -136,7 +132,7 @@ def _reference(raw: Any, source) -> Reference:
                 source,
             )
         square = raw.get("square_mm")
-        if not (_number(square) and square > 0):
+        if not (is_json_number(square) and square > 0):
             raise DataError(f"'reference.square_mm' must be a positive number, not {square!r}", source)
         return Reference(
             "checkerboard",
@@ -151,7 +147,7 @@ def _reference(raw: Any, source) -> Reference:
     if len(pts) < 4:
         raise DataError(f"'reference.points_mm' has {len(pts)} points; a homography needs 4 or more", source)
     d = raw.get("diameter_mm")
-    if not (_number(d) and d > 0):
+    if not (is_json_number(d) and d > 0):
         raise DataError(f"'reference.diameter_mm' must be a positive number, not {d!r}", source)
     look = _appearance(raw.get("appearance", "dark"), "reference.appearance", source)
     return Reference("points", points_mm=pts, appearance=look, diameter_mm=float(d))
@@ -184,7 +180,7 @@ def frame_from_dict(raw: Any, source: str | Path | None = None) -> Frame:
     if not isinstance(marker, dict):
         raise DataError("missing object 'marker' with 'diameter_mm' and 'appearance'", source)
     d = marker.get("diameter_mm")
-    if not _number(d) or d <= 0:
+    if not is_json_number(d) or d <= 0:
         raise DataError(f"'marker.diameter_mm' must be a positive number, not {d!r}", source)
     look = _appearance(marker.get("appearance", "dark"), "marker.appearance", source)
     mirror = raw.get("mirror", False)
@@ -297,7 +293,7 @@ def lens_from_dict(raw: Any, source: str | Path | None = None) -> Lens:
     if D.size not in (4, 5, 8) or not np.isfinite(D).all():
         raise DataError("'dist_coeffs' must be 4, 5 or 8 numbers (k1, k2, p1, p2[, k3...])", source)
     rms = raw.get("rms_px", float("nan"))
-    return Lens((size[0], size[1]), K, D, float(rms) if _number(rms) else float("nan"))
+    return Lens((size[0], size[1]), K, D, float(rms) if is_json_number(rms) else float("nan"))
 
 
 def load_lens(path: str | Path) -> Lens:

@@ -80,7 +80,7 @@ def test_coefficients_are_read_only(model_m2):
 
 def test_import_dak_model_needs_only_numpy():
     code = (
-        "import sys, dak; from dak.core import DAKModel, load_model; import dak.core.targets; "
+        "import sys, dak; from dak.core import DAKModel, load_model; "
         "bad = [m for m in ('pandas', 'statsmodels', 'matplotlib') if m in sys.modules]; "
         "print(','.join(bad))"
     )

@@ -161,7 +161,7 @@ def test_a_safe_opening_out_of_reach_is_a_clear_error(calibrated_gripper):
 
 def test_size_at_contact_has_an_interval(calibrated_gripper):
     size, lo, hi = calibrated_gripper.object_size_at_contact(np.array([0.4, 0.9]), level=0.95)
-    np.testing.assert_array_equal(size, calibrated_gripper.object_size_at_contact(np.array([0.4, 0.9])))
+    np.testing.assert_array_equal(size, calibrated_gripper.opening(np.array([0.4, 0.9])).narrowest_gap_mm)
     assert np.all(lo < size) and np.all(size < hi)
 
 

@@ -12,7 +12,7 @@ import pytest
 from PIL import Image
 
 from dak.io.config import REPORTS_DIR, ROOT
-from dak.report import build
+from dak.workflows.reporting import build
 from dak.synthetic import default_coefficients, make_angles, make_geometry
 from dak.viz import figures
 from dak.viz import style as plotting

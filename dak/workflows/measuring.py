@@ -1,7 +1,7 @@
-"""From files to tables: what ``dak detect``, ``dak measure`` and ``dak calibrate-camera`` do before they write.
+"""Measuring photographs, from files to tables: what ``dak detect``, ``dak measure`` and ``dak calibrate-camera`` do before they write.
 
-The command line parses its arguments, calls these and writes what they return; the web app and
-notebooks can call them too. Each checks every input before the first photograph is measured, reads
+The command line parses its arguments and calls the ``*_to_files`` functions, which write; the web app
+and notebooks call the others, which return tables. Each checks every input before the first photograph is measured, reads
 photographs one at a time, and raises :class:`~dak.core.exceptions.DataError` (naming the file) or
 :class:`~dak.core.exceptions.UsageError` (naming the option), never a half-done result.
 """
@@ -129,3 +129,88 @@ def calibrate_files(paths: list[Path], inner_corners: str, square_mm: float) -> 
     if not (math.isfinite(square_mm) and square_mm > 0):
         raise UsageError(f"--square-mm must be a positive number, not {square_mm:g}")
     return calibrate_lens([Path(p) for p in paths], corners, square_mm)
+
+
+def write_pictures(folder: Path | None, pictures: list[tuple[str, bytes]]) -> None:
+    """Write each ``(file name, bytes)`` into ``folder`` (made if missing), each file atomically; nothing for ``None``."""
+    from dak.core._files import atomic_write
+
+    if folder is None:
+        return
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    for name, data in pictures:
+        with atomic_write(folder / name, "wb") as stream:
+            stream.write(data)
+
+
+def detect_to_files(
+    paths: list[Path], appearance: str, output: Path, diameter_px: float | None = None, overlay_dir: Path | None = None
+) -> Detected:
+    """``dak detect``: :func:`detect_files`, then ``DETECTIONS.csv`` and the overlays written (nothing before)."""
+    from dak.core._files import writable_folder
+    from dak.io.outputs import write_csv
+
+    writable_folder(output)
+    found = detect_files(paths, appearance, diameter_px, overlay_dir is not None)
+    write_csv(found.table, output)
+    write_pictures(overlay_dir, found.overlays)
+    return found
+
+
+def measure_to_files(
+    images_path: Path,
+    geometry_path: Path,
+    frame_path: Path,
+    output: Path,
+    *,
+    angles_out: Path | None = None,
+    detections_out: Path | None = None,
+    quality_out: Path | None = None,
+    overlay_dir: Path | None = None,
+    camera_path: Path | None = None,
+    points_path: Path | None = None,
+    link_tolerance_mm: float | None = 1.0,
+) -> Any:
+    """``dak measure``: :func:`measure_files`, then every table asked for and the overlays.
+
+    Every output folder is checked before the first photograph is read, and nothing is written until
+    every photograph is measured.
+    """
+    from dak.core._files import writable_folder
+    from dak.io.outputs import write_csv
+
+    for path in (output, angles_out, detections_out, quality_out):
+        if path is not None:
+            writable_folder(path)
+    measured = measure_files(
+        images_path, geometry_path, frame_path, camera_path, points_path, link_tolerance_mm, overlay_dir is not None
+    )
+    for path, table in (
+        (output, measured.markers),
+        (angles_out, measured.angles),
+        (detections_out, measured.detections),
+        (quality_out, measured.quality),
+    ):
+        if path is not None:
+            write_csv(table, path)
+    write_pictures(overlay_dir, measured.overlays)
+    return measured
+
+
+def calibrate_to_file(paths: list[Path], inner_corners: str, square_mm: float, output: Path) -> tuple[Any, list[float]]:
+    """``dak calibrate-camera``: :func:`calibrate_files`, then ``CAMERA.json`` with the board and each view's RMS."""
+    import json
+
+    from dak.core._files import atomic_write, writable_folder
+
+    writable_folder(output)
+    lens, per_view = calibrate_files(paths, inner_corners, square_mm)
+    record = lens.to_dict() | {
+        "inner_corners": list(parse_inner_corners(inner_corners)),
+        "square_mm": square_mm,
+        "views": [{"image": Path(p).name, "rms_px": round(e, 4)} for p, e in zip(paths, per_view)],
+    }
+    with atomic_write(output) as stream:
+        stream.write(json.dumps(record, indent=2) + "\n")
+    return lens, per_view

@@ -1,0 +1,124 @@
+"""The opening's uncertainty: its predictive sd, its band, and the pressure that keeps an opening with a confidence."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from dak.core import _kernel
+from dak.core.exceptions import OpeningError
+from dak.gripper.inverse import monotone_order
+from dak.gripper.mount import pad_tip
+
+if TYPE_CHECKING:
+    from dak.gripper.gripper import Gripper, Kind
+
+#: pressures on which the lower bound of the opening is tabulated before it is inverted
+TABLE_SIZE = 2049
+
+
+def tip_gap_angle_gradient(gripper: Gripper, pressures: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Fingertip gap ``(M,)``, its exact gradient in the angles ``(M, N)`` (mm/deg), and the finger-frame
+    direction ``(M, 2)`` along which a mirrored tip displacement changes the gap (``dR^T g / |g|``)."""
+    phi = np.deg2rad(gripper.model.angles(pressures))
+    L = gripper.model.kernel.lengths
+    c, s = np.cos(phi), np.sin(phi)
+    du, dv = -L * s * _kernel.DEG, L * c * _kernel.DEG  # d(u, v) / d phi_k, per degree
+    u, v = (L * c).sum(axis=1), (L * s).sum(axis=1)
+    u, v, du[:, -1], dv[:, -1] = pad_tip(
+        u, v, du[:, -1], dv[:, -1], c[:, -1], s[:, -1], _kernel.DEG, gripper.pad_thickness_mm
+    )
+    r00, r01, r10, r11 = gripper.gap_constants[0]
+    gx, gy = gripper.gap_vector(u, v)
+    gap = np.hypot(gx, gy)
+    ex, ey = gx / gap, gy / gap
+    direction = np.stack([ex * r00 + ey * r10, ex * r01 + ey * r11], axis=-1)
+    grad = direction[:, :1] * du + direction[:, 1:] * dv
+    return gap, grad, direction
+
+
+def opening_sd(gripper: Gripper, p: ArrayLike, kind: Kind = "tip") -> tuple[np.ndarray, np.ndarray]:
+    """Opening (mm) and its predictive standard deviation (mm) at pressure(s) ``p`` (:meth:`Gripper.opening_sd`)."""
+    from dak.stats.uncertainty import angle_prediction_sd
+
+    pressures = np.atleast_1d(np.asarray(p, dtype=float)).ravel()
+    sds = angle_prediction_sd(gripper.model, pressures)  # (M, N)
+    phi = gripper.model.angles(pressures)
+    if kind == "tip":
+        width, grad, direction = tip_gap_angle_gradient(gripper, pressures)
+    else:
+        eps = 1e-6
+        width = np.array([gripper.width_from_angles(a, kind) for a in phi])
+        eye = np.eye(phi.shape[1])
+        grad = np.array(
+            [
+                [(gripper.width_from_angles(a + eps * eye[k], kind) - w) / eps for k in range(len(a))]
+                for a, w in zip(phi, width)
+            ]
+        )
+        direction = tip_gap_angle_gradient(gripper, pressures)[2]  # the error term, projected as at the tip
+    var = np.sum((grad * sds) ** 2, axis=-1)
+    error = getattr(gripper.model, "shape_error", None)
+    if error is not None:
+        s_tip = np.ones(len(pressures))
+        E = error.covariance(s_tip, np.deg2rad(phi[:, -1]))  # (M, 2, 2) at the tip, finger frame
+        var = var + np.einsum("ma,mab,mb->m", direction, E, direction)
+    shape = np.shape(p)
+    return width.reshape(shape), np.sqrt(var).reshape(shape)
+
+
+def opening_band(
+    gripper: Gripper, p: ArrayLike, kind: Kind = "tip", alpha: float = 0.05
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Opening with a (1 - alpha) band, ``width -+ z sd`` (:meth:`Gripper.opening_band`)."""
+    from scipy import stats
+
+    width, sd = opening_sd(gripper, p, kind)
+    z = stats.norm.ppf(1 - alpha / 2)
+    return width, width - z * sd, width + z * sd
+
+
+class SafeOpening:
+    """The pressure at which the opening is at least a width with a confidence (:meth:`Gripper.pressure_for_safe_opening`).
+
+    The one-sided lower bound ``width - z_c sd`` is tabulated over the calibrated range once, inverted
+    by interpolation, then refined by two secant steps on the bound itself.
+    """
+
+    def __init__(self, gripper: Gripper, confidence: float, kind: Kind = "tip") -> None:
+        from scipy import stats
+
+        if not 0 < confidence < 1:
+            raise ValueError(f"confidence must lie strictly between 0 and 1, not {confidence}")
+        self.gripper, self.confidence, self.kind = gripper, float(confidence), kind
+        self.z = float(stats.norm.ppf(confidence))
+        low, high = gripper.model.pressure_range_bar
+        grid = np.linspace(low, high, TABLE_SIZE)
+        width, sd = opening_sd(gripper, grid, kind)
+        safe = width - self.z * sd
+        order = monotone_order(safe, grid, f"the {confidence:.0%} lower bound of the {kind} opening")
+        self.widths_mm, self.pressures_bar = safe[order], grid[order]
+
+    def __call__(self, width_mm: ArrayLike) -> np.ndarray | float:
+        low, high = self.gripper.model.pressure_range_bar
+        targets = np.asarray(width_mm, dtype=float)
+        flat = targets.ravel()
+        w = self.widths_mm
+        bad = np.flatnonzero(~((flat >= w[0]) & (flat <= w[-1])))
+        if bad.size:
+            raise OpeningError(
+                f"target width {flat[bad[0]]:g} mm: the opening is at least that with {self.confidence:.0%} "
+                f"confidence nowhere in {low:g}-{high:g} bar (that bound spans {w[0]:.3f}-{w[-1]:.3f} mm)"
+            )
+        p = np.interp(flat, w, self.pressures_bar)
+        h = 1e-7 * max(high - low, 1.0)
+        for _ in range(2):  # secant steps on the bound itself, beyond the table's interpolation
+            q = np.clip(p, low, high - h)
+            width, sd = opening_sd(self.gripper, q, self.kind)
+            width_h, sd_h = opening_sd(self.gripper, q + h, self.kind)
+            f, f_h = width - self.z * sd - flat, width_h - self.z * sd_h - flat
+            p = q - f * h / (f_h - f)
+        p = np.clip(p, low, high).reshape(targets.shape)
+        return float(p) if np.ndim(width_mm) == 0 else p

@@ -1,0 +1,53 @@
+"""Executing the notebook sequence in fresh kernels and rendering the report (``make report``, ``dak report``).
+
+``python -m dak.report [--out DIR] [--angles CSV] [--geometry JSON] [--validation CSV] [--jobs N]``
+is the same program as ``dak report`` (:mod:`dak.report.__main__` hands its flags to :func:`dak.cli.main`;
+nothing in this package imports the command line). The work is split by step:
+
+- :mod:`~dak.report.kernels`: one notebook executed top to bottom by papermill, in a new ``python3``
+  kernel over encrypted sockets, with the values of its cell tagged ``parameters`` overridden, so that
+  the same notebooks run on other data or write to another folder;
+- :mod:`~dak.report.html`: the executed notebook as offline HTML, in full and as a supplement without
+  code cells (nbconvert's ``exclude_input``), with a local MathJax; the markdown cells tagged
+  ``paper-reading`` (readings that quote the paper's finger) left out of a report on other data;
+- :mod:`~dak.report.manifest`: ``SHA256SUMS``, the checksum of every table, figure and thumbnail
+  (``sha256sum -c SHA256SUMS`` checks a folder). The repository commits the paper report's, so a test
+  can tell a change of any result, or a build that is not reproducible, from the committed run;
+- :mod:`~dak.report.builder`: every notebook (several at once with ``jobs``), the thumbnails and the
+  gallery (:mod:`dak.gallery`). A notebook that fails does not stop the others; the build then raises
+  :class:`~dak.core.exceptions.ReportError`.
+
+:func:`dak.workflows.reporting.build` checks the inputs and calls :func:`build_report`.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+MODULES = ("builder", "html", "kernels", "manifest")
+#: the names this package gives, each from the module of its step
+NAMES = {
+    "Outcome": "builder",
+    "build_report": "builder",
+    "notebook_paths": "builder",
+    "PAPER_TAG": "html",
+    "render_html": "html",
+    "install_mathjax": "html",
+    "select_cells": "html",
+    "execute_notebook": "kernels",
+    "quiet_kernel_manager": "kernels",
+    "MANIFEST": "manifest",
+    "write_manifest": "manifest",
+    "written_since": "manifest",
+}
+
+__all__ = sorted(NAMES)
+
+
+def __getattr__(name: str) -> Any:
+    if name in NAMES:
+        return getattr(importlib.import_module(f"{__name__}.{NAMES[name]}"), name)
+    if name in MODULES:
+        return importlib.import_module(f"{__name__}.{name}")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

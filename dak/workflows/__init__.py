@@ -1,0 +1,34 @@
+"""The work behind every front door: fit, shape, measure, export and report, from files or in-memory tables.
+
+The command line (:mod:`dak.cli`), the web app (:mod:`dak.app`) and ``python -m dak.report`` parse
+their input, call one function here and present what it returns; none of them imports another, and
+nothing here imports them. One module per kind of work: :mod:`~dak.workflows.inputs` (the three
+inputs of an analysis, checked together), :mod:`~dak.workflows.fitting` (``dak fit``, the app's
+page 2), :mod:`~dak.workflows.shaping` (``dak shape``), :mod:`~dak.workflows.measuring`
+(``dak detect``, ``dak measure``, ``dak calibrate-camera``), :mod:`~dak.workflows.exporting`
+(``dak export``) and :mod:`~dak.workflows.reporting` (``dak report``, ``make report``).
+
+Every function raises :class:`~dak.core.exceptions.DataError` for a bad file (naming it, and the row
+and column where they apply) and :class:`~dak.core.exceptions.UsageError` for a bad option, before
+anything is written; :func:`error_line` is the one line a front door shows for either.
+"""
+
+from __future__ import annotations
+
+from dak.core._lazy import lazy_submodules
+
+MODULES = ("exporting", "fitting", "inputs", "measuring", "reporting", "shaping")
+
+__getattr__ = lazy_submodules(__name__, MODULES)
+
+
+def error_line(command: str, exc: BaseException) -> str:
+    """The one line a front door prints for a bad input: ``dak COMMAND: error: MESSAGE``.
+
+    Examples
+    --------
+    >>> from dak.core.exceptions import DataError
+    >>> error_line("fit", DataError("negative pressure -0.1", "angles.csv", 3, "pressure_bar"))
+    "dak fit: error: angles.csv, row 3 (line 4), column 'pressure_bar': negative pressure -0.1"
+    """
+    return f"dak {command}: error: {exc}"

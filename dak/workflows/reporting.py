@@ -1,0 +1,103 @@
+"""Building a report on any data: what ``dak report`` and ``make report`` do."""
+
+from __future__ import annotations
+
+import shutil
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from dak.core._files import FileLike
+from dak.core.exceptions import ReportError, UsageError
+
+
+def report_files(
+    angles_path: FileLike | None = None,
+    geometry_path: FileLike | None = None,
+    validation_path: FileLike | None = None,
+    out_dir: Path | None = None,
+    jobs: int = 1,
+    log: Callable[[str], None] = print,
+) -> list[Path]:
+    """Check the three inputs, then run the notebook sequence on them into ``out_dir`` (``reports/`` by default).
+
+    The inputs are checked first, with the paths as given, so that an error names the file as the
+    user typed it; nothing is made before. A folder this call creates is removed again if the build
+    stops for anything but a failed notebook (:class:`~dak.core.exceptions.ReportError`: every report
+    was written, the failed one as far as it ran, and they are kept for reading).
+
+    Returns
+    -------
+    list of Path
+        The notebooks' HTML files, in pipeline order (:func:`build`).
+
+    Raises
+    ------
+    UsageError
+        Outside a checkout of the repository (the notebooks are not in a wheel), or for ``jobs < 1``.
+    DataError
+        For the first problem in an input file.
+    ReportError
+        After everything was written, when a notebook failed.
+    """
+    from dak.io.config import REPORTS_DIR, missing_checkout
+    from dak.workflows.inputs import load_inputs
+
+    if missing := missing_checkout("dak report"):
+        raise UsageError(missing)
+    if jobs < 1:
+        raise UsageError(f"--jobs must be at least 1, not {jobs}")
+    load_inputs(angles_path, geometry_path, validation_path)
+    params = {
+        key: str(Path(value).resolve())
+        for key, value in (
+            ("angles_path", angles_path),
+            ("geometry_path", geometry_path),
+            ("validation_path", validation_path),
+        )
+        if value is not None
+    }
+    out = Path(out_dir if out_dir is not None else REPORTS_DIR).resolve()
+    created = not out.exists()
+    try:
+        return build(out, params, log=log, jobs=jobs)
+    except ReportError:
+        raise
+    except BaseException:
+        if created and out.exists():
+            shutil.rmtree(out)  # nothing half-written is left behind
+        raise
+
+
+def build(
+    out_dir: Path | None = None,
+    parameters: dict[str, Any] | None = None,
+    notebooks: list[Path] | None = None,
+    log: Callable[[str], None] = print,
+    jobs: int = 1,
+) -> list[Path]:
+    """Check the inputs named in ``parameters``, then build the report (:func:`dak.report.builder.build_report`).
+
+    Every input is checked before any folder is made or kernel started, so bad input fails fast and
+    leaves nothing. On the paper's own files (recognised by their checksums) the report keeps the
+    readings that quote the paper; on other data the gallery is titled with the geometry's ``name``
+    (or its file's).
+
+    Parameters
+    ----------
+    out_dir
+        Report folder (``reports/`` by default); the notebooks receive it as ``reports_dir``.
+    parameters
+        ``angles_path``, ``geometry_path``, ``validation_path`` (absolute: the kernels run in ``notebooks/``).
+    notebooks, log, jobs
+        As :func:`dak.report.builder.build_report`.
+    """
+    from dak.io.config import REPORTS_DIR
+    from dak.report.builder import build_report
+    from dak.workflows.inputs import load_inputs
+
+    params = dict(parameters or {})
+    inputs = load_inputs(params.get("angles_path"), params.get("geometry_path"), params.get("validation_path"))
+    actuator = inputs.geometry.name or Path(params.get("geometry_path", "")).stem
+    out = Path(out_dir if out_dir is not None else REPORTS_DIR)
+    return build_report(out, params, notebooks, log, jobs, paper=inputs.is_paper_data, actuator=actuator)
