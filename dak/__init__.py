@@ -5,12 +5,17 @@ Reproduces and extends Actuators 2022, 11(2), 58 (doi:10.3390/act11020058).
 The package is grouped by job, in the order data flows: :mod:`dak.io` (inputs and outputs),
 :mod:`dak.stats` (fits, order selection, uncertainty, metrics), :mod:`dak.core` (the model and
 its Eq. 4-7 kernel, numpy only), :mod:`dak.baselines`, :mod:`dak.gripper` and :mod:`dak.export`
-(uses of the model: other shapes, two fingers, C for a controller),
-:mod:`dak.paper` (this paper's printed numbers and claims), :mod:`dak.viz` (figures and the
-explorer), and :mod:`dak.notebook`, :mod:`dak.report`, :mod:`dak.cli` on top.
+(uses of the model: other shapes, two fingers, C for a controller), :mod:`dak.vision` (markers in
+photographs), :mod:`dak.paper` (this paper's printed numbers and claims), :mod:`dak.viz` (figures
+and the explorer), :mod:`dak.report` and :mod:`dak.gallery` (the notebooks run and indexed),
+:mod:`dak.workflows` (the work behind every front door), and the front doors on top:
+:mod:`dak.cli`, :mod:`dak.app`, :mod:`dak.notebook`, :mod:`dak.teaching`.
 
 The public API is imported lazily, so ``import dak`` and :class:`dak.DAKModel` need only
-numpy; pandas and statsmodels load on first use of the functions that need them.
+numpy; pandas and statsmodels load on first use of the functions that need them. ``__all__``
+(what ``from dak import *`` gives) holds the numpy-only names; :data:`LAZY` the names that load
+pandas, statsmodels or scipy when first used (``dak.fit``), and :data:`SUBPACKAGES` every
+subpackage and module ``dak.<name>`` gives.
 """
 
 from __future__ import annotations
@@ -20,17 +25,25 @@ from typing import Any
 
 __version__ = "0.1.0"
 
-_EXPORTS = {
+#: names that need numpy only: what ``from dak import *`` gives
+_CORE = {
     "DAKModel": "dak.core.model",
     "Geometry": "dak.core.geometry",
     "DataError": "dak.core.exceptions",
-    "ExtrapolationWarning": "dak.core.exceptions",
+    "UsageError": "dak.core.exceptions",
     "OpeningError": "dak.core.exceptions",
+    "ReportError": "dak.core.exceptions",
+    "ExtrapolationWarning": "dak.core.exceptions",
     "joint_positions": "dak.core.kinematics",
+    "joint_jacobian": "dak.core.kinematics",
     "relative_angles": "dak.core.kinematics",
     "base_from_joints": "dak.core.kinematics",
     "load_model": "dak.core.modelfile",
     "save_model": "dak.core.modelfile",
+}
+
+#: names that load pandas, statsmodels or scipy on first use: ``dak.fit`` works, ``from dak import *`` leaves them out
+LAZY = {
     "load_geometry": "dak.io.inputs",
     "load_angles": "dak.io.inputs",
     "load_validation": "dak.io.inputs",
@@ -47,12 +60,16 @@ _EXPORTS = {
     "shape_table": "dak.io.outputs",
 }
 
-#: the subpackages and modules ``dak.<name>`` gives after a plain ``import dak``
+_EXPORTS = _CORE | LAZY
+
+#: every subpackage and module ``dak.<name>`` gives after a plain ``import dak`` (a test checks it against the files)
 SUBPACKAGES = (
+    "app",
     "baselines",
     "cli",
     "core",
     "export",
+    "gallery",
     "gripper",
     "io",
     "notebook",
@@ -60,11 +77,13 @@ SUBPACKAGES = (
     "report",
     "stats",
     "synthetic",
+    "teaching",
     "vision",
     "viz",
+    "workflows",
 )
 
-__all__ = sorted(_EXPORTS) + list(SUBPACKAGES)
+__all__ = sorted(_CORE)
 
 
 def __getattr__(name: str) -> Any:
@@ -78,4 +97,4 @@ def __getattr__(name: str) -> Any:
 
 
 def __dir__() -> list[str]:
-    return sorted(list(globals()) + __all__)
+    return sorted(set(globals()) | set(_EXPORTS) | set(SUBPACKAGES))

@@ -16,8 +16,8 @@ import numpy as np
 import pandas as pd
 import pytest
 from scipy import stats
-
 from targets import C_SPEED_TARGETS_S, C_SPEEDUP_TARGET, SHAPE_TO_SINCOS_RATIO_TARGET, SPEED_TARGETS_S
+
 from dak.gripper import DEFAULT_BASE_GAP_MM
 from dak.io.config import NOTEBOOKS_DIR, ROOT
 

@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from dak.core._kernel import Kernel, relative
-from dak.core.exceptions import ExtrapolationWarning
+from dak.core.exceptions import DataError, ExtrapolationWarning
 from dak.core.geometry import Geometry
 
 
@@ -53,13 +53,13 @@ class DAKModel:
     ) -> None:
         coef = np.array(coefficients, dtype=float, ndmin=2)
         if coef.shape[0] != geometry.n_chambers:
-            raise ValueError(f"{coef.shape[0]} angle polynomials but {geometry.n_chambers} links in the geometry")
+            raise DataError(f"{coef.shape[0]} angle polynomials but {geometry.n_chambers} links in the geometry")
         coef.setflags(write=False)
         self._coef = coef
         self.geometry = geometry
         low, high = (float(v) for v in pressure_range_bar)
         if not low <= high:
-            raise ValueError(f"invalid pressure range {pressure_range_bar}")
+            raise DataError(f"invalid pressure range {pressure_range_bar}")
         self.pressure_range_bar = (low, high)
         self.orders = tuple(int(o) for o in orders) if orders is not None else (coef.shape[1] - 1,) * coef.shape[0]
         self.statistics = statistics
@@ -101,7 +101,7 @@ class DAKModel:
         """Validate pressures: NaN raises; outside the calibrated range warns, or raises if ``extrapolate=False``."""
         pressure = np.asarray(p, dtype=float)
         if np.isnan(pressure).any():
-            raise ValueError("pressure is NaN")
+            raise DataError("pressure is NaN")
         low, high = self.pressure_range_bar
         outside = (pressure < low) | (pressure > high)
         if outside.any():
@@ -111,7 +111,7 @@ class DAKModel:
                 f"{low:g}-{high:g} bar; the polynomial is extrapolated"
             )
             if not extrapolate:
-                raise ValueError(message.replace("; the polynomial is extrapolated", ""))
+                raise DataError(message.replace("; the polynomial is extrapolated", ""))
             warnings.warn(message, ExtrapolationWarning, stacklevel=3)
         return pressure
 

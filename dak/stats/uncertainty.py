@@ -31,6 +31,7 @@ from numpy.typing import ArrayLike
 from scipy import stats
 
 from dak.core import _kernel
+from dak.core.kinematics import joint_jacobian
 from dak.core.model import DAKModel
 from dak.stats.regression import _results, prediction_frame
 
@@ -145,11 +146,6 @@ def _angle_covariance(sd: np.ndarray, correlation: Correlation) -> np.ndarray:
     raise ValueError(f"correlation must be 'independent' or 'correlated', not {correlation!r}")
 
 
-def joint_jacobian(model: DAKModel, pressure_bar: float) -> np.ndarray:
-    """Jacobian of Eq. 6 at the model's angles at one pressure, ``d A_i / d phi_k`` (mm/deg), ``(N, 2, N)``."""
-    return _kernel.chain_jacobian(model.angles(pressure_bar), model.kernel.lengths)
-
-
 def delta_method(model: DAKModel, pressure_bar: float, correlation: Correlation = "independent"):
     """First-order propagation: mean joints and their 2x2 covariances.
 
@@ -161,7 +157,7 @@ def delta_method(model: DAKModel, pressure_bar: float, correlation: Correlation 
         ``J_i Cov(phi) J_i^T`` per joint (mm^2).
     """
     sd = angle_prediction_sd(model, pressure_bar)
-    J = joint_jacobian(model, pressure_bar)
+    J = joint_jacobian(model.angles(pressure_bar), model.geometry.lengths_mm)  # Eq. 6, d A_i / d phi_k
     C = _angle_covariance(sd, correlation)
     cov = np.einsum("iak,kl,ibl->iab", J, C, J)
     return model.shape(pressure_bar)[1:], cov

@@ -9,7 +9,7 @@ import warnings
 import numpy as np
 import pytest
 
-from dak.core.exceptions import ExtrapolationWarning
+from dak.core.exceptions import DataError, ExtrapolationWarning
 
 
 def test_scalar_and_array_shapes(model_m2):
@@ -48,9 +48,9 @@ def test_outside_the_range_warns(model_m2):
 
 
 def test_outside_the_range_raises_when_asked(model_m2):
-    with pytest.raises(ValueError, match="1.5 bar is outside the calibrated range"):
+    with pytest.raises(DataError, match="1.5 bar is outside the calibrated range"):
         model_m2.angles([0.2, 1.5], extrapolate=False)
-    with pytest.raises(ValueError, match="outside"):
+    with pytest.raises(DataError, match="outside"):
         model_m2.shape(-0.1, extrapolate=False)
 
 
@@ -61,9 +61,9 @@ def test_inside_the_range_is_silent(model_m2):
 
 
 def test_nan_raises(model_m2):
-    with pytest.raises(ValueError, match="NaN"):
+    with pytest.raises(DataError, match="NaN"):
         model_m2.angles(np.nan)
-    with pytest.raises(ValueError, match="NaN"):
+    with pytest.raises(DataError, match="NaN"):
         model_m2.shape([0.1, np.nan])
 
 

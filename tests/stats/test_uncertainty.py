@@ -7,13 +7,13 @@ import pytest
 from scipy import stats
 
 import dak
+from dak.core.kinematics import joint_jacobian
 from dak.stats.uncertainty import (
     DEFAULT_SAMPLES,
     angle_prediction_sd,
     coefficient_intervals,
     delta_method,
     inside_ellipse,
-    joint_jacobian,
     monte_carlo,
     position_uncertainty,
     prediction_intervals,
@@ -89,7 +89,7 @@ def test_coefficient_intervals(models):
 
 def test_jacobian_matches_finite_differences(model_m2):
     p = 0.7
-    J = joint_jacobian(model_m2, p)
+    J = joint_jacobian(model_m2.angles(p), model_m2.geometry.lengths_mm)
     phi = model_m2.angles(p)
     eps = 1e-6
     for k in range(model_m2.n_chambers):

@@ -12,10 +12,10 @@ import pytest
 from PIL import Image
 
 from dak.io.config import REPORTS_DIR, ROOT
-from dak.workflows.reporting import build
 from dak.synthetic import default_coefficients, make_angles, make_geometry
 from dak.viz import figures
 from dak.viz import style as plotting
+from dak.workflows.reporting import build
 
 matplotlib.use("Agg")
 

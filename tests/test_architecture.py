@@ -1,0 +1,131 @@
+"""The shape of the house, checked: imports go one way, the front doors import no other, each name has one home.
+
+The import graph is read from the source (every ``import`` and ``from ... import`` of a dak module,
+those inside functions too, but not those under ``if TYPE_CHECKING:``, which never run).
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import dak
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGE = ROOT / "dak"
+#: the front doors: they parse input and present output, and nothing else of dak imports them
+FRONT_DOORS = {"dak.cli", "dak.app", "dak.notebook", "dak.teaching", "dak.__main__", "dak.report.__main__"}
+
+
+def _module_name(path: Path) -> str:
+    parts = path.relative_to(ROOT).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+MODULES = {_module_name(p): p for p in sorted(PACKAGE.rglob("*.py"))}
+
+
+def _runtime_nodes(tree: ast.AST):
+    """Every node outside ``if TYPE_CHECKING:`` blocks."""
+    stack = [tree]
+    while stack:
+        node = stack.pop()
+        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test):
+            stack.extend(node.orelse)
+            continue
+        yield node
+        stack.extend(ast.iter_child_nodes(node))
+
+
+def _imports(name: str) -> set[str]:
+    """The dak modules ``name`` imports (``from dak.x import y`` is ``dak.x.y`` when that is a module)."""
+    found = set()
+    for node in _runtime_nodes(ast.parse(MODULES[name].read_text())):
+        if isinstance(node, ast.Import):
+            found |= {a.name for a in node.names if a.name.split(".")[0] == "dak"}
+        elif isinstance(node, ast.ImportFrom) and node.module and node.module.split(".")[0] == "dak":
+            for alias in node.names:
+                sub = f"{node.module}.{alias.name}"
+                found.add(sub if sub in MODULES else node.module)
+    return {m for m in found if m in MODULES and m != name}
+
+
+GRAPH = {name: _imports(name) for name in MODULES}
+
+
+def _cycle() -> list[str] | None:
+    """One import cycle among the modules, or None (depth-first search)."""
+    state: dict[str, int] = {}
+    path: list[str] = []
+
+    def visit(node: str) -> list[str] | None:
+        state[node] = 1
+        path.append(node)
+        for nxt in sorted(GRAPH[node]):
+            if state.get(nxt) == 1:
+                return path[path.index(nxt) :] + [nxt]
+            if nxt not in state and (found := visit(nxt)):
+                return found
+        state[node] = 2
+        path.pop()
+        return None
+
+    for start in sorted(GRAPH):
+        if start not in state and (found := visit(start)):
+            return found
+    return None
+
+
+def test_no_module_imports_in_a_circle():
+    assert _cycle() is None, " -> ".join(_cycle() or [])
+
+
+def test_no_package_imports_in_a_circle():
+    """Between subpackages too (dak.report and dak.workflows, say), not only between modules."""
+
+    def package(module: str) -> str:  # a __main__ is a script that runs a front door, a package of its own
+        return module if module.endswith("__main__") else ".".join(module.split(".")[:2])
+
+    edges = {(package(a), package(b)) for a, bs in GRAPH.items() for b in bs if package(a) != package(b)}
+    edges -= {(a, b) for a, b in edges if a == "dak"}  # the lazy top level names everything
+    reach = {p: {b for a, b in edges if a == p} for p in {a for a, _ in edges}}
+    changed = True
+    while changed:
+        changed = False
+        for p, targets in reach.items():
+            more = set().union(*(reach.get(t, set()) for t in targets)) - targets
+            if more:
+                targets |= more
+                changed = True
+    circular = sorted(p for p, targets in reach.items() if p in targets)
+    assert circular == [], circular
+
+
+def test_no_module_imports_a_front_door():
+    importers = {name: sorted(m for m, deps in GRAPH.items() if name in deps) for name in FRONT_DOORS}
+    allowed = {"dak.cli": ["dak.__main__", "dak.report.__main__"]}
+    assert {k: v for k, v in importers.items() if v != allowed.get(k, [])} == {}
+
+
+def test_the_core_imports_nothing_else_of_dak():
+    """The model a control loop loads needs numpy alone."""
+    outside = {m: sorted(d for d in deps if not d.startswith("dak.core") and d != "dak") for m, deps in GRAPH.items()}
+    assert {m: d for m, d in outside.items() if m.startswith("dak.core") and d} == {}
+
+
+def test_every_public_function_and_class_has_one_home():
+    """No two modules define the same public name (a helper written twice, or two different functions of one name)."""
+    homes: dict[str, list[str]] = {}
+    for name, path in MODULES.items():
+        for node in ast.parse(path.read_text()).body:
+            if isinstance(node, (ast.FunctionDef, ast.ClassDef)) and not node.name.startswith("_"):
+                homes.setdefault(node.name, []).append(name)
+    twice = {n: m for n, m in homes.items() if len(m) > 1 and n != "main"}  # main: each front door's entry point
+    assert twice == {}
+
+
+def test_subpackages_are_the_folders_and_modules_of_the_package():
+    """``dak.SUBPACKAGES`` is checked against the files, not against itself."""
+    on_disk = {p.stem for p in PACKAGE.glob("*.py") if not p.stem.startswith("_")}
+    on_disk |= {p.parent.name for p in PACKAGE.glob("*/__init__.py") if not p.parent.name.startswith("_")}
+    assert sorted(dak.SUBPACKAGES) == sorted(on_disk)
