@@ -92,15 +92,18 @@ class _Failed(Exception):
 
 
 def coefficient_html(model) -> str:
-    """The coefficients b0..bK of every angle (6 significant digits), with adjusted R² and S (statsmodels), as HTML."""
-    coef = model.coefficient_array
-    head = "".join(f"<th>b{k}</th>" for k in range(coef.shape[1]))
-    fits = model.fits if model.fits is not None else [None] * model.n_chambers
-    rows = []
-    for j, (row, result) in enumerate(zip(coef, fits), start=1):
-        cells = "".join(f"<td class='dak-b{k}'>{b:.6g}</td>" for k, b in enumerate(row))
-        stats = "" if result is None else f"<td>{result.rsquared_adj:.4f}</td><td>{result.scale**0.5:.4g}</td>"
-        rows.append(f"<tr><th>φ{j}</th>{cells}{stats}</tr>")
+    """Table 3 for one fitted model (:func:`dak.stats.regression.coefficient_table`) as HTML, 6 significant digits."""
+    from dak.stats.regression import coefficient_table
+
+    table = coefficient_table({"your finger": model})
+    powers = [c for c in table.columns if c[0] == "b" and c[1:].isdigit()]
+    head = "".join(f"<th>{c}</th>" for c in powers)
+    rows = [
+        f"<tr><th>φ{row['angle'][3:]}</th>"
+        + "".join(f"<td class='dak-{c}'>{row[c]:.6g}</td>" for c in powers)
+        + f"<td>{row['adj_r2']:.4f}</td><td>{row['S']:.4g}</td></tr>"
+        for _, row in table.iterrows()
+    ]
     return (
         f"<table class='dak-coefficient-table'><thead><tr><th>angle</th>{head}<th>adj. R²</th><th>S (deg)</th></tr>"
         f"</thead><tbody>{''.join(rows)}</tbody></table>"

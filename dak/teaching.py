@@ -22,6 +22,7 @@ environment a failed check raises :class:`AssertionError` instead (the tests run
 
 from __future__ import annotations
 
+import functools
 import html
 import os
 import re
@@ -35,6 +36,7 @@ import numpy as np
 import pandas as pd
 
 from dak.io.config import NOTEBOOKS_DIR
+from dak.stats.metrics import marker_errors_mm
 
 TEACHING_DIR = NOTEBOOKS_DIR / "teaching"
 SOLUTIONS_DIR = TEACHING_DIR / "solutions"
@@ -143,17 +145,30 @@ def _angles(angles: pd.DataFrame | None) -> pd.DataFrame:
     return load_angles() if angles is None else angles
 
 
-def _fit_angle(angle: int, order: int, angles: pd.DataFrame | None = None, rest_point: bool = True):
-    """statsmodels OLS of phi_angle on 1, P, ..., P^order (the reference of exercise 1)."""
-    from statsmodels.regression.linear_model import OLS
+@functools.lru_cache(maxsize=8)
+def _paper_model(order: int = 2, rest_point: bool = True) -> Any:
+    """The package's fit of the paper's angles (M2 by default), made once for every check that needs it."""
+    from dak.io.inputs import load_angles, load_geometry
+    from dak.stats.regression import fit
 
-    data = _angles(angles)
-    data = data[data["chamber"] == angle]
-    if not rest_point:
-        data = data[data["pressure_bar"] != 0]
-    p = data["pressure_bar"].to_numpy(dtype=float)
-    X = np.column_stack([p**k for k in range(order + 1)])
-    return OLS(data["phi_deg"].to_numpy(dtype=float), X).fit()
+    angles = load_angles()
+    return fit(angles if rest_point else angles[angles["pressure_bar"] != 0], load_geometry(), order)
+
+
+def _fit_angle(angle: int, order: int, angles: pd.DataFrame | None = None, rest_point: bool = True):
+    """The package's statsmodels fit of phi_angle on 1, P, ..., P^order (the reference of exercise 1).
+
+    The paper's angles are fitted once (:func:`_paper_model`); other angles are fitted by
+    :func:`dak.stats.regression.fit` on a geometry of as many unit links (the lengths do not enter the angle fits).
+    """
+    if angles is None:
+        return _paper_model(order, rest_point).fits[angle - 1]
+    from dak.core.geometry import Geometry
+    from dak.stats.regression import fit
+
+    data = angles if rest_point else angles[angles["pressure_bar"] != 0]
+    n = int(data["chamber"].max())
+    return fit(data, Geometry(base_mm=(0.0, 0.0), lengths_mm=(1.0,) * n), order).fits[angle - 1]
 
 
 def check_coefficients(b: Any, angle: int = 7, order: int = 2, angles: pd.DataFrame | None = None) -> Check:
@@ -287,10 +302,9 @@ def check_residual_reading(answer: Any, angle: int = 7, angles: pd.DataFrame | N
 def _fk_cases() -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
     """Angles, lengths and bases to try a student's forward kinematics on: the paper's finger and a random one."""
     from dak.io.inputs import load_geometry
-    from dak.stats.regression import fit
 
     geometry = load_geometry()
-    model = fit(_angles(None), order=2, geometry=geometry)
+    model = _paper_model()
     lengths, base = geometry.lengths_array(), np.asarray(geometry.base_mm, dtype=float)
     cases = [(model.angles(p), lengths, base) for p in (0.3, 0.9, 1.2)]
     rng = np.random.default_rng(2022)
@@ -361,13 +375,11 @@ def _kernel_chain(phi_deg: np.ndarray, lengths: np.ndarray, base: np.ndarray) ->
 
 def check_relative_angles(q: Any, pressure_bar: float = 0.9) -> Check:
     """Task 2b: the relative angles q_1..q_N of Eq. 7 on the paper's finger (M2) at ``pressure_bar``."""
-    from dak.io.inputs import load_geometry
-    from dak.stats.regression import fit
 
     task = f"Eq. 7, relative angles at {pressure_bar:g} bar"
     if _unanswered(q):
         return _wrong(task, "not answered yet", "replace the ... with q_1..q_N")
-    phi = fit(_angles(None), order=2, geometry=load_geometry()).angles(pressure_bar)
+    phi = _paper_model().angles(pressure_bar)
     ref = np.diff(phi, prepend=0.0)
     if _close(q, ref):
         return _right(task, f"q = {', '.join(f'{v:.2f}' for v in ref)} deg; they sum to phi_N = {phi[-1]:.2f} deg")
@@ -484,20 +496,9 @@ def check_arc(arc_joints: Any) -> Check:
     return _right(task, "your joints lie on dak's arc for both test fingers")
 
 
-def marker_errors_mm(model: Any, validation: pd.DataFrame | None = None) -> np.ndarray:
-    """Euclidean distance (mm) of each measured marker from the model's joint at its pressure, row by row."""
-    from dak.io.inputs import load_validation
-
-    markers = load_validation() if validation is None else validation
-    joints = model.shape(markers["pressure_bar"].to_numpy(dtype=float))  # (M, N + 1, 2), one shape per row
-    est = joints[np.arange(len(markers)), markers["joint"].to_numpy()]
-    return np.linalg.norm(est - markers[["x_mm", "y_mm"]].to_numpy(), axis=1)  # in the rows' order
-
-
 def check_marker_error(mean_error_mm: Any) -> Check:
     """Task 3c: the mean Euclidean distance between the constant-curvature joints and the 28 markers."""
-    from dak.io.inputs import load_geometry, load_validation
-    from dak.stats.regression import fit
+    from dak.io.inputs import load_validation
 
     task = "mean marker error of constant curvature"
     if _unanswered(mean_error_mm):
@@ -505,7 +506,7 @@ def check_marker_error(mean_error_mm: Any) -> Check:
     markers = load_validation()
     errors = marker_errors_mm(_cc_model(), markers)
     ref = float(errors.mean())
-    dak_error = float(marker_errors_mm(fit(_angles(None), order=2, geometry=load_geometry()), markers).mean())
+    dak_error = float(marker_errors_mm(_paper_model(), markers).mean())
     if _close(mean_error_mm, ref):
         return _right(task, f"{ref:.2f} mm over {len(errors)} markers, against {dak_error:.2f} mm for DAK (M2)")
     tips = markers["joint"] == markers["joint"].max()
@@ -541,7 +542,6 @@ WHY_CHOICES = {
 def check_why_constant_curvature_fails(answer: Any, pressure_bar: float = 0.9) -> Check:
     """Task 3d: why does constant curvature fail on this finger? One of :data:`WHY_CHOICES`' letters."""
     from dak.io.inputs import load_geometry
-    from dak.stats.regression import fit
 
     task = "why constant curvature fails"
     if _unanswered(answer):
@@ -549,7 +549,7 @@ def check_why_constant_curvature_fails(answer: Any, pressure_bar: float = 0.9) -
             task, "not answered yet", "answer one letter: " + "; ".join(f"{k}: {v}" for k, v in WHY_CHOICES.items())
         )
     geometry = load_geometry()
-    model = fit(_angles(None), order=2, geometry=geometry)
+    model = _paper_model()
     q = model.relative_angles(pressure_bar)
     per_mm = q / geometry.lengths_array()  # a constant curvature would bend every millimetre alike
     evidence = (

@@ -92,7 +92,7 @@ def test_no_package_imports_in_a_circle():
     changed = True
     while changed:
         changed = False
-        for p, targets in reach.items():
+        for targets in reach.values():
             more = set().union(*(reach.get(t, set()) for t in targets)) - targets
             if more:
                 targets |= more

@@ -26,26 +26,45 @@ import numpy as np
 DEG = math.pi / 180.0
 
 
+# -- Horner's scheme, written once for floats and arrays -----------------------------------------
+def horner(coefs_high_first, x, out: np.ndarray | None = None):
+    """One polynomial at ``x`` (a float or an array) by Horner's scheme, coefficients highest power first.
+
+    With ``out`` (an array of ``x``'s shape) the steps run in place there, with no temporary arrays.
+    """
+    if out is None:
+        y = 0.0
+        for c in coefs_high_first:
+            y = y * x + c
+        return y
+    out.fill(0.0)
+    for c in coefs_high_first:
+        out *= x
+        out += c
+    return out
+
+
+def horner_with_slope(coefs_high_first, x):
+    """One polynomial and its derivative at ``x`` (a float or an array), by Horner's scheme."""
+    y = dy = 0.0
+    for c in coefs_high_first:
+        dy = dy * x + y
+        y = y * x + c
+    return y, dy
+
+
 # -- vectorised path ---------------------------------------------------------------------------
 def polyval(coef: np.ndarray, pressure: np.ndarray) -> np.ndarray:
-    """Eq. 4/5 by Horner's scheme: ``phi_j(P) = sum_k coef[j, k] P**k``, shape ``(..., N)`` for ``P`` of shape ``(...)``."""
-    p = np.asarray(pressure, dtype=float)[..., None]
-    phi = np.broadcast_to(coef[:, -1], p.shape[:-1] + (coef.shape[0],)).copy()
-    for k in range(coef.shape[1] - 2, -1, -1):
-        phi *= p
-        phi += coef[:, k]
-    return phi
+    """Eq. 4/5: ``phi_j(P) = sum_k coef[j, k] P**k``, shape ``(..., N)`` for ``P`` of shape ``(...)``."""
+    p = np.asarray(pressure, dtype=float)
+    return np.stack([horner(row[::-1], p) + np.zeros_like(p) for row in coef], axis=-1)
 
 
 def polyval_with_slope(coef: np.ndarray, pressure_flat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Angles and their pressure derivatives ``d phi_j / d P``, both ``(M, N)`` for ``M`` pressures."""
-    P = pressure_flat[:, None]
-    phi = np.zeros((pressure_flat.size, coef.shape[0]))
-    dphi = np.zeros_like(phi)
-    for k in range(coef.shape[1] - 1, -1, -1):  # value and derivative by Horner's scheme
-        dphi = dphi * P + phi
-        phi = phi * P + coef[:, k]
-    return phi, dphi
+    pairs = [horner_with_slope(row[::-1], pressure_flat) for row in coef]
+    zero = np.zeros(pressure_flat.size)
+    return np.stack([v + zero for v, _ in pairs], axis=1), np.stack([d + zero for _, d in pairs], axis=1)
 
 
 def relative(phi_deg: np.ndarray) -> np.ndarray:
@@ -120,10 +139,7 @@ class Kernel:
         sx = np.zeros(flat.size)
         sy = np.zeros(flat.size)
         for j, (coefs, length) in enumerate(self.rows):
-            phi.fill(coefs[0])
-            for c in coefs[1:]:  # Horner's scheme, as in polyval()
-                phi *= flat
-                phi += c
+            horner(coefs, flat, out=phi)
             phi *= DEG
             np.cos(phi, out=step)
             step *= length
@@ -164,10 +180,7 @@ class Kernel:
         sx = sy = 0.0
         cos, sin, deg = math.cos, math.sin, DEG
         for coefs, length in self.rows:
-            phi = 0.0
-            for c in coefs:  # Horner's scheme, highest power first
-                phi = phi * p + c
-            r = phi * deg
+            r = horner(coefs, p) * deg
             sx += length * cos(r)
             sy += length * sin(r)
             out.append(bx + sx)
@@ -187,11 +200,7 @@ class Kernel:
         deg = DEG
         phi_r = dphi_r = 0.0
         for coefs, length in self.rows:
-            phi = 0.0
-            dphi = 0.0
-            for c in coefs:  # value and derivative by Horner's scheme
-                dphi = dphi * p + phi
-                phi = phi * p + c
+            phi, dphi = horner_with_slope(coefs, p)
             phi_r = phi * deg
             dphi_r = dphi * deg
             c_, s_ = math.cos(phi_r), math.sin(phi_r)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike
@@ -18,6 +20,25 @@ def relative_error(estimated: ArrayLike, measured: ArrayLike) -> np.ndarray:
     """RE (Tables 4-7, delta_Axi, delta_Ayi): ``|estimated - measured| / |measured| * 100`` in %."""
     measured = np.asarray(measured, float)
     return absolute_error(estimated, measured) / np.abs(measured) * 100.0
+
+
+def joints_at_markers(model: Any, validation: pd.DataFrame) -> np.ndarray:
+    """The model's joint (mm) for each marker row, at its pressure: ``(M, 2)``, in the rows' order (Eq. 6)."""
+    shapes = model.shape(validation["pressure_bar"].to_numpy(dtype=float))  # (M, N + 1, 2), one shape per row
+    return shapes[np.arange(len(validation)), validation["joint"].to_numpy()]
+
+
+def marker_errors_mm(model: Any, validation: pd.DataFrame | None = None) -> np.ndarray:
+    """Euclidean distance (mm) of each measured marker from the model's joint at its pressure, row by row.
+
+    ``validation`` is the paper's markers (Tables 4-7) by default; ``model`` is a :class:`DAKModel` or
+    any model with ``shape(p)`` (the baselines).
+    """
+    if validation is None:
+        from dak.io.inputs import load_validation
+
+        validation = load_validation()
+    return np.linalg.norm(joints_at_markers(model, validation) - validation[["x_mm", "y_mm"]].to_numpy(), axis=1)
 
 
 def validation_table(model: DAKModel, validation: pd.DataFrame) -> pd.DataFrame:
@@ -37,8 +58,7 @@ def validation_table(model: DAKModel, validation: pd.DataFrame) -> pd.DataFrame:
         ``pressure_bar, joint, Ax_est, Ay_est, Ax_meas, Ay_meas, RE_x, RE_y, AE_x, AE_y``.
     """
     joints = validation["joint"].to_numpy()
-    shapes = model.shape(validation["pressure_bar"].to_numpy())
-    est = shapes[np.arange(len(joints)), joints]
+    est = joints_at_markers(model, validation)
     out = pd.DataFrame(
         {
             "pressure_bar": validation["pressure_bar"].to_numpy(),
