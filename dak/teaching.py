@@ -202,66 +202,69 @@ def check_coefficients(b: Any, angle: int = 7, order: int = 2, angles: pd.DataFr
     )
 
 
+def _check_number(
+    task: str,
+    answer: Any,
+    missing: str,
+    reference: float,
+    right: str,
+    mistakes: Sequence[tuple[str, Callable[[], Any]]],
+    wrong: str,
+    fallback: str,
+    rtol: float = RTOL,
+) -> Check:
+    """The check of one number: not answered yet (hint ``missing``), right (saying ``right``), or wrong with the
+    hint of the first typical mistake it is (else ``fallback``)."""
+    if _unanswered(answer):
+        return _wrong(task, "not answered yet", missing)
+    if _close(answer, reference, rtol=rtol):
+        return _right(task, right)
+    return _wrong(task, wrong, _first_mistake(answer, mistakes) or fallback)
+
+
 def check_s(S: Any, angle: int = 7, order: int = 2, angles: pd.DataFrame | None = None) -> Check:
     """Task 1b: S, the standard error of the regression, ``sqrt(SSR / (n - p))`` with p = order + 1."""
-    task = f"S of phi{angle}, order {order}"
-    if _unanswered(S):
-        return _wrong(task, "not answered yet", "replace the ... with your S in degrees")
     result = _fit_angle(angle, order, angles)
     n, p, ssr = result.nobs, order + 1, result.ssr
     ref = float(np.sqrt(result.scale))
-    if _close(S, ref):
-        return _right(
-            task, f"S = {ref:.4f} deg on n - p = {n:g} - {p} = {n - p:g} degrees of freedom (statsmodels agrees)"
-        )
-    dropped = _fit_angle(angle, order, angles, rest_point=False)
-    hint = _first_mistake(
-        S,
-        [
-            (
-                f"you divided SSR by n = {n:g}; S divides by the residual degrees of freedom n - p = {n - p:g} "
-                f"(p = {p} coefficients were estimated from the same data)",
-                lambda: np.sqrt(ssr / n),
-            ),
-            (
-                f"divide by n - p = {n - p:g}, not n - 1: the fit estimated p = {p} coefficients",
-                lambda: np.sqrt(ssr / (n - 1)),
-            ),
-            ("that is S squared (the residual variance): take the square root", lambda: ssr / (n - p)),
-            (REST_POINT_HINT, lambda: np.sqrt(dropped.scale)),
-            ("S is in degrees, like the angles: do not convert to radians", lambda: np.deg2rad(ref)),
-        ],
-    )
-    return _wrong(
-        task,
-        f"S is not {_shown(S)}",
-        hint or "S = sqrt(SSR / (n - p)), SSR the sum of squared residuals",
-    )
+    mistakes = [
+        (
+            f"you divided SSR by n = {n:g}; S divides by the residual degrees of freedom n - p = {n - p:g} "
+            f"(p = {p} coefficients were estimated from the same data)",
+            lambda: np.sqrt(ssr / n),
+        ),
+        (
+            f"divide by n - p = {n - p:g}, not n - 1: the fit estimated p = {p} coefficients",
+            lambda: np.sqrt(ssr / (n - 1)),
+        ),
+        ("that is S squared (the residual variance): take the square root", lambda: ssr / (n - p)),
+        (REST_POINT_HINT, lambda: np.sqrt(_fit_angle(angle, order, angles, rest_point=False).scale)),
+        ("S is in degrees, like the angles: do not convert to radians", lambda: np.deg2rad(ref)),
+    ]
+    right = f"S = {ref:.4f} deg on n - p = {n:g} - {p} = {n - p:g} degrees of freedom (statsmodels agrees)"
+    fallback = "S = sqrt(SSR / (n - p)), SSR the sum of squared residuals"
+    task, missing = f"S of phi{angle}, order {order}", "replace the ... with your S in degrees"
+    return _check_number(task, S, missing, ref, right, mistakes, f"S is not {_shown(S)}", fallback)
 
 
 def check_adjusted_r2(value: Any, angle: int = 7, order: int = 2, angles: pd.DataFrame | None = None) -> Check:
     """Task 1c: adjusted R², ``1 - (1 - R^2) (n - 1) / (n - p)``."""
-    task = f"adjusted R² of phi{angle}, order {order}"
-    if _unanswered(value):
-        return _wrong(task, "not answered yet", "replace the ... with your adjusted R²")
     result = _fit_angle(angle, order, angles)
     n, p, r2 = result.nobs, order + 1, result.rsquared
     ref = float(result.rsquared_adj)
-    if _close(value, ref, rtol=1e-6):
-        return _right(task, f"adjusted R² = {ref:.6f} (statsmodels' rsquared_adj agrees)")
-    hint = _first_mistake(
-        value,
-        [
-            ("that is plain R²; the adjusted R² penalises each coefficient: 1 - (1 - R²)(n - 1)/(n - p)", lambda: r2),
-            (f"use n - p = {n - p:g} in the denominator, not n", lambda: 1 - (1 - r2) * (n - 1) / n),
-            (
-                f"p counts every coefficient, b0 included: p = {p}, so the denominator is n - p, not n - p - 1",
-                lambda: 1 - (1 - r2) * (n - 1) / (n - p - 1),
-            ),
-            (REST_POINT_HINT, lambda: _fit_angle(angle, order, angles, rest_point=False).rsquared_adj),
-        ],
-    )
-    return _wrong(task, "not the adjusted R²", hint or "adjusted R² = 1 - (1 - R²)(n - 1)/(n - p), R² = 1 - SSR/SST")
+    mistakes = [
+        ("that is plain R²; the adjusted R² penalises each coefficient: 1 - (1 - R²)(n - 1)/(n - p)", lambda: r2),
+        (f"use n - p = {n - p:g} in the denominator, not n", lambda: 1 - (1 - r2) * (n - 1) / n),
+        (
+            f"p counts every coefficient, b0 included: p = {p}, so the denominator is n - p, not n - p - 1",
+            lambda: 1 - (1 - r2) * (n - 1) / (n - p - 1),
+        ),
+        (REST_POINT_HINT, lambda: _fit_angle(angle, order, angles, rest_point=False).rsquared_adj),
+    ]
+    right = f"adjusted R² = {ref:.6f} (statsmodels' rsquared_adj agrees)"
+    fallback = "adjusted R² = 1 - (1 - R²)(n - 1)/(n - p), R² = 1 - SSR/SST"
+    task, missing = f"adjusted R² of phi{angle}, order {order}", "replace the ... with your adjusted R²"
+    return _check_number(task, value, missing, ref, right, mistakes, "not the adjusted R²", fallback, rtol=1e-6)
 
 
 def residual_pattern(angle: int = 7, order: int = 1, angles: pd.DataFrame | None = None) -> str:

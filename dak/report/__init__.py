@@ -22,8 +22,7 @@ nothing in this package imports the command line). The work is split by step:
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from dak.core._lazy import lazy_names
 
 MODULES = ("builder", "html", "kernels", "manifest")
 #: the names this package gives, each from the module of its step
@@ -44,10 +43,4 @@ NAMES = {
 
 __all__ = sorted(NAMES)
 
-
-def __getattr__(name: str) -> Any:
-    if name in NAMES:
-        return getattr(importlib.import_module(f"{__name__}.{NAMES[name]}"), name)
-    if name in MODULES:
-        return importlib.import_module(f"{__name__}.{name}")
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = lazy_names(__name__, NAMES, MODULES)

@@ -14,8 +14,7 @@ two calls most users need.
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from dak.core._lazy import lazy_names
 
 MODULES = (
     "clicked",
@@ -33,10 +32,4 @@ FUNCTIONS = {"detect": "detection", "read_image": "images", "measure_image": "me
 
 __all__ = sorted(MODULES + tuple(FUNCTIONS))
 
-
-def __getattr__(name: str) -> Any:
-    if name in FUNCTIONS:
-        return getattr(importlib.import_module(f"{__name__}.{FUNCTIONS[name]}"), name)
-    if name in MODULES:
-        return importlib.import_module(f"{__name__}.{name}")
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = lazy_names(__name__, FUNCTIONS, MODULES)
