@@ -4,6 +4,7 @@ One module per step, in the order a photograph goes through them: :mod:`~dak.vis
 :mod:`~dak.vision.detection` (the markers, not yet named), :mod:`~dak.vision.frame` (``FRAME.json`` and
 ``CAMERA.json``), :mod:`~dak.vision.plane` (lens, checkerboard, homography), :mod:`~dak.vision.identify`
 (which disc is which), :mod:`~dak.vision.measure` (the whole photograph, the tables and the checks),
+:mod:`~dak.vision.overlay` (pictures of a measurement), :mod:`~dak.vision.accuracy` (errors against the truth, the error budget),
 :mod:`~dak.vision.clicked` (points clicked by hand); :mod:`dak.workflows.measuring` does what the commands do.
 :mod:`~dak.vision.render` and :mod:`~dak.vision.scene` draw synthetic photographs of a finger of known
 shape, :mod:`~dak.vision.examples` the committed ones.
@@ -17,6 +18,7 @@ from __future__ import annotations
 from dak.core._lazy import lazy_names
 
 MODULES = (
+    "accuracy",
     "clicked",
     "detection",
     "examples",
@@ -24,6 +26,7 @@ MODULES = (
     "identify",
     "images",
     "measure",
+    "overlay",
     "plane",
     "render",
     "scene",

@@ -18,7 +18,6 @@ is meant to test; the residuals are reported instead, and notebook 09 gives the 
 
 from __future__ import annotations
 
-import io
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -32,6 +31,7 @@ from dak.vision.detection import Detection, detect
 from dak.vision.frame import Frame, Lens, frame_from_dict, load_frame, load_lens  # noqa: F401 - the module's API
 from dak.vision.identify import chain_in_pixels, chain_in_plane
 from dak.vision.images import read_image  # noqa: F401 - the module's API
+from dak.vision.overlay import overlay_png
 from dak.vision.plane import PlaneMap, board_maps, dot_maps, find_board, similarity
 
 #: the stated marker diameter must match the measured one within this fraction
@@ -346,82 +346,6 @@ def _reference_maps(
     return maps
 
 
-def _photo_axes(image: np.ndarray, max_side_px: int):
-    """A figure showing the photograph at most ``max_side_px`` across, its axes, and the factor it was reduced by."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    h, w = image.shape[:2]
-    k = max(1.0, max(h, w) / max_side_px)
-    shown = image
-    if k > 1:
-        import cv2
-
-        shown = cv2.resize(np.asarray(image, np.float32), (round(w / k), round(h / k)), interpolation=cv2.INTER_AREA)
-    fig, ax = plt.subplots(figsize=(shown.shape[1] / 150, shown.shape[0] / 150), dpi=150)
-    ax.imshow(shown, cmap="gray" if shown.ndim == 2 else None, vmin=0, vmax=1, interpolation="nearest")
-    return fig, ax, k
-
-
-def _png(fig, ax, title: str) -> bytes:
-    import matplotlib.pyplot as plt
-
-    ax.set_title(title, fontsize=8)
-    ax.set_axis_off()
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", metadata={"Software": None})
-    plt.close(fig)
-    return buffer.getvalue()
-
-
-def detection_overlay_png(image: np.ndarray, detections: list, title: str = "", max_side_px: int = 1600) -> bytes:
-    """The photograph with every detection circled and numbered in the order of the detections table (``dak detect``)."""
-    from matplotlib.patches import Circle
-
-    fig, ax, k = _photo_axes(image, max_side_px)
-    for n, d in enumerate(detections, start=1):
-        centre = ((d.u_px + 0.5) / k - 0.5, (d.v_px + 0.5) / k - 0.5)
-        ax.add_patch(Circle(centre, d.radius_px * 1.5 / k, fill=False, color="#e69f00", lw=1.0))
-        ax.annotate(str(n), centre, xytext=(7, 7), textcoords="offset points", color="#e69f00", fontsize=6)
-    return _png(fig, ax, title)
-
-
-def overlay_png(image: np.ndarray, result: Measurement, title: str = "", max_side_px: int = 1600) -> bytes:
-    """Figure 9b-d in one picture, as PNG bytes: the photograph, each marker circled and named, the chain and the axes."""
-    from matplotlib.patches import Circle
-
-    fig, ax, k = _photo_axes(image, max_side_px)
-
-    def at(u, v):
-        return ((u + 0.5) / k - 0.5, (v + 0.5) / k - 0.5)
-
-    markers = ([result.reference_px] if result.reference_px is not None else []) + list(result.chain_px)
-    names = (["R"] if result.reference_px is not None else []) + [f"A{i}" for i in range(len(result.chain_px))]
-    for name, d in zip(names, markers):
-        r = d.radius_px if math.isfinite(d.radius_px) else 6.0
-        ax.add_patch(Circle(at(d.u_px, d.v_px), r * 1.6 / k, fill=False, color="#e69f00", lw=1.0))
-        ax.annotate(name, at(d.u_px, d.v_px), xytext=(8, 8), textcoords="offset points", color="#e69f00", fontsize=7)
-    chain = np.array([at(d.u_px, d.v_px) for d in result.chain_px])
-    ax.plot(chain[:, 0], chain[:, 1], "-", color="#56b4e9", lw=1.0)
-    origin, x_axis, y_axis = (at(*p) for p in result.to_pixels(np.array([[0.0, 0.0], [10.0, 0.0], [0.0, 10.0]])))
-    for tip, label in ((x_axis, "x, 10 mm"), (y_axis, "y, 10 mm")):
-        ax.annotate("", xy=tip, xytext=origin, arrowprops={"arrowstyle": "->", "color": "#009e73", "lw": 1.2})
-        ax.annotate(label, tip, xytext=(4, 4), textcoords="offset points", color="#009e73", fontsize=7)
-    return _png(fig, ax, title or f"f = {result.scale_px_per_mm:.3f} px/mm")
-
-
-def overlay(image: np.ndarray, result: Measurement, path: str | Path, title: str = "") -> Path:
-    """Write :func:`overlay_png` to ``path`` (atomically)."""
-    from dak.core._files import atomic_write
-
-    path = Path(path)
-    with atomic_write(path, "wb") as stream:
-        stream.write(overlay_png(image, result, title))
-    return path
-
-
 @dataclass(frozen=True)
 class MeasuredPhotographs:
     """Every photograph of an ``IMAGES.csv`` measured: the tables ``dak measure`` writes.
@@ -539,116 +463,3 @@ def measure_images(
         shots,
         pictures,
     )
-
-
-def marker_errors(measured: Any, truth: Any) -> Any:
-    """Per pressure: mean and largest distance (mm) of measured markers from the truth they were drawn from."""
-    import pandas as pd
-
-    both = measured.merge(truth, on=["pressure_bar", "joint"], suffixes=("", "_true"), validate="1:1")
-    both["error_mm"] = np.hypot(both["x_mm"] - both["x_mm_true"], both["y_mm"] - both["y_mm_true"])
-    return pd.DataFrame(
-        both.groupby("pressure_bar")["error_mm"].agg(mean_error_mm="mean", max_error_mm="max")
-    ).reset_index()
-
-
-def error_budget(
-    geometry: Geometry,
-    frame: Frame,
-    scale_px_per_mm: float,
-    centre_error_px: float,
-    bound_mm: float = 1.5,
-    lens: Lens | None = None,
-    tilt_deg: float = 2.0,
-    bead: bool = False,
-) -> Any:
-    """How a centre error in pixels becomes millimetres and degrees, and what is corrected and what is not.
-
-    ``centre_error_px`` is the standard error of one marker centre; errors of different markers are
-    taken as independent. The last rows say what the set-up corrects: lens distortion (corrected with a
-    camera file, to its calibration residual), a camera out of square (corrected by a checkerboard or
-    reference dots, whose homography carries the tilt; not by R and A0), and, for spherical beads, the
-    parallax of a centre that sits a radius above the plane, which no plane map corrects.
-
-    Returns
-    -------
-    pandas.DataFrame
-        ``source, value, unit, note``.
-    """
-    import pandas as pd
-
-    f, s = scale_px_per_mm, centre_error_px
-    reach = geometry.total_length_mm
-    shortest = float(min(geometry.lengths_mm))
-    position = s / f
-    angle = np.rad2deg(np.sqrt(2) * s / (f * shortest))
-    rows = [
-        ("one marker's position", position, "mm", f"{s:g} px / f at f = {f:g} px/mm"),
-        ("link angle, shortest link", angle, "deg", f"sqrt(2) x centre error over l = {shortest:g} mm"),
-    ]
-    if frame.uses_r:
-        ra0 = float(np.hypot(*np.subtract(frame.reference_mm, geometry.base_mm)))
-        scale_rel = np.sqrt(2) * s / (f * ra0)
-        rotation_tip = scale_rel * reach  # R-A0 also fixes the rotation: its error swings the tip
-        tip = float(np.sqrt(position**2 + (scale_rel * reach) ** 2 + rotation_tip**2))
-        rows += [
-            ("scale factor f_k from R and A0", scale_rel * 100, "%", f"sqrt(2) x centre error over |R - A0| = {ra0:.1f} mm"),
-            ("tip position, all of the above", tip, "mm", f"scale and rotation from R-A0 carried {reach:.1f} mm to the tip"),
-        ]  # fmt: skip
-    else:
-        tip = float(np.sqrt(2) * position)
-        rows.append(
-            ("tip position, all of the above", tip, "mm", "the reference fixes the map; the tip's own centre and A0's")
-        )
-    rows.append(
-        (f"resolution for the paper's {bound_mm:g} mm bound", tip * f / bound_mm, "px/mm", "the f at which the tip error reaches it")
-    )  # fmt: skip
-    distortion = 0.005
-    if lens is None:
-        rows.append(
-            (
-                "uncorrected: lens distortion",
-                distortion * reach,
-                "mm",
-                f"{distortion:.1%} radial distortion across the finger",
-            )
-        )
-    else:
-        rows.append(
-            (
-                "corrected: lens distortion",
-                lens.rms_px / f,
-                "mm",
-                f"camera file; calibration RMS {lens.rms_px:.3f} px at f",
-            )
-        )
-    tilt = (1 - np.cos(np.deg2rad(tilt_deg))) * reach
-    if frame.uses_r:
-        rows.append(
-            (
-                "uncorrected: camera tilted",
-                tilt,
-                "mm",
-                f"{tilt_deg:g} deg out of square: the finger foreshortened by 1 - cos",
-            )
-        )
-    else:
-        rows.append(
-            (
-                "corrected: camera tilted",
-                0.0,
-                "mm",
-                f"the {frame.reference.kind} homography carries {tilt_deg:g} deg of tilt",
-            )
-        )
-    if bead:
-        parallax = frame.diameter_mm / 2 * np.sin(np.deg2rad(tilt_deg))
-        rows.append(
-            (
-                "uncorrected: bead above the plane",
-                parallax,
-                "mm",
-                f"a sphere's centre sits r above the plane: r sin({tilt_deg:g} deg)",
-            )
-        )
-    return pd.DataFrame(rows, columns=["source", "value", "unit", "note"])

@@ -52,7 +52,7 @@ def detect_files(
 
     from dak.vision.detection import detect, parse_appearance
     from dak.vision.images import read_image
-    from dak.vision.measure import detection_overlay_png
+    from dak.vision.overlay import detection_overlay_png
 
     try:
         look = parse_appearance(appearance)

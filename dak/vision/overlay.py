@@ -1,0 +1,89 @@
+"""Pictures of a measurement: the photograph with what was found and named drawn on it (PNG bytes)."""
+
+from __future__ import annotations
+
+import io
+import math
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from dak.vision.measure import Measurement
+
+
+def _photo_axes(image: np.ndarray, max_side_px: int):
+    """A figure showing the photograph at most ``max_side_px`` across, its axes, and the factor it was reduced by."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    h, w = image.shape[:2]
+    k = max(1.0, max(h, w) / max_side_px)
+    shown = image
+    if k > 1:
+        import cv2
+
+        shown = cv2.resize(np.asarray(image, np.float32), (round(w / k), round(h / k)), interpolation=cv2.INTER_AREA)
+    fig, ax = plt.subplots(figsize=(shown.shape[1] / 150, shown.shape[0] / 150), dpi=150)
+    ax.imshow(shown, cmap="gray" if shown.ndim == 2 else None, vmin=0, vmax=1, interpolation="nearest")
+    return fig, ax, k
+
+
+def _png(fig, ax, title: str) -> bytes:
+    import matplotlib.pyplot as plt
+
+    ax.set_title(title, fontsize=8)
+    ax.set_axis_off()
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", metadata={"Software": None})
+    plt.close(fig)
+    return buffer.getvalue()
+
+
+def detection_overlay_png(image: np.ndarray, detections: list, title: str = "", max_side_px: int = 1600) -> bytes:
+    """The photograph with every detection circled and numbered in the order of the detections table (``dak detect``)."""
+    from matplotlib.patches import Circle
+
+    fig, ax, k = _photo_axes(image, max_side_px)
+    for n, d in enumerate(detections, start=1):
+        centre = ((d.u_px + 0.5) / k - 0.5, (d.v_px + 0.5) / k - 0.5)
+        ax.add_patch(Circle(centre, d.radius_px * 1.5 / k, fill=False, color="#e69f00", lw=1.0))
+        ax.annotate(str(n), centre, xytext=(7, 7), textcoords="offset points", color="#e69f00", fontsize=6)
+    return _png(fig, ax, title)
+
+
+def overlay_png(image: np.ndarray, result: Measurement, title: str = "", max_side_px: int = 1600) -> bytes:
+    """Figure 9b-d in one picture, as PNG bytes: the photograph, each marker circled and named, the chain and the axes."""
+    from matplotlib.patches import Circle
+
+    fig, ax, k = _photo_axes(image, max_side_px)
+
+    def at(u, v):
+        return ((u + 0.5) / k - 0.5, (v + 0.5) / k - 0.5)
+
+    markers = ([result.reference_px] if result.reference_px is not None else []) + list(result.chain_px)
+    names = (["R"] if result.reference_px is not None else []) + [f"A{i}" for i in range(len(result.chain_px))]
+    for name, d in zip(names, markers):
+        r = d.radius_px if math.isfinite(d.radius_px) else 6.0
+        ax.add_patch(Circle(at(d.u_px, d.v_px), r * 1.6 / k, fill=False, color="#e69f00", lw=1.0))
+        ax.annotate(name, at(d.u_px, d.v_px), xytext=(8, 8), textcoords="offset points", color="#e69f00", fontsize=7)
+    chain = np.array([at(d.u_px, d.v_px) for d in result.chain_px])
+    ax.plot(chain[:, 0], chain[:, 1], "-", color="#56b4e9", lw=1.0)
+    origin, x_axis, y_axis = (at(*p) for p in result.to_pixels(np.array([[0.0, 0.0], [10.0, 0.0], [0.0, 10.0]])))
+    for tip, label in ((x_axis, "x, 10 mm"), (y_axis, "y, 10 mm")):
+        ax.annotate("", xy=tip, xytext=origin, arrowprops={"arrowstyle": "->", "color": "#009e73", "lw": 1.2})
+        ax.annotate(label, tip, xytext=(4, 4), textcoords="offset points", color="#009e73", fontsize=7)
+    return _png(fig, ax, title or f"f = {result.scale_px_per_mm:.3f} px/mm")
+
+
+def overlay(image: np.ndarray, result: Measurement, path: str | Path, title: str = "") -> Path:
+    """Write :func:`overlay_png` to ``path`` (atomically)."""
+    from dak.core._files import atomic_write
+
+    path = Path(path)
+    with atomic_write(path, "wb") as stream:
+        stream.write(overlay_png(image, result, title))
+    return path
