@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: report test test-slow lint bench app venv clean
+.PHONY: report test test-slow lint bench app docs venv clean
 
 venv: $(STAMP)
 
@@ -32,6 +32,13 @@ test: lint
 test-slow: $(STAMP)
 	$(PY) -m pytest -n 2 --dist loadgroup -m slow --durations=10
 
+## the documentation (Sphinx, PyData theme) into docs/_build/html, offline; the notebooks as the last `make report` ran them
+docs: $(STAMP)
+	test -f reports/notebooks/00-index.ipynb || $(MAKE) report
+	rm -rf docs/api/generated
+	$(VENV)/bin/sphinx-build -E -W --keep-going -q -b html docs docs/_build/html
+	@echo "make docs: docs/_build/html/index.html"
+
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
@@ -44,4 +51,4 @@ bench: $(STAMP)
 	$(PY) benchmarks/summary.py reports/benchmarks.json
 
 clean:
-	rm -rf reports/tables reports/html reports/index.html
+	rm -rf reports/tables reports/html reports/notebooks reports/index.html docs/_build docs/api/generated

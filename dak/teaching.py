@@ -534,6 +534,7 @@ def check_marker_error(mean_error_mm: Any) -> Check:
     )
 
 
+#: the answers task 3d offers, by letter
 WHY_CHOICES = {
     "A": "the pressure range is too small to fit Eq. 2",
     "B": "the chambers do not bend alike: the relative angles q_j differ along the finger, so its curvature is not constant",

@@ -82,18 +82,18 @@ def test_every_declared_dependency_is_pinned_in_environment_txt():
         if line and not line.startswith(("#", "-e"))
     }
     extras = PYPROJECT["project"]["optional-dependencies"]
-    declared = {_name(r) for r in PYPROJECT["project"]["dependencies"] + extras["report"] + extras["test"]} - {"dak"}
+    declared = {_name(r) for r in PYPROJECT["project"]["dependencies"] + sum(extras.values(), [])} - {"dak"}
     assert declared <= pins, declared - pins
     assert all("==" in line for line in (ROOT / "environment.txt").read_text().splitlines() if line[:1].isalpha())
 
 
 def test_import_dak_then_every_subpackage():
-    """In a fresh interpreter: ``import dak``, then ``dak.<name>`` for every subpackage the README names."""
+    """In a fresh interpreter: ``import dak``, then ``dak.<name>`` for every subpackage CONTRIBUTING.md's layout names."""
     code = "import dak\nfor name in dak.SUBPACKAGES:\n    print(getattr(dak, name).__name__)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.split() == [f"dak.{name}" for name in dak.SUBPACKAGES]
-    readme = (ROOT / "README.md").read_text()
-    assert all(f"\ndak.{name} " in readme for name in dak.SUBPACKAGES if name != "cli") and "\ndak.cli " in readme
+    layout = (ROOT / "CONTRIBUTING.md").read_text()
+    assert all(f"\ndak.{name} " in layout for name in dak.SUBPACKAGES)
 
 
 def test_submodules_load_lazily_from_their_subpackage():
@@ -112,14 +112,22 @@ def _modules() -> list[str]:
     return names
 
 
-def test_readme_layout_names_every_module_in_one_line_each():
+def test_the_readme_is_a_front_page():
+    """150 lines at most: what dak is, the two commands, where each user starts; the rest is in the docs."""
     readme = (ROOT / "README.md").read_text()
+    assert len(readme.splitlines()) <= 150
+    assert "make report" in readme and "make test" in readme and "make docs" in readme and "CONTRIBUTING.md" in readme
+
+
+def test_the_layout_names_every_module_in_one_line_each():
+    """CONTRIBUTING.md's layout (which the documentation's developer page includes)."""
+    readme = (ROOT / "CONTRIBUTING.md").read_text()
     section = readme.split("## Layout", 1)[1].split("\n## ", 1)[0]
     block = section.split("```", 2)[1]
     lines = [line for line in block.splitlines() if line.strip()]
     listed = [line.split()[0] for line in lines if line.startswith("dak")]
     assert sorted(listed) == _modules() and len(set(listed)) == len(listed), (
-        "the README's layout must list every module of the package, one line each"
+        "CONTRIBUTING.md's layout must list every module of the package, one line each"
     )
     for line in lines:
         if line.startswith("dak"):
@@ -128,8 +136,8 @@ def test_readme_layout_names_every_module_in_one_line_each():
 
 # -- the wheel, installed where there is no checkout ------------------------------------------------------
 def _readme_python_example() -> str:
-    """The first Python block under the README's "Python API", as printed."""
-    section = (ROOT / "README.md").read_text().split("## Python API", 1)[1]
+    """The first Python block of the documentation's "The Python API", as printed."""
+    section = (ROOT / "docs" / "guide" / "python.md").read_text().split("# The Python API", 1)[1]
     return section.split("```python\n", 1)[1].split("```", 1)[0]
 
 

@@ -261,8 +261,12 @@ def test_every_quoted_result_matches_the_tables(source, quoted):
 
 
 @pytest.mark.xdist_group("report")
-def test_readme_speed_targets_are_the_benchmarks_targets():
-    readme = " ".join((ROOT / "README.md").read_text().split())
+def test_the_documented_speed_targets_are_the_benchmarks_targets():
+    """The speeds quoted in the user guide (Python API, photographs, controller) state the targets of ``benchmarks/targets.py``."""
+    guide = ROOT / "docs" / "guide"
+    readme = " ".join(
+        " ".join((guide / f"{page}.md").read_text() for page in ("python", "photographs", "controller")).split()
+    )
 
     def fmt(s: float) -> str:
         return f"{s * 1e6:g} µs" if s < 1e-3 else f"{s:g} s"

@@ -49,7 +49,7 @@ def check_widths(widths: np.ndarray, low_mm: float, high_mm: float, what: str, p
 class InverseTable:
     """Pressure as a function of width: :class:`scipy.interpolate.CubicHermiteSpline` on a dense table.
 
-    ``widths`` increase strictly; ``dp_dw`` is the exact slope of the inverse at each. :meth:`__call__`
+    ``widths`` increase strictly; ``dp_dw`` is the exact slope of the inverse at each. Calling the table
     evaluates the spline on arrays; :meth:`scalar` evaluates the same piecewise cubics (the spline's own
     coefficients) in plain Python, for one width in a control loop.
     """

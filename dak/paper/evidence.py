@@ -124,6 +124,6 @@ def validation_agreement(comparison: pd.DataFrame) -> pd.DataFrame:
 
 
 def printed_re_consistency(validation: pd.DataFrame) -> float:
-    """Largest |RE_y recomputed from the printed positions - printed RE_y| (percentage points)."""
+    """Largest ``|RE_y recomputed from the printed positions - printed RE_y|`` (percentage points)."""
     printed = load_paper_reported("tables4_7_estimates").merge(validation, on=["pressure_bar", "joint"])
     return float((relative_error(printed["Ay_est"], printed["y_mm"]) - printed["RE_y"]).abs().max())

@@ -47,7 +47,7 @@ def relative_error_tolerance(
 ) -> np.ndarray:
     """Tolerance on RE (percentage points) implied by a tolerance on the estimated position.
 
-    RE = |est - meas| / |meas| * 100, so an estimate known to within ``t`` mm fixes RE
+    ``RE = |est - meas| / |meas| * 100``, so an estimate known to within ``t`` mm fixes RE
     only to within ``100 t / |meas|``: about 0.2 percentage points at y = 10 mm.
     """
     return 100.0 * position_tolerance_mm / np.abs(np.asarray(measured_mm, dtype=float))

@@ -1,7 +1,7 @@
 """Executing the notebook sequence in fresh kernels and rendering the report (``make report``, ``dak report``).
 
 ``python -m dak.report [--out DIR] [--angles CSV] [--geometry JSON] [--validation CSV] [--jobs N]``
-is the same program as ``dak report`` (:mod:`dak.report.__main__` hands its flags to :func:`dak.cli.main`;
+is the same program as ``dak report`` (``dak/report/__main__.py`` hands its flags to :func:`dak.cli.main`;
 nothing in this package imports the command line). The work is split by step:
 
 - :mod:`~dak.report.kernels`: one notebook executed top to bottom by papermill, in a new ``python3``

@@ -11,10 +11,29 @@ from typing import Any
 
 from dak.core.exceptions import ReportError
 from dak.io.config import NOTEBOOKS_DIR, REPORTS_DIR
-from dak.io.outputs import SUPPLEMENT_DIR, THUMBS_DIR, output_dirs
+from dak.io.outputs import SUPPLEMENT_DIR, THUMBS_DIR, output_dirs, write_text
 from dak.report.html import install_mathjax, render_html, select_cells, title_of
 from dak.report.kernels import execute_notebook
 from dak.report.manifest import write_manifest, written_since
+
+#: the executed notebooks, as rendered (the documentation shows them, not run again)
+EXECUTED_DIR = "notebooks"
+
+
+def write_executed(nb: Any, destination: Path) -> Path:
+    """Write an executed notebook without papermill's clock readings, so that a rebuild writes the same bytes."""
+    import copy
+
+    import nbformat
+
+    nb = copy.deepcopy(nb)
+    for key in ("start_time", "end_time", "duration", "environment_variables"):
+        nb.metadata.get("papermill", {}).pop(key, None)
+    for cell in nb.cells:
+        cell.metadata.pop("papermill", None)
+        cell.metadata.pop("execution", None)
+    destination.parent.mkdir(parents=True, exist_ok=True)
+    return write_text(destination, nbformat.writes(nb) + "\n")
 
 
 def notebook_paths(folder: Path = NOTEBOOKS_DIR) -> list[Path]:
@@ -60,6 +79,7 @@ def _run_one(path: Path, params: dict[str, Any], html_dir: Path, keep: set[str] 
         if nb is None:  # the kernel never ran a cell: there is nothing to render
             return Outcome(path, path.stem, False, time.perf_counter() - start, error)
     nb = select_cells(nb, keep)
+    write_executed(nb, html_dir.parent / EXECUTED_DIR / path.name)
     render_html(nb, html_dir / (path.stem + ".html"))
     render_html(nb, html_dir / SUPPLEMENT_DIR / (path.stem + ".html"), no_input=True, mathjax_prefix="../")
     png = key_figure(nb)

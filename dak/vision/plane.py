@@ -5,7 +5,7 @@ given, is undone first (``cv2.undistortPoints``); then a plane-to-plane map appl
 for the ``markers`` reference (R and A0, the paper's scale factor f_k, a rotation and a translation),
 or a homography (``cv2.findHomography``) for a checkerboard (``cv2.findChessboardCornersSB``) or four
 or more reference dots, which corrects a camera out of square as well. Each reference leaves some
-orientations open (a board turned half a turn looks the same); :func:`candidate_maps` gives them
+orientations open (a board turned half a turn looks the same); :func:`board_maps` and :func:`dot_maps` give them
 all, and the finger decides (:mod:`dak.vision.identify`).
 """
 

@@ -1,4 +1,4 @@
-"""The README's photograph commands, exactly as printed, in a folder where its relative paths hold."""
+"""The documentation's photograph commands (docs/guide/photographs.md), exactly as printed, in a folder where its relative paths hold."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ from dak.io.config import DATA_DIR, ROOT
 
 
 def _commands(section: str) -> list[str]:
-    readme = (ROOT / "README.md").read_text()
+    readme = (ROOT / "docs" / "guide" / "photographs.md").read_text()
     body = readme.split(section, 1)[1]
     block = re.search(r"```sh\n(.*?)```", body, flags=re.S).group(1)
     return [line.strip() for line in block.replace("\\\n", " ").splitlines() if line.strip().startswith("dak ")]
@@ -25,7 +25,7 @@ def _commands(section: str) -> list[str]:
 def test_the_readme_photograph_commands_run_as_printed(tmp_path):
     (tmp_path / "data").symlink_to(DATA_DIR, target_is_directory=True)
     env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}")
-    commands = _commands("## From photographs")
+    commands = _commands("# Photographs and references")
     assert [c.split()[1] for c in commands] == ["detect", "measure", "calibrate-camera", "measure"]
     for command in commands:
         done = subprocess.run(["bash", "-c", command], cwd=tmp_path, env=env, capture_output=True, text=True)

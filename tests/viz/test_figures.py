@@ -68,7 +68,8 @@ def test_pdf_fonts_are_embedded_truetype(report):
 @pytest.mark.xdist_group("report")
 def test_readme_figures_exist_and_committed_pngs_are_regenerated_identically(report):
     readme = (ROOT / "README.md").read_text()
-    listed = set(re.findall(r"reports/figures/([\w.]+\.(?:png|pdf))", readme))
+    table = (ROOT / "docs" / "guide" / "reproduce.md").read_text()  # every figure, mapped to its notebook
+    listed = set(re.findall(r"reports/figures/([\w.]+\.(?:png|pdf))", table + readme))
     assert {f"{n}.pdf" for n in figures.FIGURES} <= listed
     shown = re.findall(r"!\[[^\]]*\]\(reports/figures/([\w.]+\.(?:png|gif))\)", readme)
     assert 2 <= len([s for s in shown if s.endswith(".png")]) <= 3
