@@ -240,6 +240,21 @@ def test_gripper_needs_two_fingers(model_m2):
         Gripper(model_m2, fingers=opposed_pair()[:1])
 
 
+def test_the_tip_gap_is_between_the_fingers_the_gripper_names(model_m2):
+    """Three fingers: the fingertip gap is between ``tip_pair``, its inverse too; the narrowest gap is over every pair."""
+    fingers = (Finger((0.0, 90.0), -90.0, +1), *opposed_pair(100.0))  # a third finger first, far behind the pair
+    gripper, pair = Gripper(model_m2, fingers=fingers, tip_pair=(1, 2)), Gripper(model_m2)
+    p = np.array([0.2, 0.7])
+    tips = gripper.fingertips(p)
+    np.testing.assert_allclose(gripper.opening(p).tip_gap_mm, np.linalg.norm(tips[:, 1] - tips[:, 2], axis=-1))
+    np.testing.assert_allclose(gripper.opening(p).tip_gap_mm, pair.opening(p).tip_gap_mm, atol=1e-12)
+    assert np.all(gripper.opening(p).narrowest_gap_mm <= pair.opening(p).narrowest_gap_mm + 1e-12)
+    assert gripper.pressure_for_opening(40.0) == pytest.approx(pair.pressure_for_opening(40.0), abs=1e-12)
+    assert gripper.gap_constants == pair.gap_constants
+    with pytest.raises(ValueError, match="tip_pair"):
+        Gripper(model_m2, fingers=fingers, tip_pair=(0, 3))
+
+
 # -- the fast model paths behind the benchmarks --------------------------------------------------
 def test_scalar_shape_matches_array_shape(model_m2):
     for p in np.linspace(0, 1.2, 61):
