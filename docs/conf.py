@@ -67,11 +67,14 @@ html_title = f"dak {release}"
 html_theme_options = {
     "navigation_with_keys": False,
     "show_toc_level": 2,
+    "header_links_before_dropdown": 6,
     "footer_start": ["copyright"],
     "footer_end": ["sphinx-version"],
 }
 templates_path = ["_templates"]
 html_static_path = [str(HERE / "_build" / "static")]
+html_context = {"default_mode": "auto"}  # light or dark as the reader's system says (the theme's script wants it set)
+html_favicon = str(HERE / "_build" / "favicon.png")
 html_show_sourcelink = False
 html_last_updated_fmt = None
 # MathJax 2.7 from the jupyter-server-mathjax package, copied into _static (as the HTML reports carry their own copy)
@@ -86,4 +89,20 @@ def _copy_mathjax() -> None:
         shutil.copytree(Path(jupyter_server_mathjax.__file__).parent / "static", target, dirs_exist_ok=True)
 
 
+def _favicon() -> None:
+    """A 32-px icon cut from the committed Figure 8, so that a browser asking for an icon gets one."""
+    from PIL import Image
+
+    target = HERE / "_build" / "favicon.png"
+    if not target.exists():
+        target.parent.mkdir(parents=True, exist_ok=True)
+        with Image.open(ROOT / "reports" / "figures" / "fig08_shapes.png") as image:
+            side = min(image.size)
+            left = (image.width - side) // 2
+            image.convert("RGB").crop((left, 0, left + side, side)).resize((32, 32), Image.Resampling.LANCZOS).save(
+                target
+            )
+
+
 _copy_mathjax()
+_favicon()
