@@ -178,9 +178,9 @@ class Kernel:
         bx, by = self.base_xy
         out = [bx, by]
         sx = sy = 0.0
-        cos, sin, deg = math.cos, math.sin, DEG
+        cos, sin, deg, poly = math.cos, math.sin, DEG, horner  # locals: the loop runs in a control loop
         for coefs, length in self.rows:
-            r = horner(coefs, p) * deg
+            r = poly(coefs, p) * deg
             sx += length * cos(r)
             sy += length * sin(r)
             out.append(bx + sx)
