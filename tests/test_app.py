@@ -1,10 +1,12 @@
-"""The web app (``make app``, :mod:`dak.app`): its pages' logic, then both pages in a real browser.
+"""The web app (``make app``, :mod:`dak.app`): its pages' logic, then the home page and the pages in a real browser.
 
 The browser tests start Voila (``dak.app.voila_command``) on a free local port, wait for it, and
-drive headless Chromium (Debian's ``chromium``) with Playwright: page 1 moves the slider and asks
-for a target opening, page 2 uploads files, downloads the model and uploads a broken file. Every
-expected value is computed here from the API (``dak.fit``, ``dak.Gripper``) or from the command
-line (``dak fit``). Screenshots go to ``reports/app_*.png`` (git-ignored).
+drive headless Chromium (Debian's ``chromium``) with Playwright: the home page's cards each open
+their page; page 1 moves the slider and asks for a target opening; page 2 uploads files, downloads
+the model and uploads a broken file; page 3 uploads the example photographs, moves a marker by a
+click and downloads the markers. Every expected value is computed here from the API (``dak.fit``,
+``dak.Gripper``) or from the command line (``dak fit``, ``dak measure``). Screenshots go to
+``reports/app_*.png`` (git-ignored).
 """
 
 from __future__ import annotations
@@ -277,4 +279,169 @@ def test_page_2_upload_fit_download_and_a_broken_file(page, tmp_path, capsys, mo
     page.wait_for_selector(".dak-message .dak-error", state="detached", timeout=60_000)
     page.wait_for_selector(".dak-coefficients table", timeout=60_000)
     assert page.locator(".dak-message").inner_text().startswith("Fitted 5 angles")
+    assert page.problems == []
+
+
+# --- page 3: measure your photographs (its logic; the browser test is below) ------------------------------------
+PHOTOS = EXAMPLES / "photos"
+
+
+def _upload_many(widget, paths) -> None:
+    widget.value = tuple(
+        {
+            "name": p.name,
+            "type": "application/octet-stream",
+            "size": p.stat().st_size,
+            "content": memoryview(p.read_bytes()),
+            "last_modified": datetime.datetime(2026, 1, 1, tzinfo=datetime.UTC),
+        }
+        for p in paths
+    )
+
+
+def _cli_measure(tmp_path: Path, images: Path, *extra: str) -> tuple[bytes, bytes]:
+    out = tmp_path / "cli"
+    out.mkdir(exist_ok=True)
+    args = ["measure", str(images), "--geometry", str(GEOMETRY), "--frame", str(PHOTOS / "FRAME_checkerboard.json")]
+    args += ["-o", str(out / "markers.csv"), "--angles-out", str(out / "angles.csv"), *extra]
+    assert cli_main(args) == 0
+    return (out / "markers.csv").read_bytes(), (out / "angles.csv").read_bytes()
+
+
+@pytest.fixture
+def two_photos(tmp_path):
+    """Two of the example photographs, with an IMAGES.csv of their typed pressures for the command line."""
+    names = ["synthetic_16kPa.jpg", "synthetic_80kPa.jpg"]
+    for name in names:
+        (tmp_path / name).write_bytes((PHOTOS / name).read_bytes())
+    (tmp_path / "IMAGES.csv").write_text("image,pressure_bar\nsynthetic_16kPa.jpg,0.16\nsynthetic_80kPa.jpg,0.8\n")
+    return [tmp_path / n for n in names]
+
+
+def _measure_page(photos, pressures: str = "0.16, 0.8", frame: Path = PHOTOS / "FRAME_checkerboard.json"):
+    from dak.app import MeasurePage
+
+    page = MeasurePage()
+    _upload_many(page.photos_upload, photos)
+    page.pressures.value = pressures
+    _upload(page.geometry_upload, GEOMETRY)
+    _upload(page.frame_upload, frame)
+    return page
+
+
+def test_page_3_downloads_what_dak_measure_writes_and_a_click_moves_a_marker(tmp_path, two_photos):
+    page = _measure_page(two_photos)
+    assert page.message.value == "Measured 2 of 2 photographs." and set(page.outputs) == {"markers.csv", "angles.csv"}
+    markers, angles = _cli_measure(tmp_path, tmp_path / "IMAGES.csv")
+    assert page.outputs["markers.csv"] == markers and page.outputs["angles.csv"] == angles
+    shot = page.shots["synthetic_80kPa.jpg"]
+    u, v = shot.centres_px[shot.marker_names.index("A3")]
+    page.place("synthetic_80kPa.jpg", "A3", u + 1.5, v - 1.0)
+    assert page.message.value == "Measured 2 of 2 photographs." and "POINTS.csv" in page.outputs
+    moved = page.shots["synthetic_80kPa.jpg"]
+    assert moved.clicked and np.allclose(moved.centres_px[moved.marker_names.index("A3")], (u + 1.5, v - 1.0))
+    (tmp_path / "POINTS.csv").write_bytes(page.outputs["POINTS.csv"])
+    markers, angles = _cli_measure(tmp_path, tmp_path / "IMAGES.csv", "--points", str(tmp_path / "POINTS.csv"))
+    assert page.outputs["markers.csv"] == markers and page.outputs["angles.csv"] == angles
+    assert "dak-download-points" in page.download.value
+
+
+def test_page_3_a_hidden_marker_is_added_by_a_click(tmp_path, two_photos):
+    """A bead painted over is not found, the photograph is refused with its line; one click puts it back."""
+    from PIL import Image, ImageDraw
+
+    page = _measure_page(two_photos)
+    shot = page.shots["synthetic_80kPa.jpg"]
+    u, v = shot.centres_px[shot.marker_names.index("A2")]
+    with Image.open(two_photos[1]) as image:
+        image = image.convert("RGB")
+        background = image.getpixel((int(u), int(v) + 40))
+        ImageDraw.Draw(image).ellipse((u - 25, v - 25, u + 25, v + 25), fill=background)
+        image.save(two_photos[1], quality=95)
+    page = _measure_page(two_photos)
+    hidden = page.shots["synthetic_80kPa.jpg"]
+    assert hidden.error and hidden.error.startswith("dak measure: error: synthetic_80kPa.jpg") and not page.outputs
+    assert "Fix synthetic_80kPa.jpg" in page.message.value and page.choice.value == "synthetic_80kPa.jpg"
+    page.place("synthetic_80kPa.jpg", "a missing marker", u, v)
+    assert page.message.value == "Measured 2 of 2 photographs." and set(page.outputs) >= {"markers.csv", "POINTS.csv"}
+
+
+def test_page_3_a_bad_upload_shows_the_line_of_dak_measure(tmp_path, two_photos, capsys, monkeypatch):
+    broken = tmp_path / "FRAME.json"
+    broken.write_text('{"reference": {"kind": "circle"}, "marker": {"diameter_mm": 2.0, "appearance": "dark"}}')
+    page = _measure_page(two_photos, frame=broken)
+    args = ["measure", "IMAGES.csv", "--geometry", str(GEOMETRY), "--frame", "FRAME.json", "-o", "m.csv"]
+    expected = _cli_error(args, tmp_path, capsys, monkeypatch)
+    assert expected.startswith("dak measure: error: FRAME.json")
+    assert page.message.value == f"<span class='dak-error'>{expected.replace(chr(39), '&#x27;')}</span>"
+    page.pressures.value = "0.16"  # one pressure for two photographs: the line says so, the page keeps working
+    assert "1 pressures typed for 2 photographs" in page.message.value
+
+
+def test_page_3_writes_nothing_outside_a_temporary_folder_it_removes(tmp_path, two_photos, monkeypatch):
+    import tempfile
+
+    work, scratch = tmp_path / "cwd", tmp_path / "scratch"
+    work.mkdir()
+    scratch.mkdir()
+    monkeypatch.chdir(work)
+    monkeypatch.setattr(tempfile, "tempdir", str(scratch))
+    page = _measure_page(two_photos)
+    assert page.outputs and list(work.iterdir()) == [] and list(scratch.iterdir()) == []
+
+
+@pytest.mark.slow
+@pytest.mark.xdist_group("app")
+def test_the_home_page_is_the_apps_own_and_each_card_opens_its_page(page):
+    page.goto(f"{page.base_url}/", wait_until="networkidle")
+    cards = page.locator(".dak-card")
+    assert cards.count() == 3 and "Select items to open" not in page.content()
+    assert page.evaluate("() => Array.from(document.images).every(i => i.complete && i.naturalWidth > 0)")
+    for card, selector in (
+        ("paper-finger", ".dak-pressure"),
+        ("your-finger", ".dak-upload-angles"),
+        ("measure-photographs", ".dak-upload-photos"),
+    ):
+        page.goto(f"{page.base_url}/", wait_until="networkidle")
+        page.locator(f"#dak-card-{card}").click()
+        page.wait_for_selector(selector, timeout=120_000)
+    REPORTS_DIR.mkdir(exist_ok=True)
+    page.goto(f"{page.base_url}/", wait_until="networkidle")
+    page.screenshot(path=str(REPORTS_DIR / "app_home.png"), full_page=True)
+    assert page.problems == []
+
+
+@pytest.mark.slow
+@pytest.mark.xdist_group("app")
+def test_page_3_upload_click_a_marker_and_download_what_dak_measure_writes(page, tmp_path):
+    _open(page, "measure-photographs.ipynb", ".dak-upload-photos")
+    with page.expect_file_chooser() as chooser:
+        page.locator(".dak-upload-photos").click()
+    chooser.value.set_files([str(p) for p in sorted(PHOTOS.glob("*.jpg"))])
+    _choose(page, "images", PHOTOS / "IMAGES.csv")
+    _choose(page, "geometry", GEOMETRY)
+    _choose(page, "frame", PHOTOS / "FRAME_checkerboard.json")
+    page.wait_for_selector(".dak-download-markers", timeout=120_000)
+    page.locator(".dak-marker-choice select").select_option("A3")
+    before = page.locator(".dak-centres-table tr:has(th:text-is('A3'))").inner_text().split()
+    u, v = float(before[1]), float(before[2])
+    image = page.locator(".dak-photo")
+    size = image.evaluate("i => [i.naturalWidth, i.clientWidth]")
+    scale = size[0] / size[1]  # shown pixels per CSS pixel
+    shown = image.evaluate("i => i.naturalWidth")
+    k = 1600 / shown  # photograph pixels per shown pixel (the examples are 1600 px wide)
+    image.click(position={"x": ((u + 0.5) / k - 0.5 + 4) / scale, "y": ((v + 0.5) / k - 0.5) / scale})
+    page.wait_for_selector(".dak-download-points", timeout=120_000)
+    after = page.locator(".dak-centres-table tr:has(th:text-is('A3'))").inner_text().split()
+    assert abs(float(after[1]) - (u + 4 * k)) < 2 * k and abs(float(after[2]) - v) < 2 * k
+    downloads = {}
+    for name in ("markers", "angles", "points"):
+        with page.expect_download() as download:
+            page.locator(f".dak-download-{name}").click()
+        downloads[name] = Path(download.value.path()).read_bytes()
+    (tmp_path / "POINTS.csv").write_bytes(downloads["points"])
+    markers, angles = _cli_measure(tmp_path, PHOTOS / "IMAGES.csv", "--points", str(tmp_path / "POINTS.csv"))
+    assert downloads["markers"] == markers and downloads["angles"] == angles
+    REPORTS_DIR.mkdir(exist_ok=True)
+    page.screenshot(path=str(REPORTS_DIR / "app_measure_photographs.png"), full_page=True)
     assert page.problems == []

@@ -54,7 +54,7 @@ def _distributions(modules: dict[str, set[str]]) -> dict[str, set[str]]:
 
 def test_every_import_of_the_package_is_a_declared_dependency():
     declared = {_name(r) for r in PYPROJECT["project"]["dependencies"]}
-    declared |= {_name(r) for r in PYPROJECT["project"]["optional-dependencies"]["report"]}
+    declared |= {_name(r) for extra in ("report", "app") for r in PYPROJECT["project"]["optional-dependencies"][extra]}
     missing = {d: f for d, f in _distributions(_third_party_imports(ROOT / "dak")).items() if d not in declared}
     assert not missing, f"imported but not declared in pyproject.toml: {missing}"
 
@@ -62,7 +62,7 @@ def test_every_import_of_the_package_is_a_declared_dependency():
 def test_core_dependencies_are_what_the_package_needs_outside_its_jupyter_modules():
     core = {_name(r) for r in PYPROJECT["project"]["dependencies"]}
     imports = _third_party_imports(ROOT / "dak")
-    optional = ("dak/report/", "dak/viz/explorer.py", "dak/app.py", "dak/teaching.py")  # need the report extra
+    optional = ("dak/report/", "dak/viz/explorer.py", "dak/app/", "dak/teaching.py")  # need the report extra
     needed = {m: f for m, f in imports.items() if {x for x in f if not x.startswith(optional)}}
     assert set(_distributions(needed)) == core
 

@@ -51,10 +51,15 @@ def write_table(frame: pd.DataFrame, name: str, reports_dir: str | Path | None =
     return write_csv(frame, output_dirs(reports_dir)["tables"] / f"{name}.csv")
 
 
+def csv_text(frame: pd.DataFrame) -> str:
+    """``frame`` as the CSV text every writer of dak writes: no index, Unix line endings."""
+    return frame.to_csv(index=False, lineterminator="\n")
+
+
 def write_csv(frame: pd.DataFrame, path: str | Path) -> Path:
-    """Write ``frame`` as CSV to ``path`` (no index, Unix line endings), atomically."""
+    """Write ``frame`` as CSV to ``path`` (:func:`csv_text`), atomically."""
     with atomic_write(path) as stream:
-        frame.to_csv(stream, index=False, lineterminator="\n")
+        stream.write(csv_text(frame))
     return Path(path)
 
 

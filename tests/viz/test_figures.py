@@ -219,3 +219,19 @@ def test_the_constant_curvature_legend_covers_no_line(model_m2, angles, geometry
             covered.append(line.get_label())
     assert covered == []
     assert any(line.get_label() == "P = 0 (straight)" for line in ax.lines)
+
+
+def test_the_fit_curves_span_the_calibrated_range_only(models, angles):
+    """Figure 7 (and the app's page 2) draws each curve and band from the lowest to the highest pressure fitted."""
+    import matplotlib.pyplot as plt
+
+    fig = figures.fits(models, angles)
+    low, high = angles["pressure_bar"].min(), angles["pressure_bar"].max()
+    for ax in fig.axes:
+        for line in ax.get_lines():
+            x = np.asarray(line.get_xdata(), dtype=float)
+            assert x.min() >= low and x.max() <= high, (x.min(), x.max())
+        for band in ax.collections:
+            x = np.concatenate([path.vertices[:, 0] for path in band.get_paths()])
+            assert x.min() >= low - 1e-12 and x.max() <= high + 1e-12
+    plt.close(fig)

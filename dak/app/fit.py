@@ -1,94 +1,17 @@
-"""The web app (``make app``): two pages served by Voila from ``notebooks/app/``.
-
-- :func:`paper_page`: the paper's finger, the explorer of notebook 08 (pressure slider; toggles
-  for constant curvature, the measured markers and the 95% band; read-out of phi, q and the
-  gripper opening; a target-opening box answering with the pressure to apply).
-- :class:`FitPage`: your own finger, for someone who does not program. Upload an angles CSV and
-  a geometry JSON (optionally validation markers), choose the order (or auto), and see the fits
-  with their prediction bands, the coefficients, the shape under a pressure slider and, with
-  markers, the validation table; download the ``MODEL.json`` that ``dak fit`` would write, byte
-  for byte (both call :func:`dak.workflows.fitting.fit_files`).
-
-A malformed upload shows the one line the command line prints for that file
-(:func:`dak.workflows.error_line`, naming the file by its uploaded name, the row and the column), and
-the page keeps working. Uploads are read in memory (:class:`dak.core._files.NamedBytes`): nothing
-touches the disk. The pages load nothing from the network.
-
-Every part carries a CSS class (``dak-upload-angles``, ``dak-order``, ``dak-message``,
-``dak-coefficients``, ``dak-fits``, ``dak-download``, ``dak-validation``, and those of
-:meth:`dak.viz.explorer.Explorer.widget`) for the browser tests.
-"""
+"""Page 2 of the app: fit your own finger from uploaded files; the uploads stay in memory."""
 
 from __future__ import annotations
 
-import argparse
 import base64
 import html
 import io
-import os
-import sys
-from collections.abc import Sequence
-from pathlib import Path
 from typing import Any
 
+from dak.app.uploads import BUTTON_STYLE, _Failed, _upload_content
 from dak.core.exceptions import DataError, UsageError
-from dak.io.config import NOTEBOOKS_DIR, missing_checkout
 from dak.workflows import error_line
 
-APP_DIR = NOTEBOOKS_DIR / "app"
-TEMPLATES_ROOT = Path(__file__).with_name("templates")  # holds voila/templates/dak_app
-TEMPLATE = "dak_app"
-DEFAULT_PORT = 8866
-BUTTON_STYLE = (
-    "display:inline-block;padding:0.3em 0.9em;margin:0.3em 0;border-radius:3px;"
-    "background:#1976d2;color:white;text-decoration:none;font-weight:bold"
-)
-
 ORDERS = [("2 (the paper's M2)", "2"), ("1 (M1)", "1"), ("3", "3"), ("auto (F-tests, orders 1-3)", "auto")]
-
-
-def paper_page():
-    """Page 1: the explorer of notebook 08 on the paper's data (M2, calibrated on Tables 4-7)."""
-    import ipywidgets as w
-
-    from dak.baselines import fit_constant_curvature
-    from dak.gripper import Gripper
-    from dak.io.inputs import load_angles, load_geometry, load_validation
-    from dak.stats.calibration import calibrate
-    from dak.stats.regression import fit
-    from dak.viz.explorer import Explorer
-    from dak.viz.style import use_style
-
-    use_style()
-    geometry = load_geometry()
-    angles = load_angles(n_chambers=geometry.n_chambers)
-    validation = load_validation(n_chambers=geometry.n_chambers)
-    model = calibrate(fit(angles, order=2, geometry=geometry), validation)
-    explorer = Explorer(model, validation, fit_constant_curvature(angles, geometry), Gripper(model))
-    intro = w.HTML(
-        "<h2>The paper's finger</h2><p>Drag the pressure (or type it into the box beside the slider): the finger is "
-        "redrawn from the DAK model M2 and the table reads out the absolute angles φ, the relative angles q and the "
-        "opening of a two-finger gripper. Enter a target opening to get the pressure to apply.</p>"
-    )
-    return w.VBox([intro, explorer.widget()])
-
-
-def _upload_content(upload: Any) -> tuple[str, bytes] | None:
-    """The (file name, bytes) of a FileUpload's file, or None when nothing was uploaded."""
-    value = upload.value
-    if not value:
-        return None
-    item = value[0]
-    name = Path(str(item["name"])).name or "upload"
-    return name, bytes(item["content"])
-
-
-class _Failed(Exception):
-    """A bad upload, with the command whose line the command line would print for it."""
-
-    def __init__(self, command: str, error: DataError | UsageError) -> None:
-        super().__init__(str(error))
-        self.command, self.error = command, error
 
 
 def coefficient_html(model) -> str:
@@ -259,48 +182,3 @@ class FitPage:
 def fit_page():
     """Page 2's widget (:class:`FitPage`)."""
     return FitPage().widget
-
-
-def voila_command(port: int = DEFAULT_PORT, ip: str = "127.0.0.1") -> tuple[list[str], dict[str, str]]:
-    """The Voila command line and environment that serve the app (``make app``, the browser test).
-
-    Voila serves ``notebooks/app/`` (a page per notebook, listed at ``/``) with the offline
-    template ``dak_app`` (found through ``JUPYTER_PATH``), without opening a browser, showing
-    no tracebacks, and without the JupyterLab preview extension, which has no use inside Voila.
-    """
-    argv = [
-        sys.executable,
-        "-m",
-        "voila",
-        str(APP_DIR),
-        "--no-browser",
-        f"--port={int(port)}",
-        f"--Voila.ip={ip}",
-        f"--template={TEMPLATE}",
-        "--show_tracebacks=False",
-        "--VoilaConfiguration.extension_denylist",
-        "@voila-dashboards/jupyterlab-preview",
-    ]
-    env = dict(os.environ)
-    env["JUPYTER_PATH"] = os.pathsep.join(p for p in (str(TEMPLATES_ROOT), env.get("JUPYTER_PATH", "")) if p)
-    env.pop("DAK_HEADLESS", None)  # the pages are live
-    return argv, env
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m dak.app [--port N]``: serve the app at http://127.0.0.1:N (8866) until Ctrl-C."""
-    parser = argparse.ArgumentParser(prog="python -m dak.app", description=main.__doc__)
-    parser.add_argument("--port", type=int, default=DEFAULT_PORT, help=f"port on 127.0.0.1 (default {DEFAULT_PORT})")
-    args = parser.parse_args(argv)
-    if missing := missing_checkout("the app (make app)"):
-        print(f"dak app: error: {missing}", file=sys.stderr)
-        return 2
-    command, env = voila_command(args.port)
-    print(f"dak app: http://127.0.0.1:{args.port}/ (page 1: paper-finger, page 2: your-finger); Ctrl-C stops it")
-    sys.stdout.flush()
-    os.execvpe(command[0], command, env)  # Voila in this process: Ctrl-C and signals reach it directly
-    return 0  # not reached
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,0 +1,399 @@
+"""Page 3 of the app: measure your photographs, fix a marker by clicking on it, download what ``dak measure`` writes.
+
+Upload the photographs, a pressure for each (an ``IMAGES.csv`` beside them, or the pressures typed in the
+photographs' order), the geometry and the ``FRAME.json`` (any reference kind), and optionally a
+``CAMERA.json``. Each photograph is measured as ``dak measure`` measures it and shown with its markers
+named; the quality table says what was found. Where the detector missed a marker or took the wrong
+blob, choose the marker and click on the photograph where it is: the photograph is measured again from
+the centres it had with that one moved (clicked points, as ``dak measure --points`` takes them). The
+downloads are ``markers.csv`` and ``angles.csv`` byte for byte as ``dak measure`` writes them for the same
+files, with ``--points POINTS.csv`` once a marker was clicked, and that ``POINTS.csv``.
+
+The uploads are written to a temporary folder for each measurement (the photographs are read from files,
+as on the command line) and the folder is removed after it. A bad upload shows the line the command
+line prints for it, naming the file as uploaded; the page keeps working.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+import shutil
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from dak.app.uploads import BUTTON_STYLE, named_as_uploaded
+from dak.core.exceptions import DataError, UsageError
+from dak.workflows import error_line
+
+#: the photograph is shown at most this wide (px); clicks are scaled back to the photograph's pixels
+SHOWN_WIDTH_PX = 960
+#: the colours of the names drawn on a photograph
+NAMED_COLOUR, CLICKED_COLOUR = (230, 159, 0), (0, 114, 178)
+
+
+@dataclass
+class Shot:
+    """One uploaded photograph: its measurement (or the error), the centres it was measured from, its picture."""
+
+    name: str
+    pressure_bar: float
+    result: Any = None
+    error: str | None = None
+    centres_px: np.ndarray | None = None  # (n, 2): the named markers R?, A0..AN, or the detections when it failed
+    clicked: bool = False
+    picture: bytes = b""
+    scale: float = 1.0  # photograph pixels per shown pixel
+    marker_names: list[str] = field(default_factory=list)
+
+
+def _files(upload: Any) -> list[tuple[str, bytes]]:
+    """Every file of a FileUpload as (name, bytes), in the order chosen."""
+    return [(Path(str(item["name"])).name or "upload", bytes(item["content"])) for item in upload.value or ()]
+
+
+def draw(image: np.ndarray, shot: Shot) -> tuple[bytes, float]:
+    """The photograph at most :data:`SHOWN_WIDTH_PX` wide with each marker circled and named, as PNG; and the scale."""
+    from PIL import Image, ImageDraw
+
+    rgb = np.clip(np.asarray(image, dtype=np.float32), 0, 1)
+    if rgb.ndim == 2:
+        rgb = np.repeat(rgb[..., None], 3, axis=2)
+    picture = Image.fromarray((rgb * 255 + 0.5).astype(np.uint8))
+    scale = max(1.0, picture.width / SHOWN_WIDTH_PX)
+    if scale > 1:
+        picture = picture.resize(
+            (round(picture.width / scale), round(picture.height / scale)), Image.Resampling.LANCZOS
+        )
+    pen = ImageDraw.Draw(picture)
+    colour = CLICKED_COLOUR if shot.clicked else NAMED_COLOUR
+    if shot.result is not None:
+        for name, (u, v) in zip(shot.marker_names, shot.centres_px):
+            x, y = (u + 0.5) / scale - 0.5, (v + 0.5) / scale - 0.5
+            pen.ellipse((x - 7, y - 7, x + 7, y + 7), outline=colour, width=2)
+            pen.text((x + 9, y - 16), name, fill=colour)
+    elif shot.centres_px is not None:
+        for u, v in shot.centres_px:
+            x, y = (u + 0.5) / scale - 0.5, (v + 0.5) / scale - 0.5
+            pen.ellipse((x - 6, y - 6, x + 6, y + 6), outline=(200, 0, 0), width=2)
+    buffer = io.BytesIO()
+    picture.save(buffer, format="PNG")
+    return buffer.getvalue(), scale
+
+
+class MeasurePage:
+    """Page 3: measure uploaded photographs, fix markers by clicking, download ``dak measure``'s files."""
+
+    def __init__(self) -> None:
+        import ipywidgets as w
+
+        wide = w.Layout(width="auto")
+        self.photos_upload = w.FileUpload(
+            accept="image/*", multiple=True, description="photographs", layout=wide
+        ).add_class("dak-upload-photos")
+        self.images_upload = w.FileUpload(
+            accept=".csv", multiple=False, description="IMAGES.csv (or type the pressures)", layout=wide
+        ).add_class("dak-upload-images")
+        self.geometry_upload = w.FileUpload(
+            accept=".json", multiple=False, description="geometry JSON", layout=wide
+        ).add_class("dak-upload-geometry")
+        self.frame_upload = w.FileUpload(
+            accept=".json", multiple=False, description="FRAME.json", layout=wide
+        ).add_class("dak-upload-frame")
+        self.camera_upload = w.FileUpload(
+            accept=".json", multiple=False, description="CAMERA.json (optional)", layout=wide
+        ).add_class("dak-upload-camera")
+        self.pressures = w.Text(
+            placeholder="without IMAGES.csv: the pressures in bar, in the photographs' order, e.g. 0.2, 0.4, 0.6",
+            layout=w.Layout(width="60%"),
+        ).add_class("dak-pressures")
+        self.message = w.HTML().add_class("dak-message")
+        self.choice = w.Dropdown(description="photograph", options=[]).add_class("dak-photo-choice")
+        self.marker = w.Dropdown(description="click places", options=[]).add_class("dak-marker-choice")
+        self.status = w.HTML().add_class("dak-photo-status")
+        self.photo = w.Image(format="png").add_class("dak-photo")
+        self.centres = w.HTML().add_class("dak-centres")
+        self.quality = w.HTML().add_class("dak-quality")
+        self.download = w.HTML().add_class("dak-download")
+        self.shots: dict[str, Shot] = {}
+        self.inputs: dict[str, Any] = {}
+        self.points: dict[str, np.ndarray] = {}  # photograph name -> clicked centres (n, 2)
+        self.outputs: dict[str, bytes] = {}
+        self._listen_for_clicks()
+        for control in (self.photos_upload, self.images_upload, self.geometry_upload, self.frame_upload):
+            control.observe(self.refresh, names="value")
+        self.camera_upload.observe(self.refresh, names="value")
+        self.pressures.observe(self.refresh, names="value")
+        self.choice.observe(self._show, names="value")
+        self.refresh()
+
+    def _listen_for_clicks(self) -> None:
+        from ipyevents import Event
+
+        self._events = Event(source=self.photo, watched_events=["click"])
+        self._events.on_dom_event(self._on_click)
+
+    @property
+    def widget(self):
+        """The page's widgets, top to bottom."""
+        import ipywidgets as w
+
+        intro = w.HTML(
+            "<h2>Measure your photographs</h2><p>Upload the photographs of your finger, a pressure for each (an "
+            "<code>IMAGES.csv</code>: <code>image, pressure_bar</code>, or type them below), the geometry and the "
+            "<code>FRAME.json</code> that says how a photograph maps to the bending plane. Each photograph is "
+            "measured as <code>dak measure</code> measures it. Where a marker is missed or wrong, choose it and "
+            "click on the photograph where it is.</p>"
+        )
+        uploads = w.VBox(
+            [
+                w.HBox([self.photos_upload, self.images_upload]),
+                self.pressures,
+                w.HBox([self.geometry_upload, self.frame_upload, self.camera_upload]),
+            ]
+        )
+        viewer = w.VBox([w.HBox([self.choice, self.marker]), self.status, self.photo, self.centres])
+        return w.VBox([intro, uploads, self.message, self.download, viewer, self.quality])
+
+    # -- measuring ----------------------------------------------------------------------------------------------
+    def refresh(self, *_: Any) -> None:
+        """Measure again from the current uploads (clicked points are kept for photographs of the same name)."""
+        photos = _files(self.photos_upload)
+        geometry, frame = _files(self.geometry_upload), _files(self.frame_upload)
+        missing = [
+            n for n, f in (("photographs", photos), ("a geometry JSON", geometry), ("a FRAME.json", frame)) if not f
+        ]
+        if not _files(self.images_upload) and not self.pressures.value.strip():
+            missing.append("an IMAGES.csv or the pressures")
+        self._clear()
+        if missing:
+            self.message.value = f"Upload {', '.join(missing[:-1]) + ' and ' if len(missing) > 1 else ''}{missing[-1]}."
+            return
+        names = {n for n, _ in photos}
+        self.points = {k: v for k, v in self.points.items() if k in names}
+        self._run()
+
+    def _clear(self) -> None:
+        self.shots, self.outputs = {}, {}
+        self.download.value = self.quality.value = self.status.value = self.centres.value = ""
+        self.photo.value = b""
+        self.choice.options, self.marker.options = [], []
+
+    def _run(self) -> None:
+        try:
+            self._measure()
+        except _Bad as bad:
+            self.message.value = f"<span class='dak-error'>{html.escape(bad.line)}</span>"
+        except Exception as exc:  # noqa: BLE001 - as the command line: one line, no traceback, the page lives on
+            line = f"dak measure: error: {type(exc).__name__}: {exc}"
+            self.message.value = f"<span class='dak-error'>{html.escape(line)}</span>"
+
+    def _write_uploads(self, folder: Path) -> dict[str, Path | None]:
+        """Every upload into ``folder`` as the command line would find it; ``IMAGES.csv`` from the typed pressures."""
+        for name, content in _files(self.photos_upload):
+            (folder / name).write_bytes(content)
+        paths: dict[str, Path | None] = {}
+        for key, upload in (
+            ("geometry", self.geometry_upload),
+            ("frame", self.frame_upload),
+            ("camera", self.camera_upload),
+        ):
+            files = _files(upload)
+            paths[key] = None
+            if files:
+                paths[key] = folder / key / files[0][0]  # a folder each: two uploads of one name do not collide
+                paths[key].parent.mkdir()
+                paths[key].write_bytes(files[0][1])
+        images = _files(self.images_upload)
+        if images:
+            paths["images"] = folder / images[0][0]
+            paths["images"].write_bytes(images[0][1])
+        else:
+            paths["images"] = folder / "IMAGES.csv"
+            paths["images"].write_text(self._typed_images_csv())
+        if self.points:
+            import pandas as pd
+
+            from dak.io.outputs import csv_text
+
+            rows = [(name, u, v) for name, centres in sorted(self.points.items()) for u, v in centres]
+            points = pd.DataFrame(rows, columns=["image", "u_px", "v_px"])
+            paths["points"] = folder / "POINTS.csv"
+            paths["points"].write_text(csv_text(points))
+        else:
+            paths["points"] = None
+        return paths
+
+    def _typed_images_csv(self) -> str:
+        names = [n for n, _ in _files(self.photos_upload)]
+        texts = [t.strip() for t in self.pressures.value.replace(";", ",").split(",") if t.strip()]
+        if len(texts) != len(names):
+            raise _Bad(
+                "measure",
+                UsageError(
+                    f"{len(texts)} pressures typed for {len(names)} photographs (one each, in bar, in their order)"
+                ),
+            )
+        return "image,pressure_bar\n" + "".join(f"{n},{t}\n" for n, t in zip(names, texts))
+
+    def _measure(self) -> None:
+        from dak.io.inputs import load_geometry, load_images_table
+        from dak.io.outputs import csv_text
+        from dak.vision.clicked import load_clicked_points
+        from dak.vision.frame import load_frame, load_lens
+        from dak.vision.images import read_image
+        from dak.workflows.measuring import measure_files
+
+        folder = Path(tempfile.mkdtemp(prefix="dak-app-"))
+        try:
+            paths = self._write_uploads(folder)
+            try:
+                geometry = load_geometry(paths["geometry"])
+                frame = load_frame(paths["frame"])
+                lens = load_lens(paths["camera"]) if paths["camera"] is not None else None
+                table = load_images_table(paths["images"])
+                points = load_clicked_points(paths["points"], table) if paths["points"] is not None else None
+            except (DataError, UsageError) as exc:
+                raise _Bad("measure", exc) from None
+            for row in table.itertuples(index=False):
+                name = Path(row.image).name
+                try:
+                    image = read_image(row.image)
+                except DataError as exc:
+                    raise _Bad("measure", exc) from None
+                self.shots[name] = self._measure_one(name, row.pressure_bar, image, geometry, frame, lens, points)
+            failed = [s for s in self.shots.values() if s.error]
+            if not failed:
+                measured = measure_files(
+                    paths["images"], paths["geometry"], paths["frame"], paths["camera"], paths["points"]
+                )
+                self.outputs = {
+                    "markers.csv": csv_text(measured.markers).encode(),
+                    "angles.csv": csv_text(measured.angles).encode(),
+                }
+                if paths["points"] is not None:
+                    self.outputs["POINTS.csv"] = paths["points"].read_bytes()
+                self.quality.value = "<h3>Quality, one row per photograph</h3>" + measured.quality.round(4).to_html(
+                    index=False
+                )
+        finally:
+            shutil.rmtree(folder, ignore_errors=True)
+        self._offer_downloads()
+        self.choice.options = list(self.shots)
+        failed_first = [s.name for s in self.shots.values() if s.error] + list(self.shots)
+        self.choice.value = failed_first[0] if failed_first else None  # a photograph to fix first, if any
+        bad = [s.name for s in self.shots.values() if s.error]
+        self.message.value = f"Measured {len(self.shots) - len(bad)} of {len(self.shots)} photographs." + (
+            f" Fix {', '.join(bad)}: choose a marker and click where it is." if bad else ""
+        )
+        self._show()
+
+    def _measure_one(self, name, pressure_bar, image, geometry, frame, lens, points) -> Shot:
+        from dak.vision.detection import detect
+        from dak.vision.measure import measure_image
+
+        shot = Shot(name, float(pressure_bar), clicked=points is not None and any(Path(k).name == name for k in points))
+        clicked = next((v for k, v in (points or {}).items() if Path(k).name == name), None)
+        with_r = frame.uses_r
+        shot.marker_names = (["R"] if with_r else []) + [f"A{i}" for i in range(geometry.n_chambers + 1)]
+        try:
+            shot.result = measure_image(
+                image, geometry, frame, name, link_tolerance_mm=1.0, lens=lens, points_px=clicked
+            )
+            named = ([shot.result.reference_px] if shot.result.reference_px is not None else []) + shot.result.chain_px
+            shot.centres_px = np.array([(d.u_px, d.v_px) for d in named], dtype=float)
+        except DataError as exc:
+            shot.error = error_line("measure", named_as_uploaded(exc))
+            found = detect(image, frame.appearance) if clicked is None else None
+            shot.centres_px = (
+                clicked if clicked is not None else np.array([(d.u_px, d.v_px) for d in found], dtype=float)
+            )
+        shot.picture, shot.scale = draw(image, shot)
+        return shot
+
+    # -- showing and clicking -------------------------------------------------------------------------------------
+    def _show(self, *_: Any) -> None:
+        shot = self.shots.get(self.choice.value)
+        if shot is None:
+            return
+        self.photo.value = shot.picture
+        self.marker.options = shot.marker_names if shot.result is not None else ["a missing marker"]
+        self.marker.value = self.marker.options[0]
+        if shot.error:
+            self.status.value = f"<span class='dak-error'>{html.escape(shot.error)}</span>"
+        else:
+            how = "clicked points" if shot.clicked else "detected"
+            self.status.value = f"{html.escape(shot.name)} at {shot.pressure_bar:g} bar: every marker named ({how})."
+        rows = "".join(
+            f"<tr><th>{html.escape(n)}</th><td class='dak-u'>{u:.2f}</td><td class='dak-v'>{v:.2f}</td></tr>"
+            for n, (u, v) in zip(shot.marker_names if shot.result is not None else [], shot.centres_px)
+        )
+        self.centres.value = (
+            f"<table class='dak-centres-table'><tr><th>marker</th><th>u_px</th><th>v_px</th></tr>{rows}</table>"
+            if rows
+            else ""
+        )
+
+    def _on_click(self, event: dict) -> None:
+        shot = self.shots.get(self.choice.value)
+        if shot is None or "dataX" not in event:
+            return
+        u = (float(event["dataX"]) + 0.5) * shot.scale - 0.5  # shown pixel to photograph pixel, centres at 0
+        v = (float(event["dataY"]) + 0.5) * shot.scale - 0.5
+        self.place(shot.name, self.marker.value, u, v)
+
+    def place(self, photograph: str, marker: str, u_px: float, v_px: float) -> None:
+        """Put ``marker`` (``"A3"``, ``"R"``; any name for a photograph that failed) of ``photograph`` at ``(u_px, v_px)``.
+
+        The photograph's centres become clicked points (the named markers with this one moved, or for a
+        photograph that failed its detections and this one), and every photograph is measured again.
+        """
+        shot = self.shots[photograph]
+        centres = np.array(shot.centres_px if shot.centres_px is not None else np.empty((0, 2)), dtype=float)
+        if shot.result is not None and marker in shot.marker_names:
+            centres[shot.marker_names.index(marker)] = (u_px, v_px)
+        else:
+            centres = np.vstack([centres.reshape(-1, 2), [(u_px, v_px)]])
+        self.points[photograph] = centres
+        self._clear()
+        self._run()
+        if photograph in self.shots:
+            self.choice.value = photograph
+            if marker in self.marker.options:
+                self.marker.value = marker  # the next click places the same marker again
+
+    def _offer_downloads(self) -> None:
+        links = []
+        for name, content in self.outputs.items():
+            payload = base64.b64encode(content).decode()
+            links.append(
+                f"<a download='{name}' href='data:text/csv;base64,{payload}' style='{BUTTON_STYLE}' "
+                f"class='dak-download-{name.split('.')[0].lower()}'>download {name}</a>"
+            )
+        command = (
+            "dak measure IMAGES.csv --geometry GEOMETRY.json --frame FRAME.json -o markers.csv --angles-out angles.csv"
+        )
+        if "POINTS.csv" in self.outputs:
+            command += " --points POINTS.csv"
+        self.download.value = (
+            (" ".join(links) + f"<br>(what <code>{html.escape(command)}</code> writes)") if links else ""
+        )
+
+
+class _Bad(Exception):
+    """A bad upload or value, with the line the command line prints for it."""
+
+    def __init__(self, command: str, error: DataError | UsageError) -> None:
+        named = named_as_uploaded(error) if isinstance(error, DataError) else error
+        self.line = error_line(command, named)
+        super().__init__(self.line)
+
+
+def measure_page():
+    """Page 3's widget (:class:`MeasurePage`)."""
+    return MeasurePage().widget

@@ -1,0 +1,39 @@
+"""What every page that takes files shares: an upload's name and bytes, and the failure a bad one causes."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from dak.core.exceptions import DataError, UsageError
+
+#: the look of a download link (the app's pages offer each output as one)
+BUTTON_STYLE = (
+    "display:inline-block;padding:0.3em 0.9em;margin:0.3em 0;border-radius:3px;"
+    "background:#1976d2;color:white;text-decoration:none;font-weight:bold"
+)
+
+
+def _upload_content(upload: Any) -> tuple[str, bytes] | None:
+    """The (file name, bytes) of a FileUpload's file, or None when nothing was uploaded."""
+    value = upload.value
+    if not value:
+        return None
+    item = value[0]
+    name = Path(str(item["name"])).name or "upload"
+    return name, bytes(item["content"])
+
+
+class _Failed(Exception):
+    """A bad upload, with the command whose line the command line would print for it."""
+
+    def __init__(self, command: str, error: DataError | UsageError) -> None:
+        super().__init__(str(error))
+        self.command, self.error = command, error
+
+
+def named_as_uploaded(exc: DataError) -> DataError:
+    """The same error naming the file by its uploaded name (not the temporary folder it was written to)."""
+    if exc.path is None:
+        return exc
+    return DataError(exc.reason, Path(exc.path).name, exc.row, exc.column)
