@@ -62,7 +62,7 @@ def test_every_import_of_the_package_is_a_declared_dependency():
 def test_core_dependencies_are_what_the_package_needs_outside_its_jupyter_modules():
     core = {_name(r) for r in PYPROJECT["project"]["dependencies"]}
     imports = _third_party_imports(ROOT / "dak")
-    optional = ("dak/report/", "dak/viz/explorer.py", "dak/app/", "dak/teaching.py")  # need the report extra
+    optional = ("dak/report/", "dak/viz/explorer.py", "dak/app/", "dak/teaching/")  # need the report extra
     needed = {m: f for m, f in imports.items() if {x for x in f if not x.startswith(optional)}}
     assert set(_distributions(needed)) == core
 

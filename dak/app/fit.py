@@ -7,7 +7,7 @@ import html
 import io
 from typing import Any
 
-from dak.app.uploads import BUTTON_STYLE, _Failed, _upload_content
+from dak.app.uploads import BUTTON_STYLE, _Failed, _upload_content, upload_button
 from dak.core.exceptions import DataError, UsageError
 from dak.workflows import error_line
 
@@ -39,16 +39,9 @@ class FitPage:
     def __init__(self) -> None:
         import ipywidgets as w
 
-        wide = w.Layout(width="auto")
-        self.angles_upload = w.FileUpload(
-            accept=".csv", multiple=False, description="angles CSV", layout=wide
-        ).add_class("dak-upload-angles")
-        self.geometry_upload = w.FileUpload(
-            accept=".json", multiple=False, description="geometry JSON", layout=wide
-        ).add_class("dak-upload-geometry")
-        self.validation_upload = w.FileUpload(
-            accept=".csv", multiple=False, description="markers CSV (optional)", layout=wide
-        ).add_class("dak-upload-validation")
+        self.angles_upload = upload_button(".csv", "angles CSV", "angles")
+        self.geometry_upload = upload_button(".json", "geometry JSON", "geometry")
+        self.validation_upload = upload_button(".csv", "markers CSV (optional)", "validation")
         self.order = w.Dropdown(options=ORDERS, value="2", description="order").add_class("dak-order")
         self.message = w.HTML().add_class("dak-message")
         self.coefficients = w.HTML().add_class("dak-coefficients")

@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from dak.app.uploads import BUTTON_STYLE, named_as_uploaded
+from dak.app.uploads import BUTTON_STYLE, named_as_uploaded, upload_button, upload_files
 from dak.core.exceptions import DataError, UsageError
 from dak.workflows import error_line
 
@@ -50,11 +50,6 @@ class Shot:
     picture: bytes = b""
     scale: float = 1.0  # photograph pixels per shown pixel
     marker_names: list[str] = field(default_factory=list)
-
-
-def _files(upload: Any) -> list[tuple[str, bytes]]:
-    """Every file of a FileUpload as (name, bytes), in the order chosen."""
-    return [(Path(str(item["name"])).name or "upload", bytes(item["content"])) for item in upload.value or ()]
 
 
 def draw(image: np.ndarray, shot: Shot) -> tuple[bytes, float]:
@@ -92,22 +87,11 @@ class MeasurePage:
     def __init__(self) -> None:
         import ipywidgets as w
 
-        wide = w.Layout(width="auto")
-        self.photos_upload = w.FileUpload(
-            accept="image/*", multiple=True, description="photographs", layout=wide
-        ).add_class("dak-upload-photos")
-        self.images_upload = w.FileUpload(
-            accept=".csv", multiple=False, description="IMAGES.csv (or type the pressures)", layout=wide
-        ).add_class("dak-upload-images")
-        self.geometry_upload = w.FileUpload(
-            accept=".json", multiple=False, description="geometry JSON", layout=wide
-        ).add_class("dak-upload-geometry")
-        self.frame_upload = w.FileUpload(
-            accept=".json", multiple=False, description="FRAME.json", layout=wide
-        ).add_class("dak-upload-frame")
-        self.camera_upload = w.FileUpload(
-            accept=".json", multiple=False, description="CAMERA.json (optional)", layout=wide
-        ).add_class("dak-upload-camera")
+        self.photos_upload = upload_button("image/*", "photographs", "photos", multiple=True)
+        self.images_upload = upload_button(".csv", "IMAGES.csv (or type the pressures)", "images")
+        self.geometry_upload = upload_button(".json", "geometry JSON", "geometry")
+        self.frame_upload = upload_button(".json", "FRAME.json", "frame")
+        self.camera_upload = upload_button(".json", "CAMERA.json (optional)", "camera")
         self.pressures = w.Text(
             placeholder="without IMAGES.csv: the pressures in bar, in the photographs' order, e.g. 0.2, 0.4, 0.6",
             layout=w.Layout(width="60%"),
@@ -163,12 +147,12 @@ class MeasurePage:
     # -- measuring ----------------------------------------------------------------------------------------------
     def refresh(self, *_: Any) -> None:
         """Measure again from the current uploads (clicked points are kept for photographs of the same name)."""
-        photos = _files(self.photos_upload)
-        geometry, frame = _files(self.geometry_upload), _files(self.frame_upload)
+        photos = upload_files(self.photos_upload)
+        geometry, frame = upload_files(self.geometry_upload), upload_files(self.frame_upload)
         missing = [
             n for n, f in (("photographs", photos), ("a geometry JSON", geometry), ("a FRAME.json", frame)) if not f
         ]
-        if not _files(self.images_upload) and not self.pressures.value.strip():
+        if not upload_files(self.images_upload) and not self.pressures.value.strip():
             missing.append("an IMAGES.csv or the pressures")
         self._clear()
         if missing:
@@ -195,7 +179,7 @@ class MeasurePage:
 
     def _write_uploads(self, folder: Path) -> dict[str, Path | None]:
         """Every upload into ``folder`` as the command line would find it; ``IMAGES.csv`` from the typed pressures."""
-        for name, content in _files(self.photos_upload):
+        for name, content in upload_files(self.photos_upload):
             (folder / name).write_bytes(content)
         paths: dict[str, Path | None] = {}
         for key, upload in (
@@ -203,13 +187,13 @@ class MeasurePage:
             ("frame", self.frame_upload),
             ("camera", self.camera_upload),
         ):
-            files = _files(upload)
+            files = upload_files(upload)
             paths[key] = None
             if files:
                 paths[key] = folder / key / files[0][0]  # a folder each: two uploads of one name do not collide
                 paths[key].parent.mkdir()
                 paths[key].write_bytes(files[0][1])
-        images = _files(self.images_upload)
+        images = upload_files(self.images_upload)
         if images:
             paths["images"] = folder / images[0][0]
             paths["images"].write_bytes(images[0][1])
@@ -230,7 +214,7 @@ class MeasurePage:
         return paths
 
     def _typed_images_csv(self) -> str:
-        names = [n for n, _ in _files(self.photos_upload)]
+        names = [n for n, _ in upload_files(self.photos_upload)]
         texts = [t.strip() for t in self.pressures.value.replace(";", ",").split(",") if t.strip()]
         if len(texts) != len(names):
             raise _Bad(

@@ -14,14 +14,15 @@ BUTTON_STYLE = (
 )
 
 
+def upload_files(upload: Any) -> list[tuple[str, bytes]]:
+    """Every file of a FileUpload as (file name, bytes), in the order chosen; none when nothing was uploaded."""
+    return [(Path(str(item["name"])).name or "upload", bytes(item["content"])) for item in upload.value or ()]
+
+
 def _upload_content(upload: Any) -> tuple[str, bytes] | None:
-    """The (file name, bytes) of a FileUpload's file, or None when nothing was uploaded."""
-    value = upload.value
-    if not value:
-        return None
-    item = value[0]
-    name = Path(str(item["name"])).name or "upload"
-    return name, bytes(item["content"])
+    """The (file name, bytes) of a FileUpload's one file, or None when nothing was uploaded."""
+    files = upload_files(upload)
+    return files[0] if files else None
 
 
 class _Failed(Exception):
@@ -37,3 +38,11 @@ def named_as_uploaded(exc: DataError) -> DataError:
     if exc.path is None:
         return exc
     return DataError(exc.reason, Path(exc.path).name, exc.row, exc.column)
+
+
+def upload_button(accept: str, description: str, name: str, multiple: bool = False) -> Any:
+    """A FileUpload button with the CSS class ``dak-upload-<name>`` (the browser tests find it by that)."""
+    import ipywidgets as w
+
+    button = w.FileUpload(accept=accept, multiple=multiple, description=description, layout=w.Layout(width="auto"))
+    return button.add_class(f"dak-upload-{name}")
