@@ -174,6 +174,7 @@ def setup(app):
     app.add_directive("dak-public-names", PublicNamesDirective)
     app.add_directive("dak-model-example", ModelExampleDirective)
     app.add_directive("dak-cli", CliDirective)
+    app.add_directive("dak-output-example", OutputExampleDirective)
     app.connect("missing-reference", resolve_reexport)
     app.connect("builder-inited", copy_executed_notebooks)
     return {"version": "1", "parallel_read_safe": True, "parallel_write_safe": True}
@@ -296,3 +297,46 @@ def _home(target: str, module: str | None) -> str | None:
                 return f"{owner}.{qualname}"
             break
     return None
+
+
+def output_example(kind: str) -> str:
+    """The first rows of an output ``dak`` writes for the committed examples (``shape``, ``detections``, ``quality``)."""
+    from dak.io.outputs import csv_text
+
+    examples = ROOT / "data" / "examples"
+    photos = examples / "photos"
+    if kind == "shape":
+        from dak.workflows.fitting import fit_files
+        from dak.workflows.shaping import shape_from_file
+
+        with tempfile.TemporaryDirectory() as tmp:
+            model_path = Path(tmp) / "model.json"
+            from dak.core.modelfile import save_model
+
+            fitted = fit_files(examples / "angles_long.csv", examples / "geometry.json", "2")
+            save_model(fitted.model, model_path, fitted.source)
+            table = shape_from_file(model_path, ["50"], "kpa").table
+    elif kind == "detections":
+        from dak.workflows.measuring import detect_files
+
+        table = detect_files([photos / "synthetic_32kPa.jpg"], "220,40,40").table
+    elif kind == "quality":
+        from dak.workflows.measuring import measure_files
+
+        table = measure_files(
+            photos / "IMAGES.csv", examples / "geometry.json", photos / "FRAME_checkerboard.json"
+        ).quality
+    else:
+        raise ExtensionError(f"no output example {kind!r}")
+    return csv_text(table.round(4))
+
+
+class OutputExampleDirective(Directive):
+    """``.. dak-output-example:: shape``: what the command writes for the examples, made when the page is built."""
+
+    required_arguments = 1
+
+    def run(self) -> list[nodes.Node]:
+        text = output_example(self.arguments[0])
+        block = nodes.literal_block(text, text, language="text")
+        return [block]
