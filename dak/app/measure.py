@@ -231,7 +231,8 @@ class MeasurePage:
         from dak.vision.clicked import load_clicked_points
         from dak.vision.frame import load_frame, load_lens
         from dak.vision.images import read_image
-        from dak.workflows.measuring import measure_files
+        from dak.vision.measure import photograph_tables
+        from dak.workflows.measuring import as_written
 
         folder = Path(tempfile.mkdtemp(prefix="dak-app-"))
         try:
@@ -244,18 +245,19 @@ class MeasurePage:
                 points = load_clicked_points(paths["points"], table) if paths["points"] is not None else None
             except (DataError, UsageError) as exc:
                 raise _Bad("measure", exc) from None
-            for row in table.itertuples(index=False):
-                name = Path(row.image).name
+            rows = list(table.itertuples(index=False))
+            for row in rows:
                 try:
                     image = read_image(row.image)
                 except DataError as exc:
                     raise _Bad("measure", exc) from None
-                self.shots[name] = self._measure_one(name, row.pressure_bar, image, geometry, frame, lens, points)
-            failed = [s for s in self.shots.values() if s.error]
-            if not failed:
-                measured = measure_files(
-                    paths["images"], paths["geometry"], paths["frame"], paths["camera"], paths["points"]
-                )
+                clicked = None if points is None else points.get(str(row.image))
+                shot = self._measure_one(Path(row.image).name, row.pressure_bar, image, geometry, frame, lens, clicked)
+                self.shots[shot.name] = shot
+            if not any(s.error for s in self.shots.values()):
+                # the tables of the results just shown, as dak measure writes them (one code path, no second measurement)
+                shots = [(self.shots[Path(row.image).name].result, row) for row in rows]
+                measured = as_written(photograph_tables(shots, geometry, frame), table.attrs["has_trial"])
                 self.outputs = {
                     "markers.csv": csv_text(measured.markers).encode(),
                     "angles.csv": csv_text(measured.angles).encode(),
@@ -277,12 +279,12 @@ class MeasurePage:
         )
         self._show()
 
-    def _measure_one(self, name, pressure_bar, image, geometry, frame, lens, points) -> Shot:
+    def _measure_one(self, name, pressure_bar, image, geometry, frame, lens, clicked) -> Shot:
+        """One photograph measured as dak measure measures it (from ``clicked`` centres when given)."""
         from dak.vision.detection import detect
         from dak.vision.measure import measure_image
 
-        shot = Shot(name, float(pressure_bar), clicked=points is not None and any(Path(k).name == name for k in points))
-        clicked = next((v for k, v in (points or {}).items() if Path(k).name == name), None)
+        shot = Shot(name, float(pressure_bar), clicked=clicked is not None)
         with_r = frame.uses_r
         shot.marker_names = (["R"] if with_r else []) + [f"A{i}" for i in range(geometry.n_chambers + 1)]
         try:

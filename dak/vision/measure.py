@@ -420,20 +420,33 @@ def measure_images(
     DataError
         Naming the first photograph that cannot be read or measured; nothing is returned for any.
     """
-    import pandas as pd
-
-    markers, angles, detections, quality, shots, pictures = [], [], [], [], [], []
+    shots, pictures = [], []
     for row in images.itertuples(index=False):
         image = read_image(row.image)
         clicked = None if points is None else points.get(str(row.image))
         result = measure_image(image, geometry, frame, row.image, scale, link_tolerance_mm, lens, clicked)
-        name = Path(row.image).name
         shots.append((result, row))
-        quality.append(quality_row(name, row, result, frame, geometry))
         if overlays:
-            title = f"{name}: {row.pressure_bar:g} bar, f = {result.scale_px_per_mm:.3f} px/mm"
+            title = f"{Path(row.image).name}: {row.pressure_bar:g} bar, f = {result.scale_px_per_mm:.3f} px/mm"
             pictures.append((f"{Path(row.image).stem}_overlay.png", overlay_png(image, result, title)))
         del image
+    return photograph_tables(shots, geometry, frame, pictures)
+
+
+def photograph_tables(
+    shots: list[tuple[Measurement, Any]], geometry: Geometry, frame: Frame, pictures: list | None = None
+) -> MeasuredPhotographs:
+    """The tables of measured photographs: ``(Measurement, images-table row)`` each, in the table's order.
+
+    What :func:`measure_images` returns once every photograph is measured; the app's page 3, which measures
+    them one at a time, makes its tables here too.
+    """
+    import pandas as pd
+
+    markers, angles, detections, quality = [], [], [], []
+    for result, row in shots:
+        name = Path(row.image).name
+        quality.append(quality_row(name, row, result, frame, geometry))
         for j, (x, y) in enumerate(result.joints_mm[1:], start=1):
             markers.append({"pressure_bar": row.pressure_bar, "joint": j, "x_mm": x, "y_mm": y, "trial": row.trial})
         for j, phi in enumerate(result.angles_deg, start=1):
@@ -460,6 +473,6 @@ def measure_images(
         pd.DataFrame(angles),
         pd.DataFrame(detections),
         pd.DataFrame(quality),
-        shots,
-        pictures,
+        list(shots),
+        list(pictures or []),
     )

@@ -99,7 +99,7 @@ def measure_files(
     from dak.io.inputs import load_geometry, load_images_table
     from dak.vision.clicked import load_clicked_points
     from dak.vision.frame import load_frame, load_lens
-    from dak.vision.measure import MeasuredPhotographs, measure_images
+    from dak.vision.measure import measure_images
 
     geometry = load_geometry(geometry_path)
     frame = load_frame(frame_path)
@@ -109,7 +109,14 @@ def measure_files(
     measured = measure_images(
         table, geometry, frame, lens=lens, points=points, link_tolerance_mm=link_tolerance_mm, overlays=overlays
     )
-    if table.attrs["has_trial"]:
+    return as_written(measured, table.attrs["has_trial"])
+
+
+def as_written(measured: Any, has_trial: bool) -> Any:
+    """The tables as ``dak measure`` writes them: without the ``trial`` column when the images table gave none."""
+    from dak.vision.measure import MeasuredPhotographs
+
+    if has_trial:
         return measured
     return MeasuredPhotographs(
         measured.markers.drop(columns="trial"),

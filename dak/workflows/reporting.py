@@ -47,7 +47,7 @@ def report_files(
         raise UsageError(missing)
     if jobs < 1:
         raise UsageError(f"--jobs must be at least 1, not {jobs}")
-    load_inputs(angles_path, geometry_path, validation_path)
+    inputs = load_inputs(angles_path, geometry_path, validation_path)  # named as typed, checked once
     params = {
         key: str(Path(value).resolve())
         for key, value in (
@@ -60,7 +60,7 @@ def report_files(
     out = Path(out_dir if out_dir is not None else REPORTS_DIR).resolve()
     created = not out.exists()
     try:
-        return build(out, params, log=log, jobs=jobs)
+        return _build(inputs, out, params, None, log, jobs)
     except ReportError:
         raise
     except BaseException:
@@ -93,11 +93,16 @@ def build(
         As :func:`dak.report.builder.build_report`.
     """
     from dak.io.config import REPORTS_DIR
-    from dak.report.builder import build_report
     from dak.workflows.inputs import load_inputs
 
     params = dict(parameters or {})
     inputs = load_inputs(params.get("angles_path"), params.get("geometry_path"), params.get("validation_path"))
+    return _build(inputs, Path(out_dir if out_dir is not None else REPORTS_DIR), params, notebooks, log, jobs)
+
+
+def _build(inputs: Any, out: Path, params: dict[str, Any], notebooks, log, jobs: int) -> list[Path]:
+    """The build of checked inputs: the paper's readings kept on its own data, the gallery titled on other data."""
+    from dak.report.builder import build_report
+
     actuator = inputs.geometry.name or Path(params.get("geometry_path", "")).stem
-    out = Path(out_dir if out_dir is not None else REPORTS_DIR)
     return build_report(out, params, notebooks, log, jobs, paper=inputs.is_paper_data, actuator=actuator)
