@@ -51,18 +51,26 @@ MEASURE_EXAMPLE = """examples:
   dak measure data/examples/lens/IMAGES.csv --geometry data/examples/geometry.json \\
               --frame data/examples/lens/FRAME.json --camera data/examples/lens/CAMERA.json -o markers.csv
 
+  dak measure data/examples/sweep/sweep.mp4 --pressure-log data/examples/sweep/LOG.csv --offset-s 0.5 \\
+              --geometry data/examples/geometry.json --frame data/examples/sweep/FRAME.json \\
+              -o markers.csv --angles-out angles.csv
+
 IMAGES.csv: image, pressure_bar[, trial], image paths relative to the CSV. FRAME.json:
 {"reference": {"kind": "markers" | "checkerboard" | "points", ...},
  "marker": {"diameter_mm": d, "appearance": "dark" | "bright" | "R,G,B"}, "mirror": false}
 (see the docs of dak.vision.frame). MARKERS.csv is what dak report --validation reads; ANGLES.csv what
 dak fit reads; QUALITY.csv has one row per photograph. --points takes Fiji's Results.csv (X, Y and
-Label or Slice) or image, u_px, v_px, in place of detection."""
+Label or Slice) or image, u_px, v_px, in place of detection. A video (.mp4, .mov, ...) with
+--pressure-log: frame k is at k / fps + --offset-s on the log's clock; every row gets time_s, the
+interpolated pressure_bar, its branch (inflate, deflate, hold: the sign of dP/dt) and its trial (the
+log's cycle, or the video's name); a frame with a hidden marker is skipped and counted."""
 
 DETECT_EXAMPLE = """example:
   dak detect data/examples/photos/*.jpg --appearance 220,40,40 -o detections.csv --overlay overlays/
 
 writes every marker found in each photograph (image, u_px, v_px, radius_px, score), not yet named;
-the pixel (0, 0) is the centre of the top-left pixel. --appearance is dark, bright or a rough colour
+the pixel (0, 0) is the centre of the top-left pixel. For one video (.mp4, .mov, ...): frame, time_s,
+u_px, v_px, radius_px, score, the markers followed from frame to frame. --appearance is dark, bright or a rough colour
 R,G,B (0-255); --diameter-px a rough guess of the markers' size (+-30 %), found by itself without it."""
 
 CALIBRATE_EXAMPLE = """example:
@@ -136,7 +144,9 @@ def _parser() -> argparse.ArgumentParser:
     measure = command(
         "measure", "measure the markers in photographs (Figure 9) into markers and angles", MEASURE_EXAMPLE
     )
-    measure.add_argument("images", type=Path, metavar="IMAGES.csv", help="image, pressure_bar[, trial]")
+    measure.add_argument(
+        "images", type=Path, metavar="IMAGES.csv|SWEEP.mp4", help="image, pressure_bar[, trial]; or a video sweep"
+    )
     measure.add_argument("--geometry", type=Path, required=True, metavar="GEOMETRY.json")
     measure.add_argument("--frame", type=Path, required=True, metavar="FRAME.json")
     measure.add_argument("-o", "--output", type=Path, required=True, metavar="MARKERS.csv")
@@ -153,6 +163,22 @@ def _parser() -> argparse.ArgumentParser:
         "--points", type=Path, metavar="CLICKED.csv", help="marker centres clicked by hand, in place of detection"
     )
     measure.add_argument(
+        "--pressure-log",
+        type=Path,
+        metavar="LOG.csv",
+        help="a video's pressure log: time_s and pressure_bar (or pressure_kpa, pressure_psi)",
+    )
+    measure.add_argument(
+        "--offset-s", type=float, metavar="T", help="frame k is at k / fps + T on the log's clock (default 0)"
+    )
+    measure.add_argument("--every-bar", type=float, metavar="STEP", help="keep one frame per pressure step (bar)")
+    measure.add_argument(
+        "--max-skipped",
+        default="5%",
+        metavar="SHARE",
+        help="fail when more than this share of a video's frames cannot be measured (default 5%%)",
+    )
+    measure.add_argument(
         "--link-tolerance-mm",
         type=float,
         default=1.0,
@@ -161,7 +187,9 @@ def _parser() -> argparse.ArgumentParser:
     )
 
     det = command("detect", "find the markers in photographs, without naming them", DETECT_EXAMPLE)
-    det.add_argument("images", type=Path, nargs="+", metavar="IMAGE", help="photographs (PNG, JPEG, TIFF)")
+    det.add_argument(
+        "images", type=Path, nargs="+", metavar="IMAGE", help="photographs (PNG, JPEG, TIFF), or one video"
+    )
     det.add_argument("--appearance", required=True, metavar="dark|bright|R,G,B", help="the markers' look")
     det.add_argument("--diameter-px", type=float, metavar="D", help="a rough guess of their diameter in pixels")
     det.add_argument("-o", "--output", type=Path, required=True, metavar="DETECTIONS.csv")
@@ -253,8 +281,20 @@ def _measure(args: argparse.Namespace) -> int:
         camera_path=args.camera,
         points_path=args.points,
         link_tolerance_mm=args.link_tolerance_mm,
+        pressure_log=args.pressure_log,
+        offset_s=args.offset_s,
+        every_bar=args.every_bar,
+        max_skipped=args.max_skipped,
     )
-    print(f"dak measure: {len(measured.shots)} photographs, wrote {args.output}", file=sys.stderr)
+    if hasattr(measured, "shots"):
+        print(f"dak measure: {len(measured.shots)} photographs, wrote {args.output}", file=sys.stderr)
+    else:
+        kept = measured.quality["status"].eq("measured").sum()
+        print(
+            f"dak measure: {measured.n_frames} frames, {len(measured.skipped)} skipped, {kept} rows of frames "
+            f"written to {args.output}",
+            file=sys.stderr,
+        )
     return 0
 
 
@@ -262,6 +302,10 @@ def _detect(args: argparse.Namespace) -> int:
     from dak.workflows.measuring import detect_to_files
 
     found = detect_to_files(args.images, args.appearance, args.output, args.diameter_px, args.overlay)
+    if "frame" in found.table.columns:
+        frames = found.table["frame"].nunique()
+        print(f"dak detect: {len(found.table)} markers in {frames} frames; wrote {args.output}", file=sys.stderr)
+        return 0
     counts = found.table.groupby("image", sort=False).size()
     each = ", ".join(f"{counts.get(Path(p).name, 0)}" for p in args.images)
     print(f"dak detect: {len(args.images)} photographs, markers found: {each}; wrote {args.output}", file=sys.stderr)

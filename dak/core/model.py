@@ -8,7 +8,7 @@ table), so a model can be evaluated inside a control loop. The formulas live in
 from __future__ import annotations
 
 import warnings
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -40,6 +40,12 @@ class DAKModel:
         Optional statsmodels results, one per angle (not needed to evaluate the model). A model
         from :func:`dak.fit` carries them, so tables, intervals and figures never refit; a model
         loaded from a file has none.
+    branch
+        The branch these curves describe (``"inflate"`` or ``"deflate"``) when the model was fitted on a
+        sweep's frames with a ``branch`` column; ``None`` for a model with one curve per angle.
+
+    A model with two branches (hysteresis) is made by :meth:`with_branches`: it evaluates its default
+    branch (the inflation's) unless a call asks for another with ``branch=``.
     """
 
     def __init__(
@@ -50,6 +56,7 @@ class DAKModel:
         orders: Sequence[int] | None = None,
         statistics: list[dict[str, Any]] | None = None,
         fits: list[Any] | None = None,
+        branch: str | None = None,
     ) -> None:
         coef = np.array(coefficients, dtype=float, ndmin=2)
         if coef.shape[0] != geometry.n_chambers:
@@ -66,6 +73,65 @@ class DAKModel:
         self.fits = fits
         self.kernel = Kernel(coef, geometry.lengths_array(), geometry.base_mm)
         self._shape_scalar_path = self.kernel.shape_scalar
+        self.branch = branch
+        self._branches: dict[str, DAKModel] = {branch: self} if branch is not None else {}
+
+    @classmethod
+    def with_branches(cls, branches: Mapping[str, DAKModel], default: str = "inflate") -> DAKModel:
+        """One model holding a curve set per branch: ``branches["inflate"]``, ``branches["deflate"]``.
+
+        Parameters
+        ----------
+        branches
+            Branch name to the model fitted on that branch's frames (same geometry).
+        default
+            The branch used when a call names none: the inflation's, as a controller that only inflates
+            expects, and as the model file says.
+
+        Returns
+        -------
+        DAKModel
+            The default branch's model, which also evaluates the others (``shape(p, branch="deflate")``).
+        """
+        if default not in branches:
+            raise DataError(f"the default branch {default!r} is not among the branches ({', '.join(branches)})")
+        named = {}
+        for name, model in branches.items():
+            if model.geometry != branches[default].geometry:
+                raise DataError(f"branch {name!r} has another geometry than branch {default!r}")
+            named[name] = cls(
+                model.coefficient_array, model.geometry, model.pressure_range_bar, model.orders, model.statistics,
+                model.fits, branch=name,
+            )  # fmt: skip
+        first = named[default]
+        first._branches = {default: first, **{k: v for k, v in named.items() if k != default}}
+        for model in named.values():
+            model._branches = first._branches
+        return first
+
+    @property
+    def branches(self) -> tuple[str, ...]:
+        """The branches the model holds, its default first (``()`` for a model with one curve per angle)."""
+        return tuple(self._branches)
+
+    def branch_model(self, branch: str | None) -> DAKModel:
+        """The model of one branch (``None``: this one).
+
+        Raises
+        ------
+        DataError
+            For a branch the model does not hold, naming the ones it does.
+        """
+        if branch is None or branch == self.branch:
+            return self
+        if branch not in self._branches:
+            if not self._branches:
+                raise DataError(
+                    f"this model has one curve per angle, no branch {branch!r}: it was fitted without a branch "
+                    "column (dak measure on a video writes one)"
+                )
+            raise DataError(f"this model has no branch {branch!r} (it has {', '.join(self._branches)})")
+        return self._branches[branch]
 
     # -- description -------------------------------------------------------------
     @property
@@ -94,7 +160,11 @@ class DAKModel:
 
     def __repr__(self) -> str:
         low, high = self.pressure_range_bar
-        return f"DAKModel(n_chambers={self.n_chambers}, orders={self.orders}, pressure_range_bar=({low:g}, {high:g}))"
+        extra = f", branches={self.branches}" if self.branches else ""
+        return (
+            f"DAKModel(n_chambers={self.n_chambers}, orders={self.orders}, pressure_range_bar=({low:g}, {high:g})"
+            f"{extra})"
+        )
 
     # -- evaluation ------------------------------------------------------------------
     def check_pressure(self, p: ArrayLike, extrapolate: bool = True) -> np.ndarray:
@@ -115,7 +185,7 @@ class DAKModel:
             warnings.warn(message, ExtrapolationWarning, stacklevel=3)
         return pressure
 
-    def angles(self, p: ArrayLike, extrapolate: bool = True) -> np.ndarray:
+    def angles(self, p: ArrayLike, extrapolate: bool = True, branch: str | None = None) -> np.ndarray:
         """Eq. 4/5: absolute angles phi_1 .. phi_N in degrees, shape ``(..., N)``.
 
         Parameters
@@ -125,21 +195,28 @@ class DAKModel:
         extrapolate
             If False, a pressure outside the calibrated range raises ``ValueError``;
             if True (default) it is evaluated with an :class:`ExtrapolationWarning`.
+        branch
+            ``"inflate"`` or ``"deflate"`` for a model with two branches (:meth:`with_branches`);
+            ``None`` (default) is the model's default branch, the inflation's.
         """
+        if branch is not None:
+            return self.branch_model(branch).angles(p, extrapolate)
         return self.kernel.angles(self.check_pressure(p, extrapolate))
 
-    def relative_angles(self, p: ArrayLike, extrapolate: bool = True) -> np.ndarray:
-        """Eq. 7: relative angles q_1 .. q_N (degrees), shape ``(..., N)``."""
-        return relative(self.angles(p, extrapolate))
+    def relative_angles(self, p: ArrayLike, extrapolate: bool = True, branch: str | None = None) -> np.ndarray:
+        """Eq. 7: relative angles q_1 .. q_N (degrees), shape ``(..., N)``, on ``branch`` as :meth:`angles`."""
+        return relative(self.angles(p, extrapolate, branch))
 
-    def shape(self, p: ArrayLike, extrapolate: bool = True) -> np.ndarray:
-        """Eq. 6: joint positions A0 .. AN in mm, shape ``(..., N + 1, 2)``.
+    def shape(self, p: ArrayLike, extrapolate: bool = True, branch: str | None = None) -> np.ndarray:
+        """Eq. 6: joint positions A0 .. AN in mm, shape ``(..., N + 1, 2)``, on ``branch`` as :meth:`angles`.
 
         A single Python or numpy float takes a scalar path written for control loops
         (``math.cos``/``math.sin``, no temporary arrays); arrays are evaluated link by link
         on contiguous pressure vectors. Both compute the same formula; the scalar path may
         differ from the array path in the last bit, as ``math.cos`` and ``numpy.cos`` may.
         """
+        if branch is not None:
+            return self.branch_model(branch).shape(p, extrapolate)
         if isinstance(p, float):
             low, high = self.pressure_range_bar
             if not low <= p <= high:

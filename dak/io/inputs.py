@@ -26,6 +26,10 @@ from dak.io.config import ANGLES_CSV, GEOMETRY_JSON, VALIDATION_CSV
 
 _WIDE_COLUMN = re.compile(r"^phi(\d+)_deg$")
 LONG_COLUMNS = ("pressure_bar", "chamber", "phi_deg")
+#: the columns ``dak measure`` adds to a video sweep's angles (all optional in an angles file)
+SWEEP_COLUMNS = ("branch", "time_s", "frame")
+#: a row's branch: the sign of dP/dt when it was measured (``dak measure`` on a video)
+BRANCH_VALUES = ("inflate", "deflate", "hold")
 VALIDATION_COLUMNS = ("pressure_bar", "joint", "x_mm", "y_mm")
 
 #: bar per unit, exactly: 1 kPa = 1/100 bar; 1 psi = 0.45359237 kg x 9.80665 m/s^2 / (0.0254 m)^2 = 0.0689475729... bar
@@ -168,7 +172,9 @@ def angles_from_frame(frame: pd.DataFrame, path: Path | None = None, n_chambers:
     ----------
     frame
         Either the wide form of Table 2 (``pressure_bar, phi1_deg, ..., phiN_deg``)
-        or the long form (``pressure_bar, chamber, phi_deg`` and optionally ``trial``).
+        or the long form (``pressure_bar, chamber, phi_deg`` and optionally ``trial``; a video sweep's, as
+        ``dak measure`` writes it, also has ``branch`` (``inflate``, ``deflate`` or ``hold``), ``time_s``
+        and ``frame``, and may hold one pressure at several times).
         ``pressure_kpa`` or ``pressure_psi`` may replace ``pressure_bar``. A ``trial`` is any
         label (``1``, ``run-A``, ``2026-03-01``). Cells may be strings (as read from a file) or numbers.
     path
@@ -180,7 +186,8 @@ def angles_from_frame(frame: pd.DataFrame, path: Path | None = None, n_chambers:
     -------
     pandas.DataFrame
         Columns ``pressure_bar`` (float), ``chamber`` (int, 1..N), ``phi_deg`` (float),
-        ``trial`` (str), sorted by chamber, trial (in order of first appearance) and pressure;
+        ``trial`` (str), and ``branch``, ``time_s`` and ``frame`` when given, sorted by chamber, trial (in
+        order of first appearance) and pressure;
         ``attrs["pressure_unit"]`` is the unit of the input column.
     """
     frame = frame.astype(str)
@@ -191,9 +198,13 @@ def angles_from_frame(frame: pd.DataFrame, path: Path | None = None, n_chambers:
         for col in LONG_COLUMNS[1:]:
             if col not in columns:
                 raise DataError(f"missing column '{col}' (long form needs {pcol}, chamber, phi_deg)", path)
-        unknown = [c for c in columns if c not in (pcol, *LONG_COLUMNS[1:], "trial")]
+        optional = ("trial", *SWEEP_COLUMNS)
+        unknown = [c for c in columns if c not in (pcol, *LONG_COLUMNS[1:], *optional)]
         if unknown:
-            raise DataError(f"unknown column '{unknown[0]}' (long form allows {pcol}, chamber, phi_deg, trial)", path)
+            raise DataError(
+                f"unknown column '{unknown[0]}' (long form allows {pcol}, chamber, phi_deg, {', '.join(optional)})",
+                path,
+            )
         pressure = _pressures_bar(frame, pcol, path)
         chamber = _numeric(frame, "chamber", path, integer=True).astype(int)
         phi = _numeric(frame, "phi_deg", path)
@@ -201,9 +212,34 @@ def angles_from_frame(frame: pd.DataFrame, path: Path | None = None, n_chambers:
         for i, c in enumerate(chamber, start=1):
             if c < 1:
                 raise DataError(f"chamber numbers start at 1, found {c}", path, i, "chamber")
-        groups = pd.DataFrame({"chamber": chamber, "trial": trial})
-        _check_pressures(pressure, path, groups if "trial" in columns else groups[["chamber"]], pcol, frame)
         long = pd.DataFrame({"pressure_bar": pressure, "chamber": chamber, "phi_deg": phi, "trial": trial})
+        if "branch" in columns:
+            branch = _labels(frame, "branch", path)
+            for i, b in enumerate(branch, start=1):
+                if b not in BRANCH_VALUES:
+                    raise DataError(f"branch {b!r} is not one of {', '.join(BRANCH_VALUES)}", path, i, "branch")
+            long["branch"] = branch
+        if "time_s" in columns:  # a sweep: rows are told apart by their time, and one pressure may recur
+            long["time_s"] = _numeric(frame, "time_s", path)
+        if "frame" in columns:
+            long["frame"] = _numeric(frame, "frame", path, integer=True).astype(int)
+        if "time_s" in columns:
+            keys = long[["chamber", "trial", "time_s"]]
+            dup = keys.duplicated().to_numpy()
+            for i, c in enumerate(long["pressure_bar"], start=1):
+                if c < 0:
+                    raise DataError(f"negative pressure {_in_file_unit(frame, pcol, i)}", path, i, pcol)
+            if dup.any():
+                i = int(np.flatnonzero(dup)[0]) + 1
+                raise DataError(
+                    f"duplicate time {long['time_s'].iloc[i - 1]:g} s within the same chamber and trial", path, i,
+                    "time_s",
+                )  # fmt: skip
+        else:
+            group_columns = ["chamber"] + (["trial"] if "trial" in columns else [])
+            group_columns += ["branch"] if "branch" in columns else []
+            groups = long[group_columns]
+            _check_pressures(pressure, path, groups, pcol, frame)
     elif wide:
         unknown = [c for c in columns if c != pcol and c not in wide]
         if unknown:
@@ -238,6 +274,8 @@ def angles_from_frame(frame: pd.DataFrame, path: Path | None = None, n_chambers:
     long = long.assign(_t=order).sort_values(["chamber", "_t", "pressure_bar"], kind="stable")
     long = long.drop(columns="_t").reset_index(drop=True)
     long = long.astype({"pressure_bar": float, "chamber": int, "phi_deg": float, "trial": str})
+    if "branch" in long.columns:
+        long["branch"] = long["branch"].astype(str)
     long.attrs["pressure_unit"] = PRESSURE_COLUMNS[pcol]
     return long
 
@@ -290,7 +328,8 @@ def load_validation(path: FileLike | None = None, n_chambers: int | None = None)
     ----------
     path
         CSV with columns ``pressure_bar, joint, x_mm, y_mm`` (or ``pressure_kpa``, ``pressure_psi``), and
-        optionally ``trial`` (any label), as ``dak measure`` writes it.
+        optionally ``trial`` (any label), as ``dak measure`` writes it; a video sweep's also has ``time_s``,
+        ``branch`` and ``frame`` (each frame's markers, told apart by their time).
     n_chambers
         If given, joints must be numbered 1..n_chambers.
 
@@ -302,7 +341,8 @@ def load_validation(path: FileLike | None = None, n_chambers: int | None = None)
     path = as_file(path) if path is not None else VALIDATION_CSV
     frame = _read_raw(path)
     pcol = _pressure_column(frame, path)
-    allowed = (pcol, *VALIDATION_COLUMNS[1:], *(("trial",) if "trial" in frame.columns else ()))
+    optional = [c for c in ("trial", *SWEEP_COLUMNS) if c in frame.columns]
+    allowed = (pcol, *VALIDATION_COLUMNS[1:], *optional)
     for col in allowed:
         if col not in frame.columns:
             raise DataError(f"missing column '{col}' (found: {', '.join(frame.columns)})", path)
@@ -320,16 +360,24 @@ def load_validation(path: FileLike | None = None, n_chambers: int | None = None)
             top = f"1..{n_chambers}" if n_chambers is not None else ">= 1"
             raise DataError(f"joint {j} out of range (must be {top})", path, i, "joint")
     trial = _labels(frame, "trial", path) if "trial" in frame.columns else None
-    keys = {"p": pressure, "j": joint, **({"t": trial} if trial is not None else {})}
+    time_s = _numeric(frame, "time_s", path) if "time_s" in frame.columns else None
+    keys = {"p": pressure if time_s is None else time_s, "j": joint, **({"t": trial} if trial is not None else {})}
     dup = pd.DataFrame(keys).duplicated().to_numpy()
     if dup.any():
         i = int(np.flatnonzero(dup)[0]) + 1
         within = " in one trial" if trial is not None else ""
-        message = f"duplicate marker: joint {joint[i - 1]} at {_in_file_unit(frame, pcol, i)} appears twice{within}"
+        at = _in_file_unit(frame, pcol, i) if time_s is None else f"{time_s[i - 1]:g} s"
+        message = f"duplicate marker: joint {joint[i - 1]} at {at} appears twice{within}"
         raise DataError(message, path, i, "joint")
     out = pd.DataFrame({"pressure_bar": pressure, "joint": joint, "x_mm": x, "y_mm": y})
     if trial is not None:
         out["trial"] = pd.Series(trial, dtype=str)
+    if time_s is not None:  # a sweep: every frame's markers, in time order, with their branch
+        out["time_s"] = time_s
+        for col in ("branch", "frame"):
+            if col in frame.columns:
+                out[col] = frame[col].str.strip().to_numpy()
+        return out.sort_values(["time_s", "joint"], kind="stable").reset_index(drop=True)
     out = out.sort_values(["pressure_bar", "joint"], kind="stable").reset_index(drop=True)
     out.attrs["pressure_unit"] = PRESSURE_COLUMNS[pcol]
     return out

@@ -199,6 +199,8 @@ def measure_image(
     link_tolerance_mm: float | None = None,
     lens: Lens | None = None,
     points_px: np.ndarray | None = None,
+    detections: list[Detection] | None = None,
+    maps: list[PlaneMap] | None = None,
 ) -> Measurement:
     """Detect (or take clicked points), map, identify and check: one photograph to its markers A0..AN.
 
@@ -218,6 +220,11 @@ def measure_image(
         A calibrated camera (``CAMERA.json``): its distortion is removed before the map to the plane.
     points_px
         ``(n, 2)`` marker centres clicked by hand, in place of detection (any order; extras allowed).
+    detections
+        Markers already found (a video's tracker), in place of detection; checked as detected ones.
+    maps
+        The plane maps of a checkerboard or reference dots already found (a video's first frame: the
+        camera does not move), in place of searching this picture for them.
 
     Raises
     ------
@@ -236,6 +243,12 @@ def measure_image(
         if len(found) < expected:
             raise DataError(
                 f"{len(found)} points clicked, expected {expected} {_names(geometry, frame.uses_r)}", source
+            )
+    elif detections is not None:
+        found = list(detections)
+        if len(found) < expected:
+            raise DataError(
+                f"{len(found)} markers followed, expected {expected} {_names(geometry, frame.uses_r)}", source
             )
     else:
         try:
@@ -267,7 +280,8 @@ def measure_image(
     else:
         if scale != "reference":
             raise ValueError("scale='links' applies to a markers reference only; a homography fixes the scale")
-        maps = _reference_maps(image, frame, lens, found, source, geometry)
+        if maps is None:
+            maps = reference_maps(image, frame, lens, found, source, geometry)
         plane, idx = _homography_chain(found, geometry, frame, maps, source)
         chain = [found[k] for k in idx]
         joints = plane.to_mm(np.array([[d.u_px, d.v_px] for d in chain]))
@@ -304,9 +318,16 @@ def _look(appearance) -> str:
     return ",".join(str(round(v * 255)) for v in appearance)
 
 
-def _reference_maps(
+def reference_maps(
     image, frame: Frame, lens: Lens | None, markers: list[Detection], source, geometry: Geometry
 ) -> list[PlaneMap]:
+    """The candidate maps from the picture to the bending plane given by a checkerboard or reference dots.
+
+    Raises
+    ------
+    DataError
+        Naming ``source`` when the board or the dots are not found, or no homography fits the dots.
+    """
     ref = frame.reference
     if ref.kind == "checkerboard":
         corners = find_board(image, ref.inner_corners)

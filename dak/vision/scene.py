@@ -336,6 +336,7 @@ def photograph(
     blur_px: float = 0.7,
     noise: float = 0.01,
     seed: int = 0,
+    noise_seed: int | None = None,
 ) -> np.ndarray:
     """A synthetic photograph of a finger with markers at ``joints_mm`` (A0..AN), as float32 RGB in 0..1.
 
@@ -347,6 +348,11 @@ def photograph(
         From :func:`tilted_camera`.
     scene
         The background, the reference objects, the markers' look and the distractors.
+    seed
+        The textures' and the noise's randomness.
+    noise_seed
+        The sensor noise's own seed, when it differs from frame to frame of a video whose background
+        (drawn from ``seed``) does not.
     """
     rng = np.random.default_rng(seed)
     H, W = camera.size_px
@@ -403,7 +409,8 @@ def photograph(
     if scene.date_stamp:
         _date_stamp(image, scene.date_stamp)
     image = ndimage.gaussian_filter(image, (blur_px, blur_px, 0))
-    image += rng.normal(0.0, noise, image.shape).astype(np.float32)
+    noise_rng = rng if noise_seed is None else np.random.default_rng(noise_seed)
+    image += noise_rng.normal(0.0, noise, image.shape).astype(np.float32)
     return np.clip(image, 0.0, 1.0).astype(np.float32)
 
 

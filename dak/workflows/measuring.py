@@ -60,6 +60,15 @@ def detect_files(
         raise UsageError(f"--appearance: {exc}") from None
     if diameter_px is not None and not (math.isfinite(diameter_px) and diameter_px > 0):
         raise UsageError(f"--diameter-px must be a positive number, not {diameter_px:g}")
+    from dak.vision.video import is_video
+
+    videos = [p for p in paths if is_video(p)]
+    if videos:
+        if len(paths) > 1:
+            raise UsageError(f"dak detect takes one video, or photographs, not both or several videos ({videos[0]})")
+        if overlays:
+            raise UsageError("--overlay draws photographs; a video's detections are in DETECTIONS.csv")
+        return Detected(detect_video(Path(videos[0]), look, diameter_px), [])
     rows, pictures = [], []
     for path in paths:
         image = read_image(path)
@@ -78,6 +87,114 @@ def detect_files(
         del image
     table = pd.DataFrame(rows, columns=["image", "u_px", "v_px", "radius_px", "score"])
     return Detected(table, pictures)
+
+
+def detect_video(path: Path, look: Any, diameter_px: float | None = None) -> Any:
+    """The markers of every frame of a video, followed from frame to frame: ``frame, time_s, u_px, v_px, radius_px,
+    score`` (``time_s`` is ``frame / fps``, from the video's start)."""
+    import pandas as pd
+
+    from dak.vision.tracking import Tracker
+    from dak.vision.video import read_frames, video_info
+
+    info = video_info(path)
+    tracker = Tracker(look, diameter_px)
+    rows = []
+    for k, image in enumerate(read_frames(path)):  # PyAV gives RGB, so a colour always applies
+        rows += [
+            {"frame": k, "time_s": k / info.fps, "u_px": d.u_px, "v_px": d.v_px, "radius_px": d.radius_px,
+             "score": d.score}
+            for d in tracker.update(image)
+        ]  # fmt: skip
+    return pd.DataFrame(rows, columns=["frame", "time_s", "u_px", "v_px", "radius_px", "score"])
+
+
+def parse_share(option: str, text: str | float) -> float:
+    """A share of frames given as ``"5%"`` or a fraction ``0.05``, between 0 and 1.
+
+    Raises
+    ------
+    UsageError
+        Naming the option, for anything else.
+    """
+    raw = str(text).strip()
+    try:
+        value = float(raw[:-1]) / 100 if raw.endswith("%") else float(raw)
+    except ValueError:
+        raise UsageError(f"{option} must be a share such as 5% or 0.05, not {text!r}") from None
+    if not (math.isfinite(value) and 0 <= value <= 1):
+        raise UsageError(f"{option} must be between 0% and 100%, not {text!r}")
+    return value
+
+
+#: ``--max-skipped``'s default: the share of a sweep's frames that may fail before the command does
+MAX_SKIPPED = 0.05
+
+
+def sweep_files(
+    video_path: Path,
+    log_path: Path,
+    geometry_path: Path,
+    frame_path: Path,
+    camera_path: Path | None = None,
+    offset_s: float = 0.0,
+    every_bar: float | None = None,
+    max_skipped: str | float = MAX_SKIPPED,
+    link_tolerance_mm: float | None = 1.0,
+) -> Any:
+    """``dak measure SWEEP.mp4 --pressure-log LOG.csv``: every input checked, then every frame measured.
+
+    Frame k is at ``k / fps + offset_s`` on the log's clock; its pressure is interpolated from the log, its
+    branch is the sign of dP/dt and its trial the log's cycle (or the video's name for one cycle), as
+    :mod:`dak.io.pressure_log` says.
+
+    Returns
+    -------
+    MeasuredSweep
+        See :class:`dak.vision.sweep.MeasuredSweep`.
+
+    Raises
+    ------
+    DataError
+        Naming the file: a log that does not cover the video, whose time does not increase or whose
+        unit is unknown; a video that cannot be decoded; more frames skipped than ``max_skipped``.
+    UsageError
+        For an offset, step or share that is not a number in its range.
+    """
+    import numpy as np
+
+    from dak.core.exceptions import DataError
+    from dak.io.inputs import load_geometry
+    from dak.io.pressure_log import every_step, frames_table, load_pressure_log
+    from dak.vision.frame import load_frame, load_lens
+    from dak.vision.sweep import measure_video
+    from dak.vision.video import video_info
+
+    share = parse_share("--max-skipped", max_skipped)
+    if not math.isfinite(offset_s):
+        raise UsageError(f"--offset-s must be a number of seconds, not {offset_s!r}")
+    if every_bar is not None and not (math.isfinite(every_bar) and every_bar > 0):
+        raise UsageError(f"--every-bar must be a positive pressure step in bar, not {every_bar:g}")
+    geometry = load_geometry(geometry_path)
+    frame = load_frame(frame_path)
+    lens = load_lens(camera_path) if camera_path is not None else None
+    log = load_pressure_log(log_path)
+    info = video_info(video_path)
+    times = np.arange(info.n_frames) / info.fps + offset_s
+    table = frames_table(log, times, Path(video_path).stem)
+    keep = every_step(table, every_bar) if every_bar is not None else None
+    measured = measure_video(video_path, geometry, frame, table, lens, link_tolerance_mm, keep)
+    if measured.n_frames == 0:
+        raise DataError("cannot decode the video (no frame could be read)", video_path)
+    failed = len(measured.skipped)
+    if failed > share * measured.n_frames:
+        k, reason = measured.skipped[0]
+        raise DataError(
+            f"{failed} of {measured.n_frames} frames could not be measured ({failed / measured.n_frames:.1%}, more "
+            f"than --max-skipped {share:.0%}); the first, frame {k}: {reason}",
+            video_path,
+        )
+    return measured
 
 
 def measure_files(
@@ -178,21 +295,46 @@ def measure_to_files(
     camera_path: Path | None = None,
     points_path: Path | None = None,
     link_tolerance_mm: float | None = 1.0,
+    pressure_log: Path | None = None,
+    offset_s: float | None = None,
+    every_bar: float | None = None,
+    max_skipped: str | float = MAX_SKIPPED,
 ) -> Any:
-    """``dak measure``: :func:`measure_files`, then every table asked for and the overlays.
+    """``dak measure``: :func:`measure_files` (photographs) or :func:`sweep_files` (a video and its pressure
+    log), then every table asked for and the overlays.
 
-    Every output folder is checked before the first photograph is read, and nothing is written until
-    every photograph is measured.
+    Every output folder is checked before the first photograph or frame is read, and nothing is written
+    until every one is measured.
     """
     from dak.core._files import writable_folder
     from dak.io.outputs import write_csv
+    from dak.vision.video import is_video
 
     for path in (output, angles_out, detections_out, quality_out):
         if path is not None:
             writable_folder(path)
-    measured = measure_files(
-        images_path, geometry_path, frame_path, camera_path, points_path, link_tolerance_mm, overlay_dir is not None
-    )
+    if is_video(images_path):
+        if pressure_log is None:
+            raise UsageError(f"a video needs its pressure log: --pressure-log LOG.csv ({images_path})")
+        for option, given in (("--points", points_path), ("--overlay", overlay_dir)):
+            if given is not None:
+                raise UsageError(f"{option} applies to photographs, not to a video")
+        measured = sweep_files(
+            images_path, pressure_log, geometry_path, frame_path, camera_path, offset_s or 0.0, every_bar, max_skipped,
+            link_tolerance_mm,
+        )  # fmt: skip
+    else:
+        for option, given in (
+            ("--pressure-log", pressure_log),
+            ("--every-bar", every_bar),
+            ("--offset-s", offset_s),
+        ):
+            if given is not None:
+                raise UsageError(f"{option} applies to a video sweep, not to IMAGES.csv")
+        measured = measure_files(
+            images_path, geometry_path, frame_path, camera_path, points_path, link_tolerance_mm,
+            overlay_dir is not None,
+        )  # fmt: skip
     for path, table in (
         (output, measured.markers),
         (angles_out, measured.angles),
@@ -201,7 +343,7 @@ def measure_to_files(
     ):
         if path is not None:
             write_csv(table, path)
-    write_pictures(overlay_dir, measured.overlays)
+    write_pictures(overlay_dir, getattr(measured, "overlays", []))
     return measured
 
 

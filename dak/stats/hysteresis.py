@@ -1,0 +1,206 @@
+"""Two branches and the gap between them: the model's hysteresis, fitted and measured.
+
+A sweep's frames carry a ``branch`` (``inflate``, ``deflate`` or ``hold``: the sign of dP/dt, from
+``dak measure`` on a video). :func:`fit_branches` fits each branch on its own frames, with the same
+order selection as one-curve data; frames on hold are left out (at the top and bottom of a cycle, where
+the branches meet). :func:`hysteresis_table` measures the gap between the branches for each angle and
+for the tip: the largest gap with its confidence interval and the pressure where it occurs, and the
+area of the loop.
+
+The gap is estimated from one OLS per angle on both branches together,
+``phi = sum_k b_k P^k + D sum_k d_k P^k`` (``D = 1`` on the deflation branch), so that the gap is
+``sum_k d_k P^k``. Its standard errors are cluster-robust by trial (``cov_type="cluster"``), because the
+two branches of one cycle share that cycle's offset (which cancels in the gap) and a cycle's frames are
+not independent; with fewer than :data:`dak.stats.trials.MIN_TRIALS` trials they are OLS's, and too
+confident, as the table's ``errors`` column says.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from dak.core.exceptions import DataError
+from dak.core.geometry import Geometry
+from dak.core.model import DAKModel
+from dak.stats.trials import MIN_TRIALS, choose_order_mixed, fit_mixed, mixed_order_statistics, n_trials, trial_sd
+
+#: the branches a model keeps, the default (used when none is asked for) first
+BRANCHES = ("inflate", "deflate")
+#: pressures at which the gap is evaluated across the branches' common range
+N_GRID = 201
+
+
+def branch_frames(angles: pd.DataFrame, branch: str) -> pd.DataFrame:
+    """The rows of one branch."""
+    return angles[angles["branch"] == branch]
+
+
+def fit_branches(angles: pd.DataFrame, geometry: Geometry, order: int | None = 2) -> DAKModel:
+    """Fit each branch of a sweep's angles on its own: a :class:`DAKModel` with a curve set per branch.
+
+    Parameters
+    ----------
+    angles
+        Long table with a ``branch`` column (:func:`dak.load_angles` of ``dak measure``'s angles).
+    geometry
+        The mechanism.
+    order
+        The order of every angle, or ``None`` to choose each angle's order on each branch: by
+        likelihood-ratio tests of the mixed model (:mod:`dak.stats.trials`) when the frames come from
+        :data:`~dak.stats.trials.MIN_TRIALS` trials or more, by OLS's nested F-tests otherwise.
+
+    Returns
+    -------
+    DAKModel
+        Its default branch is the inflation's; ``model.branch_model("deflate")`` the other. Each angle's
+        statistics add ``tau_deg`` and ``sigma_deg`` (between trials, between frames) when the trials allow.
+
+    Raises
+    ------
+    DataError
+        When no row is on the inflation or deflation branch.
+    """
+    from dak.stats.regression import fit, fit_statistics
+    from dak.stats.selection import fit_orders, selected_model
+
+    present = [b for b in BRANCHES if (angles["branch"] == b).any()]
+    if not present:
+        raise DataError("no row is on the inflate or deflate branch (all are on hold)")
+    models = {}
+    for branch in present:
+        rows = branch_frames(angles, branch)
+        mixed = n_trials(rows) >= MIN_TRIALS
+        if order is None and mixed:
+            orders = [
+                choose_order_mixed(mixed_order_statistics(rows[rows["chamber"] == j]))
+                for j in range(1, geometry.n_chambers + 1)
+            ]
+            model = fit(rows, geometry, orders)
+        elif order is None:
+            model = selected_model(fit_orders(rows, geometry))
+        else:
+            model = fit(rows, geometry, order)
+        stats = [fit_statistics(r) for r in model.fits]
+        if mixed:
+            for j, st in enumerate(stats, start=1):
+                sub = rows[rows["chamber"] == j]
+                tau, sigma = trial_sd(fit_mixed(sub["pressure_bar"], sub["phi_deg"], sub["trial"], model.orders[j - 1]))
+                st.update({"tau_deg": tau, "sigma_deg": sigma, "n_trials": n_trials(sub)})
+        model.statistics = stats
+        models[branch] = model
+    return DAKModel.with_branches(models, present[0])
+
+
+def _joint_design(p: np.ndarray, deflate: np.ndarray, order: int) -> np.ndarray:
+    powers = np.column_stack([p**k for k in range(order + 1)])
+    return np.hstack([powers, powers * deflate[:, None]])
+
+
+def _fit_joint(y: np.ndarray, X: np.ndarray, trials: np.ndarray):
+    from statsmodels.regression.linear_model import OLS
+
+    if len(np.unique(trials)) >= MIN_TRIALS:
+        codes = pd.factorize(trials)[0]
+        return OLS(y, X).fit(cov_type="cluster", cov_kwds={"groups": codes}, use_t=True), "cluster-robust by trial"
+    return OLS(y, X).fit(), "OLS (fewer than 3 trials: frames taken as independent, too confident)"
+
+
+def _common_range(model: DAKModel) -> tuple[float, float]:
+    lows, highs = zip(*(model.branch_model(b).pressure_range_bar for b in BRANCHES))
+    return max(lows), min(highs)
+
+
+def hysteresis_table(angles: pd.DataFrame, model: DAKModel, alpha: float = 0.05) -> pd.DataFrame:
+    """The gap between the branches, for each angle and for the tip.
+
+    Parameters
+    ----------
+    angles
+        The sweep's angles with a ``branch`` column (the frames ``model`` was fitted on).
+    model
+        A model with both branches (:func:`fit_branches`); its orders set the joint fits' order (the
+        higher of the two branches', per angle; 3 for the tip's coordinates).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per angle and one for the tip: ``quantity, unit, order, max_gap, ci_lower, ci_upper,
+        at_pressure_bar, loop_area, errors``. A gap is deflation minus inflation (deg) for an angle, the
+        distance between the two tips (mm) for the tip. The loop's area is the integral of the gap over
+        the common pressure range (deg bar, mm bar).
+    """
+    if set(BRANCHES) - set(model.branches):
+        raise DataError("the hysteresis needs a model with both branches (inflate and deflate)")
+    low, high = _common_range(model)
+    grid = np.linspace(low, high, N_GRID)
+    rows = []
+    used = angles[angles["branch"].isin(BRANCHES)]
+    for j in range(1, model.n_chambers + 1):
+        sub = used[used["chamber"] == j]
+        k = max(model.branch_model(b).orders[j - 1] for b in BRANCHES)
+        deflate = (sub["branch"] == "deflate").to_numpy(float)
+        result, errors = _fit_joint(
+            sub["phi_deg"].to_numpy(),
+            _joint_design(sub["pressure_bar"].to_numpy(), deflate, k),
+            sub["trial"].to_numpy(),
+        )
+        d = result.params[k + 1 :]
+        gap = np.column_stack([grid**i for i in range(k + 1)]) @ d
+        i = int(np.argmax(np.abs(gap)))
+        L = np.concatenate([np.zeros(k + 1), grid[i] ** np.arange(k + 1)])
+        ci = np.asarray(result.t_test(L).conf_int(alpha=alpha)).ravel()
+        rows.append(
+            {"quantity": f"phi{j}", "unit": "deg", "order": k, "max_gap": float(gap[i]), "ci_lower": float(ci[0]),
+             "ci_upper": float(ci[1]), "at_pressure_bar": float(grid[i]), "loop_area": float(np.trapezoid(gap, grid)),
+             "errors": errors}
+        )  # fmt: skip
+    rows.append(_tip_row(used, model.geometry, grid, alpha))
+    return pd.DataFrame(rows)
+
+
+def tip_positions(angles: pd.DataFrame, geometry: Geometry) -> pd.DataFrame:
+    """Each frame's tip ``x_mm, y_mm`` from its measured angles by Eq. 6, with its pressure, branch and trial."""
+    from dak.core.kinematics import joint_positions
+
+    keys = ["trial", "time_s"] if "time_s" in angles.columns else ["trial", "pressure_bar", "branch"]
+    wide = angles.pivot_table(index=keys, columns="chamber", values="phi_deg", aggfunc="first")
+    meta = angles.drop_duplicates(keys).set_index(keys)[["pressure_bar", "branch"]].loc[wide.index]
+    meta = meta.drop(columns=[c for c in keys if c in meta.columns], errors="ignore")
+    tip = joint_positions(wide.to_numpy(), geometry.lengths_array(), geometry.base_mm)[:, -1]
+    out = wide.index.to_frame(index=False)
+    for col in ("pressure_bar", "branch"):
+        if col not in out.columns:
+            out[col] = meta[col].to_numpy()
+    out["x_mm"], out["y_mm"] = tip[:, 0], tip[:, 1]
+    return out
+
+
+def _tip_row(angles: pd.DataFrame, geometry: Geometry, grid: np.ndarray, alpha: float, order: int = 3) -> dict:
+    """The tip's gap: the two coordinates stacked in one regression, so that their errors' covariance is kept."""
+    tips = tip_positions(angles, geometry)
+    p = tips["pressure_bar"].to_numpy()
+    deflate = (tips["branch"] == "deflate").to_numpy(float)
+    block = _joint_design(p, deflate, order)
+    zero = np.zeros_like(block)
+    X = np.vstack([np.hstack([block, zero]), np.hstack([zero, block])])
+    y = np.concatenate([tips["x_mm"].to_numpy(), tips["y_mm"].to_numpy()])
+    trials = np.concatenate([tips["trial"].to_numpy(), tips["trial"].to_numpy()])
+    result, errors = _fit_joint(y, X, trials)
+    m = order + 1
+    dx, dy = result.params[m : 2 * m], result.params[3 * m : 4 * m]
+    powers = np.column_stack([grid**i for i in range(m)])
+    gx, gy = powers @ dx, powers @ dy
+    gap = np.hypot(gx, gy)
+    i = int(np.argmax(gap))
+    # the delta method for |g|: its gradient in the gap's coefficients is (gx, gy) / |g| times the powers
+    L = np.zeros(4 * m)
+    L[m : 2 * m] = gx[i] / gap[i] * powers[i]
+    L[3 * m : 4 * m] = gy[i] / gap[i] * powers[i]
+    test = result.t_test(L)
+    half = float(np.asarray(test.conf_int(alpha=alpha)).ravel()[1]) - float(np.asarray(test.effect).ravel()[0])
+    return {
+        "quantity": "tip", "unit": "mm", "order": order, "max_gap": float(gap[i]), "ci_lower": float(gap[i] - half),
+        "ci_upper": float(gap[i] + half), "at_pressure_bar": float(grid[i]), "loop_area": float(np.trapezoid(gap, grid)),
+        "errors": errors,
+    }  # fmt: skip

@@ -1,0 +1,161 @@
+"""The SYNTHETIC example sweep under ``data/examples/sweep``: a video of four inflation cycles and its pressure log.
+
+The README example's 5-chamber actuator (``data/examples/geometry.json``) is filmed at 30 frames per
+second, 6 px/mm, by a phone on a stand 8 deg out of square, with 3 mm red beads, a checkerboard and
+lined paper behind. Its angles have a **known hysteresis**: on the way down each angle is
+``c_j P (1 - P / P_max)`` degrees above its inflation curve (:data:`HYSTERESIS_DEG_PER_BAR`), so the
+loop closes at 0 and at ``P_max``; and each cycle shifts every angle by its own small offset (the
+cycle-to-cycle variation a real actuator shows). The pressure sensor logs at 100 Hz in kPa, with
+noise, on a clock that starts :data:`LOG_LEAD_S` before the video (``--offset-s 0.5``).
+
+:func:`make_sweep_example` writes the video, ``LOG.csv``, ``FRAME.json``, and the truth:
+``truth.json`` (the two branches' coefficients and the cycles' offsets) and ``truth_angles.csv``
+(every frame's pressure, branch and angles as drawn).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from dak.vision.examples import BOARD, EXAMPLE_COEFFICIENTS, example_model
+from dak.vision.scene import Scene, photograph, tilted_camera
+
+FPS = 30.0
+#: the video's size (height, width) and scale, and where it looks (mm)
+SIZE_PX = (720, 736)
+SCALE_PX_PER_MM = 6.0
+CENTRE_MM = (14.0, -8.0)
+TILT_DEG, TILT_AXIS_DEG, ROLL_DEG = 8.0, 35.0, -3.0
+MARKER_DIAMETER_MM = 3.0
+MARKER = {"diameter_mm": MARKER_DIAMETER_MM, "appearance": "220,40,40"}
+#: the pressure cycle (s): a hold at 0, a raised-cosine inflation to P_MAX, a hold, a deflation
+HOLD_S, RAMP_S = 0.4, 1.5
+P_MAX_BAR = 1.0
+N_CYCLES = 4
+#: deflation minus inflation, per angle: c_j P (1 - P / P_max) deg, so c_j / 4 deg at P_max / 2
+HYSTERESIS_DEG_PER_BAR = (4.0, 6.0, 8.0, 10.0, 12.0)
+#: each cycle's offset of angle j is CYCLE_SD_DEG * j / N * z, z standard normal
+CYCLE_SD_DEG = 0.5
+LOG_LEAD_S, LOG_TAIL_S, LOG_RATE_HZ, LOG_NOISE_BAR = 0.5, 0.5, 100.0, 0.001
+
+
+def cycle_s() -> float:
+    """The length of one cycle (s)."""
+    return 2 * (HOLD_S + RAMP_S)
+
+
+def duration_s() -> float:
+    """The video's length (s): the cycles and a last hold at 0."""
+    return N_CYCLES * cycle_s() + HOLD_S
+
+
+def true_pressure(t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The pressure (bar), its branch (``inflate``, ``deflate``, ``hold``) and cycle (1, 2, ...) at video times."""
+    t = np.asarray(t_s, dtype=float)
+    cycle = np.minimum(np.floor(t / cycle_s()).astype(int), N_CYCLES - 1)
+    u = t - cycle * cycle_s()
+    p = np.zeros_like(t)
+    branch = np.full(t.shape, "hold", dtype=object)
+    up = (u >= HOLD_S) & (u < HOLD_S + RAMP_S)
+    top = (u >= HOLD_S + RAMP_S) & (u < 2 * HOLD_S + RAMP_S)
+    down = (u >= 2 * HOLD_S + RAMP_S) & (u < cycle_s())
+    p[up] = 0.5 * P_MAX_BAR * (1 - np.cos(math.pi * (u[up] - HOLD_S) / RAMP_S))
+    p[top] = P_MAX_BAR
+    p[down] = 0.5 * P_MAX_BAR * (1 + np.cos(math.pi * (u[down] - 2 * HOLD_S - RAMP_S) / RAMP_S))
+    branch[up], branch[down] = "inflate", "deflate"
+    return p, branch, cycle + 1
+
+
+def branch_coefficients() -> dict[str, np.ndarray]:
+    """The drawn coefficients of each branch (deg, bar): ``{"inflate": (N, 3), "deflate": (N, 3)}``."""
+    inflate = np.array(EXAMPLE_COEFFICIENTS, dtype=float)
+    c = np.array(HYSTERESIS_DEG_PER_BAR)
+    deflate = inflate + np.column_stack([np.zeros_like(c), c, -c / P_MAX_BAR])
+    return {"inflate": inflate, "deflate": deflate}
+
+
+def cycle_offsets(seed: int = 11) -> np.ndarray:
+    """``(N_CYCLES, N)``: each cycle's offset of every angle (deg)."""
+    n = len(EXAMPLE_COEFFICIENTS)
+    z = np.random.default_rng(seed).standard_normal((N_CYCLES, n))
+    return CYCLE_SD_DEG * z * (np.arange(1, n + 1) / n)
+
+
+def true_angles(p_bar: np.ndarray, branch: np.ndarray, cycle: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    """``(frames, N)``: the angles drawn at each frame (a hold is on both branches: they meet at 0 and P_max)."""
+    coef = branch_coefficients()
+    p = np.asarray(p_bar, dtype=float)
+    powers = np.stack([np.ones_like(p), p, p**2], axis=-1)
+    up, down = powers @ coef["inflate"].T, powers @ coef["deflate"].T
+    phi = np.where((np.asarray(branch) == "deflate")[:, None], down, up)
+    return phi + offsets[np.asarray(cycle) - 1]
+
+
+def camera():
+    """The phone on its stand."""
+    return tilted_camera(
+        CENTRE_MM, SCALE_PX_PER_MM, SIZE_PX, tilt_deg=TILT_DEG, tilt_axis_deg=TILT_AXIS_DEG, roll_deg=ROLL_DEG
+    )
+
+
+def sweep_frames(times_s: np.ndarray, angles_deg: np.ndarray, seed: int = 2027):
+    """The video's frames at the given angles, as float32 RGB: one background, the sensor noise new in each."""
+    model = example_model()
+    cam = camera()
+    scene = Scene(background="lined", board=BOARD, marker_diameter_mm=MARKER_DIAMETER_MM)
+    lengths, base = model.geometry.lengths_array(), np.array(model.geometry.base_mm)
+    for k, phi in enumerate(angles_deg):
+        r = np.radians(phi)
+        joints = np.vstack([base, base + np.cumsum(np.column_stack([lengths * np.cos(r), lengths * np.sin(r)]), 0)])
+        yield photograph(joints, cam, scene, seed=seed, noise_seed=seed + 1 + k, noise=0.006)
+
+
+def pressure_log(seed: int = 5):
+    """The sensor's log: ``time_s`` on its own clock (the video starts at :data:`LOG_LEAD_S`) and ``pressure_kpa``."""
+    import pandas as pd
+
+    rng = np.random.default_rng(seed)
+    t_log = np.arange(0, LOG_LEAD_S + duration_s() + LOG_TAIL_S, 1 / LOG_RATE_HZ)
+    p, _, _ = true_pressure(np.clip(t_log - LOG_LEAD_S, 0, None))
+    p = p + rng.normal(0, LOG_NOISE_BAR, len(p))
+    return pd.DataFrame({"time_s": np.round(t_log, 3), "pressure_kpa": np.round(np.maximum(p, 0) * 100, 2)})
+
+
+def make_sweep_example(folder, seed: int = 2027, seconds: float | None = None, name: str = "sweep.mp4") -> Path:
+    """Write the example sweep into ``folder``: the video, ``LOG.csv``, ``FRAME.json``, ``truth.json`` and
+    ``truth_angles.csv``. ``seconds`` cuts the video short (the tests' short sweeps)."""
+    import pandas as pd
+
+    from dak.vision.video import write_video
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    n_frames = int(round((seconds if seconds is not None else duration_s()) * FPS))
+    t = np.arange(n_frames) / FPS
+    p, branch, cycle = true_pressure(t)
+    offsets = cycle_offsets()
+    phi = true_angles(p, branch, cycle, offsets)
+    write_video(folder / name, sweep_frames(t, phi, seed), FPS)
+    pressure_log().to_csv(folder / "LOG.csv", index=False, lineterminator="\n")
+    frame = {"reference": BOARD.frame_reference(), "marker": MARKER}
+    (folder / "FRAME.json").write_text(json.dumps(frame, indent=2) + "\n")
+    coef = branch_coefficients()
+    truth = {
+        "note": "SYNTHETIC: the branches and cycle offsets the example sweep was drawn from (deg, bar)",
+        "inflate": coef["inflate"].tolist(),
+        "deflate": coef["deflate"].tolist(),
+        "cycle_offsets_deg": offsets.round(6).tolist(),
+        "log_offset_s": LOG_LEAD_S,
+        "fps": FPS,
+    }
+    (folder / "truth.json").write_text(json.dumps(truth, indent=2) + "\n")
+    rows = {"frame": np.arange(n_frames), "time_s": np.round(t, 6), "pressure_bar": p, "branch": branch, "cycle": cycle}
+    table = pd.DataFrame(rows)
+    for j in range(phi.shape[1]):
+        table[f"phi{j + 1}_deg"] = phi[:, j]
+    table.round(6).to_csv(folder / "truth_angles.csv", index=False, lineterminator="\n")
+    return folder / name

@@ -1,0 +1,95 @@
+"""Following markers from frame to frame in a video: search near where they were, not the whole picture.
+
+The first frame (and any frame after one in which a marker was lost) is searched whole with
+:func:`dak.vision.detection.detect`. After that each marker is looked for where its last two
+positions put it (constant velocity): its outline is refined from there at full resolution, as the
+detector refines a candidate; if that fails, a window around the prediction is searched with the
+detector. A marker found in neither is lost for that frame, and the next frame is searched whole.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from dak.vision.detection import Detection, _Photo, _refine, detect, parse_appearance
+
+#: a marker's window, in marker radii plus its predicted motion, when refining from the prediction fails
+WINDOW_RADII = 5.0
+#: a refined marker must lie within this many radii of its prediction to be the same marker
+MAX_JUMP_RADII = 1.5
+
+
+class Tracker:
+    """Markers followed across the frames of one video.
+
+    Parameters
+    ----------
+    appearance
+        As :func:`dak.vision.detection.detect` takes it.
+    diameter_px
+        A rough guess of the markers' diameter in pixels, for the first full search (found by itself
+        without it).
+    expected
+        How many markers a frame must hold; a frame with fewer is searched whole next time. ``None``:
+        whatever the first full search found.
+    """
+
+    def __init__(self, appearance, diameter_px: float | None = None, expected: int | None = None) -> None:
+        self.look = parse_appearance(appearance)
+        self.diameter_px = diameter_px
+        self.expected = expected
+        self._last: list[Detection] = []
+        self._before: list[Detection] | None = None
+        self.full_searches = 0
+
+    def reset(self) -> None:
+        """Forget the markers: the next frame is searched whole."""
+        self._last, self._before = [], None
+
+    def update(self, image: np.ndarray) -> list[Detection]:
+        """The markers in this frame, in the order of the last frame's (a full search: top to bottom)."""
+        if not self._last:
+            return self._full(image)
+        photo = _Photo(image, self.look)
+        found: list[Detection] = []
+        for i, last in enumerate(self._last):
+            u, v = last.u_px, last.v_px
+            if self._before is not None and i < len(self._before):
+                u, v = 2 * u - self._before[i].u_px, 2 * v - self._before[i].v_px
+            d = self._near(photo, image, last, u, v)
+            if d is None:
+                self.reset()  # a marker lost: the next frame is searched whole
+                return found
+            found.append(d)
+        self._before, self._last = self._last, found
+        return found
+
+    def _full(self, image: np.ndarray) -> list[Detection]:
+        self.full_searches += 1
+        found = detect(image, self.look, self.diameter_px)
+        if self.expected is not None and len(found) < self.expected:
+            self.reset()
+        else:
+            self._last, self._before = found, None
+        return found
+
+    def _near(self, photo: _Photo, image: np.ndarray, last: Detection, u: float, v: float) -> Detection | None:
+        r = last.radius_px
+        d = _refine(photo, v, u, r)
+        if d is not None and math.hypot(d.u_px - u, d.v_px - v) <= MAX_JUMP_RADII * r:
+            return d
+        motion = math.hypot(u - last.u_px, v - last.v_px)
+        half = int(WINDOW_RADII * r + 2 * motion) + 4
+        h, w = image.shape[:2]
+        top, left = max(int(v) - half, 0), max(int(u) - half, 0)
+        crop = image[top : min(int(v) + half + 1, h), left : min(int(u) + half + 1, w)]
+        if min(crop.shape[:2]) < 4 * r:
+            return None
+        near = [
+            Detection(k.u_px + left, k.v_px + top, k.radius_px, k.score, k.contrast)
+            for k in detect(crop, self.look, 2 * r)
+        ]
+        near = [k for k in near if math.hypot(k.u_px - u, k.v_px - v) <= MAX_JUMP_RADII * r + motion]
+        return min(near, key=lambda k: math.hypot(k.u_px - u, k.v_px - v)) if near else None
