@@ -25,13 +25,17 @@ FIT_EXAMPLE = """example:
 
 ANGLES.csv is either long form (pressure_bar, chamber, phi_deg[, trial]) or the wide form of
 Table 2 (pressure_bar, phi1_deg .. phiN_deg). Every row is one observation: repeated trials
-are all fitted (not averaged first)."""
+are all fitted (not averaged first). Angles with a branch column (dak measure on a video) are
+fitted branch by branch, inflate and deflate, hold rows left out; with 3 or more trials --order
+auto chooses by likelihood-ratio tests of a mixed model with a random intercept per trial."""
 
 SHAPE_EXAMPLE = """example:
   dak shape model.json --pressure 0.3 0.6 0.9
 
 prints CSV: pressure_bar, joint, x_mm, y_mm, phi_deg, q_deg (joint 0 is A0, which has no link
-angle). A pressure outside the calibrated range is refused unless --extrapolate is given."""
+angle). A pressure outside the calibrated range is refused unless --extrapolate is given.
+A model fitted on a video sweep has two branches: --branch deflate for the way down (the
+inflation's is the default, as the model file says); the output then has a branch column."""
 
 REPORT_EXAMPLE = """example:
   dak report --angles data/examples/angles_long.csv --geometry data/examples/geometry.json \\
@@ -140,6 +144,11 @@ def _parser() -> argparse.ArgumentParser:
         "--pressure-psi", nargs="+", metavar="P", help="pressures in psi (the output column is pressure_psi)"
     )
     shape.add_argument("--extrapolate", action="store_true", help="allow pressures outside the calibrated range")
+    shape.add_argument(
+        "--branch",
+        metavar="inflate|deflate",
+        help="the branch of a model fitted on a video sweep (default: the model file's, the inflation's)",
+    )
 
     measure = command(
         "measure", "measure the markers in photographs (Figure 9) into markers and angles", MEASURE_EXAMPLE
@@ -245,6 +254,10 @@ def _fit(args: argparse.Namespace) -> int:
     from dak.workflows.fitting import fit_to_file
 
     model = fit_to_file(args.angles, args.geometry, args.order, args.output).model
+    if model.branches:
+        each = "; ".join(f"{b} orders {list(model.branch_model(b).orders)}" for b in model.branches)
+        print(f"dak fit: wrote {args.output} ({model.n_chambers} angles, branches: {each})", file=sys.stderr)
+        return 0
     print(f"dak fit: wrote {args.output} ({model.n_chambers} angles, orders {list(model.orders)})", file=sys.stderr)
     return 0
 
@@ -257,7 +270,13 @@ def _shape(args: argparse.Namespace) -> int:
         for u, v in (("bar", args.pressure), ("kpa", args.pressure_kpa), ("psi", args.pressure_psi))
         if v is not None
     )
-    shaped = shape_from_file(args.model, texts, unit, args.extrapolate)
+    shaped = shape_from_file(args.model, texts, unit, args.extrapolate, args.branch)
+    if shaped.branches and args.branch is None:
+        others = ", ".join(b for b in shaped.branches if b != shaped.branch)
+        print(
+            f"dak shape: the model has branches; using {shaped.branch}, its default (--branch {others} for the other)",
+            file=sys.stderr,
+        )
     if shaped.extrapolated:
         print(
             f"dak shape: warning: {shaped.extrapolated} is outside the calibrated range; extrapolating", file=sys.stderr

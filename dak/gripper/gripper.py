@@ -87,6 +87,25 @@ class Gripper:
         dB = self._B[a] - self._B[b]
         self._dB = (float(dB[0]), float(dB[1]))
         self._tip_scalar = model.kernel.tip_scalar
+        self._branch_grippers: dict[str, Gripper] = {}
+
+    def for_branch(self, branch: str | None) -> Gripper:
+        """This gripper on one branch of a model with two (``"inflate"``, ``"deflate"``); ``None``: this one.
+
+        The same fingers and pads; the fingers follow that branch's curves.
+
+        Raises
+        ------
+        DataError
+            For a branch the model does not hold.
+        """
+        model = self.model.branch_model(branch)
+        if model is self.model:
+            return self
+        if branch not in self._branch_grippers:
+            gripper = Gripper(model, self.fingers, pad_thickness_mm=self.pad_thickness_mm, tip_pair=self.tip_pair)
+            self._branch_grippers[branch] = gripper
+        return self._branch_grippers[branch]
 
     # -- geometry ----------------------------------------------------------------------------
     def finger_surfaces(self, p: ArrayLike) -> np.ndarray:
@@ -123,12 +142,15 @@ class Gripper:
         return self._dR, self._dB
 
     # -- openings -----------------------------------------------------------------------------
-    def opening(self, p: ArrayLike) -> Opening:
+    def opening(self, p: ArrayLike, branch: str | None = None) -> Opening:
         """Opening level at pressure(s) ``p``: fingertip gap and narrowest gap, in mm.
 
         Vectorised: ``p`` of any shape gives arrays of that shape. Pressures outside the
-        calibrated range warn (or raise, as :meth:`DAKModel.shape` does).
+        calibrated range warn (or raise, as :meth:`DAKModel.shape` does). ``branch`` picks a branch
+        of a model with two (the default branch, the inflation's, without it).
         """
+        if branch is not None:
+            return self.for_branch(branch).opening(p)
         surfaces = self.finger_surfaces(p)
         a, b = self.tip_pair
         tip_gap = np.linalg.norm(surfaces[..., a, -1, 1, :] - surfaces[..., b, -1, 1, :], axis=-1)
@@ -199,7 +221,7 @@ class Gripper:
         return gap, (gx * (r00 * du + r01 * dv) + gy * (r10 * du + r11 * dv)) / gap
 
     def pressure_for_opening(
-        self, width_mm: ArrayLike, kind: Kind = "tip", confidence: float | None = None
+        self, width_mm: ArrayLike, kind: Kind = "tip", confidence: float | None = None, branch: str | None = None
     ) -> np.ndarray | float:
         """The pressure (bar) that brings the opening to ``width_mm``: a ``float`` for one width, else an array.
 
@@ -212,12 +234,18 @@ class Gripper:
         With ``confidence`` (e.g. 0.95) it returns instead the pressure at which the opening is at
         least ``width_mm`` with that confidence (:meth:`pressure_for_safe_opening`), with the same types.
 
+        With ``branch`` (``"inflate"`` or ``"deflate"``) it inverts that branch of a model fitted on a video
+        sweep: a controller that deflates to an opening uses ``branch="deflate"``. Without it, the model's
+        default branch (the inflation's).
+
         Raises
         ------
         OpeningError
             If the opening is not monotone over the calibrated range, or a target is NaN,
             negative, or outside the reachable range (the message gives the range).
         """
+        if branch is not None:
+            return self.for_branch(branch).pressure_for_opening(width_mm, kind, confidence)
         if confidence is not None:
             return self.pressure_for_safe_opening(width_mm, confidence, kind)
         table = self._inverse(kind)

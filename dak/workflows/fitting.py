@@ -61,6 +61,9 @@ def fit_files(angles_path: FileLike, geometry_path: FileLike, order: str | int =
     order
         A whole number 1-6 (the order of every angle) or ``"auto"`` (nested F-tests, orders 1-3).
 
+    Angles with a ``branch`` column (a video sweep's, from ``dak measure``) are fitted branch by branch
+    (:func:`dak.stats.hysteresis.fit_branches`): the model keeps both, the inflation's as its default.
+
     Returns
     -------
     Fitted
@@ -82,7 +85,26 @@ def fit_files(angles_path: FileLike, geometry_path: FileLike, order: str | int =
     angles_path, geometry_path = as_file(angles_path), as_file(geometry_path)
     geometry = load_geometry(geometry_path)
     angles = angles_for_geometry(angles_path, geometry, geometry_path)
-    if k is None:
+    selection = AUTO_ORDER if k is None else str(k)
+    extra: dict[str, Any] = {}
+    if "branch" in angles.columns:
+        from dak.core.exceptions import DataError
+        from dak.stats.hysteresis import fit_branches
+        from dak.stats.trials import MIN_TRIALS, MIXED_ORDER, n_trials
+
+        try:
+            model = fit_branches(angles, geometry, k)
+        except DataError as exc:
+            raise DataError(exc.reason, angles_path) from None
+        trials = n_trials(angles)
+        if k is None and trials >= MIN_TRIALS:
+            selection = MIXED_ORDER
+        extra = {
+            "branches": list(model.branches),
+            "hold_rows_left_out": int((angles["branch"] == "hold").sum()),
+            "n_trials": trials,
+        }
+    elif k is None:
         from dak.stats.selection import fit_orders, selected_model
 
         model = selected_model(fit_orders(angles, geometry))
@@ -95,7 +117,8 @@ def fit_files(angles_path: FileLike, geometry_path: FileLike, order: str | int =
         "geometry_file": geometry_path.name,
         "geometry_sha256": file_sha256(geometry_path),
         "n_observations": int(len(angles)),
-        "order_selection": AUTO_ORDER if k is None else str(k),
+        "order_selection": selection,
+        **extra,
     }
     return Fitted(model, source, angles, geometry)
 

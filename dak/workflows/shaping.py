@@ -22,6 +22,8 @@ class Shaped:
 
     table: pd.DataFrame
     extrapolated: str | None = None
+    branch: str | None = None
+    branches: tuple[str, ...] = ()
 
 
 def pressure_number(option: str, text: str) -> float:
@@ -35,14 +37,19 @@ def pressure_number(option: str, text: str) -> float:
     return value
 
 
-def shape_from_file(model_path: Path, texts: list[str], unit: str = "bar", extrapolate: bool = False) -> Shaped:
+def shape_from_file(
+    model_path: Path, texts: list[str], unit: str = "bar", extrapolate: bool = False, branch: str | None = None
+) -> Shaped:
     """Joint positions (Eq. 6) at each pressure, given as decimal text in ``unit`` (``bar``, ``kpa``, ``psi``).
+
+    ``branch`` picks a branch of a model with two (``inflate``, ``deflate``); without it the model file's
+    default branch (the inflation's) is used, and :attr:`Shaped.branch` says which.
 
     Returns
     -------
     Shaped
         ``pressure_<unit>, joint, x_mm, y_mm, phi_deg, q_deg``, the pressures as given, in the column
-        named for their unit; ``extrapolated`` names the first pressure outside the calibrated range
+        named for their unit (with a ``branch`` column after it for a model with branches); ``extrapolated`` names the first pressure outside the calibrated range
         when ``extrapolate`` let it through.
 
     Raises
@@ -62,6 +69,13 @@ def shape_from_file(model_path: Path, texts: list[str], unit: str = "bar", extra
     model_path = Path(model_path)
     doc = read_json(model_path, "model")
     model = model_from_dict(doc, model_path)
+    if branch is not None:
+        from dak.core.exceptions import DataError
+
+        try:
+            model = model.branch_model(branch)
+        except DataError as exc:
+            raise UsageError(f"--branch {branch}: {exc.reason}") from None
     data_unit = (doc.get("source") or {}).get("angles_pressure_unit", "bar")
     given = np.asarray([pressure_number(option, text) for text in texts], dtype=float)
     pressures = pressures_to_bar(texts, unit)
@@ -91,5 +105,7 @@ def shape_from_file(model_path: Path, texts: list[str], unit: str = "bar", extra
     if unit != "bar":  # the pressures as given, in the column named for their unit
         table = table.drop(columns="pressure_bar")
         table.insert(0, f"pressure_{unit}", np.repeat(given, model.n_chambers + 1))
+    if model.branches:
+        table.insert(1, "branch", model.branch)
     extrapolated = f"{texts[int(outside[0])]} {UNIT_NAMES[unit]}" if outside.size else None
-    return Shaped(table, extrapolated)
+    return Shaped(table, extrapolated, model.branch, model.branches)
