@@ -20,7 +20,7 @@ import pytest
 from cli_run import run
 
 import dak
-from dak.core.modelfile import save_model
+from dak.core.modelfile import SCHEMA_VERSION, save_model
 from dak.export import c_header, export_c
 from dak.io.config import ROOT
 from dak.synthetic import default_coefficients, make_angles, make_geometry
@@ -95,7 +95,11 @@ def test_the_header_includes_only_math_and_stdint_and_prints_coefficients_exactl
     block = text.split("dak_coef_[DAK_N_LINKS][DAK_ORDER + 1] = {", 1)[1].split("};", 1)[0]
     printed = np.array([[float(v) for v in row.split(",")] for row in re.findall(r"\{([^{}]+)\}", block)])
     assert np.array_equal(printed[:, ::-1], model_m2.coefficient_array)  # %.17g round-trips every bit
-    assert "model.json (sha256 " in text and "schema dak-model version 1" in text and "0 to 1.2 bar" in text
+    assert (
+        "model.json (sha256 " in text
+        and f"schema dak-model version {SCHEMA_VERSION}" in text
+        and "0 to 1.2 bar" in text
+    )
 
 
 def test_shape_angles_and_opening_match_python_over_10001_pressures(paper_header, model_m2):
@@ -228,3 +232,54 @@ def test_the_controller_example_builds_and_runs(tmp_path):
     assert result.returncode == 0, result.stderr + result.stdout
     assert "opening" in result.stdout and "command" in result.stdout
     assert (tmp_path / "dak_model.h").exists() and not list((ROOT / "examples" / "controller").glob("*.o"))
+
+
+BRANCH_DRIVER = r"""
+#include <stdio.h>
+#include "model.h"
+
+/* per line in: branch pressure; out: status x_N y_N status gap status p(gap) */
+int main(void)
+{
+    int branch;
+    double p;
+    while (scanf("%d %lf", &branch, &p) == 2) {
+        DAK_REAL x[DAK_N_LINKS + 1] = {0}, y[DAK_N_LINKS + 1] = {0}, gap = 0, back = 0;
+        int s = dak_shape((DAK_REAL)p, branch, x, y);
+        int o = dak_opening((DAK_REAL)p, branch, &gap);
+        int i = dak_pressure_for_opening(gap, branch, &back);
+        printf("%d %.17g %.17g %d %.17g %d %.17g\n", s, (double)x[DAK_N_LINKS], (double)y[DAK_N_LINKS], o, (double)gap,
+               i, (double)back);
+    }
+    return 0;
+}
+"""
+
+
+@pytest.mark.parametrize("single", [False, True])
+def test_a_model_with_branches_exports_a_branch_argument_that_matches_python(tmp_path, single):
+    from dak.stats.hysteresis import fit_branches
+    from dak.vision.sweep_example import sweep_angles
+
+    geometry = dak.load_geometry(ROOT / "data" / "examples" / "geometry.json")
+    model = fit_branches(sweep_angles(4), geometry, 2)
+    path = save_model(model, tmp_path / "model.json")
+    header = export_c(dak.load_model(path), tmp_path / "model.h", gripper_base_gap_mm=100.0, model_file=path)
+    text = header.read_text()
+    assert "#define DAK_BRANCH_INFLATE 0" in text and "#define DAK_BRANCH_DEFLATE 1" in text
+    (tmp_path / "driver.c").write_text(BRANCH_DRIVER)
+    flags = [*CFLAGS, "-DDAK_REAL=float"] if single else CFLAGS
+    subprocess.run([CC, *flags, str(tmp_path / "driver.c"), "-o", str(tmp_path / "drv"), "-lm"], check=True)
+    pressures = np.linspace(0.05, 0.95, 37)
+    lines = [f"{b} {float(p)!r}" for b in (0, 1) for p in pressures] + ["7 0.5"]
+    out = subprocess.run([str(tmp_path / "drv")], input="\n".join(lines) + "\n", capture_output=True, text=True)
+    rows = np.array([line.split() for line in out.stdout.splitlines()], dtype=float)
+    assert rows[-1, 0] == -2 and rows[-1, 3] == -2 and rows[-1, 5] == -2  # an unknown branch touches nothing
+    gripper = dak.Gripper(model, base_gap_mm=100.0)
+    tol = 2e-3 if single else 1e-9
+    for k, name in enumerate(("inflate", "deflate")):
+        block = rows[k * len(pressures) : (k + 1) * len(pressures)]
+        assert (block[:, [0, 3, 5]] == 0).all()
+        np.testing.assert_allclose(block[:, 1:3], model.shape(pressures, branch=name)[:, -1], atol=tol)
+        np.testing.assert_allclose(block[:, 4], gripper.opening(pressures, branch=name).tip_gap_mm, atol=tol)
+        np.testing.assert_allclose(block[:, 6], pressures, atol=1e-4 if single else 1e-9)

@@ -49,7 +49,7 @@ class PressureLog:
         low, high = self.span_s
         if start_s < low - 1e-9 or end_s > high + 1e-9:
             raise DataError(
-                f"the log covers {low:g}-{high:g} s but {what} runs {start_s:g}-{end_s:g} s on the log's clock "
+                f"the log covers {low:.2f}-{high:.2f} s but {what} runs {start_s:.2f}-{end_s:.2f} s on the log's clock "
                 "(frame k at k / fps + --offset-s)",
                 self.source,
             )

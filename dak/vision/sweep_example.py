@@ -53,10 +53,10 @@ def duration_s() -> float:
     return N_CYCLES * cycle_s() + HOLD_S
 
 
-def true_pressure(t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def true_pressure(t_s: np.ndarray, n_cycles: int = N_CYCLES) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The pressure (bar), its branch (``inflate``, ``deflate``, ``hold``) and cycle (1, 2, ...) at video times."""
     t = np.asarray(t_s, dtype=float)
-    cycle = np.minimum(np.floor(t / cycle_s()).astype(int), N_CYCLES - 1)
+    cycle = np.minimum(np.floor(t / cycle_s()).astype(int), n_cycles - 1)
     u = t - cycle * cycle_s()
     p = np.zeros_like(t)
     branch = np.full(t.shape, "hold", dtype=object)
@@ -159,3 +159,35 @@ def make_sweep_example(folder, seed: int = 2027, seconds: float | None = None, n
         table[f"phi{j + 1}_deg"] = phi[:, j]
     table.round(6).to_csv(folder / "truth_angles.csv", index=False, lineterminator="\n")
     return folder / name
+
+
+def sweep_angles(n_cycles: int = N_CYCLES, noise_deg: float = 0.05, seed: int = 3, offsets_seed: int = 11):
+    """The example sweep's angles as ``dak measure`` would write them, without drawing a frame: the true angles of
+    every frame plus independent measurement noise, each frame's branch its true one (for tests and teaching).
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``frame, time_s, pressure_bar, branch, trial, chamber, phi_deg``.
+    """
+    import pandas as pd
+
+    n_frames = int(round((n_cycles * cycle_s() + HOLD_S) * FPS))
+    t = np.arange(n_frames) / FPS
+    p, branch, cycle = true_pressure(t, n_cycles)
+    z = np.random.default_rng(offsets_seed).standard_normal((n_cycles, len(EXAMPLE_COEFFICIENTS)))
+    offsets = CYCLE_SD_DEG * z * (np.arange(1, z.shape[1] + 1) / z.shape[1])
+    phi = true_angles(p, branch, cycle, offsets)
+    phi = phi + np.random.default_rng(seed).normal(0, noise_deg, phi.shape)
+    n = phi.shape[1]
+    return pd.DataFrame(
+        {
+            "frame": np.repeat(np.arange(n_frames), n),
+            "time_s": np.repeat(t, n),
+            "pressure_bar": np.repeat(p, n),
+            "branch": np.repeat(branch, n),
+            "trial": np.repeat(cycle.astype(str), n),
+            "chamber": np.tile(np.arange(1, n + 1), n_frames),
+            "phi_deg": phi.ravel(),
+        }
+    )

@@ -1,0 +1,208 @@
+"""Video sweeps: reading, following the markers, the pressure log, and ``dak measure`` / ``dak detect`` on a video.
+
+The fast tests use the first seconds of the committed example sweep (re-encoded in a temporary folder),
+so that they measure frames drawn as hard as the example's; the whole sweep is measured in the slow test.
+"""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from cli_run import run
+
+from dak.io.config import DATA_DIR
+from dak.vision.video import read_frames, video_info, write_video
+
+SWEEP = DATA_DIR / "examples" / "sweep"
+GEOMETRY = DATA_DIR / "examples" / "geometry.json"
+#: frames of the short clip: the first cycle's hold, its inflation and the start of its deflation
+CLIP_FRAMES = 90
+
+
+def _cut(folder: Path, n: int, paint=None) -> Path:
+    """The example's first ``n`` frames as a new video; ``paint(k, image)`` may change frame k first."""
+    frames = []
+    for k, image in enumerate(read_frames(SWEEP / "sweep.mp4")):
+        if k >= n:
+            break
+        image = image.copy()
+        if paint is not None:
+            paint(k, image)
+        frames.append(image)
+    folder.mkdir(parents=True, exist_ok=True)
+    for name in ("LOG.csv", "FRAME.json"):
+        shutil.copy(SWEEP / name, folder / name)
+    return write_video(folder / "clip.mp4", frames, 30.0)
+
+
+@pytest.fixture(scope="module")
+def clip(tmp_path_factory) -> Path:
+    return _cut(tmp_path_factory.mktemp("clip"), CLIP_FRAMES)
+
+
+def _measure(video: Path, out: Path, *extra: str):
+    return run(
+        "measure", video, "--pressure-log", video.parent / "LOG.csv", "--offset-s", "0.5", "--geometry", GEOMETRY,
+        "--frame", video.parent / "FRAME.json", "-o", out / "markers.csv", "--angles-out", out / "angles.csv",
+        "--quality", out / "quality.csv", *extra,
+    )  # fmt: skip
+
+
+def test_the_example_sweep_is_small_and_labelled_synthetic():
+    assert (SWEEP / "sweep.mp4").stat().st_size < 2_000_000
+    assert "SYNTHETIC" in (SWEEP / "truth.json").read_text()
+    assert "synthetic" in (DATA_DIR / "examples" / "README.md").read_text().lower()
+    info = video_info(SWEEP / "sweep.mp4")
+    assert (info.fps, info.width_px, info.height_px) == (30.0, 736, 720)
+
+
+def test_measure_a_video_writes_every_frame_with_its_branch_within_0_3_deg(clip, tmp_path):
+    result = _measure(clip, tmp_path)
+    assert result.returncode == 0, result.stderr
+    angles = pd.read_csv(tmp_path / "angles.csv")
+    assert list(angles.columns) == ["frame", "time_s", "pressure_bar", "branch", "trial", "chamber", "phi_deg"]
+    assert sorted(angles["frame"].unique()) == list(range(CLIP_FRAMES))
+    truth = pd.read_csv(SWEEP / "truth_angles.csv").set_index("frame").loc[range(CLIP_FRAMES)]
+    measured = angles.pivot(index="frame", columns="chamber", values="phi_deg").to_numpy()
+    assert np.abs(measured - truth[[f"phi{j}_deg" for j in range(1, 6)]].to_numpy()).max() < 0.3
+    # every frame the log calls inflate or deflate is on that branch in truth (the log says hold where it is slow)
+    branch = angles.drop_duplicates("frame").set_index("frame")["branch"]
+    moving = branch != "hold"
+    assert (branch[moving] == truth.loc[moving[moving].index, "branch"]).all()
+    assert set(branch) == {"hold", "inflate", "deflate"}
+    np.testing.assert_allclose(angles["time_s"].drop_duplicates(), 0.5 + np.arange(CLIP_FRAMES) / 30, atol=1e-12)
+    markers = pd.read_csv(tmp_path / "markers.csv")
+    assert {"time_s", "pressure_bar", "branch", "trial", "joint", "x_mm", "y_mm"} <= set(markers.columns)
+    assert (pd.read_csv(tmp_path / "quality.csv")["status"] == "measured").all()
+
+
+def test_the_angles_of_a_video_load_and_fit_with_both_branches(clip, tmp_path):
+    assert _measure(clip, tmp_path).returncode == 0
+    fitted = run("fit", tmp_path / "angles.csv", "--geometry", GEOMETRY, "-o", tmp_path / "model.json")
+    assert fitted.returncode == 0, fitted.stderr
+    assert "inflate" in fitted.stderr and "deflate" in fitted.stderr
+    shape = run("shape", tmp_path / "model.json", "--pressure", "0.9", "--branch", "deflate")  # its range: 0.59-1 bar
+    assert shape.returncode == 0, shape.stderr
+    assert shape.stdout.splitlines()[0].startswith("pressure_bar,branch,joint")
+
+
+def test_every_bar_keeps_one_frame_per_step_and_branch(clip, tmp_path):
+    assert _measure(clip, tmp_path, "--every-bar", "0.1").returncode == 0
+    angles = pd.read_csv(tmp_path / "angles.csv")
+    frames = angles.drop_duplicates("frame")
+    assert "hold" not in set(frames["branch"])
+    steps = np.round(frames["pressure_bar"] / 0.1)
+    assert not pd.DataFrame({"s": steps, "b": frames["branch"], "t": frames["trial"]}).duplicated().any()
+    assert len(frames) < CLIP_FRAMES / 2
+
+
+def test_a_hidden_marker_skips_its_frame_and_too_many_fail_the_command(tmp_path):
+    # a smear of finger colour over the tip's bead in frames 40-42: those frames are skipped and counted
+    from dak.vision.sweep_example import camera, true_angles, true_pressure
+
+    from dak.vision.examples import example_model
+
+    model = example_model()
+    t = np.arange(CLIP_FRAMES) / 30
+    p, branch, cycle = true_pressure(t)
+    phi = true_angles(p, branch, cycle, np.zeros((4, 5)))
+
+    def paint(k, image):
+        if 40 <= k <= 42:
+            r = np.radians(phi[k])
+            tip = np.cumsum(np.column_stack([model.geometry.lengths_array() * np.cos(r),
+                                             model.geometry.lengths_array() * np.sin(r)]), 0)[-1]  # fmt: skip
+            u, v = camera().to_pixels(tip)
+            image[int(v) - 14 : int(v) + 15, int(u) - 14 : int(u) + 15] = (117, 77, 158)
+
+    video = _cut(tmp_path / "in", CLIP_FRAMES, paint)
+    out = tmp_path / "out"
+    out.mkdir()
+    result = _measure(video, out)
+    assert result.returncode == 0, result.stderr
+    assert "3 skipped" in result.stderr
+    quality = pd.read_csv(out / "quality.csv")
+    assert list(quality.loc[quality["status"] == "skipped", "frame"]) == [40, 41, 42]
+    assert set(pd.read_csv(out / "angles.csv")["frame"]) == set(range(CLIP_FRAMES)) - {40, 41, 42}
+    strict = tmp_path / "strict"
+    strict.mkdir()
+    failed = _measure(video, strict, "--max-skipped", "1%")
+    assert failed.returncode == 2
+    assert len(failed.stderr.strip().splitlines()) == 1
+    assert "3 of 90 frames" in failed.stderr and "--max-skipped 1%" in failed.stderr
+    assert list(strict.iterdir()) == []
+
+
+def test_detect_a_video_writes_the_markers_of_every_frame(clip, tmp_path):
+    result = run("detect", clip, "--appearance", "220,40,40", "-o", tmp_path / "d.csv")
+    assert result.returncode == 0, result.stderr
+    table = pd.read_csv(tmp_path / "d.csv")
+    assert list(table.columns) == ["frame", "time_s", "u_px", "v_px", "radius_px", "score"]
+    assert (table.groupby("frame").size() == 6).all() and table["frame"].nunique() == CLIP_FRAMES
+    np.testing.assert_allclose(table.drop_duplicates("frame")["time_s"], np.arange(CLIP_FRAMES) / 30)
+
+
+def _log(folder: Path, text: str) -> Path:
+    (folder / "LOG.csv").write_text(text)
+    return folder / "LOG.csv"
+
+
+@pytest.mark.parametrize(
+    "log, fragment",
+    [
+        ("time_s,pressure_bar\n0,0\n1,0.1\n2,0.2\n", "the log covers 0.00-2.00 s but the video runs 0.50-3.47 s"),
+        (
+            "time_s,pressure_bar\n0,0\n2,0.1\n1,0.2\n9,0.3\n",
+            "row 3 (line 4), column 'time_s': time 1 s does not increase",
+        ),
+        ("time_s,pressure_mbar\n0,0\n9,100\n", "unknown pressure unit in column 'pressure_mbar'"),
+        ("time_s,pressure_bar\n0,0\n4,x\n9,0.1\n", "row 2 (line 3), column 'pressure_bar': 'x' is not a finite number"),
+    ],
+)
+def test_a_bad_log_is_one_line_naming_it_and_nothing_is_written(clip, tmp_path, log, fragment):
+    folder = tmp_path / "in"
+    folder.mkdir()
+    shutil.copy(clip, folder / "clip.mp4")
+    shutil.copy(clip.parent / "FRAME.json", folder / "FRAME.json")
+    _log(folder, log)
+    out = tmp_path / "out"
+    out.mkdir()
+    result = _measure(folder / "clip.mp4", out)
+    assert result.returncode == 2
+    assert len(result.stderr.strip().splitlines()) == 1 and "Traceback" not in result.stderr
+    assert "LOG.csv" in result.stderr and fragment in result.stderr, result.stderr
+    assert list(out.iterdir()) == []
+
+
+def test_an_undecodable_video_is_one_line_and_nothing_is_written(clip, tmp_path):
+    bad = tmp_path / "broken.mp4"
+    bad.write_bytes(b"this is not a video\n" * 50)
+    shutil.copy(clip.parent / "LOG.csv", tmp_path / "LOG.csv")
+    shutil.copy(clip.parent / "FRAME.json", tmp_path / "FRAME.json")
+    out = tmp_path / "out"
+    out.mkdir()
+    for result in (_measure(bad, out), run("detect", bad, "--appearance", "dark", "-o", out / "d.csv")):
+        assert result.returncode == 2
+        assert len(result.stderr.strip().splitlines()) == 1
+        assert "broken.mp4" in result.stderr and "cannot decode the video" in result.stderr
+    assert list(out.iterdir()) == []
+
+
+def test_options_that_belong_to_the_other_input_are_refused(clip, tmp_path):
+    no_log = run(
+        "measure", clip, "--geometry", GEOMETRY, "--frame", clip.parent / "FRAME.json", "-o", tmp_path / "m.csv"
+    )
+    assert no_log.returncode == 2 and "--pressure-log" in no_log.stderr
+    images = DATA_DIR / "examples" / "photos" / "IMAGES.csv"
+    frame = DATA_DIR / "examples" / "photos" / "FRAME_checkerboard.json"
+    mixed = run(
+        "measure", images, "--geometry", GEOMETRY, "--frame", frame, "-o", tmp_path / "m.csv", "--every-bar", "0.1"
+    )
+    assert mixed.returncode == 2 and "--every-bar applies to a video sweep" in mixed.stderr
+    share = _measure(clip, tmp_path, "--max-skipped", "lots")
+    assert share.returncode == 2 and "--max-skipped must be a share" in share.stderr
+    assert not (tmp_path / "m.csv").exists()
