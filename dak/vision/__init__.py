@@ -6,8 +6,10 @@ One module per step, in the order a photograph goes through them: :mod:`~dak.vis
 (which disc is which), :mod:`~dak.vision.measure` (the whole photograph, the tables and the checks),
 :mod:`~dak.vision.overlay` (pictures of a measurement), :mod:`~dak.vision.accuracy` (errors against the truth, the error budget),
 :mod:`~dak.vision.clicked` (points clicked by hand); :mod:`dak.workflows.measuring` does what the commands do.
+A video sweep goes through :mod:`~dak.vision.video` (its frames), :mod:`~dak.vision.tracking` (the
+markers followed from frame to frame) and :mod:`~dak.vision.sweep` (every frame measured with one plane map).
 :mod:`~dak.vision.render` and :mod:`~dak.vision.scene` draw synthetic photographs of a finger of known
-shape, :mod:`~dak.vision.examples` the committed ones.
+shape, :mod:`~dak.vision.examples` the committed ones and :mod:`~dak.vision.sweep_example` the committed sweep.
 
 ``dak.vision.detect(image, appearance, diameter_px=None)`` and ``dak.vision.read_image(path)`` are the
 two calls most users need.
@@ -30,6 +32,10 @@ MODULES = (
     "plane",
     "render",
     "scene",
+    "sweep",
+    "sweep_example",
+    "tracking",
+    "video",
 )
 FUNCTIONS = {"detect": "detection", "read_image": "images", "measure_image": "measure", "load_frame": "frame"}
 

@@ -102,9 +102,8 @@ def test_every_bar_keeps_one_frame_per_step_and_branch(clip, tmp_path):
 
 def test_a_hidden_marker_skips_its_frame_and_too_many_fail_the_command(tmp_path):
     # a smear of finger colour over the tip's bead in frames 40-42: those frames are skipped and counted
-    from dak.vision.sweep_example import camera, true_angles, true_pressure
-
     from dak.vision.examples import example_model
+    from dak.vision.sweep_example import camera, true_angles, true_pressure
 
     model = example_model()
     t = np.arange(CLIP_FRAMES) / 30
