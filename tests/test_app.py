@@ -209,14 +209,15 @@ def _choose(page, which: str, path) -> None:
     chooser.value.set_files(str(path))
 
 
-def _set_pressure(page, p: float) -> None:
-    readout = page.locator(".dak-pressure .widget-readout")
+def _set_pressure(page, p: float, scope: str = ".dak-finger-paper") -> None:
+    readout = page.locator(f"{scope} .dak-pressure .widget-readout")
     readout.click()
     page.keyboard.press("Control+A")
     page.keyboard.type(f"{p:g}")
     page.keyboard.press("Enter")
     page.wait_for_function(
-        f"() => document.querySelector('.dak-readout') && document.querySelector('.dak-readout').innerText.includes('P = {p:.2f} bar')",
+        f"() => document.querySelector('{scope} .dak-readout') && "
+        f"document.querySelector('{scope} .dak-readout').innerText.includes('P = {p:.2f} bar')",
         timeout=30_000,
     )
 
@@ -225,27 +226,62 @@ def _set_pressure(page, p: float) -> None:
 @pytest.mark.xdist_group("app")
 def test_page_1_slider_readout_and_target_opening(page, model_m2):
     gripper = Gripper(model_m2)
-    _open(page, "paper-finger.ipynb", ".dak-pressure")
-    figure = page.locator(".dak-figure")
+    _open(page, "paper-finger.ipynb", ".dak-finger-paper .dak-pressure")
+    figure = page.locator(".dak-finger-paper .dak-figure")
     before = _pixels(figure)
     for p in (0.3, 1.1):
         _set_pressure(page, p)
-        phi = page.locator(".dak-readout .dak-phi").all_inner_texts()
+        phi = page.locator(".dak-finger-paper .dak-readout .dak-phi").all_inner_texts()
         assert len(phi) == model_m2.n_chambers and phi[-1] == f"{model_m2.angles(p)[-1]:.2f}", p
-        opening = page.locator(".dak-readout .dak-opening").inner_text()
+        opening = page.locator(".dak-finger-paper .dak-readout .dak-opening").inner_text()
         assert opening == f"{float(gripper.opening(p).tip_gap_mm):.2f}", p
         before = _wait_for_change(figure, before)
-    page.get_by_text("95% band").click()  # a toggle redraws too
+    page.locator(".dak-finger-paper").get_by_text("95% band").click()  # a toggle redraws too
     before = _wait_for_change(figure, before)
-    target = page.locator(".dak-target input")
+    target = page.locator(".dak-finger-paper .dak-target input")
     target.fill("40")
     target.press("Enter")
     expected = f"{gripper.pressure_for_opening(40.0):.4f}"
     page.wait_for_function(
-        f"() => (document.querySelector('.dak-target-pressure') || {{}}).innerText === '{expected}'", timeout=30_000
+        f"() => (document.querySelector('.dak-finger-paper .dak-target-pressure') || {{}}).innerText === '{expected}'",
+        timeout=30_000,
     )
     REPORTS_DIR.mkdir(exist_ok=True)
     page.screenshot(path=str(REPORTS_DIR / "app_paper_finger.png"), full_page=True)
+    assert page.problems == []
+
+
+@pytest.mark.slow
+@pytest.mark.xdist_group("app")
+def test_page_1_branch_toggle_of_a_filmed_finger(page):
+    from dak.app.paper import sweep_explorer
+
+    explorer = sweep_explorer()
+    model, gripper = explorer.model, explorer.gripper
+    _open(page, "paper-finger.ipynb", ".dak-finger-paper .dak-pressure")
+    page.get_by_text("a filmed sweep: two branches (synthetic)").click()
+    page.wait_for_selector(".dak-finger-sweep .dak-branch", state="visible", timeout=30_000)
+    _set_pressure(page, 0.5, ".dak-finger-sweep")
+    figure = page.locator(".dak-finger-sweep .dak-figure")
+    before = _pixels(figure)
+    for branch in ("deflate", "inflate"):
+        page.locator(".dak-finger-sweep .dak-branch").get_by_text(branch, exact=True).click()
+        expected = f"{model.angles(0.5, branch=branch)[-1]:.2f}"
+        page.wait_for_function(
+            "() => { const c = document.querySelectorAll('.dak-finger-sweep .dak-readout .dak-phi');"
+            f" return c.length && c[c.length - 1].innerText === '{expected}'; }}",
+            timeout=30_000,
+        )
+        before = _wait_for_change(figure, before)
+    page.locator(".dak-finger-sweep .dak-branch").get_by_text("deflate", exact=True).click()
+    target = page.locator(".dak-finger-sweep .dak-target input")
+    target.fill("40")
+    target.press("Enter")
+    expected = f"{gripper.pressure_for_opening(40.0, branch='deflate'):.4f}"
+    page.wait_for_function(
+        f"() => (document.querySelector('.dak-finger-sweep .dak-target-pressure') || {{}}).innerText === '{expected}'",
+        timeout=30_000,
+    )
     assert page.problems == []
 
 
@@ -398,7 +434,7 @@ def test_the_home_page_is_the_apps_own_and_each_card_opens_its_page(page):
     assert cards.count() == 3 and "Select items to open" not in page.content()
     assert page.evaluate("() => Array.from(document.images).every(i => i.complete && i.naturalWidth > 0)")
     for card, selector in (
-        ("paper-finger", ".dak-pressure"),
+        ("paper-finger", ".dak-finger-paper .dak-pressure"),
         ("your-finger", ".dak-upload-angles"),
         ("measure-photographs", ".dak-upload-photos"),
     ):

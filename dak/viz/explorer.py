@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import html
 import io
+import math
 from pathlib import Path
 from typing import Any
 
@@ -46,6 +47,9 @@ class Explorer:
 
     Each joint's 95 % region (delta method, independent angle errors) is drawn by
     :meth:`update` with ``show_band=True``, when the model carries its fits.
+
+    A model with two branches (fitted on a video sweep) is explored on one branch at a time
+    (``branch=``; the widget's toggle), with the other branch's shape drawn thin for comparison.
     """
 
     def __init__(
@@ -59,9 +63,17 @@ class Explorer:
         self.ax = self.fig.subplots()
         self._limits = self._shape_limits()
 
+    @property
+    def pressure_range_bar(self) -> tuple[float, float]:
+        """The slider's range: the calibrated range, common to every branch of a model with two."""
+        ranges = [self.model.branch_model(b).pressure_range_bar for b in self.model.branches]
+        ranges = ranges or [self.model.pressure_range_bar]
+        return max(r[0] for r in ranges), min(r[1] for r in ranges)
+
     def _shape_limits(self):
-        low, high = self.model.pressure_range_bar
-        pts = [self.model.shape(np.linspace(low, high, 25)).reshape(-1, 2)]
+        low, high = self.pressure_range_bar
+        grid = np.linspace(low, high, 25)
+        pts = [self.model.shape(grid, branch=b).reshape(-1, 2) for b in self.model.branches or [None]]
         if self.validation is not None:
             pts.append(self.validation[["x_mm", "y_mm"]].to_numpy())
         if self.baseline is not None:
@@ -69,38 +81,50 @@ class Explorer:
         allp = np.vstack(pts)
         return allp.min(axis=0) - 4, allp.max(axis=0) + 4
 
-    def readout(self, pressure_bar: float) -> dict[str, Any]:
+    def readout(self, pressure_bar: float, branch: str | None = None) -> dict[str, Any]:
         """Angles phi_j, relative angles q_j (deg) and, with a gripper, the opening (mm) at one pressure."""
         p = float(pressure_bar)
         out: dict[str, Any] = {
             "pressure_bar": p,
-            "phi_deg": self.model.angles(p, extrapolate=False),
-            "q_deg": self.model.relative_angles(p, extrapolate=False),
+            "phi_deg": self.model.angles(p, extrapolate=False, branch=branch),
+            "q_deg": self.model.relative_angles(p, extrapolate=False, branch=branch),
         }
+        if branch is not None:
+            out["branch"] = branch
         if self.gripper is not None:
-            op = self.gripper.opening(p)
+            op = self.gripper.opening(p, branch=branch)
             out["tip_gap_mm"] = float(op.tip_gap_mm)
             out["narrowest_gap_mm"] = float(op.narrowest_gap_mm)
         return out
 
     def update(
-        self, pressure_bar: float, show_baseline: bool = False, show_markers: bool = False, show_band: bool = False
+        self,
+        pressure_bar: float,
+        show_baseline: bool = False,
+        show_markers: bool = False,
+        show_band: bool = False,
+        branch: str | None = None,
     ) -> dict[str, Any]:
-        """Redraw the shape at ``pressure_bar`` with the chosen overlays; return the read-out."""
+        """Redraw the shape at ``pressure_bar`` with the chosen overlays, on ``branch``; return the read-out."""
         p = float(pressure_bar)
         ax = self.ax
         ax.clear()
-        joints = self.model.shape(p, extrapolate=False)
-        if show_band and self.model.fits is not None:
+        model = self.model.branch_model(branch)
+        joints = model.shape(p, extrapolate=False)
+        for other in self.model.branches:
+            if other != model.branch:
+                alt = self.model.shape(p, extrapolate=False, branch=other)
+                ax.plot(alt[:, 0], alt[:, 1], ".-", color="C3", lw=0.7, ms=2, label=f"{other} branch", gid="dak-other")
+        if show_band and model.fits is not None:
             from dak.stats.calibration import angle_fit_region
 
-            calibrated = hasattr(self.model, "shape_region")  # a calibrated model's regions cover the markers
-            region = self.model.shape_region(p) if calibrated else angle_fit_region(self.model, p)
+            calibrated = hasattr(model, "shape_region")  # a calibrated model's regions cover the markers
+            region = model.shape_region(p) if calibrated else angle_fit_region(model, p)
             for m, c in zip(region.mean_mm, region.cov_mm2):
                 ax.add_patch(covariance_ellipse(m, c, region.level, color="C0", alpha=0.3, lw=0))
             what = "calibrated" if calibrated else "angle fits only"
             ax.plot([], [], color="C0", alpha=0.3, lw=4, label=f"95% region per joint ({what})")
-        label = f"DAK ({model_label(self.model)})"
+        label = f"DAK ({model_label(model)})" + (f", {model.branch} branch" if model.branch else "")
         ax.plot(joints[:, 0], joints[:, 1], "o-", color="C0", lw=1.6, ms=3.5, label=label, gid="dak-shape")
         if show_baseline and self.baseline is not None:
             arc = self.baseline.shape(p)
@@ -110,8 +134,12 @@ class Explorer:
             nearest = float(pressures[np.argmin(np.abs(pressures - p))])
             g = self.validation[self.validation["pressure_bar"] == nearest]
             ax.plot(g["x_mm"], g["y_mm"], "s", color="k", mfc="none", ms=4, label=f"measured at {nearest:g} bar")
-        info = self.readout(p)
-        text = f"P = {p:.2f} bar\ntip angle {info['phi_deg'][-1]:.1f}°"
+        info = self.readout(p, branch)
+        text = (
+            f"P = {p:.2f} bar"
+            + (f" ({model.branch})" if model.branch else "")
+            + "\ntip angle {info['phi_deg'][-1]:.1f}°"
+        )
         if "tip_gap_mm" in info:
             text += f"\ngripper opening {info['tip_gap_mm']:.1f} mm"
         ax.text(0.02, 0.98, text, transform=ax.transAxes, va="top", ha="left", fontsize=7)
@@ -128,19 +156,20 @@ class Explorer:
         self.fig.savefig(buffer, format="png", dpi=dpi)
         return buffer.getvalue()
 
-    def target_pressure(self, width_mm: float) -> str:
+    def target_pressure(self, width_mm: float, branch: str | None = None) -> str:
         """The answer of the target-opening box: the pressure that opens the gripper to ``width_mm``, as HTML."""
         from dak.core.exceptions import OpeningError
 
         if self.gripper is None:
             return "no gripper: the opening is not defined"
         try:
-            p = self.gripper.pressure_for_opening(float(width_mm))
+            p = self.gripper.pressure_for_opening(float(width_mm), branch=branch)
         except OpeningError as exc:
             return f'<span class="dak-error">{html.escape(str(exc))}</span>'
+        way = f" on the {branch} branch" if branch else ""
         return (
             f"apply <b>P = <span class='dak-target-pressure'>{p:.4f}</span> bar</b> "
-            f"for a fingertip gap of {float(width_mm):g} mm"
+            f"for a fingertip gap of {float(width_mm):g} mm{way}"
         )
 
     def widget(self):
@@ -154,7 +183,10 @@ class Explorer:
         """
         import ipywidgets as w
 
-        low, high = self.model.pressure_range_bar
+        low, high = self.pressure_range_bar
+        # the slider's steps are min + k * step: a range from a sweep's log (0.0012-0.9988 bar) is rounded inwards to
+        # whole steps, so that every position is a round pressure inside the calibrated range
+        low, high = math.ceil(round(low * 100, 9)) / 100, math.floor(round(high * 100, 9)) / 100
         slider = w.FloatSlider(
             value=round((low + high) / 2, 2),
             min=low,
@@ -182,23 +214,36 @@ class Explorer:
             disabled=self.gripper is None,
         ).add_class("dak-target")
         answer = w.HTML().add_class("dak-target-answer")
+        branches = self.model.branches
+        branch = w.ToggleButtons(
+            options=list(branches) or ["one curve"],
+            description="branch",
+            disabled=not branches,
+            tooltip="inflating or deflating" if branches else "this model has one curve per angle",
+            style={"button_width": "auto"},
+        ).add_class("dak-branch")
+
+        def chosen() -> str | None:
+            return branch.value if branches else None
 
         def redraw(*_):
-            info = self.update(slider.value, **{k: t.value for k, t in toggles.items()})
+            info = self.update(slider.value, **{k: t.value for k, t in toggles.items()}, branch=chosen())
             plot.value = self.png()
             readout.value = readout_html(info)
 
         def solve(*_):
-            answer.value = self.target_pressure(target.value)
+            answer.value = self.target_pressure(target.value, chosen())
 
         slider.observe(redraw, names="value")
         for t in toggles.values():
             t.observe(redraw, names="value")
+        branch.observe(redraw, names="value")
+        branch.observe(solve, names="value")
         target.observe(solve, names="value")
         redraw()
         solve()
         aim = w.HBox([w.HTML("<b>Target opening</b>&nbsp;"), target, answer])
-        return w.VBox([slider, w.HBox(list(toggles.values())), w.HBox([plot, readout]), aim])
+        return w.VBox([slider, w.HBox([*toggles.values(), branch]), w.HBox([plot, readout]), aim])
 
 
 def readout_frame(info: dict[str, Any]) -> pd.DataFrame:
