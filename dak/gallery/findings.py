@@ -137,6 +137,15 @@ def _photographs(accuracy: pd.DataFrame) -> str:
     return f"Beads on synthetic phone photographs, camera out of square: within {worst:.3f} mm with a {references} reference."
 
 
+@_finding("sweeps", "sweep_accuracy", "hysteresis")
+def _sweeps(accuracy: pd.DataFrame, hysteresis: pd.DataFrame) -> str:
+    tip = hysteresis.set_index("quantity").loc["tip"]
+    return (
+        f"A synthetic video sweep: {int(accuracy['frames'].iloc[0])} frames within {accuracy['max_abs_error_deg'].max():.2f} "
+        f"deg; the tips of the two branches up to {tip.max_gap:.2f} mm apart at {tip.at_pressure_bar:.2f} bar."
+    )
+
+
 def declared_finding(nb: Any) -> str | None:
     """The finding a notebook declares in its metadata (``nb.metadata["dak"]["finding"]``), or None."""
     return (nb.get("metadata", {}).get("dak") or {}).get("finding")

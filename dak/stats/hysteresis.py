@@ -111,8 +111,8 @@ def _common_range(model: DAKModel) -> tuple[float, float]:
     return max(lows), min(highs)
 
 
-def hysteresis_table(angles: pd.DataFrame, model: DAKModel, alpha: float = 0.05) -> pd.DataFrame:
-    """The gap between the branches, for each angle and for the tip.
+def gap_curves(angles: pd.DataFrame, model: DAKModel, alpha: float = 0.05, n_grid: int = N_GRID) -> pd.DataFrame:
+    """The gap between the branches across their common pressure range, with its confidence band.
 
     Parameters
     ----------
@@ -125,17 +125,16 @@ def hysteresis_table(angles: pd.DataFrame, model: DAKModel, alpha: float = 0.05)
     Returns
     -------
     pandas.DataFrame
-        One row per angle and one for the tip: ``quantity, unit, order, max_gap, ci_lower, ci_upper,
-        at_pressure_bar, loop_area, errors``. A gap is deflation minus inflation (deg) for an angle, the
-        distance between the two tips (mm) for the tip. The loop's area is the integral of the gap over
-        the common pressure range (deg bar, mm bar).
+        ``quantity, unit, order, errors, pressure_bar, gap, ci_lower, ci_upper``: for each angle
+        (``phi1`` ..) deflation minus inflation in deg, and for the tip the distance between the two
+        tips in mm; ``errors`` says how the standard errors were made.
     """
     if set(BRANCHES) - set(model.branches):
         raise DataError("the hysteresis needs a model with both branches (inflate and deflate)")
     low, high = _common_range(model)
-    grid = np.linspace(low, high, N_GRID)
-    rows = []
+    grid = np.linspace(low, high, n_grid)
     used = angles[angles["branch"].isin(BRANCHES)]
+    frames = []
     for j in range(1, model.n_chambers + 1):
         sub = used[used["chamber"] == j]
         k = max(model.branch_model(b).orders[j - 1] for b in BRANCHES)
@@ -145,17 +144,44 @@ def hysteresis_table(angles: pd.DataFrame, model: DAKModel, alpha: float = 0.05)
             _joint_design(sub["pressure_bar"].to_numpy(), deflate, k),
             sub["trial"].to_numpy(),
         )
-        d = result.params[k + 1 :]
-        gap = np.column_stack([grid**i for i in range(k + 1)]) @ d
-        i = int(np.argmax(np.abs(gap)))
-        L = np.concatenate([np.zeros(k + 1), grid[i] ** np.arange(k + 1)])
-        ci = np.asarray(result.t_test(L).conf_int(alpha=alpha)).ravel()
-        rows.append(
-            {"quantity": f"phi{j}", "unit": "deg", "order": k, "max_gap": float(gap[i]), "ci_lower": float(ci[0]),
-             "ci_upper": float(ci[1]), "at_pressure_bar": float(grid[i]), "loop_area": float(np.trapezoid(gap, grid)),
-             "errors": errors}
+        L = np.hstack([np.zeros((len(grid), k + 1)), np.column_stack([grid**i for i in range(k + 1)])])
+        test = result.t_test(L)
+        ci = np.asarray(test.conf_int(alpha=alpha))
+        frames.append(
+            pd.DataFrame(
+                {"quantity": f"phi{j}", "unit": "deg", "order": k, "errors": errors, "pressure_bar": grid,
+                 "gap": np.asarray(test.effect).ravel(), "ci_lower": ci[:, 0], "ci_upper": ci[:, 1]}
+            )
         )  # fmt: skip
-    rows.append(_tip_row(used, model.geometry, grid, alpha))
+    frames.append(_tip_curve(used, model.geometry, grid, alpha))
+    return pd.concat(frames, ignore_index=True)
+
+
+def hysteresis_table(angles: pd.DataFrame, model: DAKModel, alpha: float = 0.05) -> pd.DataFrame:
+    """The gap between the branches, for each angle and for the tip: its largest value and the loop's area.
+
+    Parameters
+    ----------
+    angles, model
+        As :func:`gap_curves` takes them.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per angle and one for the tip: ``quantity, unit, order, max_gap, ci_lower, ci_upper,
+        at_pressure_bar, loop_area, errors``. The largest gap is the largest in size over the branches'
+        common range, with its confidence interval there. The loop's area is the integral of the gap over
+        that range (deg bar for an angle, mm bar for the tip).
+    """
+    rows = []
+    for quantity, curve in gap_curves(angles, model, alpha).groupby("quantity", sort=False):
+        i = int(np.argmax(np.abs(curve["gap"].to_numpy())))
+        at = curve.iloc[i]
+        rows.append(
+            {"quantity": quantity, "unit": at.unit, "order": int(at.order), "max_gap": float(at.gap),
+             "ci_lower": float(at.ci_lower), "ci_upper": float(at.ci_upper), "at_pressure_bar": float(at.pressure_bar),
+             "loop_area": float(np.trapezoid(curve["gap"], curve["pressure_bar"])), "errors": at.errors}
+        )  # fmt: skip
     return pd.DataFrame(rows)
 
 
@@ -176,8 +202,11 @@ def tip_positions(angles: pd.DataFrame, geometry: Geometry) -> pd.DataFrame:
     return out
 
 
-def _tip_row(angles: pd.DataFrame, geometry: Geometry, grid: np.ndarray, alpha: float, order: int = 3) -> dict:
-    """The tip's gap: the two coordinates stacked in one regression, so that their errors' covariance is kept."""
+def _tip_curve(
+    angles: pd.DataFrame, geometry: Geometry, grid: np.ndarray, alpha: float, order: int = 3
+) -> pd.DataFrame:
+    """The tip's gap: the two coordinates stacked in one regression, so that their errors' covariance is kept;
+    the distance between the tips' confidence band by the delta method."""
     tips = tip_positions(angles, geometry)
     p = tips["pressure_bar"].to_numpy()
     deflate = (tips["branch"] == "deflate").to_numpy(float)
@@ -192,15 +221,14 @@ def _tip_row(angles: pd.DataFrame, geometry: Geometry, grid: np.ndarray, alpha: 
     powers = np.column_stack([grid**i for i in range(m)])
     gx, gy = powers @ dx, powers @ dy
     gap = np.hypot(gx, gy)
-    i = int(np.argmax(gap))
     # the delta method for |g|: its gradient in the gap's coefficients is (gx, gy) / |g| times the powers
-    L = np.zeros(4 * m)
-    L[m : 2 * m] = gx[i] / gap[i] * powers[i]
-    L[3 * m : 4 * m] = gy[i] / gap[i] * powers[i]
+    safe = np.where(gap > 0, gap, 1.0)
+    L = np.zeros((len(grid), 4 * m))
+    L[:, m : 2 * m] = (gx / safe)[:, None] * powers
+    L[:, 3 * m : 4 * m] = (gy / safe)[:, None] * powers
     test = result.t_test(L)
-    half = float(np.asarray(test.conf_int(alpha=alpha)).ravel()[1]) - float(np.asarray(test.effect).ravel()[0])
-    return {
-        "quantity": "tip", "unit": "mm", "order": order, "max_gap": float(gap[i]), "ci_lower": float(gap[i] - half),
-        "ci_upper": float(gap[i] + half), "at_pressure_bar": float(grid[i]), "loop_area": float(np.trapezoid(gap, grid)),
-        "errors": errors,
-    }  # fmt: skip
+    half = np.asarray(test.conf_int(alpha=alpha))[:, 1] - np.asarray(test.effect).ravel()
+    return pd.DataFrame(
+        {"quantity": "tip", "unit": "mm", "order": order, "errors": errors, "pressure_bar": grid, "gap": gap,
+         "ci_lower": gap - half, "ci_upper": gap + half}
+    )  # fmt: skip

@@ -39,6 +39,7 @@ FIGURES = {
     "diagnostics_m2": "residual diagnostics of M2: Q-Q, residuals, influence (05-uncertainty)",
     "fig11_uncertainty": "Figure 11 with each joint's 95% region, calibrated and angle-fit only (05-uncertainty)",
     "shape_coverage": "coverage of the measured markers, nominal against observed, out of sample (05-uncertainty)",
+    "hysteresis_branches": "both branches with 95% bands for a new trial, and the gap between them (11-video-sweeps)",
 }
 
 
@@ -577,4 +578,54 @@ def gripper_shapes(gripper, pressures_bar: Sequence[float], objects: dict[str, f
     label_shape_axes(ax, adjustable="datalim")
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), fontsize=6, ncol=2)
     ax.set_title(f"{len(gripper.fingers)} DAK fingers, objects at contact")
+    return fig
+
+
+def branches(
+    model: DAKModel, angles: pd.DataFrame, gaps: pd.DataFrame, alpha: float = 0.05, n_grid: int = 121, axes=None
+):
+    """Both branches of a sweep in the style of Figure 7, and the gap between them.
+
+    Left: each angle's inflation (solid) and deflation (dashed) curve with its 95 % prediction band for a frame
+    of a new trial (the mixed model of :mod:`dak.stats.trials` with 3 trials or more, OLS otherwise) and the
+    frames as dots. Right: deflation minus inflation per angle with its confidence band
+    (:func:`dak.stats.hysteresis.gap_curves`).
+    """
+    from dak.stats.regression import fit_polynomial
+    from dak.stats.trials import MIN_TRIALS, fit_mixed, mixed_prediction
+
+    fig, axes = _panels(2, 0.5, axes, sharey=False)
+    chambers = sorted(angles["chamber"].unique())
+    palette = sns.color_palette("viridis", len(chambers))
+    mixed = angles["trial"].nunique() >= MIN_TRIALS
+    for branch, style in (("inflate", "-"), ("deflate", "--")):
+        sub_model = model.branch_model(branch)
+        low, high = sub_model.pressure_range_bar
+        grid = np.linspace(low, high, n_grid)
+        rows = angles[angles["branch"] == branch]
+        for j, color in zip(chambers, palette):
+            sub = rows[rows["chamber"] == j]
+            k = sub_model.orders[j - 1]
+            if mixed:
+                band = mixed_prediction(fit_mixed(sub["pressure_bar"], sub["phi_deg"], sub["trial"], k), grid, alpha)
+            else:
+                band = prediction_frame(fit_polynomial(sub["pressure_bar"], sub["phi_deg"], k), grid, alpha)
+            axes[0].fill_between(grid, band["pi_lower"], band["pi_upper"], color=color, alpha=0.15, lw=0)
+            label = f"$\\varphi_{j}$" if branch == "inflate" else None
+            axes[0].plot(grid, band["fit"], style, color=color, lw=1.0, label=label)
+            axes[0].plot(sub["pressure_bar"], sub["phi_deg"], ".", color=color, ms=1.2, mec="none", alpha=0.5)
+    what = "a new trial (mixed model)" if mixed else "a frame (OLS: one or two trials)"
+    axes[0].set_title(f"inflate (solid), deflate (dashed)\nband: {100 * (1 - alpha):g}% prediction for {what}")
+    axes[0].set_xlabel("pressure $P$ (bar)")
+    axes[0].set_ylabel("absolute angle $\\varphi_j$ (deg)")
+    axes[0].legend(loc="upper left", ncol=2)
+    for (quantity, curve), color in zip(gaps[gaps["unit"] == "deg"].groupby("quantity", sort=False), palette):
+        axes[1].fill_between(curve["pressure_bar"], curve["ci_lower"], curve["ci_upper"], color=color, alpha=0.25, lw=0)
+        axes[1].plot(curve["pressure_bar"], curve["gap"], color=color, lw=1.0, label=f"$\\varphi_{quantity[3:]}$")
+    axes[1].axhline(0, color=GREY, lw=0.6)
+    errors = gaps["errors"].iloc[0]
+    axes[1].set_title(f"deflate minus inflate\nband: {100 * (1 - alpha):g}% confidence, {errors}")
+    axes[1].set_xlabel("pressure $P$ (bar)")
+    axes[1].set_ylabel("gap (deg)")
+    axes[1].legend(loc="upper right", ncol=2)
     return fig
