@@ -138,7 +138,7 @@ class Explorer:
         text = (
             f"P = {p:.2f} bar"
             + (f" ({model.branch})" if model.branch else "")
-            + "\ntip angle {info['phi_deg'][-1]:.1f}°"
+            + f"\ntip angle {info['phi_deg'][-1]:.1f}°"
         )
         if "tip_gap_mm" in info:
             text += f"\ngripper opening {info['tip_gap_mm']:.1f} mm"

@@ -30,6 +30,29 @@ def test_update_draws_the_model_shape(explorer, model_m2, p):
     np.testing.assert_array_equal(info["q_deg"], model_m2.relative_angles(p))
     assert info["tip_gap_mm"] == pytest.approx(float(Gripper(model_m2).opening(p).tip_gap_mm))
     assert len(readout_frame(info)) == 7
+    (text,) = explorer.ax.texts
+    assert text.get_text() == (
+        f"P = {p:.2f} bar\ntip angle {model_m2.angles(p)[-1]:.1f}°\ngripper opening {info['tip_gap_mm']:.1f} mm"
+    )
+
+
+def test_a_model_with_branches_is_explored_one_branch_at_a_time():
+    from dak.app.paper import sweep_explorer
+
+    explorer = sweep_explorer()
+    model = explorer.model
+    for branch in ("inflate", "deflate"):
+        info = explorer.update(0.5, branch=branch)
+        (line,) = [ln for ln in explorer.ax.lines if ln.get_gid() == "dak-shape"]
+        np.testing.assert_array_equal(np.c_[line.get_xdata(), line.get_ydata()], model.shape(0.5, branch=branch))
+        (other,) = [ln for ln in explorer.ax.lines if ln.get_gid() == "dak-other"]
+        assert other.get_label() == ("deflate" if branch == "inflate" else "inflate") + " branch"
+        np.testing.assert_array_equal(info["phi_deg"], model.angles(0.5, branch=branch))
+        assert f"({branch})" in explorer.ax.texts[0].get_text()
+    answer = explorer.target_pressure(40.0, "deflate")
+    assert f"{explorer.gripper.pressure_for_opening(40.0, branch='deflate'):.4f}" in answer and "deflate branch" in answer
+    low, high = explorer.pressure_range_bar
+    assert low >= max(model.branch_model(b).pressure_range_bar[0] for b in model.branches)
 
 
 def test_overlays_can_be_switched_off(explorer):
