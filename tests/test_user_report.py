@@ -55,6 +55,19 @@ INPUTS = {
     ],
     "08": ["One frame per 0.05 bar"],
     "09": ["at 10 px/mm"],
+    "11": [
+        "12 pressures",
+        "5-chamber",
+        "30 frames per second",
+        "6 px/mm",
+        "3 mm red beads",
+        "8° out of square",
+        "over 0.3 s",
+        "below 0.05",
+        "at 0.5 bar",
+        "80 mm apart",
+        "trials − 1",
+    ],
 }
 NUMBER = re.compile(r"(?<![\w.])\d+(?:\.\d+)?(?![\w])")
 

@@ -17,7 +17,7 @@ from dak.io.config import DATA_DIR
 
 def test_raw_files_match_their_checksums():
     lines = (DATA_DIR / "SHA256SUMS").read_text().splitlines()
-    assert len(lines) == 45
+    assert len(lines) == 50
     for line in lines:
         digest, name = line.split()
         assert hashlib.sha256((DATA_DIR / name).read_bytes()).hexdigest() == digest, name
@@ -25,7 +25,9 @@ def test_raw_files_match_their_checksums():
 
 def test_every_data_file_is_listed_in_the_checksums():
     listed = {line.split()[1] for line in (DATA_DIR / "SHA256SUMS").read_text().splitlines()}
-    present = {str(p.relative_to(DATA_DIR)) for p in DATA_DIR.rglob("*") if p.suffix in (".csv", ".json", ".jpg")}
+    present = {
+        str(p.relative_to(DATA_DIR)) for p in DATA_DIR.rglob("*") if p.suffix in (".csv", ".json", ".jpg", ".mp4")
+    }
     assert present == listed
 
 

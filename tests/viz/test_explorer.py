@@ -50,7 +50,9 @@ def test_a_model_with_branches_is_explored_one_branch_at_a_time():
         np.testing.assert_array_equal(info["phi_deg"], model.angles(0.5, branch=branch))
         assert f"({branch})" in explorer.ax.texts[0].get_text()
     answer = explorer.target_pressure(40.0, "deflate")
-    assert f"{explorer.gripper.pressure_for_opening(40.0, branch='deflate'):.4f}" in answer and "deflate branch" in answer
+    assert (
+        f"{explorer.gripper.pressure_for_opening(40.0, branch='deflate'):.4f}" in answer and "deflate branch" in answer
+    )
     low, high = explorer.pressure_range_bar
     assert low >= max(model.branch_model(b).pressure_range_bar[0] for b in model.branches)
 
