@@ -6,7 +6,13 @@ import json
 import sys
 from pathlib import Path
 
-from targets import C_SPEED_TARGETS_S, C_SPEEDUP_TARGET, SHAPE_TO_SINCOS_RATIO_TARGET, SPEED_TARGETS_S
+from targets import (
+    C_SPEED_TARGETS_S,
+    C_SPEEDUP_TARGET,
+    SHAPE_TO_SINCOS_RATIO_TARGET,
+    SPEED_TARGETS_S,
+    VIDEO_BENCH_FRAMES,
+)
 
 
 def _fmt(seconds: float) -> str:
@@ -36,6 +42,12 @@ def main(path: str) -> int:
         print(
             f"{'shape(1e6) / (sin + cos of 7e6)':42s} {ratio:9.2f} x  {f'{SHAPE_TO_SINCOS_RATIO_TARGET:.2f} x':>11s}  {'meets' if ratio <= SHAPE_TO_SINCOS_RATIO_TARGET else 'MISSES'}"
         )
+    for name in ("test_measure_720p_video_120_frames", "test_detect_720p_video_120_frames"):
+        if name in medians:
+            fps = VIDEO_BENCH_FRAMES / medians[name]
+            print(
+                f"{name.replace('_120_frames', '') + ' (fps)':42s} {fps:9.1f}    {'30.0':>8s}    {'meets' if fps >= 30 else 'MISSES'}"
+            )
     plain = medians.get("test_shape_one_float_plain_numpy")
     one = medians.get("test_shape_one_float")
     if plain and one:

@@ -12,7 +12,13 @@ SPEED_TARGETS_S: dict[str, float] = {
     "test_pressure_for_opening_100k": 0.1,
     "test_measure_one_photograph_1600x1200": 0.3,
     "test_detect_one_photograph_4000x3000": 0.5,
+    # 120 frames of a 1280 x 720 sweep at 30 fps or faster: decoded, followed, mapped and checked, start-up included
+    "test_measure_720p_video_120_frames": 120 / 30,
+    "test_detect_720p_video_120_frames": 120 / 30,
 }
+
+#: the frames of the video benchmarks (their targets are this many frames at 30 frames per second)
+VIDEO_BENCH_FRAMES = 120
 
 #: ``shape`` of 10^6 pressures may take at most this many times numpy's sin + cos of 7 x 10^6 angles
 SHAPE_TO_SINCOS_RATIO_TARGET = 2.0

@@ -12,6 +12,7 @@ import pytest
 
 import dak
 from dak.core.kinematics import joint_positions
+from dak.io.config import ROOT
 
 
 @pytest.fixture(scope="module")
@@ -103,3 +104,51 @@ def test_detect_one_photograph_4000x3000(benchmark, phone_photograph):
 
     found = benchmark.pedantic(detect, args=(phone_photograph, "220,40,40"), rounds=5, iterations=1, warmup_rounds=1)
     assert len(found) == 7  # R and A0..A5
+
+
+@pytest.fixture(scope="module")
+def video_720p(tmp_path_factory):
+    """The example sweep's first 120 frames widened to 1280 x 720 (its edge columns repeated), as H.264: a phone's 720p."""
+    import cv2
+    from targets import VIDEO_BENCH_FRAMES
+
+    from dak.vision.video import read_frames, write_video
+
+    source = ROOT / "data" / "examples" / "sweep"
+    frames = []
+    for k, image in enumerate(read_frames(source / "sweep.mp4")):
+        if k == VIDEO_BENCH_FRAMES:
+            break
+        left = (1280 - image.shape[1]) // 2
+        frames.append(cv2.copyMakeBorder(image, 0, 0, left, 1280 - image.shape[1] - left, cv2.BORDER_REPLICATE))
+    folder = tmp_path_factory.mktemp("video")
+    return write_video(folder / "sweep_720p.mp4", frames, 30.0), source
+
+
+def test_measure_720p_video_120_frames(benchmark, video_720p):
+    """The video issue's target: a sweep measured at 30 frames per second or more, start-up (the board) included."""
+    import pandas as pd
+    from targets import VIDEO_BENCH_FRAMES
+
+    from dak.io.inputs import load_geometry
+    from dak.vision.frame import load_frame
+    from dak.vision.sweep import measure_video
+
+    path, source = video_720p
+    geometry = load_geometry(ROOT / "data" / "examples" / "geometry.json")
+    frame = load_frame(source / "FRAME.json")
+    table = pd.DataFrame(
+        {"time_s": np.arange(VIDEO_BENCH_FRAMES) / 30, "pressure_bar": 0.5, "branch": "inflate", "trial": "1"}
+    )
+    result = benchmark.pedantic(measure_video, args=(path, geometry, frame, table), rounds=3, iterations=1)
+    assert result.n_frames == VIDEO_BENCH_FRAMES and not result.skipped
+
+
+def test_detect_720p_video_120_frames(benchmark, video_720p):
+    """``dak detect`` on the same video: every frame's markers, followed."""
+    from targets import VIDEO_BENCH_FRAMES
+
+    from dak.workflows.measuring import detect_video
+
+    table = benchmark.pedantic(detect_video, args=(video_720p[0], "220,40,40"), rounds=3, iterations=1)
+    assert table["frame"].nunique() == VIDEO_BENCH_FRAMES

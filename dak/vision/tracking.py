@@ -4,7 +4,8 @@ The first frame (and any frame after one in which a marker was lost) is searched
 :func:`dak.vision.detection.detect`. After that each marker is looked for where its last two
 positions put it (constant velocity): its outline is refined from there at full resolution, as the
 detector refines a candidate; if that fails, a window around the prediction is searched with the
-detector. A marker found in neither is lost for that frame, and the next frame is searched whole.
+detector. When a marker is found in neither, the frame is searched whole again, and what that finds is
+followed from there.
 """
 
 from __future__ import annotations
@@ -59,9 +60,9 @@ class Tracker:
             if self._before is not None and i < len(self._before):
                 u, v = 2 * u - self._before[i].u_px, 2 * v - self._before[i].v_px
             d = self._near(photo, image, last, u, v)
-            if d is None:
-                self.reset()  # a marker lost: the next frame is searched whole
-                return found
+            if d is None:  # a marker lost (hidden, or faster than predicted): this frame is searched whole
+                self.reset()
+                return self._full(image)
             found.append(d)
         self._before, self._last = self._last, found
         return found

@@ -205,3 +205,51 @@ def test_options_that_belong_to_the_other_input_are_refused(clip, tmp_path):
     share = _measure(clip, tmp_path, "--max-skipped", "lots")
     assert share.returncode == 2 and "--max-skipped must be a share" in share.stderr
     assert not (tmp_path / "m.csv").exists()
+
+
+def test_the_example_sweep_is_what_its_renderer_draws(tmp_path):
+    from dak.vision.sweep_example import make_sweep_example
+
+    make_sweep_example(tmp_path, seconds=0.2)  # six frames
+    for name in ("LOG.csv", "FRAME.json", "truth.json"):
+        assert (tmp_path / name).read_bytes() == (SWEEP / name).read_bytes(), name
+    drawn = (tmp_path / "truth_angles.csv").read_text().splitlines()
+    assert drawn == (SWEEP / "truth_angles.csv").read_text().splitlines()[: len(drawn)]
+    fresh = list(read_frames(tmp_path / "sweep.mp4"))
+    committed = [f for _, f in zip(range(len(fresh)), read_frames(SWEEP / "sweep.mp4"))]
+    for a, b in zip(fresh, committed):  # the same pictures, through an encoder that saw a shorter video
+        assert np.abs(a.astype(int) - b.astype(int)).mean() < 1.0
+    again = tmp_path / "again"
+    make_sweep_example(again, seconds=0.2)
+    assert (again / "sweep.mp4").read_bytes() == (tmp_path / "sweep.mp4").read_bytes()  # byte for byte
+
+
+@pytest.mark.slow
+def test_the_whole_example_sweep_every_frame_within_0_3_deg_and_the_tips_within_0_5_mm(tmp_path):
+    import dak
+    from dak.vision.sweep_example import branch_coefficients
+
+    result = _measure(SWEEP / "sweep.mp4", tmp_path)
+    assert result.returncode == 0, result.stderr
+    angles = pd.read_csv(tmp_path / "angles.csv")
+    truth = pd.read_csv(SWEEP / "truth_angles.csv").set_index("frame")
+    wide = angles.pivot(index="frame", columns="chamber", values="phi_deg")
+    assert len(wide) == len(truth)  # no frame skipped
+    error = wide.to_numpy() - truth.loc[wide.index, [f"phi{j}_deg" for j in range(1, 6)]].to_numpy()
+    assert np.abs(error).max() < 0.3
+    branch = angles.drop_duplicates("frame").set_index("frame")["branch"]
+    moving = branch[branch != "hold"]
+    assert (moving == truth.loc[moving.index, "branch"]).all()
+    assert sorted(angles["trial"].astype(str).unique()) == ["1", "2", "3", "4"]
+    assert (
+        run(
+            "fit", tmp_path / "angles.csv", "--geometry", GEOMETRY, "--order", "auto", "-o", tmp_path / "m.json"
+        ).returncode
+        == 0
+    )
+    model = dak.load_model(tmp_path / "m.json")
+    geometry = dak.load_geometry(GEOMETRY)
+    for name, coef in branch_coefficients().items():
+        drawn = dak.DAKModel(coef, geometry, (0.0, 1.0))
+        for p in (0.3, 0.6, 0.9):
+            assert np.linalg.norm(model.shape(p, branch=name)[-1] - drawn.shape(p)[-1]) < 0.5, (name, p)
