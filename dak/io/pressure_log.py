@@ -23,7 +23,7 @@ from dak.io.inputs import PRESSURE_COLUMNS, _numeric, _pressure_column, _pressur
 
 #: the window (s) over which dP/dt is fitted to tell a frame's branch
 RATE_WINDOW_S = 0.3
-#: a rate below this share of the log's typical |dP/dt| (its 90th percentile) is a hold
+#: a rate below this share of the log's typical absolute dP/dt (its 90th percentile) is a hold
 HOLD_SHARE = 0.1
 #: the branch names, in the order a model file keeps them
 BRANCHES = ("inflate", "deflate")
@@ -45,14 +45,8 @@ class PressureLog:
         return float(self.time_s[0]), float(self.time_s[-1])
 
     def check_covers(self, start_s: float, end_s: float, what: str = "the video") -> None:
-        """Raise a :class:`DataError` naming the log unless it covers ``[start_s, end_s]``."""
-        low, high = self.span_s
-        if start_s < low - 1e-9 or end_s > high + 1e-9:
-            raise DataError(
-                f"the log covers {low:.2f}-{high:.2f} s but {what} runs {start_s:.2f}-{end_s:.2f} s on the log's clock "
-                "(frame k at k / fps + --offset-s)",
-                self.source,
-            )
+        """Raise a :class:`DataError` naming the log unless it covers ``[start_s, end_s]`` (:func:`check_covers`)."""
+        check_covers(self, start_s, end_s, what)
 
     def pressure_at(self, time_s: np.ndarray) -> np.ndarray:
         """The pressure (bar) at each time, linearly interpolated; the times must lie inside the log."""
@@ -75,7 +69,7 @@ class PressureLog:
         return out
 
     def typical_rate(self) -> float:
-        """The log's typical |dP/dt| (bar/s): the 90th percentile over its samples."""
+        """The log's typical absolute dP/dt (bar/s): the 90th percentile over its samples."""
         return float(np.percentile(np.abs(self.rate_at(self.time_s)), 90))
 
     def branch_at(self, time_s: np.ndarray) -> np.ndarray:
@@ -99,6 +93,17 @@ class PressureLog:
     def n_cycles(self) -> int:
         """How many cycles the log holds."""
         return int(self.cycle_at(self.time_s[-1:])[0])
+
+
+def check_covers(log: PressureLog, start_s: float, end_s: float, what: str = "the video") -> None:
+    """Raise a :class:`DataError` naming the log unless it covers ``[start_s, end_s]`` on its clock."""
+    low, high = log.span_s
+    if start_s < low - 1e-9 or end_s > high + 1e-9:
+        raise DataError(
+            f"the log covers {low:.2f}-{high:.2f} s but {what} runs {start_s:.2f}-{end_s:.2f} s on the log's clock "
+            "(frame k at k / fps + --offset-s)",
+            log.source,
+        )
 
 
 def load_pressure_log(path: FileLike) -> PressureLog:

@@ -40,7 +40,12 @@ N_CYCLES = 4
 HYSTERESIS_DEG_PER_BAR = (4.0, 6.0, 8.0, 10.0, 12.0)
 #: each cycle's offset of angle j is CYCLE_SD_DEG * j / N * z, z standard normal
 CYCLE_SD_DEG = 0.5
-LOG_LEAD_S, LOG_TAIL_S, LOG_RATE_HZ, LOG_NOISE_BAR = 0.5, 0.5, 100.0, 0.001
+#: the log starts this long before the video (the example's ``--offset-s``), and runs on this long after it
+LOG_LEAD_S = 0.5
+LOG_TAIL_S = 0.5
+#: the sensor's sampling rate and noise
+LOG_RATE_HZ = 100.0
+LOG_NOISE_BAR = 0.001
 
 
 def cycle_s() -> float:

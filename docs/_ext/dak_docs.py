@@ -61,7 +61,10 @@ def raised_messages(qualified: str) -> list[tuple[str, str]]:
         seen.add((module_name, name))
         module = importlib.import_module(module_name)
         tree = ast.parse(inspect.getsource(module))
-        functions = {n.name: n for n in ast.walk(tree) if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
+        functions: dict[str, ast.AST] = {}
+        for n in ast.walk(tree):  # breadth first: a module's own function wins over a method of the same name
+            if isinstance(n, (ast.FunctionDef, ast.ClassDef)):
+                functions.setdefault(n.name, n)
         if name not in functions:
             return
         for node in ast.walk(functions[name]):
