@@ -75,6 +75,21 @@ def test_the_download_is_dak_fits_model_file_byte_for_byte(tmp_path, order):
     assert "dak-error" not in page.message.value and "download MODEL.json" in page.download.value
 
 
+def test_a_sweeps_angles_fit_both_branches_on_page_2(tmp_path):
+    from dak.vision.sweep_example import sweep_angles
+
+    angles = tmp_path / "sweep_angles.csv"
+    sweep_angles().to_csv(angles, index=False)
+    page = FitPage()
+    _upload(page.angles_upload, angles)
+    _upload(page.geometry_upload, GEOMETRY)
+    assert page.model.branches == ("inflate", "deflate")
+    assert cli_main(["fit", str(angles), "--geometry", str(GEOMETRY), "-o", str(tmp_path / "m.json")]) == 0
+    assert page.model_text == (tmp_path / "m.json").read_text()
+    assert "<h4>inflate branch</h4>" in page.coefficients.value and "<h4>deflate branch</h4>" in page.coefficients.value
+    assert "branch by branch" in page.message.value and "branch toggle" in page.message.value
+
+
 def test_a_misspelt_column_shows_the_command_lines_line_and_the_page_recovers(tmp_path, capsys, monkeypatch):
     page = FitPage()
     _upload(page.geometry_upload, GEOMETRY)

@@ -262,10 +262,12 @@ def test_every_quoted_result_matches_the_tables(source, quoted):
 
 @pytest.mark.xdist_group("report")
 def test_the_documented_speed_targets_are_the_benchmarks_targets():
-    """The speeds quoted in the user guide (Python API, photographs, controller) state the targets of ``benchmarks/targets.py``."""
+    """The speeds quoted in the user guide (Python API, photographs, controller, video) state the targets of ``benchmarks/targets.py``."""
     guide = ROOT / "docs" / "guide"
     readme = " ".join(
-        " ".join((guide / f"{page}.md").read_text() for page in ("python", "photographs", "controller")).split()
+        " ".join(
+            (guide / f"{page}.md").read_text() for page in ("python", "photographs", "controller", "video")
+        ).split()
     )
 
     def fmt(s: float) -> str:

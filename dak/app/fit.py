@@ -140,12 +140,23 @@ class FitPage:
         model = fitted.model
         self.model = model
         self.model_text = model_json(model, fitted.source)
-        fig = figures.fits({"your finger": model}, fitted.angles)
+        if len(model.branches) == 2:  # a video sweep's angles: both branches and the gap between them
+            from dak.stats.hysteresis import gap_curves
+
+            fig = figures.branches(model, fitted.angles, gap_curves(fitted.angles, model))
+        elif model.branches:
+            fig = figures.fits({"your finger": model}, fitted.angles[fitted.angles["branch"] == model.branch])
+        else:
+            fig = figures.fits({"your finger": model}, fitted.angles)
         buffer = io.BytesIO()
         fig.savefig(buffer, format="png", dpi=110)
         plt.close(fig)
         self.fits_image.value = buffer.getvalue()
-        self.coefficients.value = coefficient_html(model)
+        self.coefficients.value = (
+            "".join(f"<h4>{b} branch</h4>" + coefficient_html(model.branch_model(b)) for b in model.branches)
+            if model.branches
+            else coefficient_html(model)
+        )
         payload = base64.b64encode(self.model_text.encode()).decode()
         self.download.value = (
             f"<a download='MODEL.json' href='data:application/json;base64,{payload}' style='{BUTTON_STYLE}'>"
@@ -154,7 +165,7 @@ class FitPage:
             f"{html.escape(fitted.source['geometry_file'])} --order {self.order.value} -o MODEL.json</code> writes)"
         )
         shown = model
-        if validation is not None:
+        if validation is not None and not model.branches:
             from dak.stats.calibration import calibrate
 
             shown = calibrate(model, validation)  # its regions cover the markers, as in notebook 08
@@ -170,6 +181,18 @@ class FitPage:
             f"Fitted {model.n_chambers} angles on {fitted.source['n_observations']} observations "
             f"(orders {orders}), calibrated over {model.pressure_range_bar[0]:g}-{model.pressure_range_bar[1]:g} bar."
         )
+        if model.branches:
+            each = "; ".join(
+                f"{b}: orders {', '.join(str(k) for k in model.branch_model(b).orders)}, "
+                f"{model.branch_model(b).pressure_range_bar[0]:g}-{model.branch_model(b).pressure_range_bar[1]:g} bar"
+                for b in model.branches
+            )
+            self.message.value = (
+                f"Fitted {model.n_chambers} angles branch by branch on {fitted.source['n_observations']} frames "
+                f"({fitted.source['hold_rows_left_out']} on hold left out): {each}. The model file keeps both; "
+                "the explorer below has a branch toggle."
+                + (" Markers are not used to calibrate a model with branches." if validation is not None else "")
+            )
 
 
 def fit_page():

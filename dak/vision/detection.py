@@ -470,6 +470,8 @@ MAX_RING_LIKE_MARKER = 0.2
 MIN_STEP_OVER_NOISE = 5.0
 #: rays cast from a candidate's centre to find its outline
 RAYS = 72
+#: an edge whose fall stays above half its peak over more samples than this is blurred (see :func:`_edge_points`)
+BLUR_RUN_SAMPLES = 6
 #: the share of them that must find an edge: what hides part of a marker has an edge too, an open side has none
 MIN_RAYS_WITH_EDGE = 0.8
 
@@ -519,6 +521,20 @@ def _edge_points(
     denom = y0 - 2 * y1 + y2
     offset = np.where(denom != 0, 0.5 * (y0 - y2) / np.where(denom != 0, denom, 1), 0.0)
     rho = radii[i] + step * np.clip(offset, -1, 1)
+    # a blurred edge (a marker moving while the shutter is open) falls evenly over the blur's width, so its
+    # steepest point is anywhere on that plateau: where the fall stays above half its peak on both sides of
+    # the peak is wider than the parabola's three samples, the edge is the fall's centroid over that run
+    peak_fall = fall[rows, i][:, None]
+    above = fall >= 0.5 * peak_fall
+    index = np.arange(n)[None, :]
+    # the run of samples above half the peak that holds the peak: bounded by the nearest sample below on each side
+    below_left = np.where(~above & (index < i[:, None]), index, -1).max(axis=1)
+    below_right = np.where(~above & (index > i[:, None]), index, n).min(axis=1)
+    run = (index > below_left[:, None]) & (index < below_right[:, None])
+    weight = np.where(run, fall - 0.5 * peak_fall, 0.0)
+    wide = run.sum(axis=1) > BLUR_RUN_SAMPLES
+    centroid = (weight * radii[None, :]).sum(axis=1) / np.maximum(weight.sum(axis=1), 1e-12)
+    rho = np.where(wide, centroid, rho)
     points = np.column_stack([col + np.cos(theta) * rho, row + np.sin(theta) * rho])[has]
     # the step's height on each ray: the most marker-like level inside the edge less the least one outside
     inside = np.where(np.arange(n)[None, :] <= i[:, None], profile, -np.inf).max(axis=1)

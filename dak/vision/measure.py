@@ -454,6 +454,20 @@ def measure_images(
     return photograph_tables(shots, geometry, frame, pictures)
 
 
+def named_markers(result: Measurement) -> list[dict]:
+    """One row per named marker of a measurement (R when used, then A0..AN): ``marker, u_px, v_px, radius_px,
+    scale_mm_per_px, link_residual_mm`` (the residual of the link that ends at the marker; NaN for R and A0)."""
+    named = ([("R", result.reference_px)] if result.reference_px is not None else []) + [
+        (f"A{i}", d) for i, d in enumerate(result.chain_px)
+    ]
+    residuals = [float("nan")] * (len(named) - len(result.link_residual_mm)) + list(result.link_residual_mm)
+    return [
+        {"marker": marker, "u_px": d.u_px, "v_px": d.v_px, "radius_px": d.radius_px,
+         "scale_mm_per_px": 1 / result.scale_px_per_mm, "link_residual_mm": res}
+        for (marker, d), res in zip(named, residuals)
+    ]  # fmt: skip
+
+
 def photograph_tables(
     shots: list[tuple[Measurement, Any]], geometry: Geometry, frame: Frame, pictures: list | None = None
 ) -> MeasuredPhotographs:
@@ -472,22 +486,7 @@ def photograph_tables(
             markers.append({"pressure_bar": row.pressure_bar, "joint": j, "x_mm": x, "y_mm": y, "trial": row.trial})
         for j, phi in enumerate(result.angles_deg, start=1):
             angles.append({"pressure_bar": row.pressure_bar, "chamber": j, "phi_deg": phi, "trial": row.trial})
-        named = ([("R", result.reference_px)] if result.reference_px is not None else []) + [
-            (f"A{i}", d) for i, d in enumerate(result.chain_px)
-        ]
-        residuals = [float("nan")] * (len(named) - geometry.n_chambers) + list(result.link_residual_mm)
-        for (marker, d), res in zip(named, residuals):
-            detections.append(
-                {
-                    "image": name,
-                    "marker": marker,
-                    "u_px": d.u_px,
-                    "v_px": d.v_px,
-                    "radius_px": d.radius_px,
-                    "scale_mm_per_px": 1 / result.scale_px_per_mm,
-                    "link_residual_mm": res,
-                }
-            )
+        detections += [{"image": name} | row for row in named_markers(result)]
     markers_frame = pd.DataFrame(markers).sort_values(["pressure_bar", "trial", "joint"], kind="stable")
     return MeasuredPhotographs(
         markers_frame.reset_index(drop=True),

@@ -17,7 +17,7 @@ import numpy as np
 from dak.core.exceptions import DataError
 from dak.core.geometry import Geometry
 from dak.vision.frame import Frame, Lens
-from dak.vision.measure import Measurement, measure_image, reference_maps
+from dak.vision.measure import Measurement, measure_image, named_markers, reference_maps
 from dak.vision.tracking import Tracker
 from dak.vision.video import read_frames
 
@@ -129,23 +129,7 @@ def measure_video(
             markers.append(base | {"joint": j, "x_mm": float(x), "y_mm": float(y)})
         for j, phi in enumerate(result.angles_deg, start=1):
             angles.append(base | {"chamber": j, "phi_deg": float(phi)})
-        named = ([("R", result.reference_px)] if result.reference_px is not None else []) + [
-            (f"A{i}", d) for i, d in enumerate(result.chain_px)
-        ]
-        residuals = [float("nan")] * (len(named) - n) + list(result.link_residual_mm)
-        for (marker, d), res in zip(named, residuals):
-            detections.append(
-                {
-                    "frame": k,
-                    "time_s": float(row.time_s),
-                    "marker": marker,
-                    "u_px": d.u_px,
-                    "v_px": d.v_px,
-                    "radius_px": d.radius_px,
-                    "scale_mm_per_px": 1 / result.scale_px_per_mm,
-                    "link_residual_mm": res,
-                }
-            )
+        detections += [{"frame": k, "time_s": float(row.time_s)} | named for named in named_markers(result)]
     base_cols = ["frame", "time_s", "pressure_bar", "branch", "trial"]
     return MeasuredSweep(
         pd.DataFrame(markers, columns=[*base_cols, "joint", "x_mm", "y_mm"]),

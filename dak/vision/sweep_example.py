@@ -10,7 +10,8 @@ noise, on a clock that starts :data:`LOG_LEAD_S` before the video (``--offset-s 
 
 :func:`make_sweep_example` writes the video, ``LOG.csv``, ``FRAME.json``, and the truth:
 ``truth.json`` (the two branches' coefficients and the cycles' offsets) and ``truth_angles.csv``
-(every frame's pressure, branch and angles as drawn).
+(every frame's pressure, branch and angles at its time). Each frame is the mean of three instants over half
+the frame interval (motion blur), with its own exposure (1 % flicker) and sensor noise.
 """
 
 from __future__ import annotations
@@ -46,6 +47,12 @@ LOG_TAIL_S = 0.5
 #: the sensor's sampling rate and noise
 LOG_RATE_HZ = 100.0
 LOG_NOISE_BAR = 0.001
+#: the shutter is open for this share of the frame interval, drawn as this many instants averaged (motion blur)
+EXPOSURE_SHARE = 0.5
+EXPOSURE_INSTANTS = 7
+#: the sensor's noise (SD, of 1) and the exposure's change from frame to frame (SD, relative)
+NOISE = 0.006
+FLICKER = 0.01
 
 
 def cycle_s() -> float:
@@ -107,16 +114,30 @@ def camera():
     )
 
 
-def sweep_frames(times_s: np.ndarray, angles_deg: np.ndarray, seed: int = 2027):
-    """The video's frames at the given angles, as float32 RGB: one background, the sensor noise new in each."""
+def sweep_frames(angles_deg: np.ndarray, seed: int = 2027):
+    """The video's frames, as float32 RGB: one background, the sensor noise and the exposure new in each.
+
+    Parameters
+    ----------
+    angles_deg
+        ``(frames, sub-exposures, N)``: the angles at instants spread over each frame's exposure; the frame is
+        their mean (motion blur, as a phone's shutter open for half the frame interval draws a moving bead).
+    """
     model = example_model()
     cam = camera()
     scene = Scene(background="lined", board=BOARD, marker_diameter_mm=MARKER_DIAMETER_MM)
     lengths, base = model.geometry.lengths_array(), np.array(model.geometry.base_mm)
-    for k, phi in enumerate(angles_deg):
-        r = np.radians(phi)
-        joints = np.vstack([base, base + np.cumsum(np.column_stack([lengths * np.cos(r), lengths * np.sin(r)]), 0)])
-        yield photograph(joints, cam, scene, seed=seed, noise_seed=seed + 1 + k, noise=0.006)
+    flicker = 1 + FLICKER * np.random.default_rng(seed).standard_normal(len(angles_deg))
+    for k, instants in enumerate(angles_deg):
+        pictures = []
+        for phi in instants:
+            r = np.radians(phi)
+            chain = np.cumsum(np.column_stack([lengths * np.cos(r), lengths * np.sin(r)]), axis=0)
+            joints = np.vstack([base, base + chain])
+            pictures.append(photograph(joints, cam, scene, seed=seed, noise=0.0))
+        image = np.mean(pictures, axis=0) * flicker[k]
+        image += np.random.default_rng(seed + 1 + k).normal(0.0, NOISE, image.shape).astype(np.float32)
+        yield np.clip(image, 0.0, 1.0).astype(np.float32)
 
 
 def pressure_log(seed: int = 5):
@@ -144,7 +165,12 @@ def make_sweep_example(folder, seed: int = 2027, seconds: float | None = None, n
     p, branch, cycle = true_pressure(t)
     offsets = cycle_offsets()
     phi = true_angles(p, branch, cycle, offsets)
-    write_video(folder / name, sweep_frames(t, phi, seed), FPS)
+    # the instants of each exposure, centred on the frame's time
+    spread = (np.arange(EXPOSURE_INSTANTS) - (EXPOSURE_INSTANTS - 1) / 2) / EXPOSURE_INSTANTS * EXPOSURE_SHARE / FPS
+    instants = np.clip(t[:, None] + spread[None, :], 0, None).ravel()
+    pi, bi, ci = true_pressure(instants)
+    blurred = true_angles(pi, bi, ci, offsets).reshape(n_frames, EXPOSURE_INSTANTS, -1)
+    write_video(folder / name, sweep_frames(blurred, seed), FPS)
     pressure_log().to_csv(folder / "LOG.csv", index=False, lineterminator="\n")
     frame = {"reference": BOARD.frame_reference(), "marker": MARKER}
     (folder / "FRAME.json").write_text(json.dumps(frame, indent=2) + "\n")

@@ -210,7 +210,7 @@ def test_options_that_belong_to_the_other_input_are_refused(clip, tmp_path):
 def test_the_example_sweep_is_what_its_renderer_draws(tmp_path):
     from dak.vision.sweep_example import make_sweep_example
 
-    make_sweep_example(tmp_path, seconds=0.2)  # six frames
+    make_sweep_example(tmp_path, seconds=2 / 30)  # two frames, each the mean of its exposure's instants
     for name in ("LOG.csv", "FRAME.json", "truth.json"):
         assert (tmp_path / name).read_bytes() == (SWEEP / name).read_bytes(), name
     drawn = (tmp_path / "truth_angles.csv").read_text().splitlines()
@@ -219,9 +219,10 @@ def test_the_example_sweep_is_what_its_renderer_draws(tmp_path):
     committed = [f for _, f in zip(range(len(fresh)), read_frames(SWEEP / "sweep.mp4"))]
     for a, b in zip(fresh, committed):  # the same pictures, through an encoder that saw a shorter video
         assert np.abs(a.astype(int) - b.astype(int)).mean() < 1.0
-    again = tmp_path / "again"
-    make_sweep_example(again, seconds=0.2)
-    assert (again / "sweep.mp4").read_bytes() == (tmp_path / "sweep.mp4").read_bytes()  # byte for byte
+    # the encoder is deterministic: the same frames give the same file, byte for byte
+    write_video(tmp_path / "a.mp4", fresh, 30.0)
+    write_video(tmp_path / "b.mp4", fresh, 30.0)
+    assert (tmp_path / "a.mp4").read_bytes() == (tmp_path / "b.mp4").read_bytes()
 
 
 @pytest.mark.slow
