@@ -5,7 +5,7 @@ second, 6 px/mm, by a phone on a stand 8 deg out of square, with 3 mm red beads,
 lined paper behind. Its angles have a **known hysteresis**: on the way down each angle is
 ``c_j P (1 - P / P_max)`` degrees above its inflation curve (:data:`HYSTERESIS_DEG_PER_BAR`), so the
 loop closes at 0 and at ``P_max``; and each cycle shifts every angle by its own small offset (the
-cycle-to-cycle variation a real actuator shows). The pressure sensor logs at 100 Hz in kPa, with
+cycle-to-cycle variation a real actuator shows), reached during the hold at 0 that opens the cycle. The pressure sensor logs at 100 Hz in kPa, with
 noise, on a clock that starts :data:`LOG_LEAD_S` before the video (``--offset-s 0.5``).
 
 :func:`make_sweep_example` writes the video, ``LOG.csv``, ``FRAME.json``, and the truth:
@@ -97,14 +97,26 @@ def cycle_offsets(seed: int = 11) -> np.ndarray:
     return CYCLE_SD_DEG * z * (np.arange(1, n + 1) / n)
 
 
-def true_angles(p_bar: np.ndarray, branch: np.ndarray, cycle: np.ndarray, offsets: np.ndarray) -> np.ndarray:
-    """``(frames, N)``: the angles drawn at each frame (a hold is on both branches: they meet at 0 and P_max)."""
+def true_angles(
+    p_bar: np.ndarray, branch: np.ndarray, cycle: np.ndarray, offsets: np.ndarray, t_s: np.ndarray | None = None
+) -> np.ndarray:
+    """``(frames, N)``: the angles drawn at each frame (a hold is on both branches: they meet at 0 and P_max).
+
+    Each cycle's offset holds from its inflation on; with the times ``t_s``, the hold at 0 that opens a cycle
+    moves from the last cycle's offset to its own, so that the finger never jumps.
+    """
     coef = branch_coefficients()
     p = np.asarray(p_bar, dtype=float)
     powers = np.stack([np.ones_like(p), p, p**2], axis=-1)
     up, down = powers @ coef["inflate"].T, powers @ coef["deflate"].T
     phi = np.where((np.asarray(branch) == "deflate")[:, None], down, up)
-    return phi + offsets[np.asarray(cycle) - 1]
+    index = np.asarray(cycle) - 1
+    shift = offsets[index]
+    if t_s is not None:
+        u = np.asarray(t_s, dtype=float) - index * cycle_s()
+        share = np.clip(u / HOLD_S, 0.0, 1.0)[:, None]
+        shift = offsets[np.maximum(index - 1, 0)] * (1 - share) + offsets[index] * share
+    return phi + shift
 
 
 def camera():
@@ -164,12 +176,12 @@ def make_sweep_example(folder, seed: int = 2027, seconds: float | None = None, n
     t = np.arange(n_frames) / FPS
     p, branch, cycle = true_pressure(t)
     offsets = cycle_offsets()
-    phi = true_angles(p, branch, cycle, offsets)
+    phi = true_angles(p, branch, cycle, offsets, t)
     # the instants of each exposure, centred on the frame's time
     spread = (np.arange(EXPOSURE_INSTANTS) - (EXPOSURE_INSTANTS - 1) / 2) / EXPOSURE_INSTANTS * EXPOSURE_SHARE / FPS
     instants = np.clip(t[:, None] + spread[None, :], 0, None).ravel()
     pi, bi, ci = true_pressure(instants)
-    blurred = true_angles(pi, bi, ci, offsets).reshape(n_frames, EXPOSURE_INSTANTS, -1)
+    blurred = true_angles(pi, bi, ci, offsets, instants).reshape(n_frames, EXPOSURE_INSTANTS, -1)
     write_video(folder / name, sweep_frames(blurred, seed), FPS)
     pressure_log().to_csv(folder / "LOG.csv", index=False, lineterminator="\n")
     frame = {"reference": BOARD.frame_reference(), "marker": MARKER}
@@ -208,7 +220,7 @@ def sweep_angles(n_cycles: int = N_CYCLES, noise_deg: float = 0.05, seed: int = 
     p, branch, cycle = true_pressure(t, n_cycles)
     z = np.random.default_rng(offsets_seed).standard_normal((n_cycles, len(EXAMPLE_COEFFICIENTS)))
     offsets = CYCLE_SD_DEG * z * (np.arange(1, z.shape[1] + 1) / z.shape[1])
-    phi = true_angles(p, branch, cycle, offsets)
+    phi = true_angles(p, branch, cycle, offsets, t)
     phi = phi + np.random.default_rng(seed).normal(0, noise_deg, phi.shape)
     n = phi.shape[1]
     return pd.DataFrame(

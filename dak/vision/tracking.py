@@ -3,8 +3,8 @@
 The first frame (and any frame after one in which a marker was lost) is searched whole with
 :func:`dak.vision.detection.detect`. After that each marker is looked for where its last two
 positions put it (constant velocity): its outline is refined from there at full resolution, as the
-detector refines a candidate; if that fails, a window around the prediction is searched with the
-detector. When a marker is found in neither, the frame is searched whole again, and what that finds is
+detector refines a candidate, and kept when it has about the last frame's radius; if that fails, a window
+around the prediction is searched with the detector. When a marker is found in neither, the frame is searched whole again, and what that finds is
 followed from there.
 """
 
@@ -20,6 +20,9 @@ from dak.vision.detection import Detection, _Photo, _refine, detect, parse_appea
 WINDOW_RADII = 5.0
 #: a refined marker must lie within this many radii of its prediction to be the same marker
 MAX_JUMP_RADII = 1.5
+#: and keep its radius within this share of the last frame's: a marker's size changes slowly, while a fit that
+#: took in an edge beside it (a line of the paper, the finger's body) grows or shrinks at once
+RADIUS_TOLERANCE = 0.06
 
 
 class Tracker:
@@ -78,8 +81,12 @@ class Tracker:
 
     def _near(self, photo: _Photo, image: np.ndarray, last: Detection, u: float, v: float) -> Detection | None:
         r = last.radius_px
+
+        def same_size(k: Detection) -> bool:
+            return abs(k.radius_px / r - 1) <= RADIUS_TOLERANCE
+
         d = _refine(photo, v, u, r)
-        if d is not None and math.hypot(d.u_px - u, d.v_px - v) <= MAX_JUMP_RADII * r:
+        if d is not None and math.hypot(d.u_px - u, d.v_px - v) <= MAX_JUMP_RADII * r and same_size(d):
             return d
         motion = math.hypot(u - last.u_px, v - last.v_px)
         half = int(WINDOW_RADII * r + 2 * motion) + 4
@@ -92,5 +99,5 @@ class Tracker:
             Detection(k.u_px + left, k.v_px + top, k.radius_px, k.score, k.contrast)
             for k in detect(crop, self.look, 2 * r)
         ]
-        near = [k for k in near if math.hypot(k.u_px - u, k.v_px - v) <= MAX_JUMP_RADII * r + motion]
+        near = [k for k in near if math.hypot(k.u_px - u, k.v_px - v) <= MAX_JUMP_RADII * r + motion and same_size(k)]
         return min(near, key=lambda k: math.hypot(k.u_px - u, k.v_px - v)) if near else None

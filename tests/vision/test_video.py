@@ -217,8 +217,14 @@ def test_the_example_sweep_is_what_its_renderer_draws(tmp_path):
     assert drawn == (SWEEP / "truth_angles.csv").read_text().splitlines()[: len(drawn)]
     fresh = list(read_frames(tmp_path / "sweep.mp4"))
     committed = [f for _, f in zip(range(len(fresh)), read_frames(SWEEP / "sweep.mp4"))]
-    for a, b in zip(fresh, committed):  # the same pictures, through an encoder that saw a shorter video
-        assert np.abs(a.astype(int) - b.astype(int)).mean() < 1.0
+    from dak.vision.detection import detect
+
+    for a, b in zip(fresh, committed):  # the same pictures, through an encoder that saw a shorter video and coded
+        # them a little otherwise: the same markers, where they were
+        assert np.abs(a.astype(int) - b.astype(int)).mean() < 2.0
+        found = [np.array([[d.u_px, d.v_px] for d in detect(f, "220,40,40")]) for f in (a, b)]
+        assert found[0].shape == found[1].shape == (6, 2)
+        assert np.abs(found[0] - found[1]).max() < 0.2  # about the coding noise of a centre
     # the encoder is deterministic: the same frames give the same file, byte for byte
     write_video(tmp_path / "a.mp4", fresh, 30.0)
     write_video(tmp_path / "b.mp4", fresh, 30.0)
