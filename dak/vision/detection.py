@@ -470,7 +470,7 @@ MAX_RING_LIKE_MARKER = 0.2
 MIN_STEP_OVER_NOISE = 5.0
 #: rays cast from a candidate's centre to find its outline
 RAYS = 72
-#: an edge whose fall stays above half its peak over more samples than this is blurred (see :func:`_edge_points`)
+#: an edge whose fall stays above half its peak over more samples than this is blurred: its middle is the edge
 BLUR_RUN_SAMPLES = 6
 #: the share of them that must find an edge: what hides part of a marker has an edge too, an open side has none
 MIN_RAYS_WITH_EDGE = 0.8
