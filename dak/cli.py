@@ -65,7 +65,8 @@ IMAGES.csv: image, pressure_bar[, trial], image paths relative to the CSV. FRAME
 (see the docs of dak.vision.frame). MARKERS.csv is what dak report --validation reads; ANGLES.csv what
 dak fit reads; QUALITY.csv has one row per photograph. --points takes Fiji's Results.csv (X, Y and
 Label or Slice) or image, u_px, v_px, in place of detection. A video (.mp4, .mov, ...) with
---pressure-log: frame k is at k / fps + --offset-s on the log's clock; every row gets time_s, the
+--pressure-log: frame k is at its time in the video (k / fps at a constant rate) + --offset-s on
+the log's clock; every row gets time_s, the
 interpolated pressure_bar, its branch (inflate, deflate, hold: the sign of dP/dt) and its trial (the
 log's cycle, or the video's name); a frame with a hidden marker is skipped and counted."""
 
@@ -178,7 +179,10 @@ def _parser() -> argparse.ArgumentParser:
         help="a video's pressure log: time_s and pressure_bar (or pressure_kpa, pressure_psi)",
     )
     measure.add_argument(
-        "--offset-s", type=float, metavar="T", help="frame k is at k / fps + T on the log's clock (default 0)"
+        "--offset-s",
+        type=float,
+        metavar="T",
+        help="frame k is at its time in the video (k / fps at a constant rate) + T on the log's clock (default 0)",
     )
     measure.add_argument("--every-bar", type=float, metavar="STEP", help="keep one frame per pressure step (bar)")
     measure.add_argument(

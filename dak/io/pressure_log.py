@@ -1,8 +1,8 @@
 """A pressure sensor's log for a video sweep: the pressure, its branch and its cycle at each frame's time.
 
 ``LOG.csv`` holds ``time_s`` and one pressure column whose name gives the unit (``pressure_bar``,
-``pressure_kpa`` or ``pressure_psi``), as the angles files do. Frame k of a video is at ``k / fps +
-offset_s`` on the log's clock; its pressure is interpolated linearly from the log.
+``pressure_kpa`` or ``pressure_psi``), as the angles files do. Frame k of a video is at its time in the video plus
+``offset_s`` on the log's clock; its pressure is interpolated linearly from the log.
 
 The **branch** of a frame is the sign of dP/dt over a short window (:data:`RATE_WINDOW_S`): ``inflate``,
 ``deflate``, or ``hold`` where the pressure changes by less than :data:`HOLD_SHARE` of the log's typical
@@ -101,7 +101,7 @@ def check_covers(log: PressureLog, start_s: float, end_s: float, what: str = "th
     if start_s < low - 1e-9 or end_s > high + 1e-9:
         raise DataError(
             f"the log covers {low:.2f}-{high:.2f} s but {what} runs {start_s:.2f}-{end_s:.2f} s on the log's clock "
-            "(frame k at k / fps + --offset-s)",
+            "(frame k at its time in the video + --offset-s)",
             log.source,
         )
 

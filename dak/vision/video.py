@@ -1,7 +1,8 @@
 """Reading a video frame by frame with PyAV (``av``), whose wheels carry FFmpeg's libraries.
 
-No system ffmpeg is needed. Frame k is at ``k / fps`` seconds from the video's start (the stream's
-average frame rate); a sweep adds the log's offset to it. Frames are decoded one at a time, as RGB
+No system ffmpeg is needed. Frame k is at its own presentation time from the first frame's, which is
+``k / fps`` for a video of constant frame rate and what a phone's variable-rate video really recorded;
+a sweep adds the log's offset to it. Frames are decoded one at a time, as RGB
 ``uint8`` arrays, so a long video never sits in memory.
 """
 
@@ -27,17 +28,18 @@ def is_video(path: str | Path) -> bool:
 
 @dataclass(frozen=True)
 class VideoInfo:
-    """What a video's header says: its frame rate, frame count and size."""
+    """A video's frame rate, frame count and size, and each frame's time (s) from the first frame's."""
 
     fps: float
     n_frames: int
     width_px: int
     height_px: int
+    times_s: np.ndarray | None = None
 
     @property
     def duration_s(self) -> float:
-        """The time of the last frame, ``(n_frames - 1) / fps``."""
-        return (self.n_frames - 1) / self.fps
+        """The time of the last frame."""
+        return float(self.times_s[-1]) if self.times_s is not None else (self.n_frames - 1) / self.fps
 
 
 def _open(path: Path):
@@ -61,15 +63,18 @@ def _reason(exc: Exception) -> str:
 
 
 def video_info(path: str | Path) -> VideoInfo:
-    """The frame rate, number of frames and size of a video.
+    """The frame rate, number of frames, size and frame times of a video.
 
-    The count is the stream's own; a container that does not record it is decoded once to count.
+    The times are the frames' presentation timestamps, read from the container without decoding (in
+    presentation order, from the first frame's); a stream without timestamps gets ``k / fps``.
 
     Raises
     ------
     DataError
         Naming the file, if it cannot be opened or decoded, or holds no video stream.
     """
+    import av
+
     path = Path(path)
     container = _open(path)
     try:
@@ -78,15 +83,21 @@ def video_info(path: str | Path) -> VideoInfo:
         if not rate:
             raise DataError("the video does not say its frame rate", path)
         fps = float(Fraction(rate))
-        n = int(stream.frames or 0)
         width, height = int(stream.codec_context.width), int(stream.codec_context.height)
+        try:
+            pts = sorted(packet.pts for packet in container.demux(stream) if packet.pts is not None)
+        except (av.FFmpegError, OSError, ValueError) as exc:
+            raise DataError(f"cannot decode the video ({_reason(exc)})", path) from None
+        base = Fraction(stream.time_base) if stream.time_base else None
     finally:
         container.close()
-    if n <= 0:
-        n = sum(1 for _ in read_frames(path))
-    if n == 0:
+    if pts and base is not None:
+        times = np.array([float((t - pts[0]) * base) for t in pts])
+    else:
+        times = np.arange(sum(1 for _ in read_frames(path))) / fps
+    if len(times) == 0:
         raise DataError("the video has no frames", path)
-    return VideoInfo(fps, n, width, height)
+    return VideoInfo(fps, len(times), width, height, times)
 
 
 def read_frames(path: str | Path) -> Iterator[np.ndarray]:
@@ -117,17 +128,20 @@ def read_frames(path: str | Path) -> Iterator[np.ndarray]:
         container.close()
 
 
-def write_video(path: str | Path, frames, fps: float = 30.0, crf: int = 18, pix_fmt: str = "yuv444p") -> Path:
+def write_video(
+    path: str | Path, frames, fps: float = 30.0, crf: int = 18, pix_fmt: str = "yuv444p", times_s=None
+) -> Path:
     """Encode RGB frames (``uint8`` or float in 0..1) as H.264 in an MP4, deterministically (one thread).
 
-    Used for the synthetic example sweep and the tests' short videos.
+    Used for the synthetic example sweep and the tests' short videos. ``times_s`` (increasing, from 0) gives
+    each frame its own time, as a phone's variable-rate video does; by default frame k is at ``k / fps``.
     """
     import av
 
     path = Path(path)
     with av.open(str(path), "w") as out:
         stream = None
-        for image in frames:
+        for k, image in enumerate(frames):
             if image.dtype != np.uint8:
                 image = np.clip(np.round(np.asarray(image) * 255), 0, 255).astype(np.uint8)
             if stream is None:
@@ -136,7 +150,12 @@ def write_video(path: str | Path, frames, fps: float = 30.0, crf: int = 18, pix_
                 stream.pix_fmt = pix_fmt
                 stream.options = {"crf": str(crf), "preset": "medium"}
                 stream.codec_context.thread_count = 1
-            for packet in stream.encode(av.VideoFrame.from_ndarray(np.ascontiguousarray(image), format="rgb24")):
+                if times_s is not None:
+                    stream.codec_context.time_base = Fraction(1, 1000)
+            frame = av.VideoFrame.from_ndarray(np.ascontiguousarray(image), format="rgb24")
+            if times_s is not None:  # milliseconds, as phones write them
+                frame.pts, frame.time_base = int(round(times_s[k] * 1000)), Fraction(1, 1000)
+            for packet in stream.encode(frame):
                 out.mux(packet)
         if stream is not None:
             for packet in stream.encode():

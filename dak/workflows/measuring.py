@@ -91,7 +91,7 @@ def detect_files(
 
 def detect_video(path: Path, look: Any, diameter_px: float | None = None) -> Any:
     """The markers of every frame of a video, followed from frame to frame: ``frame, time_s, u_px, v_px, radius_px,
-    score`` (``time_s`` is ``frame / fps``, from the video's start)."""
+    score`` (``time_s`` is the frame's time from the first frame's: ``frame / fps`` at a constant frame rate)."""
     import pandas as pd
 
     from dak.vision.tracking import Tracker
@@ -102,7 +102,7 @@ def detect_video(path: Path, look: Any, diameter_px: float | None = None) -> Any
     rows = []
     for k, image in enumerate(read_frames(path)):  # PyAV gives RGB, so a colour always applies
         rows += [
-            {"frame": k, "time_s": k / info.fps, "u_px": d.u_px, "v_px": d.v_px, "radius_px": d.radius_px,
+            {"frame": k, "time_s": float(info.times_s[k]), "u_px": d.u_px, "v_px": d.v_px, "radius_px": d.radius_px,
              "score": d.score}
             for d in tracker.update(image)
         ]  # fmt: skip
@@ -144,7 +144,8 @@ def sweep_files(
 ) -> Any:
     """``dak measure SWEEP.mp4 --pressure-log LOG.csv``: every input checked, then every frame measured.
 
-    Frame k is at ``k / fps + offset_s`` on the log's clock; its pressure is interpolated from the log, its
+    Frame k is at its time in the video plus ``offset_s`` on the log's clock (``k / fps + offset_s`` at a
+    constant frame rate); its pressure is interpolated from the log, its
     branch is the sign of dP/dt and its trial the log's cycle (or the video's name for one cycle), as
     :mod:`dak.io.pressure_log` says.
 
@@ -161,7 +162,6 @@ def sweep_files(
     UsageError
         For an offset, step or share that is not a number in its range.
     """
-    import numpy as np
 
     from dak.core.exceptions import DataError
     from dak.io.inputs import load_geometry
@@ -180,7 +180,7 @@ def sweep_files(
     lens = load_lens(camera_path) if camera_path is not None else None
     log = load_pressure_log(log_path)
     info = video_info(video_path)
-    times = np.arange(info.n_frames) / info.fps + offset_s
+    times = info.times_s + offset_s
     table = frames_table(log, times, Path(video_path).stem)
     keep = every_step(table, every_bar) if every_bar is not None else None
     measured = measure_video(video_path, geometry, frame, table, lens, link_tolerance_mm, keep)

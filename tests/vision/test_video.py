@@ -136,6 +136,21 @@ def test_a_hidden_marker_skips_its_frame_and_too_many_fail_the_command(tmp_path)
     assert list(strict.iterdir()) == []
 
 
+def test_a_variable_frame_rate_video_puts_each_frame_at_its_own_time(tmp_path):
+    # a phone's video: frames 28-38 ms apart, not 1 / fps
+    times = np.round(np.cumsum(np.r_[0.0, np.random.default_rng(4).uniform(0.028, 0.038, 29)]), 3)
+    frames = [f for _, f in zip(range(30), read_frames(SWEEP / "sweep.mp4"))]
+    video = write_video(tmp_path / "vfr.mp4", frames, 30.0, times_s=times)
+    shutil.copy(SWEEP / "LOG.csv", tmp_path / "LOG.csv")
+    shutil.copy(SWEEP / "FRAME.json", tmp_path / "FRAME.json")
+    detected = run("detect", video, "--appearance", "220,40,40", "-o", tmp_path / "d.csv")
+    assert detected.returncode == 0, detected.stderr
+    np.testing.assert_allclose(pd.read_csv(tmp_path / "d.csv").drop_duplicates("frame")["time_s"], times, atol=1e-9)
+    assert _measure(video, tmp_path).returncode == 0
+    angles = pd.read_csv(tmp_path / "angles.csv").drop_duplicates("frame")
+    np.testing.assert_allclose(angles["time_s"], times + 0.5, atol=1e-9)
+
+
 def test_detect_a_video_writes_the_markers_of_every_frame(clip, tmp_path):
     result = run("detect", clip, "--appearance", "220,40,40", "-o", tmp_path / "d.csv")
     assert result.returncode == 0, result.stderr
