@@ -137,12 +137,14 @@ def _photographs(accuracy: pd.DataFrame) -> str:
     return f"Beads on synthetic phone photographs, camera out of square: within {worst:.3f} mm with a {references} reference."
 
 
-@_finding("sweeps", "sweep_accuracy", "hysteresis")
-def _sweeps(accuracy: pd.DataFrame, hysteresis: pd.DataFrame) -> str:
+@_finding("sweeps", "hysteresis")
+def _sweeps(hysteresis: pd.DataFrame) -> str:
     tip = hysteresis.set_index("quantity").loc["tip"]
+    angles = hysteresis[hysteresis["unit"] == "deg"]
+    widest = angles.loc[angles["max_gap"].abs().idxmax()]
     return (
-        f"A synthetic video sweep: {int(accuracy['frames'].iloc[0])} frames within {accuracy['max_abs_error_deg'].max():.2f} "
-        f"deg; the tips of the two branches up to {tip.max_gap:.2f} mm apart at {tip.at_pressure_bar:.2f} bar."
+        f"Two branches: on the way down the tips are up to {tip.max_gap:.2f} mm from the way up's, at "
+        f"{tip.at_pressure_bar:.2f} bar; {widest.quantity} differs by up to {widest.max_gap:.2f} deg."
     )
 
 

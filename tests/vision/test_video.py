@@ -275,3 +275,24 @@ def test_the_whole_example_sweep_every_frame_within_0_3_deg_and_the_tips_within_
         drawn = dak.DAKModel(coef, geometry, (0.0, 1.0))
         for p in (0.3, 0.6, 0.9):
             assert np.linalg.norm(model.shape(p, branch=name)[-1] - drawn.shape(p)[-1]) < 0.5, (name, p)
+
+
+@pytest.mark.slow
+def test_a_report_on_a_sweeps_angles_analyses_them_in_notebook_11(tmp_path):
+    from dak.io.config import NOTEBOOKS_DIR
+    from dak.vision.sweep_example import HYSTERESIS_DEG_PER_BAR, sweep_angles
+    from dak.workflows.reporting import build
+
+    angles = tmp_path / "my_sweep_angles.csv"
+    sweep_angles(5, seed=8, offsets_seed=9).to_csv(angles, index=False)
+    parameters = {"angles_path": str(angles), "geometry_path": str(GEOMETRY)}
+    build(tmp_path / "report", parameters, [NOTEBOOKS_DIR / "11-video-sweeps.ipynb"], log=lambda line: None)
+    tables = tmp_path / "report" / "tables"
+    assert not (tables / "sweep_accuracy.csv").exists()  # no truth for your video
+    hysteresis = pd.read_csv(tables / "hysteresis.csv").set_index("quantity")
+    assert "drawn_max_gap" not in hysteresis.columns
+    for j, c in enumerate(HYSTERESIS_DEG_PER_BAR, start=1):
+        row = hysteresis.loc[f"phi{j}"]
+        assert row.ci_lower <= c / 4 <= row.ci_upper
+    loto = pd.read_csv(tables / "sweep_leave_one_trial_out.csv")
+    assert sorted(loto["trial"].astype(str).unique()) == ["1", "2", "3", "4", "5"]
