@@ -237,6 +237,17 @@ def _set_pressure(page, p: float, scope: str = ".dak-finger-paper") -> None:
     )
 
 
+def _aim(page, scope: str, width_mm: float, expected: str) -> None:
+    """Type a target opening into the explorer in ``scope`` and wait for the pressure it answers."""
+    target = page.locator(f"{scope} .dak-target input")
+    target.fill(f"{width_mm:g}")
+    target.press("Enter")
+    page.wait_for_function(
+        f"() => (document.querySelector('{scope} .dak-target-pressure') || {{}}).innerText === '{expected}'",
+        timeout=30_000,
+    )
+
+
 @pytest.mark.slow
 @pytest.mark.xdist_group("app")
 def test_page_1_slider_readout_and_target_opening(page, model_m2):
@@ -253,14 +264,7 @@ def test_page_1_slider_readout_and_target_opening(page, model_m2):
         before = _wait_for_change(figure, before)
     page.locator(".dak-finger-paper").get_by_text("95% band").click()  # a toggle redraws too
     before = _wait_for_change(figure, before)
-    target = page.locator(".dak-finger-paper .dak-target input")
-    target.fill("40")
-    target.press("Enter")
-    expected = f"{gripper.pressure_for_opening(40.0):.4f}"
-    page.wait_for_function(
-        f"() => (document.querySelector('.dak-finger-paper .dak-target-pressure') || {{}}).innerText === '{expected}'",
-        timeout=30_000,
-    )
+    _aim(page, ".dak-finger-paper", 40.0, f"{gripper.pressure_for_opening(40.0):.4f}")
     REPORTS_DIR.mkdir(exist_ok=True)
     page.screenshot(path=str(REPORTS_DIR / "app_paper_finger.png"), full_page=True)
     assert page.problems == []
@@ -289,14 +293,7 @@ def test_page_1_branch_toggle_of_a_filmed_finger(page):
         )
         before = _wait_for_change(figure, before)
     page.locator(".dak-finger-sweep .dak-branch").get_by_text("deflate", exact=True).click()
-    target = page.locator(".dak-finger-sweep .dak-target input")
-    target.fill("40")
-    target.press("Enter")
-    expected = f"{gripper.pressure_for_opening(40.0, branch='deflate'):.4f}"
-    page.wait_for_function(
-        f"() => (document.querySelector('.dak-finger-sweep .dak-target-pressure') || {{}}).innerText === '{expected}'",
-        timeout=30_000,
-    )
+    _aim(page, ".dak-finger-sweep", 40.0, f"{gripper.pressure_for_opening(40.0, branch='deflate'):.4f}")
     assert page.problems == []
 
 

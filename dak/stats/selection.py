@@ -73,12 +73,16 @@ def order_statistics(results: Sequence[RegressionResultsWrapper]) -> pd.DataFram
     return pd.DataFrame(rows)
 
 
-def choose_order(stats: pd.DataFrame, alpha: float = DEFAULT_ALPHA) -> int:
-    """Forward selection by nested F-tests: raise the order while the added term is significant at ``alpha``."""
+def choose_order(stats: pd.DataFrame, alpha: float = DEFAULT_ALPHA, p_column: str = "f_pvalue") -> int:
+    """Forward selection by nested tests: raise the order while the added term is significant at ``alpha``.
+
+    ``p_column`` holds each order's p-value against the order below: the F-test's (``f_pvalue``, default), or
+    the mixed model's likelihood-ratio test's (``lr_pvalue``, :func:`dak.stats.trials.choose_order_mixed`).
+    """
     chosen = int(stats["order"].iloc[0])
-    for row in stats.iloc[1:].itertuples(index=False):
-        if row.f_pvalue < alpha:
-            chosen = int(row.order)
+    for order, p_value in zip(stats["order"].iloc[1:], stats[p_column].iloc[1:]):
+        if p_value < alpha:
+            chosen = int(order)
         else:
             break
     return chosen

@@ -144,14 +144,11 @@ def mixed_order_statistics(frames: pd.DataFrame, orders: Sequence[int] = (1, 2, 
 
 
 def choose_order_mixed(stats_table: pd.DataFrame, alpha: float = 0.05) -> int:
-    """Forward selection: raise the order while the likelihood-ratio test of the added term is below ``alpha``."""
-    chosen = int(stats_table["order"].iloc[0])
-    for row in stats_table.iloc[1:].itertuples(index=False):
-        if row.lr_pvalue < alpha:
-            chosen = int(row.order)
-        else:
-            break
-    return chosen
+    """Forward selection: raise the order while the likelihood-ratio test of the added term is below ``alpha``
+    (:func:`dak.stats.selection.choose_order` on the ``lr_pvalue`` column of :func:`mixed_order_statistics`)."""
+    from dak.stats.selection import choose_order
+
+    return choose_order(stats_table, alpha, "lr_pvalue")
 
 
 def leave_one_trial_out(frames: pd.DataFrame, order: int, alpha: float = 0.05) -> pd.DataFrame:
