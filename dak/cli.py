@@ -312,10 +312,10 @@ def _measure(args: argparse.Namespace) -> int:
     if hasattr(measured, "shots"):
         print(f"dak measure: {len(measured.shots)} photographs, wrote {args.output}", file=sys.stderr)
     else:
-        kept = measured.quality["status"].eq("measured").sum()
+        kept = int(measured.quality["status"].eq("measured").sum())
         print(
-            f"dak measure: {measured.n_frames} frames, {len(measured.skipped)} skipped, {kept} rows of frames "
-            f"written to {args.output}",
+            f"dak measure: {measured.n_frames} frames, {len(measured.skipped)} skipped, {kept} written; "
+            f"wrote {args.output}",
             file=sys.stderr,
         )
     return 0
