@@ -184,8 +184,6 @@ def sweep_files(
     table = frames_table(log, times, Path(video_path).stem)
     keep = every_step(table, every_bar) if every_bar is not None else None
     measured = measure_video(video_path, geometry, frame, table, lens, link_tolerance_mm, keep)
-    if measured.n_frames == 0:
-        raise DataError("cannot decode the video (no frame could be read)", video_path)
     failed = len(measured.skipped)
     if failed > share * measured.n_frames:
         k, reason = measured.skipped[0]
