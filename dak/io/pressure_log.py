@@ -13,6 +13,7 @@ one cycle numbers them ``1, 2, ...``, and each frame's trial is its cycle.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import pandas as pd
@@ -70,29 +71,40 @@ class PressureLog:
 
     def typical_rate(self) -> float:
         """The log's typical absolute dP/dt (bar/s): the 90th percentile over its samples."""
-        return float(np.percentile(np.abs(self.rate_at(self.time_s)), 90))
+        return float(np.percentile(np.abs(self._sample_rates), 90))
 
-    def branch_at(self, time_s: np.ndarray) -> np.ndarray:
-        """``inflate``, ``deflate`` or ``hold`` at each time, from the sign of dP/dt."""
-        rate = self.rate_at(time_s)
+    @cached_property
+    def _sample_rates(self) -> np.ndarray:
+        """dP/dt at every sample of the log, computed once."""
+        return self.rate_at(self.time_s)
+
+    def _branches(self, rate: np.ndarray) -> np.ndarray:
         threshold = HOLD_SHARE * self.typical_rate()
         return np.where(rate > threshold, "inflate", np.where(rate < -threshold, "deflate", HOLD)).astype(object)
 
-    def cycle_at(self, time_s: np.ndarray) -> np.ndarray:
-        """The cycle (1, 2, ...) of each time: a new one starts where an inflation follows a deflation."""
-        branch = self.branch_at(self.time_s)
+    def branch_at(self, time_s: np.ndarray) -> np.ndarray:
+        """``inflate``, ``deflate`` or ``hold`` at each time, from the sign of dP/dt."""
+        return self._branches(self.rate_at(time_s))
+
+    @cached_property
+    def _cycle_starts_s(self) -> np.ndarray:
+        """The times at which an inflation follows a deflation: where each cycle after the first starts."""
         starts, seen_deflate = [], False
-        for i, b in enumerate(branch):
+        for t, b in zip(self.time_s, self._branches(self._sample_rates)):
             if b == "deflate":
                 seen_deflate = True
             elif b == "inflate" and seen_deflate:
-                starts.append(self.time_s[i])
+                starts.append(t)
                 seen_deflate = False
-        return 1 + np.searchsorted(np.asarray(starts), np.asarray(time_s, dtype=float), side="right")
+        return np.asarray(starts, dtype=float)
+
+    def cycle_at(self, time_s: np.ndarray) -> np.ndarray:
+        """The cycle (1, 2, ...) of each time: a new one starts where an inflation follows a deflation."""
+        return 1 + np.searchsorted(self._cycle_starts_s, np.asarray(time_s, dtype=float), side="right")
 
     def n_cycles(self) -> int:
         """How many cycles the log holds."""
-        return int(self.cycle_at(self.time_s[-1:])[0])
+        return 1 + len(self._cycle_starts_s)
 
 
 def check_covers(log: PressureLog, start_s: float, end_s: float, what: str = "the video") -> None:
