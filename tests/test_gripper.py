@@ -40,6 +40,41 @@ def test_round_trip_narrowest(gripper, p):
     assert abs(float(gripper.pressure_for_opening(width, kind="narrowest")) - p) <= 1e-9
 
 
+@pytest.mark.parametrize("kind", ["tip", "narrowest"])
+def test_the_ends_of_the_range_and_their_neighbours_invert_on_every_path(gripper, kind):
+    """The opening at the range's ends, computed for one pressure or among others, inverts to its pressure.
+
+    The reachable range comes from the table's grid, the opening of one pressure from another call whose last
+    digit depends on the CPU's kernels (issue 29: ``p = 1.1999999999999997`` was refused under
+    ``OPENBLAS_CORETYPE=Prescott``).
+    """
+    low, high = gripper.model.pressure_range_bar
+    ends = [low, np.nextafter(low, high), np.nextafter(high, low), high]
+    column = "tip_gap_mm" if kind == "tip" else "narrowest_gap_mm"
+    for p in ends:  # one at a time (0-d) and among others (a grid's rows): two arithmetic paths
+        alone = float(getattr(gripper.opening(p), column))
+        among = getattr(gripper.opening(np.array([p, 0.5 * (low + high), p])), column)
+        assert abs(float(gripper.pressure_for_opening(alone, kind=kind)) - p) <= 1e-9, p
+        np.testing.assert_allclose(gripper.pressure_for_opening(among, kind=kind)[[0, 2]], [p, p], atol=1e-9)
+
+
+def test_a_width_a_hair_outside_the_range_is_its_end_and_a_width_beyond_is_refused(gripper):
+    from dak.gripper.inverse import EDGE_MM
+
+    lo, hi = gripper.reachable_range_mm()
+    low, high = gripper.model.pressure_range_bar
+    at_ends = {lo: high, hi: low} if gripper.pressure_for_opening(lo) > gripper.pressure_for_opening(hi) else {}
+    for width, edge in [(lo - 0.5 * EDGE_MM, lo), (hi + 0.5 * EDGE_MM, hi)]:
+        assert gripper.pressure_for_opening(width) == gripper.pressure_for_opening(edge)
+        assert gripper.pressure_for_opening(np.array([width]))[0] == pytest.approx(gripper.pressure_for_opening(edge))
+    assert set(at_ends) == {lo, hi}  # the paper's finger closes as it bends: the smallest opening at the top
+    for width in (lo - 10 * EDGE_MM, hi + 10 * EDGE_MM):
+        with pytest.raises(OpeningError, match="outside the reachable"):
+            gripper.pressure_for_opening(width)
+        with pytest.raises(OpeningError, match="outside the reachable"):
+            gripper.pressure_for_opening(np.array([width]))
+
+
 def test_scalar_and_array_inverse_agree(gripper):
     w = np.linspace(*gripper.reachable_range_mm(), 37)
     scalar = np.array([gripper.pressure_for_opening(float(x)) for x in w])

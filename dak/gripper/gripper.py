@@ -228,7 +228,9 @@ class Gripper:
         Inverts the opening over the calibrated range: a cubic Hermite spline of the inverse
         (:class:`scipy.interpolate.CubicHermiteSpline`) on a dense table, then one Newton step on
         the exact opening (tip gap) or two secant steps (narrowest gap). Accurate to about 1e-12
-        bar for the tip gap. One width (a Python or numpy scalar, or a 0-d array) takes a plain-Python
+        bar for the tip gap. A width within :data:`~dak.gripper.inverse.EDGE_MM` (1e-9 mm) of an end of the
+        reachable range is that end, so that the opening at any calibrated pressure, the ends included, inverts
+        whichever arithmetic path (and CPU kernel) computed it. One width (a Python or numpy scalar, or a 0-d array) takes a plain-Python
         path for control loops and gives a ``float``; an array of widths gives an array of its shape.
 
         With ``confidence`` (e.g. 0.95) it returns instead the pressure at which the opening is at
@@ -253,6 +255,7 @@ class Gripper:
         if np.ndim(width_mm) == 0:
             w = float(width_mm)
             if not table.low_mm <= w <= table.high_mm:  # also catches NaN
+                w = float(table.at_edges(w))  # a reached end, computed on another path, is still reached
                 check_widths(np.array([w]), table.low_mm, table.high_mm, f"{kind} opening", (low, high))
             p = table.scalar(w)
             if kind == "tip":
@@ -261,7 +264,7 @@ class Gripper:
             else:
                 p = float(self._polish(np.array([p]), np.array([w]), kind)[0])
             return low if p < low else (high if p > high else p)
-        targets = np.asarray(width_mm, dtype=float)
+        targets = table.at_edges(np.asarray(width_mm, dtype=float))
         check_widths(targets, table.low_mm, table.high_mm, f"{kind} opening", (low, high))
         flat = targets.ravel()
         p = self._polish(table(flat), flat, kind)

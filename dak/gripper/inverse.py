@@ -9,6 +9,12 @@ import numpy as np
 
 from dak.core.exceptions import OpeningError
 
+#: a target width within this of an end of the reachable range (mm) is that end. The opening at an end is computed
+#: on several arithmetic paths (the table's vectorised grid, one pressure, the control loop's plain Python), which
+#: agree to about 1e-13 mm but not in the last digit, and which last digit depends on the CPU's kernels; a width
+#: the gripper reaches must still invert. 1e-9 mm is far above that noise and far below anything a gripper can tell.
+EDGE_MM = 1e-9
+
 
 def monotone_order(width: np.ndarray, grid_bar: np.ndarray, what: str) -> slice:
     """The slice that sorts ``width`` (sampled on ``grid_bar``) increasing; :class:`OpeningError` if it turns.
@@ -62,6 +68,13 @@ class InverseTable:
         self._x = [float(x) for x in widths_mm]
         self._c = [[float(c) for c in row] for row in self.spline.c.T]  # per interval, highest power first
         self.low_mm, self.high_mm = self._x[0], self._x[-1]
+
+    def at_edges(self, widths_mm: np.ndarray) -> np.ndarray:
+        """``widths_mm`` with each width within :data:`EDGE_MM` outside an end of the table moved onto that end."""
+        w = np.asarray(widths_mm, dtype=float)
+        low = (w < self.low_mm) & (w >= self.low_mm - EDGE_MM)
+        high = (w > self.high_mm) & (w <= self.high_mm + EDGE_MM)
+        return np.where(low, self.low_mm, np.where(high, self.high_mm, w))
 
     def __call__(self, widths_mm: np.ndarray) -> np.ndarray:
         """Pressures (bar) at widths inside the table (unchecked)."""
