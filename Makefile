@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: report test test-slow lint bench app docs venv clean
+.PHONY: report record test test-slow lint bench app docs venv clean
 
 venv: $(STAMP)
 
@@ -18,6 +18,10 @@ $(STAMP): environment.txt pyproject.toml
 ## execute every notebook in a fresh kernel and write reports/ (tables, figures, html)
 report: $(STAMP)
 	$(PY) -m dak.report --jobs 2
+
+## after a deliberate change of results: the build recorded in reports/record/ (commit it, naming the change)
+record: report
+	$(PY) -m dak.report.record write reports
 
 ## the web app (Voila): page 1 the paper's finger, page 2 your own; http://127.0.0.1:8866, Ctrl-C stops it
 APP_PORT ?= 8866

@@ -285,7 +285,7 @@ def _shape(args: argparse.Namespace) -> int:
         print(
             f"dak shape: warning: {shaped.extrapolated} is outside the calibrated range; extrapolating", file=sys.stderr
         )
-    shaped.table.to_csv(sys.stdout, index=False, lineterminator="\n")
+    sys.stdout.write(shaped.csv)
     return 0
 
 

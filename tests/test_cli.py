@@ -49,7 +49,8 @@ def test_fit_and_shape_on_synthetic_actuators(tmp_path, n):
     assert list(table.columns) == ["pressure_bar", "joint", "x_mm", "y_mm", "phi_deg", "q_deg"]
     assert len(table) == 2 * (n + 1)
     expected = dak.joint_positions(model.angles(np.array([0.25, 0.8])), model.geometry.lengths_array(), (5.0, 1.0))
-    np.testing.assert_array_equal(table[["x_mm", "y_mm"]].to_numpy().reshape(2, n + 1, 2), expected)
+    # printed at 1e-9 mm (dak.io.precision): within half of that of the joints computed here
+    np.testing.assert_allclose(table[["x_mm", "y_mm"]].to_numpy().reshape(2, n + 1, 2), expected, rtol=0, atol=5e-10)
     assert table.loc[table["joint"] == 0, "phi_deg"].isna().all()
 
 
@@ -307,7 +308,12 @@ def test_model_file_records_the_pressure_unit_of_the_data(tmp_path):
 def test_shape_prints_the_shape_table(tmp_path, model_m2):
     path = save_model(model_m2, tmp_path / "m.json")
     printed = pd.read_csv(io.StringIO(run("shape", path, "--pressure", 0.3, 1.1).stdout))
-    pd.testing.assert_frame_equal(printed, dak.shape_table(model_m2, [0.3, 1.1]), check_exact=True)
+    from dak.io.precision import written_precision
+
+    table = dak.shape_table(model_m2, [0.3, 1.1])
+    pd.testing.assert_frame_equal(printed, written_precision(table), check_exact=True)  # each quantity at its precision
+    pd.testing.assert_frame_equal(printed, table, check_exact=False, rtol=0, atol=5e-10)
+    assert max(len(cell) for cell in run("shape", path, "--pressure", 0.3).stdout.replace("\n", ",").split(",")) <= 14
 
 
 # -- units and messages as a kPa user meets them -----------------------------------------------------------

@@ -45,15 +45,18 @@ def output_dirs(reports_dir: str | Path | None = None) -> dict[str, Path]:
 def write_table(frame: pd.DataFrame, name: str, reports_dir: str | Path | None = None) -> Path:
     """Write ``frame`` to ``<reports_dir>/tables/<name>.csv`` and return the path.
 
-    Floats are written with 17 significant digits (``repr`` round-trips), no index,
+    Floats are written at the precision of their quantity (:mod:`dak.io.precision`), no index,
     Unix line endings; the file appears only once it is complete.
     """
     return write_csv(frame, output_dirs(reports_dir)["tables"] / f"{name}.csv")
 
 
 def csv_text(frame: pd.DataFrame) -> str:
-    """``frame`` as the CSV text every writer of dak writes: no index, Unix line endings."""
-    return frame.to_csv(index=False, lineterminator="\n")
+    """``frame`` as the CSV text every writer of dak writes: no index, Unix line endings, each float column at its
+    quantity's precision (:func:`dak.io.precision.written_precision`)."""
+    from dak.io.precision import written_precision
+
+    return written_precision(frame).to_csv(index=False, lineterminator="\n")
 
 
 def write_csv(frame: pd.DataFrame, path: str | Path) -> Path:

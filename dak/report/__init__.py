@@ -11,8 +11,9 @@ nothing in this package imports the command line). The work is split by step:
   code cells (nbconvert's ``exclude_input``), with a local MathJax; the markdown cells tagged
   ``paper-reading`` (readings that quote the paper's finger) left out of a report on other data;
 - :mod:`~dak.report.manifest`: ``SHA256SUMS``, the checksum of every table, figure and thumbnail
-  (``sha256sum -c SHA256SUMS`` checks a folder). The repository commits the paper report's, so a test
-  can tell a change of any result, or a build that is not reproducible, from the committed run;
+  (``sha256sum -c SHA256SUMS`` checks a folder): two builds on one machine give the same bytes;
+- :mod:`~dak.report.record`: the committed record of the paper's build (``reports/record/``) and the check of a
+  build against it on any machine, tables within stated tolerances and figures by image difference;
 - :mod:`~dak.report.builder`: every notebook (several at once with ``jobs``), the thumbnails and the
   gallery (:mod:`dak.gallery`). A notebook that fails does not stop the others; the build then raises
   :class:`~dak.core.exceptions.ReportError`.
@@ -24,7 +25,7 @@ from __future__ import annotations
 
 from dak.core._lazy import lazy_names
 
-MODULES = ("builder", "html", "kernels", "manifest")
+MODULES = ("builder", "html", "kernels", "manifest", "record")
 #: the names this package gives, each from the module of its step
 NAMES = {
     "Outcome": "builder",
@@ -39,6 +40,9 @@ NAMES = {
     "MANIFEST": "manifest",
     "write_manifest": "manifest",
     "written_since": "manifest",
+    "RECORD_DIR": "record",
+    "check_record": "record",
+    "write_record": "record",
 }
 
 __all__ = sorted(NAMES)

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from dak.io.outputs import write_csv
 from dak.vision.scene import Board, Scene, board_view, photograph, save_jpeg, tilted_camera
 
 #: the coefficients the README's example angles were drawn from (deg, bar)
@@ -128,8 +129,8 @@ def make_photo_examples(folder, seed: int = 2026, only: tuple[str, ...] | None =
         px = px + rng.normal(0.0, 0.3, px.shape)
         for u, v in px[rng.permutation(len(px))]:
             clicks.append({"Label": name, "X": round(u + 0.5, 2), "Y": round(v + 0.5, 2)})
-    pd.DataFrame(images).to_csv(folder / "IMAGES.csv", index=False, lineterminator="\n")
-    pd.DataFrame(truth).round(4).to_csv(folder / "truth.csv", index=False, lineterminator="\n")
+    write_csv(pd.DataFrame(images), folder / "IMAGES.csv")
+    write_csv(pd.DataFrame(truth), folder / "truth.csv")  # at 1e-9 mm (dak.io.precision)
     fiji = pd.DataFrame(clicks)
     fiji.insert(0, " ", np.arange(1, len(fiji) + 1))
     fiji.to_csv(folder / "clicked_Results.csv", index=False, lineterminator="\n")
@@ -171,6 +172,6 @@ def make_lens_examples(folder, seed: int = 77, only: tuple[str, ...] | None = No
             {"pressure_bar": kpa / 100.0, "joint": j, "x_mm": x, "y_mm": y}
             for j, (x, y) in enumerate(joints[1:], start=1)
         ]
-    pd.DataFrame(images).to_csv(folder / "IMAGES.csv", index=False, lineterminator="\n")
-    pd.DataFrame(truth).round(4).to_csv(folder / "truth.csv", index=False, lineterminator="\n")
+    write_csv(pd.DataFrame(images), folder / "IMAGES.csv")
+    write_csv(pd.DataFrame(truth), folder / "truth.csv")  # at 1e-9 mm (dak.io.precision)
     _write_json(folder / "FRAME.json", {"reference": BOARD.frame_reference(), "marker": MARKER})

@@ -194,6 +194,8 @@ def make_examples(model, folder, shots=EXAMPLE_SHOTS, frame=EXAMPLE_FRAME, seed:
 
     import pandas as pd
 
+    from dak.io.outputs import write_csv
+
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     images, truth = [], []
@@ -214,6 +216,6 @@ def make_examples(model, folder, shots=EXAMPLE_SHOTS, frame=EXAMPLE_FRAME, seed:
         save_jpeg(image, folder / name, quality=90)
         images.append({"image": name, "pressure_bar": p})
         truth += [{"pressure_bar": p, "joint": j, "x_mm": x, "y_mm": y} for j, (x, y) in enumerate(joints[1:], start=1)]
-    pd.DataFrame(images).to_csv(folder / "IMAGES.csv", index=False, lineterminator="\n")
-    pd.DataFrame(truth).to_csv(folder / "truth.csv", index=False, lineterminator="\n")
+    write_csv(pd.DataFrame(images), folder / "IMAGES.csv")
+    write_csv(pd.DataFrame(truth), folder / "truth.csv")  # at 1e-9 mm (dak.io.precision)
     (folder / "FRAME.json").write_text(json.dumps(frame, indent=2) + "\n")

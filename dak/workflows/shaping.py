@@ -25,6 +25,13 @@ class Shaped:
     branch: str | None = None
     branches: tuple[str, ...] = ()
 
+    @property
+    def csv(self) -> str:
+        """The table as ``dak shape`` prints it (:func:`dak.io.outputs.csv_text`: each quantity at its precision)."""
+        from dak.io.outputs import csv_text
+
+        return csv_text(self.table)
+
 
 def pressure_number(option: str, text: str) -> float:
     """One pressure typed on the command line: a finite number, or a :class:`UsageError` naming the option."""

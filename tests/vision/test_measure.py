@@ -255,11 +255,14 @@ def test_photographs_to_a_fit_recover_the_truth_within_its_confidence_intervals(
 
 
 def test_the_committed_example_photographs_are_what_the_renderer_draws(tmp_path, model_m2):
+    """Drawn again: the pictures within one grey level, the truth within 1e-6 mm (any CPU), every file there."""
+    from by_meaning import assert_same_files
+
     from dak.vision.render import make_examples
 
     make_examples(model_m2, tmp_path)
-    for path in sorted(EXAMPLES.iterdir()):
-        assert (tmp_path / path.name).read_bytes() == path.read_bytes(), path.name
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(p.name for p in EXAMPLES.iterdir())
+    assert_same_files(tmp_path, EXAMPLES)
 
 
 @pytest.mark.parametrize("kind", ["png16_grey", "tiff16_grey", "png8_colour", "tiff8_colour"])

@@ -290,14 +290,15 @@ def test_photographs_seen_from_the_other_side_are_flagged_not_written(tmp_path, 
 
 @pytest.mark.slow
 def test_the_committed_examples_are_what_the_code_draws(tmp_path):
-    """One photograph and one board view drawn again, byte for byte, with every table."""
+    """One photograph and one board view drawn again, with every table: by what they mean, on any CPU."""
+    from by_meaning import assert_same_files
+
     from dak.vision.examples import make_lens_examples, make_photo_examples
 
     make_photo_examples(tmp_path / "photos", only=("synthetic_32kPa.jpg",))
     make_lens_examples(tmp_path / "lens", only=("board_03.jpg",))
     for folder in ("photos", "lens"):
-        for path in sorted((tmp_path / folder).iterdir()):
-            assert path.read_bytes() == (EXAMPLES / folder / path.name).read_bytes(), path.name
+        assert_same_files(tmp_path / folder, EXAMPLES / folder)
     assert {p.name for p in (tmp_path / "photos").iterdir()} >= {"IMAGES.csv", "truth.csv", "clicked_Results.csv"}
 
 

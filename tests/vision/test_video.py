@@ -6,6 +6,7 @@ so that they measure frames drawn as hard as the example's; the whole sweep is m
 
 from __future__ import annotations
 
+import json
 import shutil
 from pathlib import Path
 
@@ -226,10 +227,13 @@ def test_the_example_sweep_is_what_its_renderer_draws(tmp_path):
     from dak.vision.sweep_example import make_sweep_example
 
     make_sweep_example(tmp_path, seconds=2 / 30)  # two frames, each the mean of its exposure's instants
-    for name in ("LOG.csv", "FRAME.json", "truth.json"):
-        assert (tmp_path / name).read_bytes() == (SWEEP / name).read_bytes(), name
-    drawn = (tmp_path / "truth_angles.csv").read_text().splitlines()
-    assert drawn == (SWEEP / "truth_angles.csv").read_text().splitlines()[: len(drawn)]
+    from by_meaning import assert_same_files, json_differences
+
+    assert_same_files(tmp_path, SWEEP, ["LOG.csv", "FRAME.json"])  # the log's numbers within 1e-6, on any CPU
+    assert json_differences(*(json.loads((f / "truth.json").read_text()) for f in (tmp_path, SWEEP))) == []
+    drawn = pd.read_csv(tmp_path / "truth_angles.csv")
+    committed = pd.read_csv(SWEEP / "truth_angles.csv").iloc[: len(drawn)]
+    pd.testing.assert_frame_equal(drawn, committed, check_exact=False, rtol=0, atol=1.5e-6)  # written to 1e-6 deg
     fresh = list(read_frames(tmp_path / "sweep.mp4"))
     committed = [f for _, f in zip(range(len(fresh)), read_frames(SWEEP / "sweep.mp4"))]
     from dak.vision.detection import detect

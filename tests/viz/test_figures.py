@@ -9,7 +9,7 @@ from pathlib import Path
 import matplotlib
 import numpy as np
 import pytest
-from PIL import Image
+from PIL import Image, ImageSequence
 
 from dak.io.config import REPORTS_DIR, ROOT
 from dak.synthetic import default_coefficients, make_angles, make_geometry
@@ -66,7 +66,7 @@ def test_pdf_fonts_are_embedded_truetype(report):
 
 @pytest.mark.slow
 @pytest.mark.xdist_group("report")
-def test_readme_figures_exist_and_committed_pngs_are_regenerated_identically(report):
+def test_readme_figures_exist_and_the_committed_ones_are_what_the_build_draws(report):
     readme = (ROOT / "README.md").read_text()
     table = (ROOT / "docs" / "guide" / "reproduce.md").read_text()  # every figure, mapped to its notebook
     listed = set(re.findall(r"reports/figures/([\w.]+\.(?:png|pdf))", table + readme))
@@ -76,9 +76,16 @@ def test_readme_figures_exist_and_committed_pngs_are_regenerated_identically(rep
     assert "finger_bending.gif" in shown
     for name in listed:
         assert (report / "figures" / name).exists(), name
-    for name in shown:
-        committed = REPORTS_DIR / "figures" / name
-        assert committed.read_bytes() == (report / "figures" / name).read_bytes(), f"{name}: run make report and commit"
+    from dak.report.record import RMS_TOLERANCE, image_rms
+
+    for name in shown:  # by image difference: another CPU antialiases a few pixels otherwise
+        committed = [
+            np.asarray(f.convert("RGB")) for f in ImageSequence.Iterator(Image.open(REPORTS_DIR / "figures" / name))
+        ]
+        built = [np.asarray(f.convert("RGB")) for f in ImageSequence.Iterator(Image.open(report / "figures" / name))]
+        assert len(committed) == len(built) and all(a.shape == b.shape for a, b in zip(committed, built)), name
+        worst = max(image_rms(b, a) for a, b in zip(committed, built))
+        assert worst <= RMS_TOLERANCE, f"{name}: RMS {worst:.3f} from the committed one: run make report and commit"
 
 
 REBUILT = ["04-validation"]  # tables, figures and the claims (the GIF's determinism: tests/viz/test_explorer.py)
@@ -111,23 +118,24 @@ def test_a_second_build_is_byte_identical(shared_tmp, tmp_path):
 
 @pytest.mark.slow
 @pytest.mark.xdist_group("report")
-def test_every_table_and_figure_is_what_the_committed_run_wrote(report):
-    """The build's ``SHA256SUMS`` is the committed ``reports/SHA256SUMS``, and it describes the build's files.
+def test_every_table_and_figure_is_what_the_committed_record_holds(report):
+    """The build is the committed record (``reports/record/``) by what it means, on any CPU; its ``SHA256SUMS``
+    describes its files.
 
-    A difference is either a changed result (run ``make report`` and commit ``reports/SHA256SUMS``, naming the
-    change in the commit) or a build that is not reproducible.
+    A difference is either a changed result (``make record``, then commit ``reports/record/`` naming the change)
+    or a build that is not reproducible. That the check catches a real change: ``tests/test_record.py``.
     """
     from dak.report import MANIFEST
+    from dak.report.record import check_record
 
     built = (report / MANIFEST).read_text().splitlines()
-    committed = (REPORTS_DIR / MANIFEST).read_text().splitlines()
     for line in built:
         digest, name = line.split("  ", 1)
         assert hashlib.sha256((report / name).read_bytes()).hexdigest() == digest, name
     on_disk = {k for k in _hashes(report) if k.startswith(("tables/", "figures/", "html/thumbs/"))}
     assert {line.split("  ", 1)[1] for line in built} == on_disk
-    changed = sorted(set(built) ^ set(committed))
-    assert changed == [], "run make report and commit reports/SHA256SUMS:\n" + "\n".join(changed)
+    differences = check_record(report)
+    assert differences == [], "make record, and commit reports/record/ naming the change:\n" + "\n".join(differences)
 
 
 def test_savefig_is_deterministic_and_atomic(tmp_path):
