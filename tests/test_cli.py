@@ -120,8 +120,9 @@ def test_paper_data_through_the_cli_match_the_notebooks(tmp_path, built_report):
     cli = pd.read_csv(io.StringIO(shape.stdout))
     merged = notebook.merge(cli, on=["pressure_bar", "joint"])
     assert len(merged) == 28
-    np.testing.assert_array_equal(merged["Ax_est"], merged["x_mm"])
-    np.testing.assert_array_equal(merged["Ay_est"], merged["y_mm"])
+    # the same joints, each table at its written precision (x_mm to 1e-9 mm, Ax_est to 12 digits)
+    np.testing.assert_allclose(merged["Ax_est"], merged["x_mm"], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(merged["Ay_est"], merged["y_mm"], rtol=0, atol=1e-9)
 
 
 def test_load_model_needs_only_numpy(tmp_path, model_m2):

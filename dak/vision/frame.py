@@ -262,12 +262,17 @@ class Lens:
         return np.column_stack([xd, yd]) * f + c
 
     def to_dict(self) -> dict:
+        """The camera file's keys, at the precision a calibration carries (its RMS is a few hundredths of a pixel):
+        the matrix to 1e-4 px, the distortion to 6 significant digits, so that another CPU's last digits in the
+        optimiser rarely reach the file (:mod:`dak.io.precision`)."""
+        from dak.io.precision import round_decimals, round_significant
+
         w, h = self.image_size_px
         return {
             "image_size_px": [int(w), int(h)],
-            "camera_matrix": [[float(v) for v in row] for row in self.camera_matrix],
-            "dist_coeffs": [float(v) for v in self.dist_coeffs],
-            "rms_px": float(self.rms_px),
+            "camera_matrix": [round_decimals(row, 4).tolist() for row in np.asarray(self.camera_matrix, dtype=float)],
+            "dist_coeffs": round_significant(np.asarray(self.dist_coeffs, dtype=float).ravel(), 6).tolist(),
+            "rms_px": float(round_decimals([self.rms_px], 6)[0]),
         }
 
 
