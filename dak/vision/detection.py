@@ -6,17 +6,22 @@ lined paper behind them, a hand whose skin is close in hue to red beads, a date 
 :func:`detect` holds on these in four steps:
 
 1. **How marker-like each pixel is** (:func:`marker_score`), on a reduced copy of the photograph. A
-   colour is compared perceptually, in CIELAB hue and chroma: a washed-out bead keeps its hue, skin and
-   wood differ in hue, a strip of another colour differs in both. ``"dark"`` and ``"bright"`` are read
-   as contrast relative to the local background (a morphological closing or opening wider than a
-   marker), so that a photograph darkened to a third, or a shadow, changes nothing.
-2. **Candidates**: the connected regions above half the score, with their holes (a highlight) filled.
-3. **Refinement at full resolution**: the marker's outline is the iso-line at half its own plateau
-   (``skimage.measure.find_contours``, sub-pixel), and its centre the centre of a circle fitted to that
-   outline, robustly: points inside the circle (the part the strip's edge hides, the dent of a highlight)
-   are dropped, while a point well outside rejects the candidate. A square, a digit or two merged blobs
-   stick out of any circle; a partly hidden disc does not. A brightness centroid would be pulled
-   towards the highlight; the outline is not.
+   colour is compared perceptually, in CIELAB hue and saturation, both taken from the photograph itself
+   (:func:`photo_colour`): the hue of its most saturated patch near the colour typed, and a saturation
+   relative to that patch's, so that a washed-out bead counts, and skin or wood of about the same hue, which
+   is paler, does not. ``"dark"`` and ``"bright"`` are read as contrast relative to the local background (a
+   morphological closing or opening wider than a marker), so that a photograph darkened to a third, or a
+   shadow, changes nothing.
+2. **Candidates**: the connected regions above half the score, with their holes (a highlight) filled; a
+   region too large or not compact (a bead touching a finger of its hue) is split at several levels.
+3. **Refinement at full resolution**: rays cast from the candidate's centre (``cv2.remap``) find the
+   outline, the strong fall of the score nearest the candidate's size, and its centre is the centre of a
+   circle fitted to that outline, robustly: points inside the circle (the part the strip's edge hides, the
+   dent of a highlight) are dropped, while a point well outside rejects the candidate. A square, a digit or
+   two merged blobs stick out of any circle; a partly hidden disc does not. A brightness centroid would be
+   pulled towards the highlight; the outline is not. A coloured marker's score there leaves lightness out
+   when its surroundings are lighter on one side and darker on another (a bead on a dark strip lying on a
+   white card), so that the strip does not look like the bead.
 4. **The common size**: the markers share one diameter. Without ``diameter_px`` it is the most
    common diameter of the discs found; with it (a rough guess, +-30 %) the discs of that size.
 
@@ -60,6 +65,9 @@ SIZE_FACTOR = 1.5
 GUESS_FACTOR = 1.6
 #: a disc with less than this share of the typical marker's contrast is a speck of texture
 MIN_RELATIVE_CONTRAST = 0.35
+#: a region too large or not compact is split at these levels between its median and its most marker-like
+#: pixels (a share of the way up): a bead touching a finger of its hue stands apart at one of them
+SPLIT_LEVELS = (0.5, 0.65, 0.8)
 #: at most this many candidates are refined, the largest and most marker-like first
 MAX_CANDIDATES = 80
 
@@ -153,21 +161,79 @@ def _contrast(grey: np.ndarray, background: np.ndarray, appearance: str) -> np.n
     return (grey - background) / np.maximum(grey, 1e-3)
 
 
-def _hue_score(lab: np.ndarray, hue: float) -> np.ndarray:
-    """How much a pixel has the marker's hue: a Gaussian in CIELAB hue angle times a saturation (chroma over
-    lightness, saturating at 1), so that a washed-out or underexposed bead of the right hue counts, and skin or
-    wood, a hue or two away, does not."""
+def _hue_and_saturation(lab: np.ndarray, hue: float) -> tuple[np.ndarray, np.ndarray]:
+    """Each pixel's closeness to the marker's CIELAB hue (a von Mises weight, 1 on the hue) and its saturation
+    (chroma over lightness, which a photograph's exposure leaves about alone: both scale with its cube root)."""
     a, b = lab[..., 1], lab[..., 2]
     chroma = np.sqrt(a * a + b * b)
     cos_delta = (a * math.cos(hue) + b * math.sin(hue)) / np.maximum(chroma, 1e-6)
     # a von Mises weight: exp(-delta^2 / 2 sigma^2) for small hue differences delta, and 0 half a turn away
     weight = np.exp((cos_delta - 1) / math.radians(HUE_SIGMA_DEG) ** 2)
-    # chroma over lightness, which a photograph's exposure leaves about alone (both scale with its cube root)
-    saturation = chroma / (0.5 * lab[..., 0] + CHROMA_FLOOR)
-    return (np.minimum(saturation, 1.0) * weight).astype(np.float32)
+    return weight, chroma / (0.5 * lab[..., 0] + CHROMA_FLOOR)
 
 
-def marker_score(image: np.ndarray, appearance: Any = "dark", background_px: int = 61) -> np.ndarray:
+#: the saturation a marker's pixel needs, as a share of the photograph's most saturated marker-sized patch of the
+#: hue: 0 at the first, full at the second. Real beads, dyed through, are the most saturated thing of their hue in
+#: the picture; skin and wood of about the same hue reach half to two thirds of their saturation (seen on phone
+#: photographs of red beads held in a hand), and a washed-out bead keeps its share because the share is relative
+SATURATION_RAMP = (0.5, 0.8)
+#: below this saturation nothing is coloured enough to set the scale (greys: 0; a pale skin tone: about 1)
+MIN_TOP_SATURATION = 1.0
+#: the photograph's own hue of the markers may be this far from the colour typed (deg)
+MAX_HUE_SHIFT_DEG = 15.0
+
+
+@dataclass(frozen=True)
+class PhotoColour:
+    """The markers' colour as one photograph shows it: its CIELAB hue (rad) and the saturation that counts fully.
+
+    A colour typed by a user (``220,40,40``) is rough: real red beads were seen 4-8 deg of hue off it, which the
+    hue tolerance alone turns into a loss of a quarter of their score, while skin of a similar hue kept its own.
+    The photograph's most saturated patch of about the typed hue is taken as the markers' (:func:`photo_colour`).
+    """
+
+    hue: float
+    top: float
+
+
+def photo_colour(lab: np.ndarray, colour: tuple[float, float, float]) -> PhotoColour:
+    """The markers' hue and saturation scale in a picture (CIELAB ``lab``), starting from the typed ``colour``.
+
+    The most saturated patch of about the typed hue is the 5 x 5 opening's maximum of hue closeness times
+    saturation (a speck or a line of colour fringe does not set it); its pixels' mean hue, within
+    :data:`MAX_HUE_SHIFT_DEG` of the typed one, is the markers' hue, and its saturation the scale, at least
+    :data:`MIN_TOP_SATURATION`.
+    """
+    import cv2
+
+    typed, _ = _target_hue(colour)
+    weight, saturation = _hue_and_saturation(lab, typed)
+    opened = cv2.morphologyEx((weight * saturation).astype(np.float32), cv2.MORPH_OPEN, np.ones((5, 5), np.uint8))
+    peak = float(opened.max()) if opened.size else 0.0
+    if peak < MIN_TOP_SATURATION:
+        return PhotoColour(typed, MIN_TOP_SATURATION)
+    patch = opened >= 0.9 * peak
+    a, b = float(lab[..., 1][patch].mean()), float(lab[..., 2][patch].mean())
+    shift = (math.atan2(b, a) - typed + math.pi) % (2 * math.pi) - math.pi
+    limit = math.radians(MAX_HUE_SHIFT_DEG)
+    hue = typed + min(max(shift, -limit), limit)
+    _, own = _hue_and_saturation(lab[patch][None], hue)
+    return PhotoColour(hue, max(float(np.median(own)), MIN_TOP_SATURATION))
+
+
+def _hue_score(lab: np.ndarray, colour: PhotoColour) -> np.ndarray:
+    """How much a pixel looks like the marker: closeness to its hue times a saturation ramp relative to the
+    photograph's scale (:class:`PhotoColour`, :data:`SATURATION_RAMP`), so that a washed-out or underexposed bead
+    counts, skin or wood a hue or two away does not, and neither does skin of the same hue, which is paler."""
+    weight, saturation = _hue_and_saturation(lab, colour.hue)
+    low, high = SATURATION_RAMP
+    ramp = np.clip((saturation / colour.top - low) / (high - low), 0.0, 1.0)
+    return (ramp * weight).astype(np.float32)
+
+
+def marker_score(
+    image: np.ndarray, appearance: Any = "dark", background_px: int = 61, colour: PhotoColour | None = None
+) -> np.ndarray:
     """How marker-like each pixel is, in 0..1 (step 1 of :func:`detect`), for a picture or a reduced copy.
 
     Parameters
@@ -179,6 +245,9 @@ def marker_score(image: np.ndarray, appearance: Any = "dark", background_px: int
     background_px
         Width of the neighbourhood whose level is the background of a dark or bright marker; wider
         than a marker.
+    colour
+        For a coloured marker: its colour as the photograph shows it (:func:`photo_colour`); by default this
+        picture's own.
     """
     look = parse_appearance(appearance)
     image = _as_float32(image)
@@ -188,16 +257,14 @@ def marker_score(image: np.ndarray, appearance: Any = "dark", background_px: int
         return np.clip(contrast / (2 * MIN_CONTRAST), 0.0, 1.0).astype(np.float32)
     if image.ndim != 3:
         raise ValueError("a coloured marker needs a colour photograph (this one is grey)")
-    hue, _ = _target_hue(look)
-    return _hue_score(_lab(image), hue)
+    lab = _lab(image)
+    return _hue_score(lab, photo_colour(lab, look) if colour is None else colour)
 
 
 def _level(image: np.ndarray, look) -> np.ndarray:
-    """How marker-like each pixel is before any background is taken off: darkness, brightness or hue score."""
-    if isinstance(look, str):
-        grey = _grey(image)
-        return 1.0 - grey if look == "dark" else grey
-    return _hue_score(_lab(image), _target_hue(look)[0])
+    """How marker-like each pixel is before any background is taken off: darkness or brightness."""
+    grey = _grey(image)
+    return 1.0 - grey if look == "dark" else grey
 
 
 def _reduced(image: np.ndarray, factor: int) -> np.ndarray:
@@ -262,14 +329,23 @@ def _candidates(
         box = (slice(y, y + h), slice(x, x + w))
         inside = labels[box] == k
         values = level[box][inside]
-        split = 0.5 * (float(np.median(values)) + float(np.percentile(values, 99.5)))
-        sub = cv2.morphologyEx((inside & (level[box] > split)).astype(np.uint8), cv2.MORPH_OPEN, kernel)
-        m, sub_labels, sub_stats, sub_centroids = cv2.connectedComponentsWithStats(sub, connectivity=8)
-        for j in range(1, m):
-            sx, sy, sw, sh, sarea = sub_stats[j]
-            if _compact(sw, sh, sarea, min_area, max_area):
+        median, high = float(np.median(values)), float(np.percentile(values, 99.5))
+        found: list[tuple[float, float, float, float]] = []
+        for share in SPLIT_LEVELS:  # a marker touching something as marker-like stands apart at one level or another
+            sub = inside & (level[box] > median + share * (high - median))
+            sub = _fill_holes(cv2.morphologyEx(sub.astype(np.uint8), cv2.MORPH_OPEN, kernel).astype(bool))
+            m, sub_labels, sub_stats, sub_centroids = cv2.connectedComponentsWithStats(
+                sub.astype(np.uint8), connectivity=8
+            )
+            for j in range(1, m):
+                sx, sy, sw, sh, sarea = sub_stats[j]
+                if not _compact(sw, sh, sarea, min_area, max_area):
+                    continue
                 r = 0.5 * math.sqrt(4 * sarea / math.pi)
-                out.append((float(sub_centroids[j][1] + y), float(sub_centroids[j][0] + x), r, float(sarea)))
+                row, col = float(sub_centroids[j][1] + y), float(sub_centroids[j][0] + x)
+                if all(math.hypot(row - f[0], col - f[1]) > max(r, f[2]) for f in found):  # once per marker
+                    found.append((row, col, r, float(sarea)))
+        out += found
     out.sort(key=lambda c: -c[3])
     return out[:MAX_CANDIDATES]
 
@@ -422,6 +498,26 @@ def robust_outline(points: np.ndarray) -> tuple[float, float, float, np.ndarray,
     return best
 
 
+_GREY = np.full(3, 1 / math.sqrt(3), np.float32)
+#: the ring around a candidate is looked at in this many sectors
+RING_SECTORS = 8
+
+
+def _lighter_or_darker_all_round(inner: np.ndarray, ring: np.ndarray, angle: np.ndarray) -> bool:
+    """Whether every sector of the ring is lighter than the marker, or every one darker.
+
+    Only then does lightness tell the marker from its surroundings. A bead pinned to a dark strip and lying on a
+    white card is lighter than the strip and darker than the card: a score with lightness in it would rate the
+    strip as marker-like as the bead and put the outline on the strip's far edge, so the score keeps the colour
+    alone (the strip and the card are both grey).
+    """
+    level = float(inner.mean(axis=0) @ _GREY)
+    sector = ((angle + np.pi) / (2 * np.pi) * RING_SECTORS).astype(int) % RING_SECTORS
+    grey = ring @ _GREY
+    diffs = [level - float(grey[sector == k].mean()) for k in range(RING_SECTORS) if (sector == k).any()]
+    return all(x > 0 for x in diffs) or all(x < 0 for x in diffs)
+
+
 class _Photo:
     """The photograph as the refinement reads it: full-resolution windows, scored linearly in the marker's coverage.
 
@@ -452,10 +548,13 @@ class _Photo:
             dist = np.hypot(rr - row, cc - col)
             r = (half - 4) / 2.0
             inner = patch[(dist < 0.7 * r)]
-            ring = patch[(dist > 1.3 * r) & (dist < 1.9 * r)]
+            in_ring = (dist > 1.3 * r) & (dist < 1.9 * r)
+            ring = patch[in_ring]
             redness = patch @ self.direction
             if len(inner) and len(ring):
                 d = inner.mean(axis=0) - ring.mean(axis=0)
+                if not _lighter_or_darker_all_round(inner, ring, np.arctan2(rr - row, cc - col)[in_ring]):
+                    d = d - float(d @ _GREY) * _GREY  # the colour alone: see _lighter_or_darker_all_round
                 d = d / max(float(np.linalg.norm(d)), 1e-6)
                 if float(d @ self.direction) > 0.3:  # still the marker's colour, not just brighter or darker
                     return patch @ d, top, left
@@ -476,23 +575,21 @@ BLUR_RUN_SAMPLES = 6
 MIN_RAYS_WITH_EDGE = 0.8
 
 
-def _edge_points(
-    score: np.ndarray, row: float, col: float, radius: float, nearest: bool = True
-) -> tuple[np.ndarray, float]:
+def _edge_points(score: np.ndarray, row: float, col: float, radius: float) -> tuple[np.ndarray, float]:
     """Where each ray from ``(row, col)`` (window pixels) crosses the marker's outline, and the step's median height.
 
     Along each ray the outline is one of the places where the score falls at least half as steeply as
-    its steepest fall: on a first look (``nearest=False``, from a candidate's rough size) the outermost
-    within 1.6 radii, past a bead's highlight and the shading of its rim; then, once a circle is fitted,
-    the one nearest its radius, within 1.9 radii, which passes over the edge of the finger's body or a
-    line of the paper beyond the marker, and reaches the far side of a disc partly hidden. A step's steepest point is the step, whatever the levels either side, so a
-    background that differs from side to side, or a rim darker than the centre, does not move it.
+    its steepest fall: the one nearest ``radius`` (the candidate's size, then the fitted circle's), within 1.9
+    radii, which passes over a bead's highlight and the shading of its rim inside, over the edge of the finger's
+    body, a hand or a line of the paper beyond it, and reaches the far side of a disc partly hidden. A step's
+    steepest point is the step, whatever the levels either side, so a background that differs from side to side,
+    or a rim darker than the centre, does not move it.
     """
     import cv2
     from scipy import ndimage
 
     step = min(max(0.25, radius / 40), 0.5)  # a quarter pixel, coarser on large markers (their edge is wide)
-    radii = np.arange(0.45 * radius, (1.9 if nearest else 1.6) * radius, step)
+    radii = np.arange(0.45 * radius, 1.9 * radius, step)
     theta = np.linspace(0, 2 * np.pi, RAYS, endpoint=False)
     rr = (row + np.sin(theta)[:, None] * radii).astype(np.float32)
     cc = (col + np.cos(theta)[:, None] * radii).astype(np.float32)
@@ -511,10 +608,7 @@ def _edge_points(
         return np.empty((0, 2)), 0.0
     # of each ray's strong falls, the one nearest the radius expected: a bead's shading and its highlight lie
     # further in, the edge of the finger's body or a line of the paper further out
-    if nearest:
-        i = np.argmin(np.where(peak, np.abs(radii - radius), np.inf), axis=1)
-    else:  # the first look, from the candidate's rough size: the outermost strong fall
-        i = n - 1 - np.argmax(peak[:, ::-1], axis=1)
+    i = np.argmin(np.where(peak, np.abs(radii - radius), np.inf), axis=1)
     rows = np.arange(RAYS)
     inner = np.clip(i, 1, n - 2)
     y0, y1, y2 = fall[rows, inner - 1], fall[rows, inner], fall[rows, inner + 1]
@@ -557,8 +651,10 @@ def _refine(photo: _Photo, row: float, col: float, radius: float) -> Detection |
     noise = 1.4826 * float(np.median(np.abs(np.diff(score, axis=1)))) / math.sqrt(2)
     r0, c0, rad = row - top, col - left, radius
     best = None
-    for k in range(3):
-        outline, contrast = _edge_points(score, r0, c0, rad, nearest=k > 0)
+    for _ in range(3):
+        # the strong fall nearest the candidate's size from the first look on: on a bead out of focus in a hand
+        # or against a finger's edge, the outermost fall is often the skin's or the strip's, not the bead's
+        outline, contrast = _edge_points(score, r0, c0, rad)
         if len(outline) < MIN_RAYS_WITH_EDGE * RAYS:  # an outline open on one side is not a disc
             break
         fitted = robust_outline(outline)
@@ -655,7 +751,8 @@ def detect(image: np.ndarray, appearance: Any = "dark", diameter_px: float | Non
     small = _reduced(image, factor)
     short = min(small.shape[:2])
     background_px = 2.5 * diameter_px / factor if diameter_px is not None else short / 12
-    score = marker_score(small, look, int(background_px))
+    colour = None if isinstance(look, str) else photo_colour(_lab(small), look)
+    score = marker_score(small, look, int(background_px), colour)
     if diameter_px is not None:
         r_small = diameter_px / 2 / factor
         min_area, max_area = (

@@ -170,6 +170,7 @@ class Scene:
     dot_diameter_mm: float = 5.0
     reference_mm: tuple[float, float] | None = None  # R on a clamp at the base
     hand: bool = False
+    skin_rgb: tuple[float, float, float] = (0.86, 0.62, 0.50)  # a hand lit warm is close to red beads in hue
     date_stamp: str | None = None
     marker: str = "bead"  # bead or disc
     marker_rgb: tuple[float, float, float] = (0.80, 0.10, 0.12)
@@ -374,7 +375,7 @@ def photograph(
         skin = (palm | fingers).astype(np.float32)
         skin = ndimage.gaussian_filter(skin, 1.0)
         tone = 1 + 0.08 * ndimage.zoom(_smooth_noise((32, 32), 3, rng), (H / 32, W / 32), order=1)[:H, :W]
-        _paint(image, skin, (0.86, 0.62, 0.50))
+        _paint(image, skin, scene.skin_rgb)
         image *= np.where(skin[..., None] > 0, tone[..., None], 1).astype(np.float32)
     if scene.reference_mm is not None:
         clamp = np.array(

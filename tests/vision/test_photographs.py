@@ -71,6 +71,43 @@ def test_every_bead_found_none_extra_each_centre_within_a_twentieth_of_its_diame
         assert error_px[hidden].max() <= 0.05 * diameter_px, (name, error_px)
 
 
+OUT_OF_FOCUS = {  # the real photographs' failures, drawn (issue 30): large beads, out of focus, touching things
+    # a bead pinned to a dark strip on white styrofoam: lighter than the strip, darker than the card, so lightness
+    # no longer tells it from its ring (the outline went to the strip's far edge)
+    "beads on a dark strip, styrofoam": (
+        Scene(background="styrofoam", body_rgb=(0.22, 0.22, 0.24), marker_diameter_mm=3.0, body_thickness_mm=4.0),
+        20.0,
+        6.0,
+    ),
+    # a hand lit warm, close to the beads' hue: skin scored as a bead, and a bead touching it was one region
+    "beads in a warm-lit hand": (
+        Scene(background="wood", hand=True, skin_rgb=(0.85, 0.50, 0.40), marker_diameter_mm=3.0),
+        20.0,
+        4.0,
+    ),
+    # beads as wide as the links, touching each other along the strip
+    "beads touching each other": (
+        Scene(background="plain", marker_diameter_mm=9.8, body_rgb=(0.22, 0.22, 0.24)),
+        10.0,
+        4.0,
+    ),
+}
+
+
+@pytest.mark.parametrize("name", list(OUT_OF_FOCUS))
+def test_beads_touching_a_strip_a_hand_or_each_other_out_of_focus(model, name):
+    """Every bead found, nothing extra, each centre within a twentieth of its diameter (before issue 30: two of six
+    beads lost in the hand, four of six touching each other, and 4 px off on the strip)."""
+    scene, scale, blur = OUT_OF_FOCUS[name]
+    joints = model.shape(0.5)
+    size = (900, 1200) if scale > 10 else (700, 900)
+    camera = tilted_camera(tuple(joints.mean(axis=0)), scale, size, tilt_deg=8.0, tilt_axis_deg=40.0)
+    found = detect(photograph(joints, camera, scene, seed=4, blur_px=blur), RED)
+    assert len(found) == len(joints), (name, len(found))
+    error_px = _nearest(found, camera.to_pixels(joints))
+    assert error_px.max() <= 0.05 * scene.marker_diameter_mm * scale, (name, error_px)
+
+
 def test_the_detector_finds_no_marker_in_a_blurred_checkerboard_band():
     """A blurred band of squares once gave 25-123 "markers": squares stick out of every circle."""
     camera = tilted_camera((30.0, -45.0), 10.0, SMALL, tilt_deg=10.0)
