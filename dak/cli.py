@@ -192,6 +192,12 @@ def _parser() -> argparse.ArgumentParser:
         help="fail when more than this share of a video's frames cannot be measured (default 5%%)",
     )
     measure.add_argument(
+        "--shape",
+        choices=["round", "any"],
+        help="round: discs and beads, centred on their outline; any: tape bands, painted dots, stickers, at their "
+        "centroid (default: the frame file's marker.shape, round)",
+    )
+    measure.add_argument(
         "--link-tolerance-mm",
         type=float,
         default=1.0,
@@ -205,6 +211,13 @@ def _parser() -> argparse.ArgumentParser:
     )
     det.add_argument("--appearance", required=True, metavar="dark|bright|R,G,B", help="the markers' look")
     det.add_argument("--diameter-px", type=float, metavar="D", help="a rough guess of their diameter in pixels")
+    det.add_argument(
+        "--shape",
+        choices=["round", "any"],
+        default="round",
+        help="round (default): discs and beads, centred on their outline; any: tape bands, painted dots, stickers, "
+        "at their centroid",
+    )
     det.add_argument("-o", "--output", type=Path, required=True, metavar="DETECTIONS.csv")
     det.add_argument("--overlay", type=Path, metavar="DIR", help="one PNG per photograph with the detections")
 
@@ -308,6 +321,7 @@ def _measure(args: argparse.Namespace) -> int:
         offset_s=args.offset_s,
         every_bar=args.every_bar,
         max_skipped=args.max_skipped,
+        shape=args.shape,
     )
     if hasattr(measured, "shots"):
         print(f"dak measure: {len(measured.shots)} photographs, wrote {args.output}", file=sys.stderr)
@@ -324,7 +338,9 @@ def _measure(args: argparse.Namespace) -> int:
 def _detect(args: argparse.Namespace) -> int:
     from dak.workflows.measuring import detect_to_files
 
-    found = detect_to_files(args.images, args.appearance, args.output, args.diameter_px, args.overlay)
+    found = detect_to_files(args.images, args.appearance, args.output, args.diameter_px, args.overlay, args.shape)
+    for note in found.notes:
+        print(f"dak detect: {note}", file=sys.stderr)
     if "frame" in found.table.columns:
         frames = found.table["frame"].nunique()
         print(f"dak detect: {len(found.table)} markers in {frames} frames; wrote {args.output}", file=sys.stderr)

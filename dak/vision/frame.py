@@ -66,12 +66,16 @@ class Frame:
         ``"dark"``, ``"bright"`` or an RGB colour (0..1).
     mirror
         True when the camera sees the bending plane from the other side.
+    shape
+        ``"round"`` (discs and beads, centred on their fitted outline) or ``"any"`` (tape bands, painted
+        dots, stickers: regions of the look at their centroid, :mod:`dak.vision.regions`).
     """
 
     reference: Reference | tuple[float, float]
     diameter_mm: float
     appearance: str | tuple[float, float, float] = "dark"
     mirror: bool = False
+    shape: str = "round"
 
     def __post_init__(self) -> None:
         if not isinstance(self.reference, Reference):  # Frame((x, y), d): R at (x, y), as before
@@ -183,6 +187,12 @@ def frame_from_dict(raw: Any, source: str | Path | None = None) -> Frame:
     if not is_json_number(d) or d <= 0:
         raise DataError(f"'marker.diameter_mm' must be a positive number, not {d!r}", source)
     look = _appearance(marker.get("appearance", "dark"), "marker.appearance", source)
+    shape = marker.get("shape", "round")
+    if shape not in ("round", "any"):
+        raise DataError(f'\'marker.shape\' must be "round" or "any", not {shape!r}', source)
+    unknown_marker = [k for k in marker if k not in ("diameter_mm", "appearance", "shape")]
+    if unknown_marker:
+        raise DataError(f"unknown key 'marker.{unknown_marker[0]}' (allowed: diameter_mm, appearance, shape)", source)
     mirror = raw.get("mirror", False)
     if not isinstance(mirror, bool):
         raise DataError(f"'mirror' must be true or false, not {mirror!r}", source)
@@ -194,7 +204,7 @@ def frame_from_dict(raw: Any, source: str | Path | None = None) -> Frame:
                 "give them another appearance or size, so that the two can be told apart",
                 source,
             )
-    return Frame(reference, float(d), look, mirror)
+    return Frame(reference, float(d), look, mirror, shape)
 
 
 def load_frame(path: str | Path) -> Frame:

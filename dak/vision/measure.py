@@ -33,6 +33,7 @@ from dak.vision.identify import chain_in_pixels, chain_in_plane
 from dak.vision.images import read_image  # noqa: F401 - the module's API
 from dak.vision.overlay import overlay_png
 from dak.vision.plane import PlaneMap, board_maps, dot_maps, find_board, similarity
+from dak.vision.regions import detect_marks, shape_hint
 
 #: the stated marker diameter must match the measured one within this fraction
 DIAMETER_TOLERANCE = 0.3
@@ -252,7 +253,7 @@ def measure_image(
             )
     else:
         try:
-            found = detect(image, frame.appearance)
+            found = detect_marks(image, frame.appearance, shape=frame.shape)
         except ValueError as exc:
             raise DataError(str(exc), source) from None
         if len(found) < expected:
@@ -264,6 +265,8 @@ def measure_image(
                         f'; "appearance": "{other}" finds {expected}: are the markers {other}er than their '
                         "surroundings?"
                     )
+            if not hint and frame.shape == "round":
+                hint = shape_hint(image, frame.appearance, len(found), expected)
             raise DataError(
                 f'found {len(found)} markers with "appearance": "{_look(frame.appearance)}", expected {expected} '
                 f"{_names(geometry, frame.uses_r)}" + (hint or _count_reason(len(found), expected)),
@@ -289,7 +292,7 @@ def measure_image(
         result = Measurement(joints, chain, None, plane, residual, len(found), clicked)
     if result.angles_deg[-1] < -MIRROR_TOLERANCE_DEG:
         raise DataError(_mirror_line(frame), source)
-    if not clicked:
+    if not clicked and frame.shape == "round":  # a mark of any outline has no diameter to check, only an area
         diameter_mm = 2 * float(np.median([d.radius_px for d in result.chain_px])) / result.scale_px_per_mm
         if abs(diameter_mm / frame.diameter_mm - 1) > DIAMETER_TOLERANCE:
             raise DataError(

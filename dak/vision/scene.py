@@ -172,7 +172,8 @@ class Scene:
     hand: bool = False
     skin_rgb: tuple[float, float, float] = (0.86, 0.62, 0.50)  # a hand lit warm is close to red beads in hue
     date_stamp: str | None = None
-    marker: str = "bead"  # bead or disc
+    marker: str = "bead"  # bead, disc, or marks that are not round: band, split-band, edge-on (MARKS_NOT_ROUND)
+    edge_on: tuple[int, ...] = ()  # markers (0 = A0) drawn edge-on whatever ``marker`` is: a sliver, a quarter wide
     marker_rgb: tuple[float, float, float] = (0.80, 0.10, 0.12)
     marker_diameter_mm: float = 2.0
     body_rgb: tuple[float, float, float] = (0.46, 0.30, 0.62)
@@ -290,13 +291,38 @@ def _box(camera: PhotoCamera, centre, reach_mm: float):
     return slice(top, bottom), slice(left, right)
 
 
-def _marker(image, x, y, pixel_mm, centre, radius, scene: Scene, kind: str, rgb, camera: PhotoCamera) -> None:
-    sl = _box(camera, centre, radius * 1.2)
+#: the marks that are not round, as labs make them, each centred on its joint and oriented by the strip's normal:
+#: a tape band across the strip (1.2 r along it, 3.2 r across), the same band split in two by a gap of 0.6 r
+#: across its middle (a clamp, or tape that parted), and a flat dot seen edge-on (2 r across, 0.5 r along)
+MARKS_NOT_ROUND = ("band", "split-band", "edge-on")
+
+
+def _mark_not_round(kind: str, dx, dy, radius: float, normal) -> np.ndarray:
+    """The signed distance (mm, positive inside) of a mark that is not round, in the strip's own axes."""
+    n = np.asarray(normal, float)
+    along, across = dx * -n[1] + dy * n[0], dx * n[0] + dy * n[1]
+    if kind == "edge-on":
+        a, b = radius, 0.25 * radius  # across, along
+        rho = np.sqrt((across / a) ** 2 + (along / b) ** 2)
+        return (1 - rho) * b  # to first order near the outline's narrow side, exact enough for the coverage
+    inside = np.minimum(0.6 * radius - np.abs(along), 1.6 * radius - np.abs(across))
+    if kind == "split-band":
+        inside = np.minimum(inside, np.abs(across) - 0.3 * radius)
+    return inside
+
+
+def _marker(
+    image, x, y, pixel_mm, centre, radius, scene: Scene, kind: str, rgb, camera: PhotoCamera, normal=(0.0, 1.0)
+) -> None:
+    sl = _box(camera, centre, radius * (1.8 if kind in MARKS_NOT_ROUND else 1.2))
     if sl is None:
         return
     dx, dy = x[sl] - centre[0], y[sl] - centre[1]
     d = np.hypot(dx, dy)
     pm = pixel_mm[sl]
+    if kind in MARKS_NOT_ROUND:
+        _paint(image[sl], _coverage(_mark_not_round(kind, dx, dy, radius, normal), pm), rgb)
+        return
     alpha = _coverage(radius - d, pm)
     if kind == "disc":
         _paint(image[sl], alpha, rgb)
@@ -393,7 +419,8 @@ def photograph(
     if scene.reference_mm is not None:
         _marker(image, x, y, pixel_mm, scene.reference_mm, r, scene, scene.marker, scene.marker_rgb, camera)
     for k, centre in enumerate(joints):
-        _marker(image, x, y, pixel_mm, centre, r, scene, scene.marker, scene.marker_rgb, camera)
+        kind = "edge-on" if k in scene.edge_on else scene.marker
+        _marker(image, x, y, pixel_mm, centre, r, scene, kind, scene.marker_rgb, camera, normals[k])
         if k in scene.hidden:  # the strip's edge in front of a third of the bead
             n = -normals[k]
             t = np.array([-n[1], n[0]])

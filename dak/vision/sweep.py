@@ -89,7 +89,7 @@ def measure_video(
     path = Path(path)
     n = geometry.n_chambers
     expected = n + 2 if frame.uses_r else n + 1
-    tracker = Tracker(frame.appearance, expected=expected)
+    tracker = Tracker(frame.appearance, expected=expected, shape=frame.shape)
     wanted = set(range(len(frames))) if keep is None else {int(k) for k in keep}
     maps = None
     markers, angles, detections, quality, skipped = [], [], [], [], []

@@ -14,7 +14,8 @@ import math
 
 import numpy as np
 
-from dak.vision.detection import Detection, _Photo, _refine, detect, parse_appearance
+from dak.vision.detection import Detection, _Photo, _refine, parse_appearance
+from dak.vision.regions import SHAPES, detect_marks, detect_regions
 
 #: a marker's window, in marker radii plus its predicted motion, when refining from the prediction fails
 WINDOW_RADII = 5.0
@@ -23,6 +24,9 @@ MAX_JUMP_RADII = 1.5
 #: and keep its radius within this share of the last frame's: a marker's size changes slowly, while a fit that
 #: took in an edge beside it (a line of the paper, the finger's body) grows or shrinks at once
 RADIUS_TOLERANCE = 0.06
+#: a mark of any outline (``shape="any"``) may keep from this share of its last area to this many times it: a
+#: band turning edge-on narrows to a sliver in a few frames, a tape splitting leaves a part of it
+AREA_SHARE_ANY = (0.15, 3.0)
 
 
 class Tracker:
@@ -38,12 +42,21 @@ class Tracker:
     expected
         How many markers a frame must hold; a frame with fewer is searched whole next time. ``None``:
         whatever the first full search found.
+    shape
+        ``"round"`` (discs, refined from their outline) or ``"any"`` (regions at their centroid,
+        :mod:`dak.vision.regions`), which follows a mark through frames where it turns edge-on or its tape
+        splits by allowing its area to change by :data:`AREA_SHARE_ANY`.
     """
 
-    def __init__(self, appearance, diameter_px: float | None = None, expected: int | None = None) -> None:
+    def __init__(
+        self, appearance, diameter_px: float | None = None, expected: int | None = None, shape: str = "round"
+    ) -> None:
+        if shape not in SHAPES:
+            raise ValueError(f"the shape must be round or any, not {shape!r}")
         self.look = parse_appearance(appearance)
         self.diameter_px = diameter_px
         self.expected = expected
+        self.shape = shape
         self._last: list[Detection] = []
         self._before: list[Detection] | None = None
         self.full_searches = 0
@@ -72,7 +85,7 @@ class Tracker:
 
     def _full(self, image: np.ndarray) -> list[Detection]:
         self.full_searches += 1
-        found = detect(image, self.look, self.diameter_px)
+        found = detect_marks(image, self.look, self.diameter_px, self.shape)
         if self.expected is not None and len(found) < self.expected:
             self.reset()
         else:
@@ -81,6 +94,8 @@ class Tracker:
 
     def _near(self, photo: _Photo, image: np.ndarray, last: Detection, u: float, v: float) -> Detection | None:
         r = last.radius_px
+        if self.shape == "any":
+            return self._near_region(image, last, u, v)
 
         def same_size(k: Detection) -> bool:
             return abs(k.radius_px / r - 1) <= RADIUS_TOLERANCE
@@ -97,7 +112,24 @@ class Tracker:
             return None
         near = [
             Detection(k.u_px + left, k.v_px + top, k.radius_px, k.score, k.contrast)
-            for k in detect(crop, self.look, 2 * r)
+            for k in detect_marks(crop, self.look, 2 * r)
         ]
         near = [k for k in near if math.hypot(k.u_px - u, k.v_px - v) <= MAX_JUMP_RADII * r + motion and same_size(k)]
+        return min(near, key=lambda k: math.hypot(k.u_px - u, k.v_px - v)) if near else None
+
+    def _near_region(self, image: np.ndarray, last: Detection, u: float, v: float) -> Detection | None:
+        """A mark of any outline near its prediction: the nearest region of its look, of a size it can grow to."""
+        r = last.radius_px
+        motion = math.hypot(u - last.u_px, v - last.v_px)
+        half = int(WINDOW_RADII * r + 2 * motion) + 4
+        h, w = image.shape[:2]
+        top, left = max(int(v) - half, 0), max(int(u) - half, 0)
+        crop = image[top : min(int(v) + half + 1, h), left : min(int(u) + half + 1, w)]
+        if min(crop.shape[:2]) < 2 * r:
+            return None
+        near = [
+            Detection(k.u_px + left, k.v_px + top, k.radius_px, k.score, k.contrast)
+            for k in detect_regions(crop, self.look, 2 * r, area_share=AREA_SHARE_ANY)
+        ]
+        near = [k for k in near if math.hypot(k.u_px - u, k.v_px - v) <= MAX_JUMP_RADII * r + motion]
         return min(near, key=lambda k: math.hypot(k.u_px - u, k.v_px - v)) if near else None

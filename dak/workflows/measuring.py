@@ -34,12 +34,34 @@ class Detected:
 
     table: Any  # pandas.DataFrame: image, u_px, v_px, radius_px, score
     overlays: list  # (file name, PNG bytes)
+    notes: tuple[str, ...] = ()  # a line for each photograph whose marks may not be round
+
+
+#: fewer round markers than this in a photograph (a chain needs three) make dak detect look for regions of the
+#: look, and suggest --shape any when there are more of them
+FEW_MARKERS = 3
+
+
+def _shape(shape: str) -> str:
+    from dak.vision.regions import SHAPES
+
+    if shape not in SHAPES:
+        raise UsageError(f"--shape must be round or any, not {shape!r}")
+    return shape
 
 
 def detect_files(
-    paths: list[Path], appearance: str, diameter_px: float | None = None, overlays: bool = False
+    paths: list[Path],
+    appearance: str,
+    diameter_px: float | None = None,
+    overlays: bool = False,
+    shape: str = "round",
 ) -> Detected:
     """Every marker in each photograph, not named: the rows of ``DETECTIONS.csv``.
+
+    ``shape`` is ``"round"`` (discs, :func:`dak.vision.detection.detect`) or ``"any"`` (regions at their
+    centroid, :mod:`dak.vision.regions`). With ``round``, a photograph with fewer than :data:`FEW_MARKERS` discs
+    but more regions of the look gets a note suggesting ``--shape any``.
 
     Raises
     ------
@@ -50,9 +72,10 @@ def detect_files(
     """
     import pandas as pd
 
-    from dak.vision.detection import detect, parse_appearance
+    from dak.vision.detection import parse_appearance
     from dak.vision.images import read_image
     from dak.vision.overlay import detection_overlay_png
+    from dak.vision.regions import detect_marks, shape_hint
 
     try:
         look = parse_appearance(appearance)
@@ -60,6 +83,7 @@ def detect_files(
         raise UsageError(f"--appearance: {exc}") from None
     if diameter_px is not None and not (math.isfinite(diameter_px) and diameter_px > 0):
         raise UsageError(f"--diameter-px must be a positive number, not {diameter_px:g}")
+    shape = _shape(shape)
     from dak.vision.video import is_video
 
     videos = [p for p in paths if is_video(p)]
@@ -68,15 +92,28 @@ def detect_files(
             raise UsageError(f"dak detect takes one video, or photographs, not both or several videos ({videos[0]})")
         if overlays:
             raise UsageError("--overlay draws photographs; a video's detections are in DETECTIONS.csv")
-        return Detected(detect_video(Path(videos[0]), look, diameter_px), [])
-    rows, pictures = [], []
+        table = detect_video(Path(videos[0]), look, diameter_px, shape)
+        notes = []
+        if shape == "round" and (table.groupby("frame").size().median() if len(table) else 0) < FEW_MARKERS:
+            from dak.vision.video import read_frames
+
+            first = next(iter(read_frames(Path(videos[0]))))
+            hint = shape_hint(first, look, int((table["frame"] == 0).sum()))
+            if hint:
+                notes.append(f"{Path(videos[0]).name}: fewer than {FEW_MARKERS} round markers in most frames{hint}")
+        return Detected(table, [], tuple(notes))
+    rows, pictures, notes = [], [], []
     for path in paths:
         image = read_image(path)
         if not isinstance(look, str) and image.ndim != 3:
             from dak.core.exceptions import DataError
 
             raise DataError("a coloured marker needs a colour photograph (this one is grey)", path)
-        found = detect(image, look, diameter_px)
+        found = detect_marks(image, look, diameter_px, shape)
+        if shape == "round" and len(found) < FEW_MARKERS:
+            hint = shape_hint(image, look, len(found))
+            if hint:
+                notes.append(f"{Path(path).name}: {len(found)} round markers found{hint}")
         rows += [
             {"image": Path(path).name, "u_px": d.u_px, "v_px": d.v_px, "radius_px": d.radius_px, "score": d.score}
             for d in found
@@ -86,10 +123,10 @@ def detect_files(
             pictures.append((f"{Path(path).stem}_detections.png", detection_overlay_png(image, found, title)))
         del image
     table = pd.DataFrame(rows, columns=["image", "u_px", "v_px", "radius_px", "score"])
-    return Detected(table, pictures)
+    return Detected(table, pictures, tuple(notes))
 
 
-def detect_video(path: Path, look: Any, diameter_px: float | None = None) -> Any:
+def detect_video(path: Path, look: Any, diameter_px: float | None = None, shape: str = "round") -> Any:
     """The markers of every frame of a video, followed from frame to frame: ``frame, time_s, u_px, v_px, radius_px,
     score`` (``time_s`` is the frame's time from the first frame's: ``frame / fps`` at a constant frame rate)."""
     import pandas as pd
@@ -98,7 +135,7 @@ def detect_video(path: Path, look: Any, diameter_px: float | None = None) -> Any
     from dak.vision.video import read_frames, video_info
 
     info = video_info(path)
-    tracker = Tracker(look, diameter_px)
+    tracker = Tracker(look, diameter_px, shape=shape)
     rows = []
     for k, image in enumerate(read_frames(path)):  # PyAV gives RGB, so a colour always applies
         rows += [
@@ -141,6 +178,7 @@ def sweep_files(
     every_bar: float | None = None,
     max_skipped: str | float = MAX_SKIPPED,
     link_tolerance_mm: float | None = 1.0,
+    shape: str | None = None,
 ) -> Any:
     """``dak measure SWEEP.mp4 --pressure-log LOG.csv``: every input checked, then every frame measured.
 
@@ -176,7 +214,7 @@ def sweep_files(
     if every_bar is not None and not (math.isfinite(every_bar) and every_bar > 0):
         raise UsageError(f"--every-bar must be a positive pressure step in bar, not {every_bar:g}")
     geometry = load_geometry(geometry_path)
-    frame = load_frame(frame_path)
+    frame = _with_shape(load_frame(frame_path), shape)
     lens = load_lens(camera_path) if camera_path is not None else None
     log = load_pressure_log(log_path)
     info = video_info(video_path)
@@ -203,6 +241,7 @@ def measure_files(
     points_path: Path | None = None,
     link_tolerance_mm: float | None = 1.0,
     overlays: bool = False,
+    shape: str | None = None,
 ) -> Any:
     """``dak measure``: every input checked, then every photograph measured (:func:`dak.vision.measure.measure_images`).
 
@@ -217,7 +256,7 @@ def measure_files(
     from dak.vision.measure import measure_images
 
     geometry = load_geometry(geometry_path)
-    frame = load_frame(frame_path)
+    frame = _with_shape(load_frame(frame_path), shape)
     lens = load_lens(camera_path) if camera_path is not None else None
     table = load_images_table(images_path)
     points = load_clicked_points(points_path, table) if points_path is not None else None
@@ -225,6 +264,13 @@ def measure_files(
         table, geometry, frame, lens=lens, points=points, link_tolerance_mm=link_tolerance_mm, overlays=overlays
     )
     return as_written(measured, table.attrs["has_trial"])
+
+
+def _with_shape(frame: Any, shape: str | None) -> Any:
+    """The frame file's marks, with ``--shape`` in place of its ``marker.shape`` when given."""
+    import dataclasses
+
+    return frame if shape is None else dataclasses.replace(frame, shape=_shape(shape))
 
 
 def as_written(measured: Any, has_trial: bool) -> Any:
@@ -267,14 +313,19 @@ def write_pictures(folder: Path | None, pictures: list[tuple[str, bytes]]) -> No
 
 
 def detect_to_files(
-    paths: list[Path], appearance: str, output: Path, diameter_px: float | None = None, overlay_dir: Path | None = None
+    paths: list[Path],
+    appearance: str,
+    output: Path,
+    diameter_px: float | None = None,
+    overlay_dir: Path | None = None,
+    shape: str = "round",
 ) -> Detected:
     """``dak detect``: :func:`detect_files`, then ``DETECTIONS.csv`` and the overlays written (nothing before)."""
     from dak.core._files import writable_folder
     from dak.io.outputs import write_csv
 
     writable_folder(output)
-    found = detect_files(paths, appearance, diameter_px, overlay_dir is not None)
+    found = detect_files(paths, appearance, diameter_px, overlay_dir is not None, shape)
     write_csv(found.table, output)
     write_pictures(overlay_dir, found.overlays)
     return found
@@ -297,6 +348,7 @@ def measure_to_files(
     offset_s: float | None = None,
     every_bar: float | None = None,
     max_skipped: str | float = MAX_SKIPPED,
+    shape: str | None = None,
 ) -> Any:
     """``dak measure``: :func:`measure_files` (photographs) or :func:`sweep_files` (a video and its pressure
     log), then every table asked for and the overlays.
@@ -319,7 +371,7 @@ def measure_to_files(
                 raise UsageError(f"{option} applies to photographs, not to a video")
         measured = sweep_files(
             images_path, pressure_log, geometry_path, frame_path, camera_path, offset_s or 0.0, every_bar, max_skipped,
-            link_tolerance_mm,
+            link_tolerance_mm, shape,
         )  # fmt: skip
     else:
         for option, given in (
@@ -331,7 +383,7 @@ def measure_to_files(
                 raise UsageError(f"{option} applies to a video sweep, not to IMAGES.csv")
         measured = measure_files(
             images_path, geometry_path, frame_path, camera_path, points_path, link_tolerance_mm,
-            overlay_dir is not None,
+            overlay_dir is not None, shape,
         )  # fmt: skip
     for path, table in (
         (output, measured.markers),

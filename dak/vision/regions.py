@@ -1,0 +1,193 @@
+"""Marks of any outline (``--shape any``): regions of the markers' look, each taken at its centroid.
+
+Labs mark actuators with what they have: tape bands, painted dots, stickers under clear tape, beads seen at an
+angle or edge-on. :func:`dak.vision.detection.detect` takes only discs and ellipses, whose centre it fits to
+the outline; :func:`detect_regions` takes any region of the look within the size:
+
+1. the score of :func:`dak.vision.detection.marker_score` on the reduced copy, above half, opened and with
+   holes filled (a highlight, the glint of tape);
+2. parts of one mark within 0.6 of its size of each other are one mark (a tape band that a clamp
+   crosses, or that splits as the finger bends);
+3. at full resolution, in a window around each region, the score again, and the mark's centre is the
+   centroid of its pixels weighted by a ramp of the score from a quarter to three quarters: symmetric about
+   half, so that a blurred edge adds as much outside as it takes inside, and the centroid does not depend
+   on the blur.
+
+What a centroid costs. It is the centre of the visible area, so it moves with whatever hides part of the mark
+(a third of a disc hidden moves it by about a fifth of the radius, where the circle fit of ``round`` does not
+move), and a mark whose colour fades on one side (a highlight on a curved band) pulls it the other way. A
+tape band wraps the finger: its centroid is the middle of the band as seen, which is the finger's centre line
+rather than its strain-limiting layer. Use ``round`` for discs and beads, ``any`` for what is not round.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from dak.vision.detection import (
+    GUESS_FACTOR,
+    MIN_CONTRAST,
+    MIN_REDUCED_DIAMETER_PX,
+    Detection,
+    _background,
+    _common_size,
+    _contrast,
+    _factor,
+    _fill_holes,
+    _grey,
+    _hue_score,
+    _lab,
+    _reduced,
+    detect,
+    marker_score,
+    parse_appearance,
+    photo_colour,
+)
+
+#: the marks' shapes a user can name: discs (circle or ellipse fitted to the outline) or any region
+SHAPES = ("round", "any")
+#: parts of a mark this close (a share of its equal-area diameter) are one mark: a tape band split by a clamp or
+#: parted as the finger bends; marks a link apart (two or three diameters) stay apart
+MERGE_SHARE = 0.6
+#: a region's pixels count from this score, fully from the second (symmetric about half)
+WEIGHT_RAMP = (0.25, 0.75)
+
+
+def detect_marks(
+    image: np.ndarray, appearance: Any = "dark", diameter_px: float | None = None, shape: str = "round"
+) -> list[Detection]:
+    """The markers in a picture: discs (:func:`dak.vision.detection.detect`) or any region (:func:`detect_regions`).
+
+    Raises
+    ------
+    ValueError
+        For a shape other than ``"round"`` or ``"any"``, and as the detector does.
+    """
+    if shape not in SHAPES:
+        raise ValueError(f"the shape must be round or any, not {shape!r}")
+    if shape == "round":
+        return detect(image, appearance, diameter_px)
+    return detect_regions(image, appearance, diameter_px)
+
+
+def _full_score(patch: np.ndarray, look, colour, background_px: int) -> np.ndarray:
+    from dak.vision.detection import _as_float32
+
+    patch = _as_float32(patch)
+    if isinstance(look, str):
+        grey = _grey(patch)
+        contrast = _contrast(grey, _background(grey, look, background_px), look)
+        return np.clip(contrast / (2 * MIN_CONTRAST), 0.0, 1.0)
+    return _hue_score(_lab(patch), colour)
+
+
+def detect_regions(
+    image: np.ndarray,
+    appearance: Any = "dark",
+    diameter_px: float | None = None,
+    *,
+    area_share: tuple[float, float] | None = None,
+) -> list[Detection]:
+    """Every mark of the look whatever its outline, at its centroid (see the module for what that costs).
+
+    Parameters
+    ----------
+    image, appearance, diameter_px
+        As :func:`dak.vision.detection.detect` takes them. ``diameter_px`` is the marks' equal-area diameter
+        (the diameter of a disc of the same area); without it, the most common size of the regions found.
+    area_share
+        With ``diameter_px``: the smallest and largest area a mark may have, as shares of the area of that
+        diameter (by default those of a guess off by :data:`~dak.vision.detection.GUESS_FACTOR` either way). A
+        tracker that knows a mark's last size widens it: a mark turning edge-on shrinks to a sliver.
+
+    Returns
+    -------
+    list of Detection
+        ``radius_px`` the equal-area radius, ``score`` the region's solidity (its area over its convex hull's:
+        1 for a disc or a band, less for a mark split in parts); top to bottom, then left to right.
+    """
+    import cv2
+
+    look = parse_appearance(appearance)
+    if not isinstance(look, str) and image.ndim != 3:
+        raise ValueError("a coloured marker needs a colour photograph (this one is grey)")
+    if diameter_px is not None and not (math.isfinite(diameter_px) and diameter_px > 0):
+        raise ValueError(f"diameter_px must be a positive number, not {diameter_px!r}")
+    factor = _factor(image.shape, diameter_px)
+    small = _reduced(image, factor)
+    short = min(small.shape[:2])
+    background_px = int(2.5 * diameter_px / factor) if diameter_px is not None else short // 12
+    colour = None if isinstance(look, str) else photo_colour(_lab(small), look)
+    score = marker_score(small, look, background_px, colour)
+    kernel = np.ones((3, 3), np.uint8)
+    mask = _fill_holes(cv2.morphologyEx((score > 0.5).astype(np.uint8), cv2.MORPH_OPEN, kernel).astype(bool))
+    if diameter_px is not None:
+        r_small = diameter_px / 2 / factor
+        low, high = area_share or (GUESS_FACTOR**-2, GUESS_FACTOR**2)
+        min_area, max_area = math.pi * r_small**2 * low, math.pi * r_small**2 * high
+        reach = MERGE_SHARE * 2 * r_small
+    else:
+        min_area, max_area = math.pi * (MIN_REDUCED_DIAMETER_PX / 2) ** 2, (short / 8) ** 2
+        areas = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)[2][1:, 4]
+        typical = float(np.median(areas[areas >= min_area])) if np.any(areas >= min_area) else min_area
+        reach = MERGE_SHARE * 2 * math.sqrt(typical / math.pi)
+    # parts of a mark close together are one mark: label the mask grown by the reach, count the mask's own pixels
+    size = max(1, int(round(reach))) * 2 + 1
+    grown = cv2.dilate(mask.astype(np.uint8), cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (size, size)))
+    n, labels = cv2.connectedComponents(grown, connectivity=8)
+    labels = np.where(mask, labels, 0)
+    found: list[Detection] = []
+    h, w = image.shape[:2]
+    for k in range(1, n):
+        rows, cols = np.nonzero(labels == k)
+        area = rows.size
+        if not (min_area <= area <= max_area):
+            continue
+        # the window at full resolution: the region's box and a margin of half its size
+        margin = 0.5 * math.sqrt(area) + 2
+        top = max(int((rows.min() - margin) * factor), 0)
+        left = max(int((cols.min() - margin) * factor), 0)
+        bottom = min(int((rows.max() + 1 + margin) * factor), h)
+        right = min(int((cols.max() + 1 + margin) * factor), w)
+        full = _full_score(image[top:bottom, left:right], look, colour, max(3, background_px * factor))
+        region = np.zeros((bottom - top, right - left), np.uint8)
+        region[((rows * factor - top).clip(0, bottom - top - 1), (cols * factor - left).clip(0, right - left - 1))] = 1
+        near = cv2.dilate(region, np.ones((2 * factor + 3, 2 * factor + 3), np.uint8)).astype(bool)
+        low, high = WEIGHT_RAMP
+        weight = np.where(near, np.clip((full - low) / (high - low), 0.0, 1.0), 0.0)
+        total = float(weight.sum())
+        if total <= 0:
+            continue
+        rr, cc = np.mgrid[top:bottom, left:right]
+        u, v = float((weight * cc).sum() / total), float((weight * rr).sum() / total)
+        inside = (weight > 0.5).astype(np.uint8)
+        hull = cv2.convexHull(cv2.findNonZero(inside)) if inside.any() else None
+        solidity = float(inside.sum()) / max(float(cv2.contourArea(hull)), 1.0) if hull is not None else 0.0
+        found.append(
+            Detection(u, v, math.sqrt(total / math.pi), round(min(solidity, 1.0), 4), float(full[inside > 0].mean()))
+        )
+    if area_share is None:
+        found = _common_size(found, diameter_px)
+    return sorted(found, key=lambda d: (round(d.v_px), round(d.u_px)))
+
+
+def shape_hint(image: np.ndarray, appearance: Any, found: int, wanted: int | None = None) -> str:
+    """When discs are too few (fewer than ``wanted``, or than the regions there): what ``--shape any`` would find.
+
+    Returns ``""`` when the regions of the look are no more than the discs found (the marks are hidden or
+    out of the picture, not of another shape), else ``"; 3 regions of the colour are there: ..."``.
+    """
+    try:
+        regions = len(detect_regions(image, appearance))
+    except ValueError:
+        return ""
+    if regions <= found or (wanted is not None and regions < wanted):
+        return ""
+    look = "the colour" if not isinstance(parse_appearance(appearance), str) else f"the look ({appearance})"
+    return (
+        f"; {regions} regions of {look} are there: if the marks are not round (tape, paint, stickers), try "
+        '--shape any (or "shape": "any" in the frame file\'s marker)'
+    )
