@@ -354,10 +354,17 @@ def _detect(args: argparse.Namespace) -> int:
 def _calibrate(args: argparse.Namespace) -> int:
     from dak.workflows.measuring import calibrate_to_file
 
-    lens, per_view = calibrate_to_file(args.boards, args.inner_corners, args.square_mm, args.output)
+    calibration = calibrate_to_file(args.boards, args.inner_corners, args.square_mm, args.output)
+    if calibration.skipped:
+        why = "; ".join(f"{name} ({reason})" for name, reason in calibration.skipped)
+        print(
+            f"dak calibrate-camera: skipped {len(calibration.skipped)} of {len(args.boards)} views: {why}",
+            file=sys.stderr,
+        )
+    worst = max(e for _, e in calibration.views)
     print(
-        f"dak calibrate-camera: {len(args.boards)} views, RMS reprojection error {lens.rms_px:.3f} px "
-        f"(worst view {max(per_view):.3f} px); wrote {args.output}",
+        f"dak calibrate-camera: {len(calibration.views)} views, RMS reprojection error {calibration.lens.rms_px:.3f} px "
+        f"(worst view {worst:.3f} px); wrote {args.output}",
         file=sys.stderr,
     )
     return 0

@@ -15,6 +15,7 @@ import itertools
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -122,11 +123,25 @@ def _grey_uint8(image: np.ndarray) -> np.ndarray:
     return np.clip(np.round(img / scale * 255), 0, 255).astype(np.uint8)
 
 
+def _board_searches(cv2) -> list[tuple[str, Any, int]]:
+    """The finders :func:`find_board` tries, in order: OpenCV's sector-based finder, fast then exhaustive, then its
+    classic finder with an adaptive threshold, which finds boards the sector-based one misses in some webcam views
+    (seen on another lab's 14 views: all 14 by the classic finder, not all by the sector-based one)."""
+    sector, classic = cv2.findChessboardCornersSB, cv2.findChessboardCorners
+    return [
+        ("sector-based", sector, cv2.CALIB_CB_NORMALIZE_IMAGE),
+        ("sector-based, exhaustive", sector, cv2.CALIB_CB_NORMALIZE_IMAGE | cv2.CALIB_CB_EXHAUSTIVE),
+        ("classic, adaptive threshold", classic, cv2.CALIB_CB_ADAPTIVE_THRESH | cv2.CALIB_CB_NORMALIZE_IMAGE),
+    ]
+
+
 def find_board(image: np.ndarray, inner_corners: tuple[int, int]) -> np.ndarray | None:
     """The board's inner corners in the photograph, ``(rows, cols, 2)`` in OpenCV's order, or None if not found.
 
-    Searched with ``cv2.findChessboardCornersSB`` on a reduced copy, refined with ``cv2.cornerSubPix``
-    at full resolution.
+    Searched on a reduced copy (at most :data:`BOARD_SEARCH_SIDE_PX` on its long side) by each finder of
+    :func:`_board_searches` in turn (``cv2.findChessboardCornersSB``, then with ``CALIB_CB_EXHAUSTIVE``, then
+    ``cv2.findChessboardCorners`` with an adaptive threshold), then at full resolution by the classic finder if the
+    copy was reduced; refined with ``cv2.cornerSubPix`` at full resolution.
     """
     import cv2
 
@@ -134,11 +149,15 @@ def find_board(image: np.ndarray, inner_corners: tuple[int, int]) -> np.ndarray 
     cols, rows = inner_corners
     factor = max(1.0, max(grey.shape) / BOARD_SEARCH_SIDE_PX)
     small = grey if factor == 1 else cv2.resize(grey, None, fx=1 / factor, fy=1 / factor, interpolation=cv2.INTER_AREA)
-    found, corners = cv2.findChessboardCornersSB(small, (cols, rows), flags=cv2.CALIB_CB_NORMALIZE_IMAGE)
-    if not found:
-        found, corners = cv2.findChessboardCornersSB(
-            small, (cols, rows), flags=cv2.CALIB_CB_NORMALIZE_IMAGE | cv2.CALIB_CB_EXHAUSTIVE
-        )
+    attempts = [(small, factor, finder, flags) for _, finder, flags in _board_searches(cv2)]
+    if factor != 1:
+        attempts.append((grey, 1.0, *_board_searches(cv2)[-1][1:]))
+    found, corners = False, None
+    for picture, scale, finder, flags in attempts:
+        found, corners = finder(picture, (cols, rows), flags=flags)
+        if found:
+            factor = scale
+            break
     if not found:
         return None
     corners = corners.reshape(-1, 2).astype(np.float32)
@@ -221,15 +240,31 @@ def dot_maps(dots_px: np.ndarray, reference: Reference, lens: Lens | None, toler
     return maps
 
 
-def calibrate_lens(
-    paths: list[Path], inner_corners: tuple[int, int], square_mm: float, log=None
-) -> tuple[Lens, list[float]]:
-    """Calibrate the camera from photographs of a board (``cv2.calibrateCamera``): the lens and each view's RMS.
+#: a calibration needs this many views in which the board is found (ten or so is good)
+MIN_VIEWS = 5
+
+
+@dataclass(frozen=True)
+class LensCalibration:
+    """What :func:`calibrate_lens` made of the board views: the lens, the views used with each one's RMS
+    reprojection error (px), and the views skipped with the reason."""
+
+    lens: Lens
+    views: list[tuple[str, float]]
+    skipped: list[tuple[str, str]]
+
+
+def calibrate_lens(paths: list[Path], inner_corners: tuple[int, int], square_mm: float) -> LensCalibration:
+    """Calibrate the camera from photographs of a board (``cv2.calibrateCamera``) in every view where it is found.
+
+    A view in which the board is not found (cut off by the picture's edge, out of focus, at a glancing angle) is
+    skipped and named with its reason; the calibration needs :data:`MIN_VIEWS` views that remain.
 
     Raises
     ------
     DataError
-        Naming the photograph in which the board is not found, one of another size, or too few views.
+        Naming a photograph of another size than the first, or, when fewer than :data:`MIN_VIEWS` views remain,
+        the views skipped.
     """
     import cv2
 
@@ -238,7 +273,7 @@ def calibrate_lens(
     cols, rows = inner_corners
     j, i = np.mgrid[0:rows, 0:cols]
     board = np.column_stack([i.ravel(), j.ravel(), np.zeros(i.size)]).astype(np.float32) * square_mm
-    object_points, image_points, size = [], [], None
+    object_points, image_points, size, used, skipped = [], [], None, [], []
     for path in paths:
         image = read_image(path)
         h, w = image.shape[:2]
@@ -249,23 +284,27 @@ def calibrate_lens(
                 f"this photograph is {w} x {h}, the first was {size[0]} x {size[1]}: one camera, one size", path
             )
         corners = find_board(image, inner_corners)
+        del image
         if corners is None:
-            raise DataError(
-                f"no {cols} x {rows} checkerboard found (inner corners, as --inner-corners counts them)", path
-            )
+            skipped.append((Path(path).name, f"no {cols} x {rows} board found"))
+            continue
         if corners.shape[:2] != (rows, cols):
             corners = np.transpose(corners, (1, 0, 2))
         object_points.append(board)
         image_points.append(corners.reshape(-1, 1, 2).astype(np.float32))
-        del image
-    if len(image_points) < 3:
+        used.append(Path(path).name)
+    if len(image_points) < MIN_VIEWS:
         n = len(image_points)
+        why = "; ".join(f"{name}: {reason}" for name, reason in skipped)
         raise DataError(
-            f"{n} board photograph{'s' if n != 1 else ''}: a calibration needs 3 or more (10 or so is good)"
+            f"the board was found in {n} of {len(paths)} photographs: a calibration needs {MIN_VIEWS} or more "
+            f"(10 or so is good), counted as --inner-corners counts inner corners ({cols} x {rows})"
+            + (f"; skipped {why}" if why else ""),
+            paths[0] if n == 0 and len(paths) == 1 else None,
         )
     rms, K, D, rvecs, tvecs = cv2.calibrateCamera(object_points, image_points, size, None, None)
     per_view = []
     for obj, img, rv, tv in zip(object_points, image_points, rvecs, tvecs):
         proj, _ = cv2.projectPoints(obj, rv, tv, K, D)
         per_view.append(float(np.sqrt(np.mean(np.sum((proj - img).reshape(-1, 2) ** 2, axis=1)))))
-    return Lens(size, K, D.ravel()[:5], float(rms)), per_view
+    return LensCalibration(Lens(size, K, D.ravel()[:5], float(rms)), list(zip(used, per_view)), skipped)

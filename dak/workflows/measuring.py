@@ -289,8 +289,9 @@ def as_written(measured: Any, has_trial: bool) -> Any:
     )
 
 
-def calibrate_files(paths: list[Path], inner_corners: str, square_mm: float) -> tuple[Any, list[float]]:
-    """``dak calibrate-camera``: the lens from board photographs, and each view's RMS reprojection error (px)."""
+def calibrate_files(paths: list[Path], inner_corners: str, square_mm: float) -> Any:
+    """``dak calibrate-camera``: the lens from board photographs (:class:`dak.vision.plane.LensCalibration`: the
+    lens, the views used with each one's RMS reprojection error in px, and the views skipped with why)."""
     from dak.vision.plane import calibrate_lens
 
     corners = parse_inner_corners(inner_corners)
@@ -397,19 +398,20 @@ def measure_to_files(
     return measured
 
 
-def calibrate_to_file(paths: list[Path], inner_corners: str, square_mm: float, output: Path) -> tuple[Any, list[float]]:
-    """``dak calibrate-camera``: :func:`calibrate_files`, then ``CAMERA.json`` with the board and each view's RMS."""
+def calibrate_to_file(paths: list[Path], inner_corners: str, square_mm: float, output: Path) -> Any:
+    """``dak calibrate-camera``: :func:`calibrate_files`, then ``CAMERA.json`` with the board and the views used,
+    each with its RMS (the views skipped are not in the file: the command line names them)."""
     import json
 
     from dak.core._files import atomic_write, writable_folder
 
     writable_folder(output)
-    lens, per_view = calibrate_files(paths, inner_corners, square_mm)
-    record = lens.to_dict() | {
+    calibration = calibrate_files(paths, inner_corners, square_mm)
+    record = calibration.lens.to_dict() | {
         "inner_corners": list(parse_inner_corners(inner_corners)),
         "square_mm": square_mm,
-        "views": [{"image": Path(p).name, "rms_px": round(e, 4)} for p, e in zip(paths, per_view)],
+        "views": [{"image": name, "rms_px": round(e, 4)} for name, e in calibration.views],
     }
     with atomic_write(output) as stream:
         stream.write(json.dumps(record, indent=2) + "\n")
-    return lens, per_view
+    return calibration

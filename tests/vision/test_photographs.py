@@ -20,7 +20,7 @@ from dak.vision.detection import detect
 from dak.vision.examples import BOARD, REFERENCE_MM, example_model
 from dak.vision.frame import frame_from_dict
 from dak.vision.measure import measure_image
-from dak.vision.scene import Board, Scene, photograph, save_jpeg, tilted_camera
+from dak.vision.scene import Board, Scene, board_view, photograph, save_jpeg, tilted_camera
 
 EXAMPLES = DATA_DIR / "examples"
 PHOTOS, LENS = EXAMPLES / "photos", EXAMPLES / "lens"
@@ -355,3 +355,52 @@ def test_frame_files_are_checked_key_by_key(tmp_path):
     dots["reference"]["appearance"], dots["reference"]["diameter_mm"] = RED, 2.5
     with pytest.raises(DataError, match="reference dots look like the markers"):
         frame_from_dict(dots, "FRAME.json")
+
+
+def _cut_off_board(path):
+    """A board view with a third of the board outside the picture: OpenCV finds no board there."""
+    from dak.vision.examples import lens_camera
+
+    centre = np.array(BOARD.corner_mm) + BOARD.square_mm * (np.array(BOARD.inner_corners) - 1) / 2
+    camera = lens_camera(10.0, 30.0, 4.0, tuple(centre + (32.0, 0.0)), 16.0)
+    save_jpeg(board_view(camera, BOARD, seed=5), path, quality=85)
+
+
+def test_calibrate_camera_skips_a_view_without_the_board_names_it_and_lists_the_views_it_used(tmp_path):
+    _cut_off_board(tmp_path / "cut_off.jpg")
+    boards = [LENS / f"board_{k:02d}.jpg" for k in range(1, 6)]
+    camera = tmp_path / "CAMERA.json"
+    result = run("calibrate-camera", *boards, tmp_path / "cut_off.jpg", "--inner-corners", "9x6", "--square-mm", "6",
+                 "-o", camera)  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert lines[0] == "dak calibrate-camera: skipped 1 of 6 views: cut_off.jpg (no 9 x 6 board found)"
+    assert lines[1].startswith("dak calibrate-camera: 5 views, RMS reprojection error")
+    views = json.loads(camera.read_text())["views"]
+    assert [v["image"] for v in views] == [p.name for p in boards] and all(v["rms_px"] < 0.2 for v in views)
+    # fewer than five views with a board: refused, naming what was skipped, nothing written
+    message = _bad(tmp_path, "calibrate-camera", *boards[:4], tmp_path / "cut_off.jpg", "--inner-corners", "9x6",
+                   "--square-mm", "6", "-o", tmp_path / "C.json")  # fmt: skip
+    assert "found in 4 of 5 photographs: a calibration needs 5 or more" in message and "cut_off.jpg" in message
+    assert not (tmp_path / "C.json").exists()
+
+
+def test_a_board_the_sector_based_finder_misses_is_found_by_the_classic_one(monkeypatch):
+    """OpenCV's classic finder, with an adaptive threshold, found boards in webcam views where the sector-based one
+    did not (another lab's 14 views); here the sector-based finder is made to miss, and the classic one finds the
+    same corners after the same sub-pixel refinement."""
+    import cv2
+
+    from dak.vision.images import read_image
+    from dak.vision.plane import find_board
+
+    image = read_image(LENS / "board_01.jpg")
+    both = find_board(image, (9, 6))
+    monkeypatch.setattr(cv2, "findChessboardCornersSB", lambda *a, **k: (False, None))
+    classic = find_board(image, (9, 6))
+    assert both is not None and classic is not None
+    # the same corners, perhaps from the other end of the grid (the board's orientations are resolved later)
+    same = [np.abs(classic - flipped).max() for flipped in (both, both[::-1, ::-1], both[::-1], both[:, ::-1])]
+    assert min(same) <= 0.05, same
+    monkeypatch.setattr(cv2, "findChessboardCorners", lambda *a, **k: (False, None))
+    assert find_board(image, (9, 6)) is None
