@@ -665,8 +665,12 @@ def _refine(photo: _Photo, row: float, col: float, radius: float) -> Detection |
             break
         quality = float(on.sum()) / RAYS
         if best is not None and quality < best[0]:
-            break  # cast again from the fitted centre only while that puts as much of the outline on it
-        best = (quality, cx, cy, r, on, d, contrast, outline)
+            if best[0] >= MIN_ON_CIRCLE:
+                break  # cast again from the fitted centre only while that puts as much of the outline on it
+            # unless the best so far would be refused: on a bead out of focus the second cast can put less on its
+            # circle than the first, and the third more than either
+        else:
+            best = (quality, cx, cy, r, on, d, contrast, outline)
         r0, c0, rad = cy, cx, r
     if best is None:
         return None
