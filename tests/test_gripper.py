@@ -92,7 +92,7 @@ def test_bad_targets_raise_a_clear_error(gripper, target):
     elif target < 0:
         assert "negative" in message
     else:
-        assert f"{lo:.3f}-{hi:.3f} mm" in message and "0-1.2 bar" in message
+        assert f"{lo:.4g}-{hi:.4g} mm" in message and "0-1.2 bar" in message
     with pytest.raises(OpeningError):
         gripper.pressure_for_opening(np.array([30.0, target]))
 

@@ -166,6 +166,21 @@ class DAKModel:
             f"{extra})"
         )
 
+    def pressure_grid(self, n: int, decimals: int | None = 10, interior: bool = False) -> np.ndarray:
+        """``n`` evenly spaced pressures (bar) across the calibrated range, for tables and figures.
+
+        Rounded to ``decimals`` places (``None``: not rounded) so that a table reads 0.1 rather than
+        0.10000000000000002, then clipped to the range: rounding never lifts a pressure past its top (15 psi is
+        1.0342135939752541 bar, which rounds up). With ``interior`` the two ends are left out (``n`` points
+        strictly inside).
+        """
+        low, high = self.pressure_range_bar
+        grid = np.linspace(low, high, n + 2 if interior else n)
+        grid = grid[1:-1] if interior else grid
+        if decimals is not None:
+            grid = np.round(grid, decimals)
+        return np.clip(grid, low, high)
+
     # -- evaluation ------------------------------------------------------------------
     def check_pressure(self, p: ArrayLike, extrapolate: bool = True) -> np.ndarray:
         """Validate pressures: NaN raises; outside the calibrated range warns, or raises if ``extrapolate=False``."""
@@ -175,10 +190,12 @@ class DAKModel:
         low, high = self.pressure_range_bar
         outside = (pressure < low) | (pressure > high)
         if outside.any():
-            worst = pressure[outside].flat[0]
+            from dak.core._format import distinct
+
+            worst, low_text, high_text = distinct(pressure[outside].flat[0], low, high)
             message = (
-                f"pressure {worst:g} bar is outside the calibrated range "
-                f"{low:g}-{high:g} bar; the polynomial is extrapolated"
+                f"pressure {worst} bar is outside the calibrated range "
+                f"{low_text}-{high_text} bar; the polynomial is extrapolated"
             )
             if not extrapolate:
                 raise DataError(message.replace("; the polynomial is extrapolated", ""))

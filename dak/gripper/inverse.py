@@ -46,9 +46,12 @@ def check_widths(widths: np.ndarray, low_mm: float, high_mm: float, what: str, p
         raise OpeningError(f"target width{where} is NaN")
     if value < 0:
         raise OpeningError(f"target width{where} {value:g} mm is negative")
+    from dak.core._format import distinct
+
+    shown, low_text, high_text = distinct(value, low_mm, high_mm, digits=4)
     raise OpeningError(
-        f"target width{where} {value:g} mm is outside the reachable {what} "
-        f"{low_mm:.3f}-{high_mm:.3f} mm (pressures {plo:g}-{phi_:g} bar)"
+        f"target width{where} {shown} mm is outside the reachable {what} "
+        f"{low_text}-{high_text} mm (pressures {plo:g}-{phi_:g} bar)"
     )
 
 

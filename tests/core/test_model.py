@@ -86,3 +86,38 @@ def test_import_dak_model_needs_only_numpy():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == ""
+
+
+def test_a_pressure_just_outside_the_range_is_printed_so_that_it_differs_from_the_range():
+    """15 psi is 1.0342135939752541 bar: "1.03421 bar is outside 0-1.03421 bar" told a user nothing (issue 31)."""
+    from dak.core._format import distinct
+    from dak.core.model import DAKModel
+    from dak.synthetic import default_coefficients, make_geometry
+
+    top = 15 * 0.0689475729316836
+    model = DAKModel(default_coefficients(2), make_geometry(2), (0.0, top))
+    with pytest.raises(DataError) as info:
+        model.angles(np.round(top, 10), extrapolate=False)
+    value, high = str(info.value).split("pressure ")[1].split(" bar is outside the calibrated range 0-")
+    assert value != high.removesuffix(" bar") and float(value) > float(high.removesuffix(" bar"))
+    assert distinct(1.5, 0.0, 2.0) == ("1.5", "0", "2")  # as %g where that already differs
+    assert distinct(0.1 + 0.2, 0.3) == ("0.30000000000000004", "0.3")
+
+
+@pytest.mark.parametrize("top_bar", [15 * 0.0689475729316836, 12 * 0.0689475729316836, 25 * 0.0689475729316836,
+                                     30 * 0.0689475729316836, 1.037, 0.8, 0.6])  # fmt: skip
+@pytest.mark.parametrize("n, decimals, interior", [(13, 10, False), (5, None, False), (4, 2, True), (121, 10, False)])
+def test_a_pressure_grid_never_leaves_the_calibrated_range(top_bar, n, decimals, interior):
+    """Rounding 15 psi (1.0342135939752541 bar) to ten places lifted it past the top, and dak report failed (issue 31)."""
+    from dak.core.model import DAKModel
+    from dak.synthetic import default_coefficients, make_geometry
+
+    model = DAKModel(default_coefficients(3), make_geometry(3), (0.0, top_bar))
+    grid = model.pressure_grid(n, decimals, interior)
+    assert len(grid) == n and np.all(np.diff(grid) > 0)
+    assert grid.min() >= 0.0 and grid.max() <= top_bar
+    if not interior:
+        assert grid[0] == 0.0 and abs(grid[-1] - top_bar) <= 1e-10
+    else:
+        assert grid[0] > 0.0 and grid[-1] < top_bar
+    model.angles(grid, extrapolate=False)  # no pressure refused
