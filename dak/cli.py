@@ -258,6 +258,12 @@ def _parser() -> argparse.ArgumentParser:
     )
     report.add_argument("--out", type=Path, default=None, metavar="DIR", help="report folder (default: reports/)")
     report.add_argument("--jobs", type=int, default=1, metavar="N", help="notebooks executed at once (default 1)")
+    report.add_argument(
+        "--gripper-base-gap-mm",
+        type=float,
+        metavar="G",
+        help="notebook 07's two fingers G mm apart (default: 100, or the smallest gap at which they do not meet)",
+    )
     return parser
 
 
@@ -382,7 +388,13 @@ def _report(args: argparse.Namespace) -> int:
     from dak.workflows.reporting import report_files
 
     report_files(
-        args.angles, args.geometry, args.validation, args.out, args.jobs, log=lambda line: print(line, file=sys.stderr)
+        args.angles,
+        args.geometry,
+        args.validation,
+        args.out,
+        args.jobs,
+        log=lambda line: print(line, file=sys.stderr),
+        gripper_base_gap_mm=args.gripper_base_gap_mm,
     )
     return 0
 

@@ -77,8 +77,8 @@ def export_c(
     UsageError
         On a prefix that is not a C identifier or a negative pad thickness.
     OpeningError
-        If the fingers cannot reach across the mount: their opening is not monotone over the
-        calibrated range (they touch or cross), so an opening does not fix one pressure.
+        If the fingers meet or cross on the mount: their opening is not monotone over the calibrated range,
+        so an opening does not fix one pressure (the message gives the smallest base gap that works).
     """
     if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", prefix):
         raise UsageError(f"--prefix {prefix!r} is not a C identifier")
@@ -322,7 +322,7 @@ def _gripper_part(model: DAKModel, base_gap_mm: float, pad_thickness_mm: float, 
     try:
         lo_w, hi_w = gripper.reachable_range_mm("tip")
     except OpeningError as exc:
-        raise OpeningError(f"the fingers cannot reach across a {base_gap_mm:g} mm mount: {exc}") from None
+        raise OpeningError(f"--gripper-base-gap-mm {base_gap_mm:g}: {exc}") from None
     w_sorted, p_sorted, dpdw = gripper.inverse_table("tip")  # the inverse the Python path starts from
     pick = np.unique(np.round(np.linspace(0, len(w_sorted) - 1, INVERSE_TABLE_SIZE)).astype(int))
     dR, dB = gripper.gap_constants  # the same constants as the Python scalar path

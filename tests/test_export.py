@@ -187,7 +187,7 @@ def test_prefix_renames_every_c_name(tmp_path, model_m2):
     ("args", "fragment"),
     [
         (["--lang", "rust"], "invalid choice: 'rust'"),
-        (["--lang", "c", "--gripper-base-gap-mm", "50"], "cannot reach across a 50 mm mount"),
+        (["--lang", "c", "--gripper-base-gap-mm", "50"], "fingers meet or cross: a base gap of 97 mm or more keeps"),
         (["--lang", "c", "--gripper-base-gap-mm", "100", "--pad-thickness-mm", "-1"], "must be >= 0"),
         (["--lang", "c", "--prefix", "2x"], "is not a C identifier"),
     ],

@@ -355,3 +355,33 @@ def test_opening_and_size_tables(gripper, angles, geometry):
         assert row["tip_gap_mm"] - row["tip_gap_lower_mm"] == pytest.approx(1.959964 * tip.std(), rel=0.03)
         assert size["object_size_mm"] == pytest.approx(_hand_narrowest(hand[None])[0], abs=1e-9)
         assert size["size_upper_mm"] - size["object_size_mm"] == pytest.approx(1.959964 * narrowest.std(), rel=0.04)
+
+
+def test_the_smallest_base_gap_is_where_the_opening_stops_turning(model_m2):
+    from dak.gripper.gripper import smallest_base_gap_mm
+
+    smallest = smallest_base_gap_mm(model_m2)
+    assert 80 < smallest < 100  # the paper's fingers, 100 mm apart by default, do not meet
+    assert Gripper(model_m2, base_gap_mm=smallest + 0.05).is_monotone()
+    assert not Gripper(model_m2, base_gap_mm=smallest - 0.5).is_monotone()
+    with pytest.raises(OpeningError) as info:
+        Gripper(model_m2, base_gap_mm=60.0).pressure_for_opening(30.0)
+    message = str(info.value)
+    assert "not monotone" in message and "at a 60 mm base gap the fingers meet or cross" in message
+    assert f"a base gap of {np.ceil(smallest):g} mm or more keeps the opening monotone" in message
+
+
+def test_a_finger_that_first_bends_outward_by_a_hair_still_inverts_its_narrowest_gap():
+    """A fitted b0 a tenth of a degree below zero left the narrowest gap at the bases' distance for the first
+    pressures, a plateau the monotonicity check took for a turn: every report on such data lost its gripper."""
+    from dak.core.model import DAKModel
+
+    model = DAKModel(np.array([[-0.1, 182.0, -64.0]]), make_geometry(1, 60.0), (0.0, 0.6))
+    gripper = Gripper(model, base_gap_mm=130.0)
+    low_mm, high_mm = gripper.reachable_range_mm("narrowest")
+    assert high_mm == pytest.approx(130.0) and low_mm < 20
+    p = np.linspace(0.05, 0.6, 12)
+    np.testing.assert_allclose(
+        gripper.pressure_for_opening(gripper.opening(p).narrowest_gap_mm, kind="narrowest"), p, atol=1e-6
+    )
+    assert gripper.pressure_for_opening(high_mm, kind="narrowest") < 0.001  # the plateau's end, at rest

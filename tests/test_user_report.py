@@ -52,6 +52,7 @@ INPUTS = {
         "strawberry 35 mm",
         "plum 50 mm",
         "plus 10 mm of clearance",
+        "in 5 mm steps",
     ],
     "08": ["One frame per 0.05 bar"],
     "09": ["at 10 px/mm"],
@@ -253,3 +254,48 @@ def test_the_readme_report_example_without_markers(tmp_path):
     assert index.count('class="card"') == len(NOTEBOOKS) and 'class="claims"' not in index
     assert "5 link angles, calibrated over 0-0.8 bar" in index
     assert sorted(p.name for p in (out / "html" / "supplement").glob("*.html")) == [f"{p.stem}.html" for p in NOTEBOOKS]
+
+
+PSI_BAR = 0.0689475729316836  # 1 psi in bar
+
+
+def _actuator(folder: Path, n: int, link_mm: float, unit: str, top: float, coefficients=None) -> tuple[Path, Path]:
+    """A synthetic actuator of ``n`` chambers logged in ``unit`` up to ``top``, three trials in one file."""
+    import numpy as np
+
+    from dak.synthetic import default_coefficients, make_angles, make_geometry
+
+    folder.mkdir()
+    given = np.linspace(0.0, top, 11)
+    to_bar = {"psi": PSI_BAR, "kpa": 0.01, "bar": 1.0}[unit]
+    coef = default_coefficients(n) if coefficients is None else np.asarray(coefficients, float)
+    angles = make_angles(coef, given * to_bar, trials=3, seed=n)
+    angles.insert(0, f"pressure_{unit}", np.tile(np.repeat(given, 1), n * 3))
+    angles.drop(columns="pressure_bar").to_csv(folder / "angles.csv", index=False)
+    geometry = make_geometry(n, link_mm).to_dict() | {"name": f"{n}-chamber test finger"}
+    (folder / "geometry.json").write_text(json.dumps(geometry))
+    return folder / "angles.csv", folder / "geometry.json"
+
+
+@pytest.mark.slow
+@pytest.mark.xdist_group("cli_report")
+@pytest.mark.parametrize(
+    ("n", "link_mm", "unit", "top", "coefficients"),
+    [
+        (4, 15.0, "psi", 15.0, None),  # 15 psi is 1.0342135939752541 bar: rounding lifted it past the range
+        (1, 60.0, "kpa", 60.0, [[-0.1, 182.0, -64.0]]),  # at 100 mm the single benders' tips cross
+    ],
+)
+def test_a_report_on_an_actuator_logged_in_psi_or_a_single_bender_in_kpa(tmp_path, n, link_mm, unit, top, coefficients):
+    """Issue 31: both failed, the first in notebook 03 (a pressure grid past the top), the second in notebook 07
+    (the default 100 mm mount); the gripper page now takes the smallest gap at which the fingers do not meet."""
+    angles, geometry = _actuator(tmp_path / "data", n, link_mm, unit, top, coefficients)
+    out = tmp_path / "report"
+    result = _dak(["dak", "report", "--angles", str(angles), "--geometry", str(geometry), "--out", str(out),
+                   "--jobs", "2"], tmp_path)  # fmt: skip
+    assert result.returncode == 0, result.stderr[-3000:]
+    gripper = _visible_text(out / "html" / "07-gripper.html")
+    if n == 1:
+        assert "At 100 mm the fingers meet or cross; this page mounts them 120 mm apart" in gripper
+        assert (out / "tables" / "gripper_opening.csv").exists()
+    assert f"phi{n + 1}" not in _visible_text(out / "html" / "02-regression.html")  # no chamber it does not have

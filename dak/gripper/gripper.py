@@ -10,6 +10,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from dak.core import _kernel
+from dak.core.exceptions import OpeningError
 from dak.core.model import DAKModel
 from dak.gripper import planning, uncertainty
 from dak.gripper.inverse import InverseTable, check_widths, monotone_order
@@ -67,6 +68,7 @@ class Gripper:
         tip_pair: tuple[int, int] = (0, 1),
     ) -> None:
         self.model = model
+        self.base_gap_mm = None if fingers is not None else float(base_gap_mm)  # an opposed pair's, else None
         self.fingers = tuple(fingers) if fingers is not None else opposed_pair(base_gap_mm)
         if len(self.fingers) < 2:
             raise ValueError("a gripper needs at least two fingers")
@@ -180,7 +182,7 @@ class Gripper:
         return ObjectSize(*self.opening_band(p, kind="narrowest", alpha=1 - level))
 
     # -- inverse --------------------------------------------------------------------------------
-    def _inverse(self, kind: Kind) -> InverseTable:
+    def _inverse(self, kind: Kind, advise: bool = True) -> InverseTable:
         if kind not in ("tip", "narrowest"):
             raise ValueError(f"kind must be 'tip' or 'narrowest', not {kind!r}")
         if kind not in self._inverses:
@@ -188,10 +190,43 @@ class Gripper:
             grid = np.linspace(low, high, TABLE_SIZE)
             op = self.opening(grid)
             width = op.tip_gap_mm if kind == "tip" else op.narrowest_gap_mm
-            order = monotone_order(width, grid, f"the {kind} opening")
+            if kind == "narrowest":
+                # a finger that first bends a fraction of a degree outward (a fitted b0 just below zero) leaves the
+                # narrowest gap at the bases' distance for the first pressures: that plateau at rest is not a
+                # turn; the table starts at its last pressure, which the plateau's width inverts to
+                flat = np.abs(np.diff(width)) <= 1e-9
+                start = int(np.argmin(flat)) if flat[0] and not flat.all() else 0
+                grid, width = grid[start:], width[start:]
+            try:
+                order = monotone_order(width, grid, f"the {kind} opening")
+            except OpeningError as exc:
+                raise OpeningError(str(exc) + (self._mount_advice() if advise else "")) from None
             slope = self._tip_gap_and_slope_array(grid)[1] if kind == "tip" else np.gradient(width, grid, edge_order=2)
             self._inverses[kind] = InverseTable(width[order], grid[order], 1.0 / slope[order])
         return self._inverses[kind]
+
+    def _mount_advice(self) -> str:
+        """For an opposed pair whose opening turns: which base gaps keep both openings monotone."""
+        if self.base_gap_mm is None:
+            return ""
+        smallest = smallest_base_gap_mm(self.model, self.pad_thickness_mm)
+        if smallest is None:
+            return (
+                f"; no base gap helps (this one is {self.base_gap_mm:g} mm): even fingers too far apart to meet "
+                "open and close again, because a finger's reach towards the other does not grow over the whole range"
+            )
+        return (
+            f"; at a {self.base_gap_mm:g} mm base gap the fingers meet or cross: a base gap of "
+            f"{math.ceil(smallest):g} mm or more keeps the opening monotone"
+        )
+
+    def is_monotone(self) -> bool:
+        """Whether both openings (fingertip and narrowest gap) change one way over the calibrated range."""
+        try:
+            self._inverse("tip", advise=False), self._inverse("narrowest", advise=False)
+        except OpeningError:
+            return False
+        return True
 
     def reachable_range_mm(self, kind: Kind = "tip") -> tuple[float, float]:
         """Smallest and largest opening over the calibrated pressure range."""
@@ -280,7 +315,8 @@ class Gripper:
             q = np.clip(p, low + h, high - h)
             f = self.opening(q).narrowest_gap_mm - w
             df = (self.opening(q + h).narrowest_gap_mm - self.opening(q - h).narrowest_gap_mm) / (2 * h)
-            p = q - f / df
+            with np.errstate(divide="ignore", invalid="ignore"):  # on the plateau at rest the gap does not move
+                p = np.where(df != 0, q - f / np.where(df != 0, df, 1.0), q)
         return p
 
     # -- uncertainty ---------------------------------------------------------------------------
@@ -383,3 +419,28 @@ class Gripper:
             ``plan.attrs["unreachable"]``.
         """
         return planning.grasp_plan(self, objects, clearance_mm, n_grid, confidence)
+
+
+def smallest_base_gap_mm(model: DAKModel, pad_thickness_mm: float = 0.0, tolerance_mm: float = 0.01) -> float | None:
+    """The smallest base gap (mm) of two opposed fingers (:func:`dak.gripper.mount.opposed_pair`) for which both
+    openings, the fingertip gap and the narrowest gap, change one way over the calibrated range, or ``None``.
+
+    Two fingers too close meet, or cross, as they bend, and their opening then falls and rises again, so an opening
+    no longer fixes one pressure. Farther apart they never meet, and the opening is monotone as long as each
+    fingertip moves one way towards the middle; when it turns back (a finger curling past its tip's furthest
+    reach), no gap helps, and this returns ``None``. Found by bisection, to ``tolerance_mm``, between a gap of
+    0 and twice the finger's length plus its pads (at which the fingers cannot meet).
+    """
+    reach = 2 * (float(np.sum(model.kernel.lengths)) + pad_thickness_mm + float(np.hypot(*model.geometry.base_mm)))
+    high = reach + 1.0
+
+    def works(gap: float) -> bool:
+        return Gripper(model, base_gap_mm=gap, pad_thickness_mm=pad_thickness_mm).is_monotone()
+
+    if not works(high):
+        return None
+    low = 0.0
+    while high - low > tolerance_mm:
+        middle = 0.5 * (low + high)
+        low, high = (low, middle) if works(middle) else (middle, high)
+    return high

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import shutil
 from collections.abc import Callable
 from pathlib import Path
@@ -18,8 +19,12 @@ def report_files(
     out_dir: Path | None = None,
     jobs: int = 1,
     log: Callable[[str], None] = print,
+    gripper_base_gap_mm: float | None = None,
 ) -> list[Path]:
     """Check the three inputs, then run the notebook sequence on them into ``out_dir`` (``reports/`` by default).
+
+    ``gripper_base_gap_mm`` mounts notebook 07's two fingers that far apart; without it, 100 mm, or the smallest
+    gap (in 5 mm steps) at which the fingers do not meet, and no gripper when none works (the page says which).
 
     The inputs are checked first, with the paths as given, so that an error names the file as the
     user typed it; nothing is made before. A folder this call creates is removed again if the build
@@ -47,6 +52,8 @@ def report_files(
         raise UsageError(missing)
     if jobs < 1:
         raise UsageError(f"--jobs must be at least 1, not {jobs}")
+    if gripper_base_gap_mm is not None and not (math.isfinite(gripper_base_gap_mm) and gripper_base_gap_mm > 0):
+        raise UsageError(f"--gripper-base-gap-mm must be a positive number of mm, not {gripper_base_gap_mm:g}")
     inputs = load_inputs(angles_path, geometry_path, validation_path)  # named as typed, checked once
     params = {
         key: str(Path(value).resolve())
@@ -57,6 +64,8 @@ def report_files(
         )
         if value is not None
     }
+    if gripper_base_gap_mm is not None:
+        params["gripper_base_gap_mm"] = float(gripper_base_gap_mm)
     out = Path(out_dir if out_dir is not None else REPORTS_DIR).resolve()
     created = not out.exists()
     try:
