@@ -146,6 +146,13 @@ def _parser() -> argparse.ArgumentParser:
     )
     shape.add_argument("--extrapolate", action="store_true", help="allow pressures outside the calibrated range")
     shape.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        metavar="SHAPE.csv",
+        help="write the table to this file (nothing is written when the command refuses; `> file` would leave it empty)",
+    )
+    shape.add_argument(
         "--branch",
         metavar="inflate|deflate",
         help="the branch of a model fitted on a video sweep (default: the model file's, the inflation's)",
@@ -293,7 +300,7 @@ def _shape(args: argparse.Namespace) -> int:
         for u, v in (("bar", args.pressure), ("kpa", args.pressure_kpa), ("psi", args.pressure_psi))
         if v is not None
     )
-    shaped = shape_from_file(args.model, texts, unit, args.extrapolate, args.branch)
+    shaped = shape_from_file(args.model, texts, unit, args.extrapolate, args.branch, output=args.output)
     if shaped.branches and args.branch is None:
         others = ", ".join(b for b in shaped.branches if b != shaped.branch)
         print(
@@ -304,7 +311,10 @@ def _shape(args: argparse.Namespace) -> int:
         print(
             f"dak shape: warning: {shaped.extrapolated} is outside the calibrated range; extrapolating", file=sys.stderr
         )
-    sys.stdout.write(shaped.csv)
+    if args.output is None:
+        sys.stdout.write(shaped.csv)
+    else:
+        print(f"dak shape: wrote {args.output}", file=sys.stderr)
     return 0
 
 
@@ -329,13 +339,16 @@ def _measure(args: argparse.Namespace) -> int:
         max_skipped=args.max_skipped,
         shape=args.shape,
     )
+    written = [str(p) for p in (args.output, args.angles_out, args.detections, args.quality) if p is not None]
+    if args.overlay is not None and getattr(measured, "overlays", None):
+        written.append(f"{len(measured.overlays)} overlays in {args.overlay}")
     if hasattr(measured, "shots"):
-        print(f"dak measure: {len(measured.shots)} photographs, wrote {args.output}", file=sys.stderr)
+        print(f"dak measure: {len(measured.shots)} photographs, wrote {', '.join(written)}", file=sys.stderr)
     else:
         kept = int(measured.quality["status"].eq("measured").sum())
         print(
             f"dak measure: {measured.n_frames} frames, {len(measured.skipped)} skipped, {kept} written; "
-            f"wrote {args.output}",
+            f"wrote {', '.join(written)}",
             file=sys.stderr,
         )
     return 0

@@ -453,3 +453,15 @@ def test_written_files_have_the_mode_of_a_plain_open_under_the_umask(tmp_path):
                 assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~mask, (path, oct(path.stat().st_mode))
     finally:
         os.umask(previous)
+
+
+def test_shape_writes_a_file_with_o_and_nothing_when_it_refuses(tmp_path, model_m2):
+    """``dak shape ... > shape.csv`` left an empty file when it refused; ``-o`` writes only a whole table (issue 31)."""
+    path = save_model(model_m2, tmp_path / "m.json")
+    ok = run("shape", path, "--pressure", 0.3, 1.1, "-o", tmp_path / "shape.csv")
+    assert ok.returncode == 0 and ok.stdout == "" and "wrote" in ok.stderr
+    assert (tmp_path / "shape.csv").read_text() == run("shape", path, "--pressure", 0.3, 1.1).stdout
+    refused = run("shape", path, "--pressure", 5, "-o", tmp_path / "bad.csv")
+    assert refused.returncode == 2 and not (tmp_path / "bad.csv").exists()
+    nowhere = run("shape", path, "--pressure", 0.3, "-o", tmp_path / "missing" / "shape.csv")
+    assert nowhere.returncode == 2 and "missing" in nowhere.stderr

@@ -139,7 +139,7 @@ def find_board(image: np.ndarray, inner_corners: tuple[int, int]) -> np.ndarray 
     """The board's inner corners in the photograph, ``(rows, cols, 2)`` in OpenCV's order, or None if not found.
 
     Searched on a reduced copy (at most :data:`BOARD_SEARCH_SIDE_PX` on its long side) by each finder of
-    :func:`_board_searches` in turn (``cv2.findChessboardCornersSB``, then with ``CALIB_CB_EXHAUSTIVE``, then
+    ``_board_searches`` in turn (``cv2.findChessboardCornersSB``, then with ``CALIB_CB_EXHAUSTIVE``, then
     ``cv2.findChessboardCorners`` with an adaptive threshold), then at full resolution by the classic finder if the
     copy was reduced; refined with ``cv2.cornerSubPix`` at full resolution.
     """

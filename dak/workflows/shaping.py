@@ -45,12 +45,19 @@ def pressure_number(option: str, text: str) -> float:
 
 
 def shape_from_file(
-    model_path: Path, texts: list[str], unit: str = "bar", extrapolate: bool = False, branch: str | None = None
+    model_path: Path,
+    texts: list[str],
+    unit: str = "bar",
+    extrapolate: bool = False,
+    branch: str | None = None,
+    output: Path | None = None,
 ) -> Shaped:
     """Joint positions (Eq. 6) at each pressure, given as decimal text in ``unit`` (``bar``, ``kpa``, ``psi``).
 
     ``branch`` picks a branch of a model with two (``inflate``, ``deflate``); without it the model file's
-    default branch (the inflation's) is used, and :attr:`Shaped.branch` says which.
+    default branch (the inflation's) is used, and :attr:`Shaped.branch` says which. With ``output`` the table
+    is also written there (``dak shape -o``): its folder is checked first, and nothing is written when the
+    command refuses.
 
     Returns
     -------
@@ -73,6 +80,10 @@ def shape_from_file(
     from dak.io.outputs import shape_table
 
     option = PRESSURE_OPTIONS[unit]
+    if output is not None:
+        from dak.core._files import writable_folder
+
+        writable_folder(output)
     model_path = Path(model_path)
     doc = read_json(model_path, "model")
     model = model_from_dict(doc, model_path)
@@ -115,4 +126,9 @@ def shape_from_file(
     if model.branches:
         table.insert(1, "branch", model.branch)
     extrapolated = f"{texts[int(outside[0])]} {UNIT_NAMES[unit]}" if outside.size else None
-    return Shaped(table, extrapolated, model.branch, model.branches)
+    shaped = Shaped(table, extrapolated, model.branch, model.branches)
+    if output is not None:
+        from dak.io.outputs import write_text
+
+        write_text(output, shaped.csv)
+    return shaped

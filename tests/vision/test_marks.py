@@ -78,8 +78,11 @@ def test_dak_detect_and_measure_take_shape_any_and_round_says_when_to_use_it(mod
     args = ["measure", tmp_path / "IMAGES.csv", "--geometry", tmp_path / "geometry.json", "--frame"]
     refused = run(*args, tmp_path / "FRAME.json", "-o", tmp_path / "m.csv")
     assert refused.returncode == 2 and "try --shape any" in refused.stderr and not (tmp_path / "m.csv").exists()
-    measured = run(*args, tmp_path / "FRAME.json", "-o", tmp_path / "m.csv", "--shape", "any")
+    outputs = ["-o", tmp_path / "m.csv", "--angles-out", tmp_path / "a.csv", "--quality", tmp_path / "q.csv"]
+    measured = run(*args, tmp_path / "FRAME.json", *outputs, "--shape", "any")
     assert measured.returncode == 0, measured.stderr
+    # every file it wrote is named (issue 31: only markers.csv was)
+    assert f"wrote {tmp_path / 'm.csv'}, {tmp_path / 'a.csv'}, {tmp_path / 'q.csv'}" in measured.stderr
     frame["marker"]["shape"] = "any"  # the same, from the frame file
     (tmp_path / "FRAME_any.json").write_text(json.dumps(frame))
     assert run(*args, tmp_path / "FRAME_any.json", "-o", tmp_path / "m2.csv").returncode == 0
