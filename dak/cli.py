@@ -283,7 +283,10 @@ def _version() -> str:
 def _fit(args: argparse.Namespace) -> int:
     from dak.workflows.fitting import fit_to_file
 
-    model = fit_to_file(args.angles, args.geometry, args.order, args.output).model
+    fitted = fit_to_file(args.angles, args.geometry, args.order, args.output)
+    for line in fitted.warnings:
+        print(f"dak fit: warning: {line}", file=sys.stderr)
+    model = fitted.model
     if model.branches:
         each = "; ".join(f"{b} orders {list(model.branch_model(b).orders)}" for b in model.branches)
         print(f"dak fit: wrote {args.output} ({model.n_chambers} angles, branches: {each})", file=sys.stderr)

@@ -465,3 +465,22 @@ def test_shape_writes_a_file_with_o_and_nothing_when_it_refuses(tmp_path, model_
     assert refused.returncode == 2 and not (tmp_path / "bad.csv").exists()
     nowhere = run("shape", path, "--pressure", 0.3, "-o", tmp_path / "missing" / "shape.csv")
     assert nowhere.returncode == 2 and "missing" in nowhere.stderr
+
+
+def test_relative_angles_fit_with_a_warning_that_says_what_phi_j_is(tmp_path):
+    """A file of each chamber's own bend (relative angles) fitted silently and gave a wrong shape (issue 31)."""
+    from dak.synthetic import default_coefficients, make_angles, make_geometry
+
+    absolute = make_angles(default_coefficients(5), noise_sd_deg=0.2, seed=3)
+    wide = absolute.pivot_table(index="pressure_bar", columns="chamber", values="phi_deg")
+    relative = wide.diff(axis=1).fillna(wide[1]).stack().rename("phi_deg").reset_index()
+    (tmp_path / "g.json").write_text(json.dumps(make_geometry(5).to_dict()))
+    for name, table in (("absolute.csv", absolute), ("relative.csv", relative)):
+        table[["pressure_bar", "chamber", "phi_deg"]].to_csv(tmp_path / name, index=False)
+    fine = run("fit", tmp_path / "absolute.csv", "--geometry", tmp_path / "g.json", "-o", tmp_path / "a.json")
+    assert fine.returncode == 0 and "warning" not in fine.stderr
+    warned = run("fit", tmp_path / "relative.csv", "--geometry", tmp_path / "g.json", "-o", tmp_path / "r.json")
+    assert warned.returncode == 0 and (tmp_path / "r.json").exists()  # it still runs
+    (line,) = [line for line in warned.stderr.splitlines() if "warning" in line]
+    assert line.startswith("dak fit: warning: relative.csv: at the top pressure (1.2 bar) phi")
+    assert "relative angles" in line and "running sums" in line

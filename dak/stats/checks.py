@@ -24,3 +24,36 @@ def increases_with_chamber(angles: pd.DataFrame) -> pd.DataFrame:
     wide = angles_wide(angles)
     ok = (np.diff(wide.drop(columns="pressure_bar").to_numpy(), axis=1) >= 0).all(axis=1)
     return pd.DataFrame({"pressure_bar": wide["pressure_bar"], "phi increases with j": ok})
+
+
+#: an absolute angle may fall short of the one before it by this much (deg) before the data look relative: the
+#: noise of two measured angles, and a last chamber that hardly bends
+RELATIVE_TOLERANCE_DEG = 1.0
+
+
+def relative_angles_hint(angles: pd.DataFrame) -> str | None:
+    """A warning when the angles look like each chamber's own bend (relative angles q_j) rather than phi_j.
+
+    Each absolute angle phi_j sums the bends of chambers 1..j (Section 3.2, Eq. 7 read backwards), so at the
+    top pressure the angles grow, in the finger's bending direction, from phi_1 to phi_N. A file of relative
+    angles, which are about equal from chamber to chamber, does not: it fits, and gives a wrong shape. Returns
+    the line to show, naming the first angle that falls by more than :data:`RELATIVE_TOLERANCE_DEG`, or
+    ``None`` when the angles grow (or there is one chamber).
+    """
+    top = float(angles["pressure_bar"].max())
+    at_top = angles[np.isclose(angles["pressure_bar"], top)].groupby("chamber")["phi_deg"].mean().sort_index()
+    if len(at_top) < 2:
+        return None
+    direction = 1.0 if at_top.iloc[-1] + at_top.iloc[0] >= 0 else -1.0
+    steps = np.diff(direction * at_top.to_numpy())
+    falls = np.flatnonzero(steps < -RELATIVE_TOLERANCE_DEG)
+    if not falls.size:
+        return None
+    j = int(falls[0])
+    a, b = at_top.index[j], at_top.index[j + 1]
+    return (
+        f"at the top pressure ({top:g} bar) phi{b} ({at_top.iloc[j + 1]:.1f} deg) is below phi{a} "
+        f"({at_top.iloc[j]:.1f} deg): phi_j is the absolute angle of link j, the sum of the bends of chambers 1..j "
+        "(Section 3.2), so it grows from phi1 to phiN. If the file gives each chamber's own bend (relative angles "
+        f"q_j), give their running sums instead (phi{b} = q1 + ... + q{b})"
+    )

@@ -27,6 +27,7 @@ class Fitted:
     source: dict[str, Any]
     angles: pd.DataFrame
     geometry: Geometry
+    warnings: tuple[str, ...] = ()  # likely-wrong inputs that still fit: one line each, naming the file
 
 
 def parse_order(order: str | int) -> int | None:
@@ -120,7 +121,10 @@ def fit_files(angles_path: FileLike, geometry_path: FileLike, order: str | int =
         "order_selection": selection,
         **extra,
     }
-    return Fitted(model, source, angles, geometry)
+    from dak.stats.checks import relative_angles_hint
+
+    hint = relative_angles_hint(angles)
+    return Fitted(model, source, angles, geometry, (f"{angles_path.name}: {hint}",) if hint else ())
 
 
 def fit_to_file(angles_path: FileLike, geometry_path: FileLike, order: str | int, output: Path) -> Fitted:
