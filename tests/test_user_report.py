@@ -299,3 +299,5 @@ def test_a_report_on_an_actuator_logged_in_psi_or_a_single_bender_in_kpa(tmp_pat
         assert "At 100 mm the fingers meet or cross; this page mounts them 120 mm apart" in gripper
         assert (out / "tables" / "gripper_opening.csv").exists()
     assert f"phi{n + 1}" not in _visible_text(out / "html" / "02-regression.html")  # no chamber it does not have
+    # notebook 11 shows the example sweep when the angles have no branch column, and the index says so
+    assert "The example sweep (synthetic, not this actuator), two branches" in _visible_text(out / "index.html")

@@ -137,13 +137,16 @@ def _photographs(accuracy: pd.DataFrame) -> str:
     return f"Beads on synthetic phone photographs, camera out of square: within {worst:.3f} mm with a {references} reference."
 
 
-@_finding("sweeps", "hysteresis")
-def _sweeps(hysteresis: pd.DataFrame) -> str:
+@_finding("sweeps", "hysteresis", "sweep_source")
+def _sweeps(hysteresis: pd.DataFrame, source: pd.DataFrame) -> str:
     tip = hysteresis.set_index("quantity").loc["tip"]
     angles = hysteresis[hysteresis["unit"] == "deg"]
     widest = angles.loc[angles["max_gap"].abs().idxmax()]
+    # a report on angles without a branch column shows the example sweep: the card says so, so that a user's
+    # index does not read the example's numbers as the user's actuator's
+    whose = "Your sweep" if source["sweep"].iloc[0] == "yours" else "The example sweep (synthetic, not this actuator)"
     return (
-        f"Two branches: on the way down the tips are up to {tip.max_gap:.2f} mm from the way up's, at "
+        f"{whose}, two branches: on the way down the tips are up to {tip.max_gap:.2f} mm from the way up's, at "
         f"{tip.at_pressure_bar:.2f} bar; {widest.quantity} differs by up to {widest.max_gap:.2f} deg."
     )
 
