@@ -25,9 +25,10 @@ FIT_EXAMPLE = """example:
 
 ANGLES.csv is either long form (pressure_bar, chamber, phi_deg[, trial]) or the wide form of
 Table 2 (pressure_bar, phi1_deg .. phiN_deg). Every row is one observation: repeated trials
-are all fitted (not averaged first). Angles with a branch column (dak measure on a video) are
-fitted branch by branch, inflate and deflate, hold rows left out; with 3 or more trials --order
-auto chooses by likelihood-ratio tests of a mixed model with a random intercept per trial."""
+are all fitted (not averaged first). --order auto chooses each angle's order 1-3 by nested
+F-tests. Angles with a branch column (dak measure on a video) are fitted branch by branch,
+inflate and deflate, hold rows left out; for them, with 3 or more trials, --order auto chooses
+by likelihood-ratio tests of a mixed model with a random intercept per trial instead."""
 
 SHAPE_EXAMPLE = """example:
   dak shape model.json --pressure 0.3 0.6 0.9
