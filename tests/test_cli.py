@@ -158,7 +158,6 @@ BAD_ANGLES = {
     "non-numeric": (replace_cell(4, 2, "x1"), 4, "phi2_deg"),
     "nan": (replace_cell(6, 5, "nan"), 6, "phi5_deg"),
     "negative pressure": (replace_cell(2, 0, "-0.1"), 2, "pressure_bar"),
-    "duplicate pressure": (replace_cell(3, 0, "0.1"), 3, "pressure_bar"),
     "empty file": ([], None, None),
 }
 
@@ -185,23 +184,27 @@ def test_bad_angle_files(tmp_path, case):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.csv"]
 
 
-def test_duplicate_pressure_within_a_trial_but_not_across_trials(tmp_path):
-    ok = tmp_path / "ok.csv"
-    ok.write_text(
-        "pressure_bar,chamber,phi_deg,trial\n0,1,0,1\n0.5,1,5,1\n1,1,9,1\n1.5,1,12,1\n0,1,0.1,2\n0.5,1,5.2,2\n1,1,9.1,2\n1.5,1,12.3,2\n"
-    )
-    geometry = tmp_path / "g.json"
-    geometry.write_text('{"base_mm": [0, 0], "lengths_mm": [10]}')
-    assert run("fit", ok, "--geometry", geometry, "-o", tmp_path / "m.json").returncode == 0
-    bad = tmp_path / "bad.csv"
-    bad.write_text(ok.read_text() + "0.5,1,5.1,2\n")
-    result = run("fit", bad, "--geometry", geometry, "-o", tmp_path / "m2.json")
-    assert (
-        result.returncode == 2
-        and "row 9" in result.stderr
-        and "duplicate pressure 0.5 bar within the same chamber and trial" in result.stderr
-    )
-    assert not (tmp_path / "m2.json").exists()
+def test_three_cycles_in_one_file_without_a_trial_column_are_replicates(tmp_path):
+    """Repeated measurements at one pressure were refused as 'duplicate pressure' (issue 31): they are replicates,
+    every one fitted, and what the lack-of-fit test needs."""
+    from dak.stats.selection import lack_of_fit
+    from dak.synthetic import make_geometry
+
+    rng = np.random.default_rng(31)
+    p = np.tile(np.linspace(0.0, 1.0, 6), 3)  # three cycles, one after the other, no trial column
+    lines = ["pressure_kpa,chamber,phi_deg"]
+    for j in (1, 2):
+        phi = 40 * j * p - 12 * j * p**2 + rng.normal(0, 0.3, p.size)
+        lines += [f"{100 * x:g},{j},{y:.4f}" for x, y in zip(p, phi)]
+    (tmp_path / "cycles.csv").write_text("\n".join(lines) + "\n")
+    (tmp_path / "g.json").write_text(json.dumps(make_geometry(2).to_dict()))
+    result = run("fit", tmp_path / "cycles.csv", "--geometry", tmp_path / "g.json", "-o", tmp_path / "m.json")
+    assert result.returncode == 0, result.stderr
+    assert json.loads((tmp_path / "m.json").read_text())["source"]["n_observations"] == 36
+    model = dak.fit(dak.load_angles(tmp_path / "cycles.csv"), make_geometry(2), order=1)
+    table = lack_of_fit(model)
+    assert list(table["df_pure_error"]) == [12, 12] and list(table["df_lack_of_fit"]) == [4, 4]
+    assert (table["p_value"] < 1e-3).all()  # a straight line misses the bend of a quadratic
 
 
 def test_chamber_count_must_match_the_geometry(tmp_path):

@@ -146,8 +146,10 @@ def _check_pressures(
     groups: pd.DataFrame | None = None,
     column: str = "pressure_bar",
     frame: pd.DataFrame | None = None,
+    repeats: bool = False,
 ) -> None:
-    """No negative pressure, and no pressure twice within a group; ``frame`` (the raw table) names values in its unit."""
+    """No negative pressure, and (unless ``repeats``) no pressure twice within a group; ``frame`` (the raw table)
+    names values in its unit. Angles allow repeats: rows at one pressure of one chamber are replicates."""
 
     def shown(i: int) -> str:
         return _in_file_unit(frame, column, i) if frame is not None else f"{pressure[i - 1]:g} bar"
@@ -155,6 +157,8 @@ def _check_pressures(
     for i, value in enumerate(pressure, start=1):
         if value < 0:
             raise DataError(f"negative pressure {shown(i)}", path, i, column)
+    if repeats:
+        return
     keys = pd.DataFrame({"pressure_bar": pressure})
     if groups is not None:
         keys = pd.concat([groups.reset_index(drop=True), keys], axis=1)
@@ -236,10 +240,7 @@ def angles_from_frame(frame: pd.DataFrame, path: Path | None = None, n_chambers:
                     "time_s",
                 )  # fmt: skip
         else:
-            group_columns = ["chamber"] + (["trial"] if "trial" in columns else [])
-            group_columns += ["branch"] if "branch" in columns else []
-            groups = long[group_columns]
-            _check_pressures(pressure, path, groups, pcol, frame)
+            _check_pressures(pressure, path, column=pcol, frame=frame, repeats=True)  # replicates are data
     elif wide:
         unknown = [c for c in columns if c != pcol and c not in wide]
         if unknown:
@@ -251,7 +252,7 @@ def angles_from_frame(frame: pd.DataFrame, path: Path | None = None, n_chambers:
             what = f"phi{missing[0]}_deg" if missing else "phi1_deg"
             raise DataError(f"missing column '{what}' (angle columns must be phi1_deg .. phiN_deg)", path)
         pressure = _pressures_bar(frame, pcol, path)
-        _check_pressures(pressure, path, column=pcol, frame=frame)
+        _check_pressures(pressure, path, column=pcol, frame=frame, repeats=True)  # replicates are data
         parts = []
         for j in numbers:
             col = f"phi{j}_deg"

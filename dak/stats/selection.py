@@ -142,3 +142,61 @@ def stability(selection: pd.DataFrame, other: pd.DataFrame, labels: tuple[str, s
     )
     out["changes"] = out.iloc[:, 0] != out.iloc[:, 1]
     return out
+
+
+def lack_of_fit(model: DAKModel) -> pd.DataFrame:
+    """The pure-error lack-of-fit F-test of each angle's polynomial order, where the data have replicates.
+
+    Replicates (several observations at one pressure of one chamber: repeated trials, or cycles logged in one
+    file) measure the scatter about the true curve whatever its shape, the *pure error*: the squares of each
+    observation about its pressure's mean, on ``n - c`` degrees of freedom for ``c`` distinct pressures. What the
+    fit's residual sum of squares has beyond it is *lack of fit*, on ``c - (k + 1)`` degrees of freedom for
+    order ``k``, and ``F = (SS_lof / df_lof) / (SS_pe / df_pe)`` tests whether the curve misses the pressure
+    means by more than the scatter explains (the textbook test, e.g. Draper & Smith, *Applied Regression
+    Analysis*, 3rd ed., Sec. 2.1). statsmodels has no function of that name, but the test is its nested F-test
+    of the polynomial against the saturated model, one mean per pressure
+    (``RegressionResults.compare_f_test``), which is what this computes. A small p-value says the order is too
+    low. Replicates from separate trials also hold any trial-to-trial shift, which the test counts as scatter.
+
+    Parameters
+    ----------
+    model
+        A fitted model (it carries its statsmodels fits, whose data are the observations).
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``angle, order, n, pressures, ss_pure_error, df_pure_error, ss_lack_of_fit, df_lack_of_fit, f_stat,
+        p_value``, one row per angle with replicates and a degree of freedom for each term; empty without.
+    """
+    import statsmodels.api as sm
+
+    if model.fits is None:
+        raise ValueError("lack_of_fit needs a fitted model (one that carries its statsmodels fits)")
+    rows = []
+    for j, (result, order) in enumerate(zip(model.fits, model.orders), start=1):
+        pressure = np.asarray(result.model.exog[:, 1], dtype=float)
+        levels, index = np.unique(pressure, return_inverse=True)
+        n, c = len(pressure), len(levels)
+        df_pe, df_lof = n - c, c - (order + 1)
+        if df_pe <= 0 or df_lof <= 0:
+            continue
+        saturated = sm.OLS(result.model.endog, np.eye(c)[index]).fit()  # one mean per pressure: the pure error
+        f, p_value, _ = saturated.compare_f_test(result)  # the unrestricted model tests the restricted one
+        rows.append(
+            {
+                "angle": f"phi{j}",
+                "order": int(order),
+                "n": n,
+                "pressures": c,
+                "ss_pure_error": float(saturated.ssr),
+                "df_pure_error": df_pe,
+                "ss_lack_of_fit": float(result.ssr - saturated.ssr),
+                "df_lack_of_fit": df_lof,
+                "f_stat": float(f),
+                "p_value": float(p_value),
+            }
+        )
+    columns = ["angle", "order", "n", "pressures", "ss_pure_error", "df_pure_error", "ss_lack_of_fit",
+               "df_lack_of_fit", "f_stat", "p_value"]  # fmt: skip
+    return pd.DataFrame(rows, columns=columns)

@@ -73,9 +73,8 @@ def _write(tmp_path: Path, lines: list[str], name: str = "angles.csv") -> Path:
         (replace_cell(5, 2, ""), 5, "phi2_deg", "missing value"),
         (replace_cell(5, 2, "NaN"), 5, "phi2_deg", "missing value"),
         (replace_cell(2, 0, "-0.1"), 2, "pressure_bar", "negative pressure"),
-        (replace_cell(4, 0, "0.2"), 4, "pressure_bar", "duplicate pressure 0.2"),
     ],
-    ids=["non-numeric", "empty", "nan", "negative", "duplicate"],
+    ids=["non-numeric", "empty", "nan", "negative"],
 )
 def test_bad_cells_name_file_row_and_column(tmp_path, lines, row, column, fragment):
     path = _write(tmp_path, lines)
@@ -178,9 +177,8 @@ def test_trials_may_carry_any_label(tmp_path):
     assert len(angles) == 12
     model = dak.fit(angles, order=1, geometry=dak.core.geometry_from_dict({"base_mm": [0, 0], "lengths_mm": [5.0]}))
     assert model.statistics[0]["n_obs"] == 12
-    rows.append("1.0,1,10.2,run-A")
-    with pytest.raises(DataError, match="duplicate pressure 1.0 bar within the same chamber and trial"):
-        dak.load_angles(write_lines(tmp_path, rows, "trials.csv"))
+    rows.append("1.0,1,10.2,run-A")  # a second observation at 1.0 bar in run-A: a replicate, kept
+    assert len(dak.load_angles(write_lines(tmp_path, rows, "trials.csv"))) == 13
 
 
 def test_pressure_in_kpa_is_converted_exactly(tmp_path, angles):
@@ -263,8 +261,7 @@ def test_pressure_units_are_not_case_sensitive_and_messages_use_the_files_unit(t
     angles = dak.load_angles(path)
     assert angles.attrs["pressure_unit"] == "kpa" and angles["pressure_bar"].tolist() == [0.0, 0.1, 0.2, 0.3]
     path.write_text("pressure_KPA,chamber,phi_deg\n0,1,0\n10,1,5\n10,1,9\n30,1,12\n")
-    with pytest.raises(DataError, match=r"row 3 .*duplicate pressure 10 kPa within the same chamber"):
-        dak.load_angles(path)
+    assert dak.load_angles(path)["pressure_bar"].tolist() == [0.0, 0.1, 0.1, 0.3]  # replicates at 10 kPa
     path.write_text("pressure_psi,chamber,phi_deg\n0,1,0\n-1.5,1,5\n")
     with pytest.raises(DataError, match="negative pressure -1.5 psi"):
         dak.load_angles(path)

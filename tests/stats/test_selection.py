@@ -7,6 +7,7 @@ import pandas as pd
 import pytest
 from scipy import stats
 
+import dak
 from dak.stats.regression import fit_polynomial
 from dak.stats.selection import choose_order, fit_orders, model_selection, order_statistics, selected_model
 
@@ -72,3 +73,28 @@ def test_selected_model_reuses_the_family_fits(angles, geometry, models):
     assert list(chosen.orders) == list(table.loc[table["chosen"], "order"])
     for j, order in enumerate(chosen.orders):
         assert chosen.fits[j] is family[order].fits[j]
+
+
+def test_lack_of_fit_is_the_textbook_pure_error_test_and_finds_a_missing_term():
+    """Independent of statsmodels: the sums of squares about each pressure's mean and the F ratio by hand."""
+    from scipy import stats as sp_stats
+
+    from dak.stats.selection import lack_of_fit
+    from dak.synthetic import make_angles, make_geometry
+
+    coef = np.array([[0.0, 60.0, -25.0], [0.0, 90.0, -30.0]])
+    angles = make_angles(coef, np.linspace(0, 1.2, 7), noise_sd_deg=0.4, trials=3, seed=8)
+    for order, too_low in ((1, True), (2, False)):
+        table = lack_of_fit(dak.fit(angles, make_geometry(2), order=order))
+        for _, row in table.iterrows():
+            sub = angles[angles["chamber"] == int(row["angle"][3:])]
+            means = sub.groupby("pressure_bar")["phi_deg"].transform("mean")
+            ss_pe = float(((sub["phi_deg"] - means) ** 2).sum())
+            fitted = np.polynomial.polynomial.Polynomial.fit(sub["pressure_bar"], sub["phi_deg"], order)
+            sse = float(((sub["phi_deg"] - fitted(sub["pressure_bar"])) ** 2).sum())
+            df_pe, df_lof = len(sub) - 7, 7 - (order + 1)
+            f = ((sse - ss_pe) / df_lof) / (ss_pe / df_pe)
+            assert row["ss_pure_error"] == pytest.approx(ss_pe) and row["f_stat"] == pytest.approx(f)
+            assert row["p_value"] == pytest.approx(sp_stats.f.sf(f, df_lof, df_pe))
+            assert (row["p_value"] < 0.01) if too_low else (row["p_value"] > 0.01)
+    assert lack_of_fit(dak.fit(dak.load_angles(), dak.load_geometry())).empty  # Table 2's means: no replicates
