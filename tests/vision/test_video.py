@@ -267,6 +267,18 @@ def test_the_whole_example_sweep_every_frame_within_0_3_deg_and_the_tips_within_
     moving = branch[branch != "hold"]
     assert (moving == truth.loc[moving.index, "branch"]).all()
     assert sorted(angles["trial"].astype(str).unique()) == ["1", "2", "3", "4"]
+    # the angles format page's example rows are this command's (issue 31: they were written by hand), within what
+    # a measurement from pixels carries from one CPU to another
+    import io
+
+    from dak.io.config import ROOT
+    from dak.report.record import MEASURED, table_differences
+
+    page = (ROOT / "docs" / "formats" / "angles.md").read_text()
+    shown = pd.read_csv(io.StringIO(page.split("```text\n", 1)[1].split("```", 1)[0]))
+    written = angles.merge(shown[["frame", "chamber"]], on=["frame", "chamber"])
+    assert len(written) == len(shown) == 2
+    assert table_differences(written.reset_index(drop=True), shown, "sweep_angles", MEASURED) == []
     assert (
         run(
             "fit", tmp_path / "angles.csv", "--geometry", GEOMETRY, "--order", "auto", "-o", tmp_path / "m.json"
