@@ -720,6 +720,32 @@ def _distinct(found: list[Detection]) -> list[Detection]:
     return [d for d in found if d.contrast >= MIN_RELATIVE_CONTRAST * typical]
 
 
+def reduced_score(image: np.ndarray, appearance: Any, diameter_px: float | None):
+    """Step 1 of :func:`detect` (and of :func:`dak.vision.regions.detect_regions`), its inputs checked.
+
+    Returns ``(look, factor, small, short, background_px, colour, score)``: the parsed appearance, the reduction
+    factor and the reduced copy, its short side, the background's width in its pixels, the photograph's own
+    colour of the markers (:func:`photo_colour`, None for dark or bright) and :func:`marker_score` on the copy.
+
+    Raises
+    ------
+    ValueError
+        For an appearance that is not one of the forms allowed, a colour on a grey photograph, or a diameter
+        that is not a positive number.
+    """
+    look = parse_appearance(appearance)
+    if not isinstance(look, str) and image.ndim != 3:
+        raise ValueError("a coloured marker needs a colour photograph (this one is grey)")
+    if diameter_px is not None and not (math.isfinite(diameter_px) and diameter_px > 0):
+        raise ValueError(f"diameter_px must be a positive number, not {diameter_px!r}")
+    factor = _factor(image.shape, diameter_px)
+    small = _reduced(image, factor)
+    short = min(small.shape[:2])
+    background_px = int(2.5 * diameter_px / factor) if diameter_px is not None else short // 12
+    colour = None if isinstance(look, str) else photo_colour(_lab(small), look)
+    return look, factor, small, short, background_px, colour, marker_score(small, look, background_px, colour)
+
+
 def detect(image: np.ndarray, appearance: Any = "dark", diameter_px: float | None = None) -> list[Detection]:
     """Every marker in a photograph, with its sub-pixel centre, not yet named (Figure 9b-c).
 
@@ -746,17 +772,7 @@ def detect(image: np.ndarray, appearance: Any = "dark", diameter_px: float | Non
     ValueError
         For an appearance that is not one of the forms above, or a colour on a grey photograph.
     """
-    look = parse_appearance(appearance)
-    if not isinstance(look, str) and image.ndim != 3:
-        raise ValueError("a coloured marker needs a colour photograph (this one is grey)")
-    if diameter_px is not None and not (math.isfinite(diameter_px) and diameter_px > 0):
-        raise ValueError(f"diameter_px must be a positive number, not {diameter_px!r}")
-    factor = _factor(image.shape, diameter_px)
-    small = _reduced(image, factor)
-    short = min(small.shape[:2])
-    background_px = 2.5 * diameter_px / factor if diameter_px is not None else short / 12
-    colour = None if isinstance(look, str) else photo_colour(_lab(small), look)
-    score = marker_score(small, look, int(background_px), colour)
+    look, factor, small, short, _, _, score = reduced_score(image, appearance, diameter_px)
     if diameter_px is not None:
         r_small = diameter_px / 2 / factor
         min_area, max_area = (

@@ -35,16 +35,13 @@ from dak.vision.detection import (
     _background,
     _common_size,
     _contrast,
-    _factor,
     _fill_holes,
     _grey,
     _hue_score,
     _lab,
-    _reduced,
     detect,
-    marker_score,
     parse_appearance,
-    photo_colour,
+    reduced_score,
 )
 
 #: the marks' shapes a user can name: discs (circle or ellipse fitted to the outline) or any region
@@ -111,17 +108,7 @@ def detect_regions(
     """
     import cv2
 
-    look = parse_appearance(appearance)
-    if not isinstance(look, str) and image.ndim != 3:
-        raise ValueError("a coloured marker needs a colour photograph (this one is grey)")
-    if diameter_px is not None and not (math.isfinite(diameter_px) and diameter_px > 0):
-        raise ValueError(f"diameter_px must be a positive number, not {diameter_px!r}")
-    factor = _factor(image.shape, diameter_px)
-    small = _reduced(image, factor)
-    short = min(small.shape[:2])
-    background_px = int(2.5 * diameter_px / factor) if diameter_px is not None else short // 12
-    colour = None if isinstance(look, str) else photo_colour(_lab(small), look)
-    score = marker_score(small, look, background_px, colour)
+    look, factor, small, short, background_px, colour, score = reduced_score(image, appearance, diameter_px)
     kernel = np.ones((3, 3), np.uint8)
     mask = _fill_holes(cv2.morphologyEx((score > 0.5).astype(np.uint8), cv2.MORPH_OPEN, kernel).astype(bool))
     if diameter_px is not None:

@@ -103,33 +103,32 @@ class Tracker:
         d = _refine(photo, v, u, r)
         if d is not None and math.hypot(d.u_px - u, d.v_px - v) <= MAX_JUMP_RADII * r and same_size(d):
             return d
-        motion = math.hypot(u - last.u_px, v - last.v_px)
-        half = int(WINDOW_RADII * r + 2 * motion) + 4
-        h, w = image.shape[:2]
-        top, left = max(int(v) - half, 0), max(int(u) - half, 0)
-        crop = image[top : min(int(v) + half + 1, h), left : min(int(u) + half + 1, w)]
-        if min(crop.shape[:2]) < 4 * r:
-            return None
-        near = [
-            Detection(k.u_px + left, k.v_px + top, k.radius_px, k.score, k.contrast)
-            for k in detect_marks(crop, self.look, 2 * r)
-        ]
-        near = [k for k in near if math.hypot(k.u_px - u, k.v_px - v) <= MAX_JUMP_RADII * r + motion and same_size(k)]
-        return min(near, key=lambda k: math.hypot(k.u_px - u, k.v_px - v)) if near else None
+        return _search_near(image, last, u, v, 4.0, lambda crop: detect_marks(crop, self.look, 2 * r), same_size)
 
     def _near_region(self, image: np.ndarray, last: Detection, u: float, v: float) -> Detection | None:
         """A mark of any outline near its prediction: the nearest region of its look, of a size it can grow to."""
         r = last.radius_px
-        motion = math.hypot(u - last.u_px, v - last.v_px)
-        half = int(WINDOW_RADII * r + 2 * motion) + 4
-        h, w = image.shape[:2]
-        top, left = max(int(v) - half, 0), max(int(u) - half, 0)
-        crop = image[top : min(int(v) + half + 1, h), left : min(int(u) + half + 1, w)]
-        if min(crop.shape[:2]) < 2 * r:
-            return None
-        near = [
-            Detection(k.u_px + left, k.v_px + top, k.radius_px, k.score, k.contrast)
-            for k in detect_regions(crop, self.look, 2 * r, area_share=AREA_SHARE_ANY)
-        ]
-        near = [k for k in near if math.hypot(k.u_px - u, k.v_px - v) <= MAX_JUMP_RADII * r + motion]
-        return min(near, key=lambda k: math.hypot(k.u_px - u, k.v_px - v)) if near else None
+        return _search_near(
+            image, last, u, v, 2.0, lambda crop: detect_regions(crop, self.look, 2 * r, area_share=AREA_SHARE_ANY)
+        )
+
+
+def _search_near(image, last: Detection, u: float, v: float, min_side_radii: float, search, accept=None):
+    """The detection of ``search`` (run on a window around the prediction ``(u, v)``) nearest the prediction,
+    within :data:`MAX_JUMP_RADII` radii plus the predicted motion and passing ``accept``; None without one, or
+    when the window at the picture's edge is narrower than ``min_side_radii`` radii."""
+    r = last.radius_px
+    motion = math.hypot(u - last.u_px, v - last.v_px)
+    half = int(WINDOW_RADII * r + 2 * motion) + 4
+    h, w = image.shape[:2]
+    top, left = max(int(v) - half, 0), max(int(u) - half, 0)
+    crop = image[top : min(int(v) + half + 1, h), left : min(int(u) + half + 1, w)]
+    if min(crop.shape[:2]) < min_side_radii * r:
+        return None
+    near = [Detection(k.u_px + left, k.v_px + top, k.radius_px, k.score, k.contrast) for k in search(crop)]
+    near = [
+        k
+        for k in near
+        if math.hypot(k.u_px - u, k.v_px - v) <= MAX_JUMP_RADII * r + motion and (accept is None or accept(k))
+    ]
+    return min(near, key=lambda k: math.hypot(k.u_px - u, k.v_px - v)) if near else None
