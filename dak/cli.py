@@ -227,7 +227,12 @@ def _parser() -> argparse.ArgumentParser:
         "at their centroid",
     )
     det.add_argument("-o", "--output", type=Path, required=True, metavar="DETECTIONS.csv")
-    det.add_argument("--overlay", type=Path, metavar="DIR", help="one PNG per photograph with the detections")
+    det.add_argument(
+        "--overlay",
+        type=Path,
+        metavar="DIR",
+        help="one PNG per photograph with the detections; a video: one, its marks' paths",
+    )
 
     cal = command("calibrate-camera", "calibrate the lens from photographs of a checkerboard", CALIBRATE_EXAMPLE)
     cal.add_argument("boards", type=Path, nargs="+", metavar="BOARD_IMAGE", help="photographs of the board")

@@ -55,6 +55,30 @@ def detection_overlay_png(image: np.ndarray, detections: list, title: str = "", 
     return _png(fig, ax, title)
 
 
+def tracks_overlay_png(image: np.ndarray, table, title: str = "", max_side_px: int = 1600) -> bytes:
+    """A video's detections in one picture (``dak detect VIDEO --overlay``): its last frame, every frame's marks as
+    dots coloured by time (dark early, light late), and the last frame's marks circled and numbered.
+
+    ``table`` is ``dak detect``'s table of a video (``frame, time_s, u_px, v_px, radius_px, ...``). A mark that
+    jumps, a spot of the colour followed by mistake or a frame where a mark was lost shows as a gap or a stray
+    dot along the paths.
+    """
+    from matplotlib.patches import Circle
+
+    fig, ax, k = _photo_axes(image, max_side_px)
+    if len(table):
+        ax.scatter(
+            (table["u_px"].to_numpy() + 0.5) / k - 0.5, (table["v_px"].to_numpy() + 0.5) / k - 0.5,
+            c=table["time_s"].to_numpy(), cmap="viridis", s=2, linewidths=0,
+        )  # fmt: skip
+        last = table[table["frame"] == table["frame"].max()]
+        for n, row in enumerate(last.itertuples(), start=1):
+            centre = ((row.u_px + 0.5) / k - 0.5, (row.v_px + 0.5) / k - 0.5)
+            ax.add_patch(Circle(centre, row.radius_px * 1.5 / k, fill=False, color="#e69f00", lw=1.0))
+            ax.annotate(str(n), centre, xytext=(7, 7), textcoords="offset points", color="#e69f00", fontsize=6)
+    return _png(fig, ax, title)
+
+
 def overlay_png(image: np.ndarray, result: Measurement, title: str = "", max_side_px: int = 1600) -> bytes:
     """Figure 9b-d in one picture, as PNG bytes: the photograph, each marker circled and named, the chain and the axes."""
     from matplotlib.patches import Circle

@@ -2,8 +2,11 @@
 
 The camera does not move during a sweep, so a checkerboard or reference dots are found once, in the
 first frame, and their map is used for every frame. The markers are followed with
-:class:`dak.vision.tracking.Tracker`. A frame in which a marker is hidden, or whose markers do not make
-the finger, is skipped and counted with its reason; it does not stop the sweep.
+:class:`dak.vision.tracking.Tracker`, and so are their names: once a frame is measured, each marker of the
+next frame is the mark nearest where it was (:func:`follow_names`), so that a mark of the same colour that
+also fits the chain (the other half of a two-sided actuator, a spot that comes into view) does not take a
+marker's name in one frame and give it back in the next. A frame in which a marker is hidden, or whose
+markers do not make the finger, is skipped and counted with its reason; it does not stop the sweep.
 """
 
 from __future__ import annotations
@@ -16,10 +19,42 @@ import numpy as np
 
 from dak.core.exceptions import DataError
 from dak.core.geometry import Geometry
+from dak.vision.detection import Detection
 from dak.vision.frame import Frame, Lens
 from dak.vision.measure import Measurement, measure_image, named_markers, reference_maps
 from dak.vision.tracking import Tracker
 from dak.vision.video import read_frames
+
+#: a marker's name follows it to the nearest mark of the next frame when that is nearer than this share of the
+#: smallest distance between two named markers (farther, the frame is named afresh from the geometry)
+FOLLOW_SHARE = 0.5
+
+
+def follow_names(named: list[Detection], found: list[Detection]) -> list[Detection] | None:
+    """The marks of a new frame that continue ``named`` (the last measured frame's R, A0..AN, in that order).
+
+    The pairing moves the named markers least in total (``scipy.optimize.linear_sum_assignment``); each must
+    have moved less than :data:`FOLLOW_SHARE` of the smallest distance between two of them.
+
+    Returns
+    -------
+    list of Detection or None
+        The marks in the order of ``named``; None when a marker has no mark near enough (it is hidden, or the
+        finger moved too far between frames), and the frame is then named afresh.
+    """
+    from scipy.optimize import linear_sum_assignment
+
+    if len(found) < len(named) or len(named) < 2:
+        return None
+    old = np.array([[d.u_px, d.v_px] for d in named])
+    new = np.array([[d.u_px, d.v_px] for d in found])
+    gaps = np.linalg.norm(old[:, None] - old[None], axis=-1)
+    reach = FOLLOW_SHARE * float(gaps[~np.eye(len(old), dtype=bool)].min())
+    moved = np.linalg.norm(old[:, None] - new[None], axis=-1)
+    rows, cols = linear_sum_assignment(moved)
+    if (moved[rows, cols] >= reach).any():
+        return None
+    return [found[j] for j in cols[np.argsort(rows)]]
 
 
 @dataclass(frozen=True)
@@ -92,6 +127,7 @@ def measure_video(
     tracker = Tracker(frame.appearance, expected=expected, shape=frame.shape)
     wanted = set(range(len(frames))) if keep is None else {int(k) for k in keep}
     maps = None
+    named: list[Detection] | None = None  # the last measured frame's markers, R first when used
     markers, angles, detections, quality, skipped = [], [], [], [], []
     count = 0
     for k, image in enumerate(read_frames(path)):
@@ -105,13 +141,26 @@ def measure_video(
         try:
             if frame.reference.kind != "markers" and maps is None:
                 maps = reference_maps(image, frame, lens, found, path, geometry)
-            result = measure_image(
-                image, geometry, frame, path, lens=lens, link_tolerance_mm=link_tolerance_mm, detections=found,
-                maps=maps,
-            )  # fmt: skip
+            followed = follow_names(named, found) if named is not None else None
+            result = None
+            if followed is not None:
+                try:
+                    result = measure_image(
+                        image, geometry, frame, path, lens=lens, link_tolerance_mm=link_tolerance_mm,
+                        detections=followed, maps=maps,
+                    )  # fmt: skip
+                except DataError:
+                    result = None  # named afresh below, from every mark found
+            if result is None:
+                result = measure_image(
+                    image, geometry, frame, path, lens=lens, link_tolerance_mm=link_tolerance_mm, detections=found,
+                    maps=maps,
+                )  # fmt: skip
+            named = ([result.reference_px] if result.reference_px is not None else []) + list(result.chain_px)
         except DataError as exc:
             reason = exc.reason
             tracker.reset()
+            named = None
         if result is None:
             skipped.append((k, reason))
         base = {

@@ -90,9 +90,19 @@ def detect_files(
     if videos:
         if len(paths) > 1:
             raise UsageError(f"dak detect takes one video, or photographs, not both or several videos ({videos[0]})")
-        if overlays:
-            raise UsageError("--overlay draws photographs; a video's detections are in DETECTIONS.csv")
-        table = detect_video(Path(videos[0]), look, diameter_px, shape)
+        from dak.vision.overlay import tracks_overlay_png
+
+        kept: list = []
+        table = detect_video(Path(videos[0]), look, diameter_px, shape, last_frame=kept)
+        pictures = []
+        if overlays and kept:
+            counts = table.groupby("frame").size().reindex(range(int(kept[0][0]) + 1), fill_value=0)
+            low, high = int(counts.min()), int(counts.max())
+            title = (
+                f"{Path(videos[0]).name}: {low if low == high else f'{low}-{high}'} marks a frame, {len(counts)} frames"
+                f"\npaths dark to light in time; circled: frame {int(kept[0][0])}"
+            )
+            pictures.append((f"{Path(videos[0]).stem}_tracks.png", tracks_overlay_png(kept[0][1], table, title)))
         notes = []
         if shape == "round" and (table.groupby("frame").size().median() if len(table) else 0) < FEW_MARKERS:
             from dak.vision.video import read_frames
@@ -101,7 +111,7 @@ def detect_files(
             hint = shape_hint(first, look, int((table["frame"] == 0).sum()))
             if hint:
                 notes.append(f"{Path(videos[0]).name}: fewer than {FEW_MARKERS} round markers in most frames{hint}")
-        return Detected(table, [], tuple(notes))
+        return Detected(table, pictures, tuple(notes))
     rows, pictures, notes = [], [], []
     for path in paths:
         image = read_image(path)
@@ -126,9 +136,13 @@ def detect_files(
     return Detected(table, pictures, tuple(notes))
 
 
-def detect_video(path: Path, look: Any, diameter_px: float | None = None, shape: str = "round") -> Any:
+def detect_video(
+    path: Path, look: Any, diameter_px: float | None = None, shape: str = "round", last_frame: list | None = None
+) -> Any:
     """The markers of every frame of a video, followed from frame to frame: ``frame, time_s, u_px, v_px, radius_px,
-    score`` (``time_s`` is the frame's time from the first frame's: ``frame / fps`` at a constant frame rate)."""
+    score`` (``time_s`` is the frame's time from the first frame's: ``frame / fps`` at a constant frame rate).
+
+    ``last_frame``, when given, receives ``(k, image)`` of the video's last frame, for the overlay."""
     import pandas as pd
 
     from dak.vision.tracking import Tracker
@@ -137,12 +151,15 @@ def detect_video(path: Path, look: Any, diameter_px: float | None = None, shape:
     info = video_info(path)
     tracker = Tracker(look, diameter_px, shape=shape)
     rows = []
+    image = None
     for k, image in enumerate(read_frames(path)):  # PyAV gives RGB, so a colour always applies
         rows += [
             {"frame": k, "time_s": float(info.times_s[k]), "u_px": d.u_px, "v_px": d.v_px, "radius_px": d.radius_px,
              "score": d.score}
             for d in tracker.update(image)
         ]  # fmt: skip
+    if last_frame is not None and image is not None:
+        last_frame.append((k, image))
     return pd.DataFrame(rows, columns=["frame", "time_s", "u_px", "v_px", "radius_px", "score"])
 
 

@@ -45,9 +45,9 @@ def clip(tmp_path_factory) -> Path:
     return _cut(tmp_path_factory.mktemp("clip"), CLIP_FRAMES)
 
 
-def _measure(video: Path, out: Path, *extra: str):
+def _measure(video: Path, out: Path, *extra: str, geometry: Path = GEOMETRY):
     return run(
-        "measure", video, "--pressure-log", video.parent / "LOG.csv", "--offset-s", "0.5", "--geometry", GEOMETRY,
+        "measure", video, "--pressure-log", video.parent / "LOG.csv", "--offset-s", "0.5", "--geometry", geometry,
         "--frame", video.parent / "FRAME.json", "-o", out / "markers.csv", "--angles-out", out / "angles.csv",
         "--quality", out / "quality.csv", *extra,
     )  # fmt: skip
@@ -137,6 +137,63 @@ def test_a_hidden_marker_skips_its_frame_and_too_many_fail_the_command(tmp_path)
     assert list(strict.iterdir()) == []
 
 
+def test_a_mark_that_also_fits_the_chain_does_not_take_a_markers_name_once_the_sweep_is_named(tmp_path):
+    # the last link measured 0.3 mm long (12.3 mm for 12), and a second tip bead (a disc of the tip's colour
+    # and size) 60 deg off the finger: 15 % farther from A4 than 12.3 mm in frame 0, exactly 12.3 mm from
+    # frame 10 on. Each of those frames alone fits the decoy better than the tip; the names given in frame 0
+    # follow the marks
+    from dak.vision.examples import example_model
+    from dak.vision.sweep_example import MARKER_DIAMETER_MM, SCALE_PX_PER_MM, camera, true_angles, true_pressure
+
+    model = example_model()
+    lengths = model.geometry.lengths_array()
+    t = np.arange(CLIP_FRAMES) / 30
+    p, branch, cycle = true_pressure(t)
+    phi = true_angles(p, branch, cycle, np.zeros((4, 5)))
+    rad = MARKER_DIAMETER_MM / 2 * SCALE_PX_PER_MM
+    yy, xx = np.mgrid[0:720, 0:736]
+
+    def paint(k, image):
+        r = np.radians(phi[k])
+        joints = np.cumsum(np.column_stack([lengths * np.cos(r), lengths * np.sin(r)]), 0)
+        decoy = joints[-2] + (1 + 0.015 * max(10 - k, 0)) * (lengths[-1] + 0.3) * np.array(
+            [np.cos(r[-1] + np.pi / 3), np.sin(r[-1] + np.pi / 3)]
+        )
+        cam = camera()
+        (u, v), (du, dv) = cam.to_pixels(joints[-1]), cam.to_pixels(decoy)
+        colour = image[int(round(v)), int(round(u))].astype(float)
+        cover = np.clip(rad - np.hypot(xx - du, yy - dv) + 0.5, 0, 1)[..., None]
+        image[:] = np.rint(image * (1 - cover) + colour * cover).astype(image.dtype)
+
+    video = _cut(tmp_path / "in", CLIP_FRAMES, paint)
+    assert run("detect", video, "--appearance", "220,40,40", "-o", tmp_path / "d.csv").returncode == 0
+    assert (pd.read_csv(tmp_path / "d.csv").groupby("frame").size() == 7).all()  # the decoy is seen
+    geometry = json.loads(GEOMETRY.read_text())
+    geometry["lengths_mm"][-1] += 0.3
+    (tmp_path / "geometry.json").write_text(json.dumps(geometry))
+    out = tmp_path / "out"
+    out.mkdir()
+    result = _measure(video, out, geometry=tmp_path / "geometry.json")
+    assert result.returncode == 0, result.stderr
+    angles = pd.read_csv(out / "angles.csv").pivot(index="frame", columns="chamber", values="phi_deg")
+    truth = pd.read_csv(SWEEP / "truth_angles.csv").set_index("frame").loc[range(CLIP_FRAMES)]
+    assert np.abs(angles.to_numpy() - truth[[f"phi{j}_deg" for j in range(1, 6)]].to_numpy()).max() < 0.3
+
+
+def test_follow_names_pairs_each_marker_with_its_nearest_mark_or_gives_up():
+    from dak.vision.detection import Detection
+    from dak.vision.sweep import follow_names
+
+    def marks(*uv):
+        return [Detection(u, v, 5.0, 1.0) for u, v in uv]
+
+    named = marks((0, 0), (100, 0), (200, 0))
+    found = marks((203, 4), (50, 90), (2, 1), (98, -3))
+    assert [(d.u_px, d.v_px) for d in follow_names(named, found)] == [(2, 1), (98, -3), (203, 4)]
+    assert follow_names(named, marks((2, 1), (98, -3), (180, 70))) is None  # the tip moved too far: named afresh
+    assert follow_names(named, marks((2, 1), (98, -3))) is None  # one is hidden
+
+
 def test_a_variable_frame_rate_video_puts_each_frame_at_its_own_time(tmp_path):
     # a phone's video: frames 28-38 ms apart, not 1 / fps
     times = np.round(np.cumsum(np.r_[0.0, np.random.default_rng(4).uniform(0.028, 0.038, 29)]), 3)
@@ -153,8 +210,15 @@ def test_a_variable_frame_rate_video_puts_each_frame_at_its_own_time(tmp_path):
 
 
 def test_detect_a_video_writes_the_markers_of_every_frame(clip, tmp_path):
-    result = run("detect", clip, "--appearance", "220,40,40", "-o", tmp_path / "d.csv")
+    result = run("detect", clip, "--appearance", "220,40,40", "-o", tmp_path / "d.csv", "--overlay", tmp_path / "ov")
     assert result.returncode == 0, result.stderr
+    # one picture: the last frame with every frame's marks along their paths
+    from dak.vision.images import read_image
+
+    (picture,) = (tmp_path / "ov").iterdir()
+    assert picture.name == "clip_tracks.png"
+    drawn = read_image(picture)
+    assert drawn.shape[0] > 400 and drawn.shape[1] > 400
     table = pd.read_csv(tmp_path / "d.csv")
     assert list(table.columns) == ["frame", "time_s", "u_px", "v_px", "radius_px", "score"]
     assert (table.groupby("frame").size() == 6).all() and table["frame"].nunique() == CLIP_FRAMES
