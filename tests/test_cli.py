@@ -470,6 +470,28 @@ def test_shape_writes_a_file_with_o_and_nothing_when_it_refuses(tmp_path, model_
     assert nowhere.returncode == 2 and "missing" in nowhere.stderr
 
 
+def test_a_row_pasted_twice_gets_a_warning_naming_it_and_replicates_or_a_zeroed_rest_do_not(tmp_path):
+    """Issue 31: rows equal in every column may be a copy; the fit still runs, and counts them as they are."""
+    from dak.io.inputs import load_angles
+
+    (tmp_path / "g.json").write_text(json.dumps({"base_mm": [0, 0], "lengths_mm": [10, 10]}))
+    rows = ["pressure_kpa,phi1_deg,phi2_deg"]
+    for cycle in range(3):  # three cycles, no trial column: every cycle's rest is 0, 0
+        rows += ["0,0,0"] + [f"{p},{0.3 * p + 0.01 * cycle:.2f},{0.6 * p - 0.02 * cycle:.2f}" for p in (20, 40, 60)]
+    replicates = tmp_path / "replicates.csv"
+    replicates.write_text("\n".join(rows) + "\n")
+    fine = run("fit", replicates, "--geometry", tmp_path / "g.json", "-o", tmp_path / "a.json")
+    assert fine.returncode == 0 and "warning" not in fine.stderr, fine.stderr
+    pasted = tmp_path / "pasted.csv"
+    pasted.write_text("\n".join(rows[:6] + [rows[3]] + rows[6:]) + "\n")  # data row 3 (40 kPa) again as row 6
+    warned = run("fit", pasted, "--geometry", tmp_path / "g.json", "-o", tmp_path / "p.json")
+    assert warned.returncode == 0 and (tmp_path / "p.json").exists()
+    (line,) = [line for line in warned.stderr.splitlines() if "warning" in line]
+    assert line.startswith("dak fit: warning: pasted.csv: row 6 (line 7) repeats row 3 (line 4) in every column")
+    assert load_angles(pasted).attrs["repeated_rows"] == [(6, 3)]
+    assert len(load_angles(pasted)) == len(load_angles(replicates)) + 2  # both copies are fitted, as the file says
+
+
 def test_relative_angles_fit_with_a_warning_that_says_what_phi_j_is(tmp_path):
     """A file of each chamber's own bend (relative angles) fitted silently and gave a wrong shape (issue 31)."""
     from dak.synthetic import default_coefficients, make_angles, make_geometry

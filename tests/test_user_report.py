@@ -270,8 +270,9 @@ def _actuator(folder: Path, n: int, link_mm: float, unit: str, top: float, coeff
     to_bar = {"psi": PSI_BAR, "kpa": 0.01, "bar": 1.0}[unit]
     coef = default_coefficients(n) if coefficients is None else np.asarray(coefficients, float)
     angles = make_angles(coef, given * to_bar, trials=3, seed=n)
+    angles = angles.drop(columns="pressure_bar")
     angles.insert(0, f"pressure_{unit}", np.tile(np.repeat(given, 1), n * 3))
-    angles.drop(columns="pressure_bar").to_csv(folder / "angles.csv", index=False)
+    angles.to_csv(folder / "angles.csv", index=False)
     geometry = make_geometry(n, link_mm).to_dict() | {"name": f"{n}-chamber test finger"}
     (folder / "geometry.json").write_text(json.dumps(geometry))
     return folder / "angles.csv", folder / "geometry.json"
@@ -284,11 +285,14 @@ def _actuator(folder: Path, n: int, link_mm: float, unit: str, top: float, coeff
     [
         (4, 15.0, "psi", 15.0, None),  # 15 psi is 1.0342135939752541 bar: rounding lifted it past the range
         (1, 60.0, "kpa", 60.0, [[-0.1, 182.0, -64.0]]),  # at 100 mm the single benders' tips cross
+        (3, 20.0, "bar", 1.037, None),  # a top that is not a round number in the unit it came in either
+        (9, 7.0, "psi", 12.0, None),  # nine chambers: phi1..phi9, one digit each, and a tenth never shown
     ],
 )
 def test_a_report_on_an_actuator_logged_in_psi_or_a_single_bender_in_kpa(tmp_path, n, link_mm, unit, top, coefficients):
-    """Issue 31: both failed, the first in notebook 03 (a pressure grid past the top), the second in notebook 07
-    (the default 100 mm mount); the gripper page now takes the smallest gap at which the fingers do not meet."""
+    """Issue 31: the first two failed, the first in notebook 03 (a pressure grid past the top), the second in notebook
+    07 (the default 100 mm mount); the gripper page now takes the smallest gap at which the fingers do not meet.
+    3 and 9 chambers, in bar to 1.037 and in psi to 12, run every notebook too."""
     angles, geometry = _actuator(tmp_path / "data", n, link_mm, unit, top, coefficients)
     out = tmp_path / "report"
     result = _dak(["dak", "report", "--angles", str(angles), "--geometry", str(geometry), "--out", str(out),

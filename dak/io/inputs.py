@@ -278,7 +278,34 @@ def angles_from_frame(frame: pd.DataFrame, path: Path | None = None, n_chambers:
     if "branch" in long.columns:
         long["branch"] = long["branch"].astype(str)
     long.attrs["pressure_unit"] = PRESSURE_COLUMNS[pcol]
+    long.attrs["repeated_rows"] = repeated_rows(frame, pcol)
     return long
+
+
+def repeated_rows(frame: pd.DataFrame, pressure_column: str) -> list[tuple[int, int]]:
+    """Rows that repeat an earlier row in every column, as ``(row, earlier row)`` (1-based data rows).
+
+    A row pasted twice looks like this; a replicate, measured again, almost never does (its angles differ in the
+    last digits). Rows whose angles are all zero (a finger at rest, zeroed each cycle) are left out. The table is
+    compared as the file's text, with its cells stripped.
+    """
+    text = frame.astype(str).apply(lambda col: col.str.strip())
+    angle_cols = [c for c in text.columns if c == "phi_deg" or _WIDE_COLUMN.match(c)]
+    at_rest = (
+        text[angle_cols].apply(pd.to_numeric, errors="coerce").fillna(1.0).eq(0.0).all(axis=1)
+        if angle_cols
+        else pd.Series(False, index=text.index)
+    )
+    first = {}
+    pairs = []
+    for i, (row, rest) in enumerate(zip(text.itertuples(index=False, name=None), at_rest), start=1):
+        if rest:
+            continue
+        if row in first:
+            pairs.append((i, first[row]))
+        else:
+            first[row] = i
+    return pairs
 
 
 def _labels(frame: pd.DataFrame, column: str, path: Path | None) -> np.ndarray:

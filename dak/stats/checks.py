@@ -57,3 +57,22 @@ def relative_angles_hint(angles: pd.DataFrame) -> str | None:
         "(Section 3.2), so it grows from phi1 to phiN. If the file gives each chamber's own bend (relative angles "
         f"q_j), give their running sums instead (phi{b} = q1 + ... + q{b})"
     )
+
+
+def repeated_rows_hint(angles: pd.DataFrame) -> str | None:
+    """A warning when rows of the angles file repeat an earlier row in every column (pasted twice, say).
+
+    Replicates are data and are fitted (several rows at one pressure of one chamber); a row that is the same as
+    another in every digit is more likely a copy, and counts twice in the fit. The rows are those
+    :func:`dak.io.inputs.repeated_rows` found when the file was read; the line names the first and how many.
+    """
+    pairs = angles.attrs.get("repeated_rows") or []
+    if not pairs:
+        return None
+    row, earlier = pairs[0]
+    more = f" ({len(pairs)} rows in all)" if len(pairs) > 1 else ""
+    return (
+        f"row {row} (line {row + 1}) repeats row {earlier} (line {earlier + 1}) in every column{more}: a replicate "
+        "measured again differs in its last digits, a row pasted twice does not, and counts twice in the fit (a "
+        "replicate that happened to read the same may stay)"
+    )

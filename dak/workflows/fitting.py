@@ -121,10 +121,10 @@ def fit_files(angles_path: FileLike, geometry_path: FileLike, order: str | int =
         "order_selection": selection,
         **extra,
     }
-    from dak.stats.checks import relative_angles_hint
+    from dak.stats.checks import relative_angles_hint, repeated_rows_hint
 
-    hint = relative_angles_hint(angles)
-    return Fitted(model, source, angles, geometry, (f"{angles_path.name}: {hint}",) if hint else ())
+    hints = [h for h in (relative_angles_hint(angles), repeated_rows_hint(angles)) if h]
+    return Fitted(model, source, angles, geometry, tuple(f"{Path(angles_path).name}: {h}" for h in hints))
 
 
 def fit_to_file(angles_path: FileLike, geometry_path: FileLike, order: str | int, output: Path) -> Fitted:

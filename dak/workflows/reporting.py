@@ -55,10 +55,12 @@ def report_files(
     if gripper_base_gap_mm is not None and not (math.isfinite(gripper_base_gap_mm) and gripper_base_gap_mm > 0):
         raise UsageError(f"--gripper-base-gap-mm must be a positive number of mm, not {gripper_base_gap_mm:g}")
     inputs = load_inputs(angles_path, geometry_path, validation_path)  # named as typed, checked once
-    from dak.stats.checks import relative_angles_hint
+    from dak.stats.checks import relative_angles_hint, repeated_rows_hint
 
-    if angles_path is not None and (hint := relative_angles_hint(inputs.angles)):
-        log(f"dak report: warning: {Path(angles_path).name}: {hint}")
+    if angles_path is not None:
+        for hint in (relative_angles_hint(inputs.angles), repeated_rows_hint(inputs.angles)):
+            if hint:
+                log(f"dak report: warning: {Path(angles_path).name}: {hint}")
     params = {
         key: str(Path(value).resolve())
         for key, value in (
