@@ -827,6 +827,78 @@ def _with_neighbours_radius(photo: _Photo, d: Detection, found: list[Detection])
     return Detection(float(cx + left), float(cy + top), radius, round(share, 4), contrast)
 
 
+#: a disc with less of its outline on its circle than this is partly hidden: its centre is refitted in the plane
+WHOLE_SCORE = 0.9
+#: rays left out at each end of a partly hidden disc's visible arc, where its outline meets what hides it
+ARC_END_RAYS = 2
+
+
+def _visible_arc(on: np.ndarray, trim: int) -> np.ndarray:
+    """The rays of the longest run of ``on`` (around the circle), less ``trim`` rays at each end; ``on`` itself
+    when every ray is on the circle, or when the run, trimmed, would keep fewer than 8."""
+    n = len(on)
+    if on.all() or not on.any():
+        return on
+    start = int(np.flatnonzero(~on)[0])
+    rolled = np.roll(on, -start)  # begins off the circle, so no run wraps around
+    edges = np.flatnonzero(np.diff(np.r_[0, rolled.astype(np.int8), 0]))
+    runs = edges.reshape(-1, 2)
+    a, b = runs[int(np.argmax(runs[:, 1] - runs[:, 0]))]
+    if b - a - 2 * trim < 8:
+        return on
+    keep = np.zeros(n, bool)
+    keep[a + trim : b - trim] = True
+    return np.roll(keep, start)
+
+
+def centre_in_plane(image: np.ndarray, appearance: Any, d: Detection, px_per_mm: np.ndarray) -> Detection:
+    """A partly hidden disc's centre fitted where the disc is round: in the bending plane, not in the picture.
+
+    A camera out of square shows a disc as an ellipse (at 18 deg, 5 % longer one way). Fitted whole, an ellipse's
+    circle has the ellipse's centre; fitted to the arc a hidden disc leaves, it is pulled towards the arc's long
+    side. So the outline is mapped through ``px_per_mm`` (the map's Jacobian at the disc, ``d(u, v) / d(x, y)``)
+    to a view square to the plane, at the photograph's scale, the rays at each end of the visible arc are left out
+    (:data:`ARC_END_RAYS`: where the outline meets the edge that hides it, it curves inwards), and a circle is
+    fitted to the rest (:func:`robust_circle`, then Kasa's fit). A disc with :data:`WHOLE_SCORE` or more of its
+    outline on its circle, or whose outline does not give a circle again, is returned as it is.
+
+    Parameters
+    ----------
+    image, appearance
+        The photograph and the markers' look, as :func:`detect` takes them.
+    d
+        The disc as detected.
+    px_per_mm
+        ``(2, 2)``: pixels per millimetre of the plane at the disc, column j the image of the plane's axis j.
+    """
+    if d.score >= WHOLE_SCORE or not math.isfinite(d.radius_px):
+        return d
+    j = np.asarray(px_per_mm, dtype=float)
+    det = float(np.linalg.det(j))
+    if not math.isfinite(det) or abs(det) < 1e-12:
+        return d
+    to_square = np.linalg.inv(j) * math.sqrt(abs(det))  # picture offsets -> a square view, same pixels per mm
+    photo = _Photo(image, parse_appearance(appearance))
+    half = int(math.ceil(2.3 * d.radius_px)) + 4
+    score, top, left = photo.window(d.v_px, d.u_px, half)
+    outline, _ = _edge_points(score, d.v_px - top, d.u_px - left, d.radius_px)
+    if len(outline) < MIN_RAYS_WITH_EDGE * RAYS:
+        return d
+    centre = np.array([d.u_px - left, d.v_px - top])
+    square = (outline - centre) @ to_square.T
+    fitted = robust_circle(square)
+    if fitted is None:
+        return d
+    keep = _visible_arc(fitted[3], ARC_END_RAYS)
+    if keep.sum() < 8:
+        return d
+    cx, cy, _ = fit_circle(square[keep])
+    u, v = centre + np.linalg.solve(to_square, [cx, cy])
+    if math.hypot(u - centre[0], v - centre[1]) > 0.5 * d.radius_px:
+        return d
+    return Detection(float(u + left), float(v + top), d.radius_px, d.score, d.contrast)
+
+
 def _dedupe(found: list[Detection]) -> list[Detection]:
     """One detection per marker: a disc found twice (two candidates, say its two halves) is kept once."""
     kept: list[Detection] = []

@@ -27,7 +27,7 @@ import numpy as np
 
 from dak.core.exceptions import DataError
 from dak.core.geometry import Geometry
-from dak.vision.detection import Detection, detect
+from dak.vision.detection import Detection, centre_in_plane, detect
 from dak.vision.frame import Frame, Lens, frame_from_dict, load_frame, load_lens  # noqa: F401 - the module's API
 from dak.vision.identify import chain_in_pixels, chain_in_plane
 from dak.vision.images import read_image  # noqa: F401 - the module's API
@@ -288,6 +288,9 @@ def measure_image(
         plane, idx = _homography_chain(found, geometry, frame, maps, source)
         chain = [found[k] for k in idx]
         joints = plane.to_mm(np.array([[d.u_px, d.v_px] for d in chain]))
+        if not clicked and frame.shape == "round":  # a partly hidden bead: its centre where it is round
+            chain = [centre_in_plane(image, frame.appearance, d, plane.px_per_mm(xy)) for d, xy in zip(chain, joints)]
+            joints = plane.to_mm(np.array([[d.u_px, d.v_px] for d in chain]))
         residual = np.linalg.norm(np.diff(joints, axis=0), axis=1) - geometry.lengths_array()
         result = Measurement(joints, chain, None, plane, residual, len(found), clicked)
     if result.angles_deg[-1] < -MIRROR_TOLERANCE_DEG:

@@ -60,6 +60,14 @@ class PlaneMap:
         """Photograph pixels ``(n, 2)`` to plane mm ``(n, 2)``."""
         return _apply(self.homography, self.undistort(points_px))
 
+    def px_per_mm(self, at_mm: np.ndarray, step_mm: float = 1e-3) -> np.ndarray:
+        """The map's Jacobian at a plane point: ``(2, 2)``, column j the picture's (u, v) change per mm along axis j
+        (lens included; a central difference of :meth:`to_pixels`)."""
+        at = np.asarray(at_mm, dtype=float)
+        e = np.eye(2) * step_mm
+        p = self.to_pixels(np.vstack([at + e[0], at - e[0], at + e[1], at - e[1]]))
+        return np.column_stack([p[0] - p[1], p[2] - p[3]]) / (2 * step_mm)
+
     def to_pixels(self, points_mm: np.ndarray) -> np.ndarray:
         """Plane points ``(..., 2)`` back to photograph ``(u, v)``, lens included: the inverse of :meth:`to_mm`."""
         p = np.asarray(points_mm, dtype=float)

@@ -144,6 +144,42 @@ def test_checkerboard_reference_with_the_camera_twenty_degrees_out_of_square(mod
     assert result.plane.residual_px < 0.2
 
 
+#: beads partly hidden under a camera 10-18 deg out of square: tilt, tilt axis, roll (deg), pressure (kPa), background,
+#: hidden beads, a hand, seed. Each had a bead 0.08-0.2 mm off before its centre was fitted in the plane (issue 30)
+HIDDEN_TILTED = [
+    (14.6, 164.1, 2.6, 48, "plain", (3, 5), False, 119),  # the tip
+    (16.8, 244.7, 10.5, 16, "styrofoam", (3,), False, 105),
+    (10.0, 178.3, -11.2, 80, "lined", (3, 4), False, 116),  # two in a row
+    (17.2, 84.1, -12.6, 32, "wood", (1, 4), False, 111),
+    (8.5, 17.6, 15.0, 16, "styrofoam", (1, 2), False, 101),  # two in a row, next to A0
+    (12.9, 215.3, 6.9, 64, "styrofoam", (3, 4), False, 126),
+]
+
+
+@pytest.mark.parametrize(("tilt", "axis", "roll", "kpa", "background", "hidden", "hand", "seed"), HIDDEN_TILTED)
+def test_beads_partly_hidden_under_a_tilted_camera_within_0_05_mm(
+    model, tmp_path, tilt, axis, roll, kpa, background, hidden, hand, seed
+):
+    """A disc seen at a tilt is an ellipse; a circle fitted to the arc a hidden bead leaves is pulled off its centre.
+    Fitted in the plane, with the ends of the arc left out, every marker is within 0.05 mm (a fortieth of a bead)."""
+    from dak.vision.examples import DOTS_MM, SIZE_PX, VIEW_CENTRE_MM, _frames
+    from dak.vision.images import read_image
+
+    joints = model.shape(kpa / 100)
+    camera = tilted_camera(VIEW_CENTRE_MM, 10.0, SIZE_PX, tilt_deg=tilt, tilt_axis_deg=axis, roll_deg=roll)
+    scene = Scene(
+        background=background, board=BOARD, dots_mm=DOTS_MM, dot_diameter_mm=4.0, reference_mm=REFERENCE_MM,
+        hidden=hidden, hand=hand,
+    )  # fmt: skip
+    save_jpeg(photograph(joints, camera, scene, seed=seed), tmp_path / "tilted.jpg", quality=88)
+    frame = frame_from_dict(_frames()["FRAME_checkerboard.json"])
+    result = measure_image(
+        read_image(tmp_path / "tilted.jpg"), model.geometry, frame, "tilted.jpg", link_tolerance_mm=1
+    )
+    error = np.linalg.norm(result.joints_mm - joints, axis=1)
+    assert error.max() <= 0.05, error.round(3)
+
+
 def _measure(tmp_path, images, frame, *extra):
     out = tmp_path / "markers.csv"
     result = run("measure", images, "--geometry", GEOMETRY, "--frame", frame, "-o", out, *extra)
@@ -176,7 +212,7 @@ def test_the_committed_photographs_with_a_board_or_dots(tmp_path, kind):
     assert result.returncode == 0, result.stderr
     error, hidden = _errors(out, PHOTOS / "truth.csv"), _hidden_rows(PHOTOS / "truth.csv")
     assert error[~hidden].max() <= 0.05, error.round(3).tolist()
-    assert error[hidden].max() <= 0.1  # beads a third hidden: a twentieth of their 2 mm
+    assert error[hidden].max() <= 0.05, error.round(3).tolist()  # beads partly hidden: their centres in the plane
     table = pd.read_csv(quality)
     assert list(table["reference"]) == [kind] * 4 and (table["markers_used"] == 6).all()
     assert (table["lens"] == "not corrected").all() and (table["reference_residual_px"] < 0.5).all()
