@@ -256,6 +256,27 @@ int main(void)
 """
 
 
+def test_the_format_pages_show_what_a_model_with_branches_writes(tmp_path):
+    """docs/formats/c-header.md's signatures and model.md's keys, shown by hand, are the header's and the file's."""
+    from dak.stats.hysteresis import fit_branches
+    from dak.vision.sweep_example import sweep_angles
+
+    geometry = dak.load_geometry(ROOT / "data" / "examples" / "geometry.json")
+    path = save_model(fit_branches(sweep_angles(4), geometry, 2), tmp_path / "model.json")
+    header = export_c(dak.load_model(path), tmp_path / "model.h", gripper_base_gap_mm=100.0, model_file=path)
+    text = " ".join(header.read_text().split())
+    page = (ROOT / "docs" / "formats" / "c-header.md").read_text()
+    (shown,) = re.findall(r"```c\n(.*?)```", page, re.S)
+    for line in shown.strip().splitlines():
+        assert line.rstrip(";").strip() in text, line
+    raw = json.loads(path.read_text())
+    model_page = (ROOT / "docs" / "formats" / "model.md").read_text()
+    for key in re.findall(r'^"(\w+)":', model_page, re.M):
+        assert key in raw, key
+    assert raw["default_branch"] == "inflate" and [b["name"] for b in raw["branches"]] == ["deflate"]
+    assert {"name", "pressure_range_bar", "angles"} <= set(raw["branches"][0])
+
+
 @pytest.mark.parametrize("single", [False, True])
 def test_a_model_with_branches_exports_a_branch_argument_that_matches_python(tmp_path, single):
     from dak.stats.hysteresis import fit_branches
