@@ -47,7 +47,9 @@ my_report/html and my_report/index.html, printing one line per notebook with its
 Without arguments it is `make report`: the paper's data into reports/. When the files are
 the paper's own (recognised by their checksums), the report compares with the paper too.
 A notebook that fails does not stop the others: every report is written, and the command then
-exits with 1 naming the failed notebook. `python -m dak.report` takes the same flags."""
+exits with 1 naming the failed notebook. `python -m dak.report` takes the same flags.
+With --model MODEL.json (what `dak fit ... --order auto` wrote on the same angles) the report uses
+that model, its orders and branches, wherever it uses one model; the paper's M1-M2 comparison stays."""
 
 
 MEASURE_EXAMPLE = """examples:
@@ -277,6 +279,12 @@ def _parser() -> argparse.ArgumentParser:
         metavar="G",
         help="notebook 07's two fingers G mm apart (default: 100, or the smallest gap at which they do not meet)",
     )
+    report.add_argument(
+        "--model",
+        type=Path,
+        metavar="MODEL.json",
+        help="your model fitted on these angles (dak fit), used in place of M2: its orders and branches",
+    )
     return parser
 
 
@@ -417,6 +425,7 @@ def _report(args: argparse.Namespace) -> int:
         args.jobs,
         log=lambda line: print(line, file=sys.stderr),
         gripper_base_gap_mm=args.gripper_base_gap_mm,
+        model_path=args.model,
     )
     return 0
 

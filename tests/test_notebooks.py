@@ -74,7 +74,9 @@ def test_committed_notebooks_set_up_with_one_call_and_import_only_what_they_use(
     }
     assert imported <= used, f"{path.name} imports but never uses {sorted(imported - used)}"
     if path.name != "00-index.ipynb":
-        assert "study = setup(angles_path, geometry_path, validation_path, reports_dir)" in code[1], path.name
+        assert "study = setup(angles_path, geometry_path, validation_path, reports_dir, model_path)" in code[1], (
+            path.name
+        )
         assert "load_inputs" not in "\n".join(code) and "use_style" not in "\n".join(code), path.name
 
 

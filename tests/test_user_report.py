@@ -303,5 +303,64 @@ def test_a_report_on_an_actuator_logged_in_psi_or_a_single_bender_in_kpa(tmp_pat
         assert "At 100 mm the fingers meet or cross; this page mounts them 120 mm apart" in gripper
         assert (out / "tables" / "gripper_opening.csv").exists()
     assert f"phi{n + 1}" not in _visible_text(out / "html" / "02-regression.html")  # no chamber it does not have
+    if unit != "bar":  # the unit the data came in: the coefficients per it, and every table's pressures in it too
+        shown = {"kpa": "kPa", "psi": "psi"}[unit]
+        assert f"coefficients per {shown}" in _visible_text(out / "html" / "02-regression.html")
+        per_unit = pd.read_csv(out / "tables" / f"table3_per_{unit}.csv")
+        assert len(per_unit) == 2 * n
+        shapes = pd.read_csv(out / "tables" / "shapes.csv")
+        assert list(shapes.columns[:2]) == ["pressure_bar", f"pressure_{unit}"]
+        assert shapes[f"pressure_{unit}"].max() == pytest.approx(top)
     # notebook 11 shows the example sweep when the angles have no branch column, and the index says so
     assert "The example sweep (synthetic, not this actuator), two branches" in _visible_text(out / "index.html")
+
+
+def _fitted(tmp_path: Path, order: str = "auto") -> tuple[Path, Path, Path]:
+    """The example's angles and geometry, and the model ``dak fit --order ORDER`` writes on them."""
+    angles, geometry = ROOT / "data" / "examples" / "angles_long.csv", ROOT / "data" / "examples" / "geometry.json"
+    model = tmp_path / "model.json"
+    fitted = _dak(
+        ["dak", "fit", str(angles), "--geometry", str(geometry), "--order", order, "-o", str(model)], tmp_path
+    )
+    assert fitted.returncode == 0, fitted.stderr
+    return angles, geometry, model
+
+
+def test_a_report_refuses_a_model_of_other_links_or_other_angles_with_one_line_and_makes_nothing(tmp_path):
+    angles, geometry, model = _fitted(tmp_path)
+    other_geometry = tmp_path / "longer.json"
+    other_geometry.write_text(json.dumps(json.loads(geometry.read_text()) | {"lengths_mm": [11, 10, 10, 10, 12]}))
+    other_angles = tmp_path / "angles.csv"
+    other_angles.write_text(angles.read_text().replace("0.18", "0.19", 1))
+    for given, fragment in (
+        (["--angles", str(angles), "--geometry", str(other_geometry)], "the model's links are [10.0, 10.0"),
+        (["--angles", str(other_angles), "--geometry", str(geometry)], "the model was fitted on angles_long.csv"),
+    ):
+        out = tmp_path / "report"
+        result = _dak(["dak", "report", *given, "--model", str(model), "--out", str(out)], tmp_path)
+        assert result.returncode == 2 and len(result.stderr.strip().splitlines()) == 1, result.stderr
+        assert "model.json" in result.stderr and fragment in result.stderr, result.stderr
+        assert not out.exists()
+
+
+@pytest.mark.slow
+@pytest.mark.xdist_group("cli_report")
+def test_a_report_on_the_users_own_model_uses_its_orders(tmp_path):
+    """Issue 31: the report refitted M2 and ignored the model fitted with --order auto; it now uses that model."""
+    angles, geometry, model = _fitted(tmp_path, "1")  # first order everywhere: not M2
+    out = tmp_path / "report"
+    result = _dak(["dak", "report", "--angles", str(angles), "--geometry", str(geometry), "--model", str(model),
+                   "--out", str(out), "--jobs", "2"], tmp_path)  # fmt: skip
+    assert result.returncode == 0, result.stderr[-3000:]
+    for page in ("03-kinematics", "04-validation", "07-gripper"):
+        assert "the model: your model model.json (orders [1, 1, 1, 1, 1])" in _visible_text(
+            out / "html" / f"{page}.html"
+        )
+    import numpy as np
+
+    from dak.core.modelfile import load_model
+
+    shapes = pd.read_csv(out / "tables" / "shapes.csv")  # notebook 03's joints: the given model's, not M2's
+    row = shapes.iloc[-1]
+    joints = load_model(model).shape(float(row["pressure_bar"]))
+    np.testing.assert_allclose(joints[int(row["joint"])], [row["x_mm"], row["y_mm"]], atol=1e-6)

@@ -30,6 +30,18 @@ def _range(values: Iterable[float]) -> str:
     return f"{min(values):g}-{max(values):g}"
 
 
+#: a table's pressures in the data's own unit, when :meth:`dak.notebook.Study.save_table` wrote them beside bar
+_UNIT_COLUMNS = {"pressure_kpa": "kPa", "pressure_psi": "psi"}
+
+
+def _pressure(table: pd.DataFrame) -> tuple[str, str]:
+    """The column a line quotes pressures from, and its unit: the data's own when the table has it, else bar."""
+    for column, unit in _UNIT_COLUMNS.items():
+        if column in table.columns:
+            return column, unit
+    return "pressure_bar", "bar"
+
+
 #: finding name (declared by a notebook in its metadata, ``{"dak": {"finding": NAME}}``) to the function
 #: that writes its line, and the tables that function reads
 FINDINGS: dict[str, tuple[tuple[str, ...], Callable[..., str | None]]] = {}
@@ -53,7 +65,8 @@ def _claims(claims: pd.DataFrame) -> str:
 
 @_finding("data", "table3", "prediction_intervals")
 def _data(t3: pd.DataFrame, intervals: pd.DataFrame) -> str:
-    return f"{t3['angle'].nunique()} link angles, calibrated over {_range(intervals['pressure_bar'])} bar."
+    column, unit = _pressure(intervals)
+    return f"{t3['angle'].nunique()} link angles, calibrated over {_range(intervals[column])} {unit}."
 
 
 @_finding("regression", "table3")
@@ -73,7 +86,8 @@ def _kinematics(shapes: pd.DataFrame) -> str:
     top = shapes[shapes["pressure_bar"] == shapes["pressure_bar"].max()]
     tip = top[top["joint"] == top["joint"].max()].iloc[0]
     where = f"({tip['x_mm']:.1f}, {tip['y_mm']:.1f}) mm"
-    return f"At {tip['pressure_bar']:g} bar the tip reaches {where} at φ = {tip['phi_deg']:.1f}°."
+    column, unit = _pressure(shapes)
+    return f"At {tip[column]:g} {unit} the tip reaches {where} at φ = {tip['phi_deg']:.1f}°."
 
 
 @_finding("validation", "validation_summary")
@@ -82,7 +96,7 @@ def _validation(summary: pd.DataFrame) -> str:
     largest = summary[["MAE_x", "MAE_y"]].to_numpy().max()
     return (
         f"Mean absolute marker error at most {largest:.2f} mm over {len(summary)} pressures "
-        f"(largest at {worst['pressure_bar']:g} bar)."
+        f"(largest at {worst[_pressure(summary)[0]]:g} {_pressure(summary)[1]})."
     )
 
 
@@ -112,12 +126,13 @@ def _baselines(baselines: pd.DataFrame) -> str:
 @_finding("gripper", "gripper_opening")
 def _gripper(opening: pd.DataFrame) -> str:
     gap = opening["tip_gap_mm"]
-    return f"The fingertip gap closes from {gap.max():.1f} to {gap.min():.1f} mm over {_range(opening['pressure_bar'])} bar."
+    column, unit = _pressure(opening)
+    return f"The fingertip gap closes from {gap.max():.1f} to {gap.min():.1f} mm over {_range(opening[column])} {unit}."
 
 
 @_finding("explorer", "gripper_opening")
 def _explorer(opening: pd.DataFrame) -> str:
-    return f"A live slider over {_range(opening['pressure_bar'])} bar (make app), and a static view here."
+    return f"A live slider over {_range(opening['pressure_bar'])} bar (make app), and a static view here."  # in bar
 
 
 @_finding("images", "image_accuracy")

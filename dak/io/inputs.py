@@ -43,6 +43,20 @@ PRESSURE_COLUMNS = {f"pressure_{unit}": unit for unit in PRESSURE_UNITS}
 UNIT_NAMES = {"bar": "bar", "kpa": "kPa", "psi": "psi"}
 
 
+def bar_per_unit(unit: str) -> float:
+    """Bar per one ``unit`` (``"bar"``, ``"kPa"`` or ``"psi"``, any case), as a float.
+
+    Raises
+    ------
+    ValueError
+        For another unit.
+    """
+    key = str(unit).lower()
+    if key not in PRESSURE_UNITS:
+        raise ValueError(f"pressure unit must be one of {', '.join(UNIT_NAMES.values())}, not {unit!r}")
+    return float(PRESSURE_UNITS[key])
+
+
 def pressures_to_bar(texts: list[str], unit: str) -> np.ndarray:
     """Pressures given as decimal text in ``unit`` (``"bar"``, ``"kpa"`` or ``"psi"``), in bar, each converted exactly.
 

@@ -179,6 +179,33 @@ def coefficient_table(models: Mapping[str, DAKModel]) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def coefficients_in_unit(table: pd.DataFrame, unit: str) -> pd.DataFrame:
+    """Table 3 with the coefficients per the data's own pressure unit: ``b_k`` times (bar per unit)^k.
+
+    The fits are in bar. With ``P_bar = c P_unit``, ``sum b_k P_bar^k = sum (b_k c^k) P_unit^k``, so ``b_k`` deg per
+    bar^k is ``b_k c^k`` deg per unit^k; adjusted R^2 and S (deg) do not depend on the unit.
+
+    Parameters
+    ----------
+    table
+        :func:`coefficient_table`'s table.
+    unit
+        ``"bar"``, ``"kPa"`` or ``"psi"`` (any case).
+
+    Raises
+    ------
+    ValueError
+        For another unit.
+    """
+    from dak.io.inputs import bar_per_unit
+
+    c = bar_per_unit(unit)
+    out = table.copy()
+    for col in [c_ for c_ in table.columns if c_.startswith("b") and c_[1:].isdigit()]:
+        out[col] = table[col] * c ** int(col[1:])
+    return out
+
+
 def prediction_frame(result: RegressionResultsWrapper, pressure_bar: ArrayLike, alpha: float = 0.05) -> pd.DataFrame:
     """Fitted value with confidence and prediction intervals from ``get_prediction``.
 

@@ -20,7 +20,16 @@ from matplotlib.patches import Arc
 from dak.baselines import MODEL_LABELS, ArcModel, arc_points
 from dak.core.model import DAKModel
 from dak.stats.regression import MODEL_ORDERS, prediction_frame
-from dak.viz.style import FULL_WIDTH_IN, covariance_ellipse, label_shape_axes, new_axes, pressure_colors
+from dak.viz.style import (
+    FULL_WIDTH_IN,
+    covariance_ellipse,
+    label_shape_axes,
+    new_axes,
+    pressure_axis,
+    pressure_colors,
+    pressure_text,
+    pressure_value,
+)
 
 GREY = "0.55"
 
@@ -73,11 +82,21 @@ def constant_curvature(model: ArcModel, pressures_bar: Sequence[float], pressure
         arc = arc_points(theta, L, s, base)
         centre = base + [0.0, R]
         tip = arc[-1]
-        ax.plot(arc[:, 0], arc[:, 1], color=color, lw=1.4, label=f"{p:g} bar: θ = {theta:.0f}°, R = {R:.0f} mm")
+        ax.plot(
+            arc[:, 0], arc[:, 1], color=color, lw=1.4, label=f"{pressure_text(p)}: θ = {theta:.0f}°, R = {R:.0f} mm"
+        )
         ax.plot(curve[1:, 0], curve[1:, 1], "o", color=color, ms=2.5)
         ax.plot(*centre, "+", color=color, ms=6)
         ax.plot([centre[0], tip[0]], [centre[1], tip[1]], color=color, lw=0.6, ls=":")
-        ax.text(centre[0] + 1.5, centre[1] + 1.0, f"$O$, {p:g} bar", color=color, ha="left", va="bottom", fontsize=6.5)
+        ax.text(
+            centre[0] + 1.5,
+            centre[1] + 1.0,
+            f"$O$, {pressure_text(p)}",
+            color=color,
+            ha="left",
+            va="bottom",
+            fontsize=6.5,
+        )
         ax.text(tip[0] + 1.5, tip[1], "$B$", color=color, ha="left", va="bottom", fontsize=7)
     ax.plot(*base, "ko", ms=3.5)
     ax.annotate("$A_0$", base, xytext=(-11, 3), textcoords="offset points", fontsize=7)
@@ -118,7 +137,7 @@ def mechanism(
         mid = (joints[i - 1] + joints[i]) / 2
         normal = np.array([-np.sin(np.deg2rad(phi[i - 1])), np.cos(np.deg2rad(phi[i - 1]))])
         ax.text(*(mid - 2.8 * normal), f"$l_{i}$", color="C0", ha="center", va="center", fontsize=7)
-    ax.set_title(f"Equivalent mechanism at P = {pressure_bar:g} bar")
+    ax.set_title(f"Equivalent mechanism at P = {pressure_text(pressure_bar)}")
     ax.set_ylim(joints[:, 1].min() - 7, joints[:, 1].max() + 4)
     label_shape_axes(ax, adjustable="box")
 
@@ -203,7 +222,7 @@ def fits(models: Mapping[str, DAKModel], angles: pd.DataFrame, alpha: float = 0.
         ax.set_title(
             f"{name} (Eq. {4 if order == 1 else 5 if order == 2 else '-'}): order {order}, band = {100 * (1 - alpha):g}% prediction interval"
         )
-        ax.set_xlabel("pressure $P$ (bar)")
+        pressure_axis(ax.xaxis)
     axes[0].set_ylabel("absolute angle $\\varphi_j$ (deg)")
     axes[-1].legend(loc="upper left", ncol=2)
     return fig
@@ -243,7 +262,7 @@ def residuals(models: Mapping[str, DAKModel], angles: pd.DataFrame, axes=None):
             ms=3.5,
         )
         ax.set_title(angle)
-        ax.set_xlabel("$P$ (bar)")
+        pressure_axis(ax.xaxis, "$P$")
         ax.set_xticks([low, (low + high) / 2, high])
     axes[0].set_ylabel("residual (deg)")
     return fig
@@ -261,8 +280,8 @@ def shapes(model: DAKModel, pressures_bar: Sequence[float] | None = None, ax=Non
         ax.plot(xy[1:, 0], xy[1:, 1], "o", color=color, ms=1.8)
     ax.plot(*joints[0, 0], "ks", ms=3.5)
     label_shape_axes(ax)
-    fig.colorbar(mappable, ax=ax, label="pressure $P$ (bar)", shrink=0.85)
-    ax.set_title(f"DAK shape, {model_label(model)}, {low:g}-{high:g} bar")
+    pressure_axis(fig.colorbar(mappable, ax=ax, shrink=0.85).ax.yaxis)
+    ax.set_title(f"DAK shape, {model_label(model)}, {pressure_value(low):g}-{pressure_text(high)}")
     return fig
 
 
@@ -276,7 +295,7 @@ def measured(validation: pd.DataFrame, base_mm: Sequence[float], pressure_range_
     colors, mappable = pressure_colors([p for p, _ in groups], *(pressure_range_bar or (None, None)))
     for (p, g), color in zip(groups, colors):
         xy = np.vstack([base_mm, g[["x_mm", "y_mm"]].to_numpy()])
-        ax.plot(xy[:, 0], xy[:, 1], "s-", color=color, ms=3, mfc="white", lw=0.8, label=f"{p:g} bar")
+        ax.plot(xy[:, 0], xy[:, 1], "s-", color=color, ms=3, mfc="white", lw=0.8, label=pressure_text(p))
     ax.plot(*base_mm, "ks", ms=3.5)
     label_shape_axes(ax)
     ax.legend(title="measured", loc="upper left")
@@ -339,7 +358,7 @@ def estimated_vs_measured(model: DAKModel, validation: pd.DataFrame, error_scale
                 },
             )
         err = np.linalg.norm(meas - est[joints], axis=1)
-        ax.set_title(f"P = {p:g} bar: joint error mean {err.mean():.2f} mm, max {err.max():.2f} mm")
+        ax.set_title(f"P = {pressure_text(p)}: joint error mean {err.mean():.2f} mm, max {err.max():.2f} mm")
     _share_shape_limits(axes, len(groups), points, 3.0)
     axes.flat[0].plot([], [], color="k", lw=0.7, label=f"error (measured − estimated) × {error_scale:g}")
     axes.flat[0].legend(loc="upper left")
@@ -368,7 +387,7 @@ def baselines_shapes(models: dict, validation: pd.DataFrame, axes=None):
         meas = g[["x_mm", "y_mm"]].to_numpy()
         points.append(meas)
         ax.plot(meas[:, 0], meas[:, 1], "s", color="k", mfc="none", ms=4, mew=0.8, label="measured markers")
-        ax.set_title(f"P = {p:g} bar")
+        ax.set_title(f"P = {pressure_text(p)}")
     _share_shape_limits(axes, len(groups), points, 2.0)
     axes.flat[0].legend(loc="upper left", fontsize=6)
     return fig
@@ -402,7 +421,7 @@ def diagnostics(model: DAKModel, angles: pd.DataFrame, axes=None):
     rp.axhline(0, color=GREY, lw=0.6)
     for level in (-2, 2):
         rp.axhline(level, color=GREY, lw=0.5, ls="--")
-    rp.set_xlabel("pressure $P$ (bar)")
+    pressure_axis(rp.xaxis)
     rp.set_ylabel("studentized residual")
     rp.set_title("residuals vs pressure")
     sns.scatterplot(
@@ -469,7 +488,7 @@ def uncertainty_shapes(
         points.extend([est, meas])
         ax.plot(meas[:, 0], meas[:, 1], "s", color="k", mfc="none", ms=3.5, mew=0.7, label="measured")
         inside = int(regions[first][float(p)].contains(meas, g["joint"].to_numpy()).sum())
-        ax.set_title(f"P = {p:g} bar: {inside} of {len(g)} inside")
+        ax.set_title(f"P = {pressure_text(p)}: {inside} of {len(g)} inside")
     _share_shape_limits(axes, len(groups), points, 1.0)
     for label in regions:
         level = next(iter(regions[label].values())).level
@@ -541,7 +560,7 @@ def gripper_opening(gripper, n_grid: int = 121, band: bool = True, ax=None):
         ax.fill_between(p, lo, hi, color="C0", alpha=0.25, lw=0, label=f"95% band ({what})")
     ax.plot(p, op.tip_gap_mm, color="C0", label="fingertip gap")
     ax.plot(p, op.narrowest_gap_mm, color="C1", ls="--", label="narrowest gap")
-    ax.set_xlabel("pressure $P$ (bar)")
+    pressure_axis(ax.xaxis)
     ax.set_ylabel("opening (mm)")
     ax.legend(loc="upper right")
     ax.set_title("Gripper opening level")
@@ -558,7 +577,7 @@ def gripper_shapes(gripper, pressures_bar: Sequence[float], objects: dict[str, f
         surfaces = gripper.finger_surfaces(float(p))  # (F, N, 2, 2)
         for f, seg in enumerate(surfaces):
             xy = np.vstack([seg[:, 0, :], seg[-1:, 1, :]])
-            ax.plot(xy[:, 0], xy[:, 1], "-", color=color, lw=1.2, label=f"{p:g} bar" if f == 0 else None)
+            ax.plot(xy[:, 0], xy[:, 1], "-", color=color, lw=1.2, label=pressure_text(p) if f == 0 else None)
     for (name, size), ls in zip((objects or {}).items(), (":", "--", "-.", (0, (1, 3)))):
         p = gripper.pressure_for_opening(float(size))
         tips = gripper.fingertips(float(p))
@@ -571,7 +590,7 @@ def gripper_shapes(gripper, pressures_bar: Sequence[float], objects: dict[str, f
                 ls=ls,
                 color="0.25",
                 lw=0.8,
-                label=f"{name}, {size:g} mm: contact at {p:.2f} bar",
+                label=f"{name}, {size:g} mm: contact at {pressure_text(p, '.2f')}",
             )
         )
     ax.axvline(0, color=GREY, lw=0.5)
@@ -616,7 +635,7 @@ def branches(
             axes[0].plot(sub["pressure_bar"], sub["phi_deg"], ".", color=color, ms=1.2, mec="none", alpha=0.5)
     what = "a new trial (mixed model)" if mixed else "a frame (OLS: one or two trials)"
     axes[0].set_title(f"inflate (solid), deflate (dashed)\nband: {100 * (1 - alpha):g}% prediction for {what}")
-    axes[0].set_xlabel("pressure $P$ (bar)")
+    pressure_axis(axes[0].xaxis)
     axes[0].set_ylabel("absolute angle $\\varphi_j$ (deg)")
     axes[0].legend(loc="upper left", ncol=2)
     for (quantity, curve), color in zip(gaps[gaps["unit"] == "deg"].groupby("quantity", sort=False), palette):
@@ -625,7 +644,7 @@ def branches(
     axes[1].axhline(0, color=GREY, lw=0.6)
     errors = gaps["errors"].iloc[0]
     axes[1].set_title(f"deflate minus inflate\nband: {100 * (1 - alpha):g}% confidence, {errors}")
-    axes[1].set_xlabel("pressure $P$ (bar)")
+    pressure_axis(axes[1].xaxis)
     axes[1].set_ylabel("gap (deg)")
     axes[1].legend(loc="upper right", ncol=2)
     return fig

@@ -18,6 +18,7 @@ from matplotlib.patches import Ellipse
 from scipy import stats
 
 from dak.core._files import atomic_path
+from dak.io.inputs import UNIT_NAMES, bar_per_unit
 from dak.io.outputs import output_dirs
 
 STYLE_FILE = Path(__file__).with_name("dak.mplstyle")
@@ -89,6 +90,64 @@ def pressure_colors(pressures_bar, vmin: float | None = None, vmax: float | None
     norm = mpl.colors.Normalize(vmin=vmin, vmax=vmax)
     mappable = mpl.cm.ScalarMappable(norm=norm, cmap=PRESSURE_CMAP)
     return mappable.to_rgba(np.asarray(pressures_bar, dtype=float)), mappable
+
+
+#: the unit every figure shows pressures in (the data's own: :func:`set_pressure_unit`); values stay in bar
+_SHOWN = {"unit": "bar"}
+
+
+def set_pressure_unit(unit: str) -> None:
+    """Show pressures in ``unit`` (``"bar"``, ``"kPa"`` or ``"psi"``, any case) in every figure drawn after this.
+
+    :func:`dak.notebook.setup` sets the unit the angles came in. The data and the models stay in bar: only the
+    labels, the tick values (chosen as round numbers in the unit) and the pressures written in titles and legends
+    change.
+
+    Raises
+    ------
+    ValueError
+        For another unit.
+    """
+    bar_per_unit(unit)  # the unit is checked
+    _SHOWN["unit"] = str(unit).lower()
+
+
+def pressure_unit() -> str:
+    """The unit figures show pressures in, as written in a sentence (``"kPa"``)."""
+    return UNIT_NAMES[_SHOWN["unit"]]
+
+
+def _per_bar() -> float:
+    return 1 / bar_per_unit(_SHOWN["unit"])
+
+
+def pressure_value(pressure_bar: float) -> float:
+    """A pressure in bar in the shown unit (rounded to 10 significant digits, so that 30 kPa is not 30.000000000004)."""
+    return float(f"{float(pressure_bar) * _per_bar():.10g}")
+
+
+def pressure_text(pressure_bar: float, spec: str = "g") -> str:
+    """A pressure in bar as a figure writes it, in the shown unit: ``"0.3 bar"``, ``"30 kPa"``, ``"4.35113 psi"``."""
+    return f"{pressure_value(pressure_bar):{spec}} {pressure_unit()}"
+
+
+def pressure_axis(axis, label: str = "pressure $P$") -> None:
+    """Label a pressure axis (an ``ax.xaxis``, a colour bar's ``cbar.ax.yaxis``) whose data are in bar, in the shown
+    unit: ``label (unit)``, with ticks at round values of that unit."""
+    from matplotlib.ticker import FuncFormatter, MaxNLocator
+
+    factor = _per_bar()
+    axis.set_label_text(f"{label} ({pressure_unit()})")
+    if factor == 1.0:
+        return
+    nice = MaxNLocator(nbins="auto", steps=[1, 2, 2.5, 5, 10])
+
+    class _InUnit(MaxNLocator):
+        def tick_values(self, vmin, vmax):
+            return np.asarray(nice.tick_values(vmin * factor, vmax * factor)) / factor
+
+    axis.set_major_locator(_InUnit())
+    axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v * factor:.6g}"))
 
 
 def label_shape_axes(ax, adjustable: str = "datalim") -> None:

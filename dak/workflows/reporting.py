@@ -20,11 +20,14 @@ def report_files(
     jobs: int = 1,
     log: Callable[[str], None] = print,
     gripper_base_gap_mm: float | None = None,
+    model_path: FileLike | None = None,
 ) -> list[Path]:
     """Check the three inputs, then run the notebook sequence on them into ``out_dir`` (``reports/`` by default).
 
     ``gripper_base_gap_mm`` mounts notebook 07's two fingers that far apart; without it, 100 mm, or the smallest
     gap (in 5 mm steps) at which the fingers do not meet, and no gripper when none works (the page says which).
+    ``model_path``, a model ``dak fit`` wrote on these angles (its orders, ``--order auto``'s or the user's, and
+    its branches), is the model the report uses in place of M2; the M1-M2 comparison of notebooks 02 and 05 stays.
 
     The inputs are checked first, with the paths as given, so that an error names the file as the
     user typed it; nothing is made before. A folder this call creates is removed again if the build
@@ -55,6 +58,10 @@ def report_files(
     if gripper_base_gap_mm is not None and not (math.isfinite(gripper_base_gap_mm) and gripper_base_gap_mm > 0):
         raise UsageError(f"--gripper-base-gap-mm must be a positive number of mm, not {gripper_base_gap_mm:g}")
     inputs = load_inputs(angles_path, geometry_path, validation_path)  # named as typed, checked once
+    if model_path is not None:
+        from dak.workflows.inputs import load_report_model
+
+        load_report_model(model_path, inputs, angles_path)
     from dak.stats.checks import relative_angles_hint, repeated_rows_hint
 
     if angles_path is not None:
@@ -67,6 +74,7 @@ def report_files(
             ("angles_path", angles_path),
             ("geometry_path", geometry_path),
             ("validation_path", validation_path),
+            ("model_path", model_path),
         )
         if value is not None
     }

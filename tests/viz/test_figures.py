@@ -243,3 +243,44 @@ def test_the_fit_curves_span_the_calibrated_range_only(models, angles):
             x = np.concatenate([path.vertices[:, 0] for path in band.get_paths()])
             assert x.min() >= low - 1e-12 and x.max() <= high + 1e-12
     plt.close(fig)
+
+
+@pytest.fixture
+def in_kpa():
+    plotting.set_pressure_unit("kPa")
+    yield
+    plotting.set_pressure_unit("bar")
+
+
+def test_figures_show_pressures_in_the_unit_the_data_came_in(models, angles, in_kpa):
+    """Issue 31: every figure was in bar although the data came in psi or kPa. The data stay in bar; the axes,
+    their ticks (round numbers of the unit), titles and legends are in the data's unit."""
+    import matplotlib.pyplot as plt
+
+    fig = figures.fits(models, angles)
+    ax = fig.axes[0]
+    fig.canvas.draw()
+    assert ax.get_xlabel() == "pressure $P$ (kPa)"
+    ticks = [t.get_text() for t in ax.get_xticklabels() if t.get_text()]
+    assert ticks and all(float(t) == round(float(t)) and float(t) % 10 == 0 for t in ticks), ticks
+    assert max(ax.get_xlim()) < 2  # drawn in bar, shown in kPa
+    plt.close(fig)
+    fig = figures.shapes(models["M2"], [0.3, 0.6])
+    assert "kPa" in fig.axes[0].get_title() and fig.axes[1].get_ylabel() == "pressure $P$ (kPa)"
+    plt.close(fig)
+    assert plotting.pressure_text(0.3) == "30 kPa" and plotting.pressure_unit() == "kPa"
+    with pytest.raises(ValueError, match="bar, kPa, psi"):
+        plotting.set_pressure_unit("mbar")
+
+
+def test_the_coefficients_per_the_datas_unit_give_the_same_curve(models):
+    from dak.stats.regression import coefficient_table, coefficients_in_unit
+
+    table = coefficient_table(models)
+    per_psi = coefficients_in_unit(table, "psi")
+    psi = 14.503773773  # psi per bar
+    row, bar_row = per_psi.iloc[3], table.iloc[3]
+    for p_bar in (0.2, 0.7):
+        in_bar = sum(bar_row[f"b{k}"] * p_bar**k for k in range(3))
+        assert np.isclose(sum(row[f"b{k}"] * (p_bar * psi) ** k for k in range(3)), in_bar, rtol=1e-8)
+    assert (per_psi[["adj_r2", "S"]] == table[["adj_r2", "S"]]).all().all()
