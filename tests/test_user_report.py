@@ -364,3 +364,23 @@ def test_a_report_on_the_users_own_model_uses_its_orders(tmp_path):
     row = shapes.iloc[-1]
     joints = load_model(model).shape(float(row["pressure_bar"]))
     np.testing.assert_allclose(joints[int(row["joint"])], [row["x_mm"], row["y_mm"]], atol=1e-6)
+
+
+@pytest.mark.slow
+@pytest.mark.xdist_group("cli_report")
+def test_a_report_on_a_sweeps_own_model_with_branches(tmp_path):
+    """A model with two branches (a sweep's, --order auto): every page runs, and each says which model it used."""
+    from dak.vision.sweep_example import sweep_angles
+
+    angles, geometry = tmp_path / "angles.csv", ROOT / "data" / "examples" / "geometry.json"
+    sweep_angles(3).to_csv(angles, index=False)
+    model = tmp_path / "model.json"
+    fitted = _dak(
+        ["dak", "fit", str(angles), "--geometry", str(geometry), "--order", "auto", "-o", str(model)], tmp_path
+    )
+    assert fitted.returncode == 0, fitted.stderr
+    out = tmp_path / "report"
+    result = _dak(["dak", "report", "--angles", str(angles), "--geometry", str(geometry), "--model", str(model),
+                   "--out", str(out), "--jobs", "2"], tmp_path)  # fmt: skip
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert "branches inflate, deflate" in _visible_text(out / "html" / "05-uncertainty.html")

@@ -393,18 +393,23 @@ def baselines_shapes(models: dict, validation: pd.DataFrame, axes=None):
     return fig
 
 
-def diagnostics(model: DAKModel, angles: pd.DataFrame, axes=None):
-    """Residual diagnostics of a fitted model: normal Q-Q, residuals vs pressure, influence (from its statsmodels results)."""
+def diagnostics(model: DAKModel, angles: pd.DataFrame | None = None, axes=None):
+    """Residual diagnostics of a fitted model: normal Q-Q, residuals vs pressure, influence (from its statsmodels results).
+
+    Each residual's pressure is read from its fit's own design matrix (the column of P), so the figure is of the
+    rows the model was fitted on whatever table is at hand (a model of a sweep's inflation branch was fitted on
+    some of its frames only); ``angles`` is not needed and kept for the call's old form.
+    """
     from statsmodels.graphics.gofplots import qqplot
 
     rows = []
-    for (j, sub), result in zip(angles.groupby("chamber"), model.fits):
+    for j, result in enumerate(model.fits, start=1):
         infl = result.get_influence()
         rows.append(
             pd.DataFrame(
                 {
                     "angle": f"$\\varphi_{j}$",
-                    "pressure_bar": sub["pressure_bar"].to_numpy(),
+                    "pressure_bar": np.asarray(result.model.exog)[:, 1],
                     "studentized": infl.resid_studentized_internal,
                     "leverage": infl.hat_matrix_diag,
                     "cooks_d": infl.cooks_distance[0],
