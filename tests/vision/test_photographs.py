@@ -144,6 +144,20 @@ def test_checkerboard_reference_with_the_camera_twenty_degrees_out_of_square(mod
     assert result.plane.residual_px < 0.2
 
 
+def test_a_large_bead_out_of_focus_against_dark_skin_is_found_by_a_third_cast(model):
+    """Beads 5 mm across at 20 px/mm, blurred 12 px, a hand of dark skin beside them: the second ray cast from one
+    bead's fitted centre put less of its outline on its circle than the first, and the bead was lost. A third cast,
+    made while the best so far would be refused, finds it (the 24th bead of the real photographs was such a one)."""
+    scene = Scene(
+        background="plain", hand=True, skin_rgb=(0.55, 0.32, 0.25), marker_diameter_mm=5.0, body_thickness_mm=3.0
+    )
+    joints = model.shape(0.3)
+    camera = tilted_camera(tuple(joints.mean(axis=0)), 20.0, (1100, 1500), tilt_deg=8.0, tilt_axis_deg=40.0)
+    found = detect(photograph(joints, camera, scene, seed=1, blur_px=12.0), RED)
+    assert len(found) == len(joints)
+    assert _nearest(found, camera.to_pixels(joints)).max() <= 0.05 * 5.0 * 20.0
+
+
 #: beads partly hidden under a camera 10-18 deg out of square: tilt, tilt axis, roll (deg), pressure (kPa), background,
 #: hidden beads, a hand, seed. Each had a bead 0.08-0.2 mm off before its centre was fitted in the plane (issue 30)
 HIDDEN_TILTED = [
