@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING, Literal, NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -15,12 +15,10 @@ from dak.core.model import DAKModel
 from dak.gripper import planning, uncertainty
 from dak.gripper.inverse import InverseTable, check_widths, monotone_order
 from dak.gripper.mount import DEFAULT_BASE_GAP_MM, Finger, opposed_pair, pad_segments, pad_tip
-from dak.gripper.surfaces import Opening, narrowest_gap
+from dak.gripper.surfaces import Kind, Opening, narrowest_gap
 
 if TYPE_CHECKING:
     import pandas as pd
-
-Kind = Literal["tip", "narrowest"]
 
 #: pressures on which the opening is tabulated over the calibrated range before it is inverted
 TABLE_SIZE = 2049

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
@@ -11,12 +10,10 @@ from numpy.typing import ArrayLike
 
 from dak.core.exceptions import OpeningError
 from dak.gripper.inverse import monotone_inverse
-
-if TYPE_CHECKING:
-    from dak.gripper.gripper import Gripper
+from dak.gripper.surfaces import GripperLike
 
 
-def opening_table(gripper: Gripper, pressures_bar: ArrayLike) -> pd.DataFrame:
+def opening_table(gripper: GripperLike, pressures_bar: ArrayLike) -> pd.DataFrame:
     """``pressure_bar, tip_gap_mm, narrowest_gap_mm[, tip_gap_lower_mm, tip_gap_upper_mm]`` (:meth:`Gripper.opening_table`)."""
     grid = np.asarray(pressures_bar, dtype=float)
     opening = gripper.opening(grid)
@@ -28,7 +25,7 @@ def opening_table(gripper: Gripper, pressures_bar: ArrayLike) -> pd.DataFrame:
     return table
 
 
-def size_recognition(gripper: Gripper, contact_pressures_bar: ArrayLike) -> pd.DataFrame:
+def size_recognition(gripper: GripperLike, contact_pressures_bar: ArrayLike) -> pd.DataFrame:
     """``contact_pressure_bar, object_size_mm[, size_lower_mm, size_upper_mm]`` (:meth:`Gripper.size_recognition`)."""
     pressures = np.asarray(contact_pressures_bar, dtype=float)
     size = gripper.object_size_at_contact(pressures)
@@ -39,7 +36,7 @@ def size_recognition(gripper: Gripper, contact_pressures_bar: ArrayLike) -> pd.D
 
 
 def grasp_plan(
-    gripper: Gripper,
+    gripper: GripperLike,
     objects: Mapping[str, float],
     clearance_mm: float = 10.0,
     n_grid: int = 2001,

@@ -3,8 +3,17 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Literal, Protocol
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from dak.core.model import DAKModel
+
+#: which opening: the fingertips' gap, or the narrowest gap between the gripping surfaces
+Kind = Literal["tip", "narrowest"]
 
 
 @dataclass(frozen=True)
@@ -13,6 +22,25 @@ class Opening:
 
     tip_gap_mm: np.ndarray
     narrowest_gap_mm: np.ndarray
+
+
+class GripperLike(Protocol):
+    """What the gripper's tables and uncertainty (:mod:`dak.gripper.planning`, :mod:`dak.gripper.uncertainty`) read
+    of a gripper. :class:`dak.gripper.Gripper` is one; the Protocol lets those modules take it without importing
+    :mod:`dak.gripper.gripper` back (which imports them)."""
+
+    model: DAKModel
+    pad_thickness_mm: float
+
+    @property
+    def gap_constants(self) -> tuple[tuple[float, float, float, float], tuple[float, float]]: ...
+    def gap_vector(self, u: ArrayLike, v: ArrayLike) -> tuple[ArrayLike, ArrayLike]: ...
+    def width_from_angles(self, phi_deg: np.ndarray, kind: Kind) -> float: ...
+    def opening(self, p: ArrayLike, branch: str | None = None) -> Opening: ...
+    def opening_band(self, p: ArrayLike, kind: Kind = "tip", alpha: float = 0.05) -> Any: ...
+    def object_size_at_contact(self, p: ArrayLike, level: float = 0.95) -> Any: ...
+    def pressure_for_opening(self, width_mm: ArrayLike, *args: Any, **kwargs: Any) -> Any: ...
+    def pressure_for_safe_opening(self, width_mm: ArrayLike, confidence: float, kind: Kind = "tip") -> Any: ...
 
 
 def _point_segment_distance(p, a, b):

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -11,15 +9,13 @@ from dak.core import _kernel
 from dak.core.exceptions import OpeningError
 from dak.gripper.inverse import monotone_order
 from dak.gripper.mount import pad_tip
-
-if TYPE_CHECKING:
-    from dak.gripper.gripper import Gripper, Kind
+from dak.gripper.surfaces import GripperLike, Kind
 
 #: pressures on which the lower bound of the opening is tabulated before it is inverted
 TABLE_SIZE = 2049
 
 
-def tip_gap_angle_gradient(gripper: Gripper, pressures: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def tip_gap_angle_gradient(gripper: GripperLike, pressures: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Fingertip gap ``(M,)``, its exact gradient in the angles ``(M, N)`` (mm/deg), and the finger-frame
     direction ``(M, 2)`` along which a mirrored tip displacement changes the gap (``dR^T g / |g|``)."""
     phi = np.deg2rad(gripper.model.angles(pressures))
@@ -39,7 +35,7 @@ def tip_gap_angle_gradient(gripper: Gripper, pressures: np.ndarray) -> tuple[np.
     return gap, grad, direction
 
 
-def opening_sd(gripper: Gripper, p: ArrayLike, kind: Kind = "tip") -> tuple[np.ndarray, np.ndarray]:
+def opening_sd(gripper: GripperLike, p: ArrayLike, kind: Kind = "tip") -> tuple[np.ndarray, np.ndarray]:
     """Opening (mm) and its predictive standard deviation (mm) at pressure(s) ``p`` (:meth:`Gripper.opening_sd`)."""
     from dak.stats.uncertainty import angle_prediction_sd
 
@@ -70,7 +66,7 @@ def opening_sd(gripper: Gripper, p: ArrayLike, kind: Kind = "tip") -> tuple[np.n
 
 
 def opening_band(
-    gripper: Gripper, p: ArrayLike, kind: Kind = "tip", alpha: float = 0.05
+    gripper: GripperLike, p: ArrayLike, kind: Kind = "tip", alpha: float = 0.05
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Opening with a (1 - alpha) band, ``width -+ z sd`` (:meth:`Gripper.opening_band`)."""
     from scipy import stats
@@ -87,7 +83,7 @@ class SafeOpening:
     by interpolation, then refined by two secant steps on the bound itself.
     """
 
-    def __init__(self, gripper: Gripper, confidence: float, kind: Kind = "tip") -> None:
+    def __init__(self, gripper: GripperLike, confidence: float, kind: Kind = "tip") -> None:
         from scipy import stats
 
         if not 0 < confidence < 1:

@@ -31,6 +31,7 @@ from dak.vision.detection import Detection, centre_in_plane, detect
 from dak.vision.frame import Frame, Lens, frame_from_dict, load_frame, load_lens  # noqa: F401 - the module's API
 from dak.vision.identify import chain_in_pixels, chain_in_plane
 from dak.vision.images import read_image  # noqa: F401 - the module's API
+from dak.vision.measurement import Measurement
 from dak.vision.overlay import overlay_png
 from dak.vision.plane import PlaneMap, board_maps, dot_maps, find_board, similarity
 from dak.vision.regions import detect_marks, shape_hint
@@ -41,52 +42,6 @@ DIAMETER_TOLERANCE = 0.3
 MIRROR_TOLERANCE_DEG = 5.0
 #: reference dots: a homography's RMS misfit on them may be this share of a dot's radius
 DOT_RESIDUAL_OF_RADIUS = 0.5
-
-
-@dataclass(frozen=True)
-class Measurement:
-    """One photograph measured: the markers in the actuator frame, and what the measurement saw.
-
-    Attributes
-    ----------
-    joints_mm
-        A0..AN, ``(N + 1, 2)``.
-    chain_px
-        The detections (or clicked points) taken as A0..AN, in photograph pixels.
-    reference_px
-        R, for a ``markers`` reference; None otherwise.
-    plane
-        The map from the photograph to the plane.
-    link_residual_mm
-        Chord A_{i-1}A_i minus l_i, ``(N,)``.
-    candidates
-        How many discs the detector found (or points were clicked) in the photograph.
-    clicked
-        Whether the centres were clicked by hand.
-    """
-
-    joints_mm: np.ndarray
-    chain_px: list[Detection]
-    reference_px: Detection | None
-    plane: PlaneMap
-    link_residual_mm: np.ndarray
-    candidates: int = 0
-    clicked: bool = False
-
-    @property
-    def scale_px_per_mm(self) -> float:
-        """f_k: pixels per millimetre at A0 (across a tilted view it varies; the homography carries that)."""
-        return self.plane.scale_px_per_mm(self.joints_mm[0])
-
-    def to_pixels(self, points_mm: np.ndarray) -> np.ndarray:
-        """Actuator-frame points ``(..., 2)`` back to photograph ``(u, v)``: the inverse of the measurement's map."""
-        return self.plane.to_pixels(points_mm)
-
-    @property
-    def angles_deg(self) -> np.ndarray:
-        """phi_i: the direction of A_{i-1} -> A_i (deg), continuous past +-180 deg."""
-        d = np.diff(self.joints_mm, axis=0)
-        return np.rad2deg(np.unwrap(np.arctan2(d[:, 1], d[:, 0])))
 
 
 def _count_reason(found: int, expected: int) -> str:

@@ -5,12 +5,10 @@ from __future__ import annotations
 import io
 import math
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-if TYPE_CHECKING:
-    from dak.vision.measure import Measurement
+from dak.vision.measurement import Measurement
 
 
 def _photo_axes(image: np.ndarray, max_side_px: int):
