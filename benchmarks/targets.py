@@ -1,7 +1,7 @@
 """The speed targets of the control-loop paths, in one place, beside the benchmarks that measure them.
 
 ``make bench`` (``test_speed.py``, ``c_speed.py``) measures against them, ``summary.py`` prints them
-beside the medians, and the README quotes them (``tests/test_prose.py`` checks it against this file).
+beside the medians, and the user guide quotes them (``tests/test_prose.py`` checks its pages against this file).
 """
 
 #: median seconds per call, by benchmark (``benchmarks/test_speed.py``)

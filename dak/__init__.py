@@ -34,7 +34,7 @@ _CORE = {
     "OpeningError": "dak.core.exceptions",
     "ReportError": "dak.core.exceptions",
     "ExtrapolationWarning": "dak.core.exceptions",
-    "NamedBytes": "dak.core._files",
+    "NamedBytes": "dak.core",
     "joint_positions": "dak.core.kinematics",
     "joint_jacobian": "dak.core.kinematics",
     "relative_angles": "dak.core.kinematics",

@@ -5,6 +5,7 @@ Imports numpy and the standard library only: this is what a control loop loads
 nothing else of ``dak``.
 """
 
+from dak.core._files import NamedBytes
 from dak.core.exceptions import DataError, ExtrapolationWarning, OpeningError, UsageError
 from dak.core.geometry import Geometry, geometry_from_dict
 from dak.core.kinematics import base_from_joints, joint_jacobian, joint_positions, relative_angles
@@ -16,6 +17,7 @@ __all__ = [
     "DataError",
     "ExtrapolationWarning",
     "Geometry",
+    "NamedBytes",
     "OpeningError",
     "UsageError",
     "base_from_joints",

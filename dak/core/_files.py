@@ -40,6 +40,9 @@ class NamedBytes:
         return self.name
 
 
+NamedBytes.__module__ = "dak.core"  # its public home (as numpy's set_module does): documented and imported there
+
+
 #: what a loader reads: a path on disk or a file in memory
 FileLike = str | Path | NamedBytes
 

@@ -2,7 +2,7 @@
 
 Numpy only at import time (pandas is imported lazily for the coefficient
 table), so a model can be evaluated inside a control loop. The formulas live in
-:mod:`dak.core._kernel`; this class validates pressures and holds the fit.
+the private ``dak.core._kernel``; this class validates pressures and holds the fit.
 """
 
 from __future__ import annotations
@@ -210,7 +210,7 @@ class DAKModel:
         p
             Pressure(s) in bar, a float or an array of any shape.
         extrapolate
-            If False, a pressure outside the calibrated range raises ``ValueError``;
+            If False, a pressure outside the calibrated range raises :class:`DataError` (a ``ValueError``);
             if True (default) it is evaluated with an :class:`ExtrapolationWarning`.
         branch
             ``"inflate"`` or ``"deflate"`` for a model with two branches (:meth:`with_branches`);

@@ -1,7 +1,7 @@
 """Per-angle polynomial regressions of bending angle on pressure (Eq. 4, Eq. 5).
 
-One statsmodels OLS per angle. Every statistic (adjusted R^2, S, intervals)
-comes from statsmodels' results, not from hand-written formulas.
+One statsmodels OLS per angle. Adjusted R^2, S (the root of the results' ``scale``) and every interval come from
+statsmodels' results.
 """
 
 from __future__ import annotations

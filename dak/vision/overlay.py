@@ -101,11 +101,11 @@ def overlay_png(image: np.ndarray, result: Measurement, title: str = "", max_sid
     return _png(fig, ax, title or f"f = {result.scale_px_per_mm:.3f} px/mm")
 
 
-def overlay(image: np.ndarray, result: Measurement, path: str | Path, title: str = "") -> Path:
-    """Write :func:`overlay_png` to ``path`` (atomically)."""
+def overlay(image: np.ndarray, result: Measurement, path: str | Path, title: str = "", max_side_px: int = 1600) -> Path:
+    """Write :func:`overlay_png` to ``path`` (atomically), the photograph shown at most ``max_side_px`` across."""
     from dak.core._files import atomic_write
 
     path = Path(path)
     with atomic_write(path, "wb") as stream:
-        stream.write(overlay_png(image, result, title))
+        stream.write(overlay_png(image, result, title, max_side_px))
     return path

@@ -1,7 +1,8 @@
 """The paper's figures, redrawn from the project's own results.
 
-Each function takes fitted models (never refitting: the statsmodels results travel with
-the model) and data, draws on the axes it is given (``ax=None``/``axes=None`` makes a new
+Each function takes fitted models (the statsmodels results travel with the model, so the model's curves
+are never refitted; only :func:`branches` fits, for the one-regression gap of both branches and each branch's
+band by trial, what no single model carries) and data, draws on the axes it is given (``ax=None``/``axes=None`` makes a new
 figure, as statsmodels' ``plot_fit`` does) and returns the figure; the notebooks save it
 with :func:`dak.viz.style.savefig`. Titles and labels come from the data: the pressure
 range, the number of angles, the model's orders. Nothing here reads the paper's printed numbers.

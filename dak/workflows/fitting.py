@@ -57,7 +57,7 @@ def fit_files(angles_path: FileLike, geometry_path: FileLike, order: str | int =
     ----------
     angles_path, geometry_path
         The angles CSV (long or wide form) and the geometry JSON: paths, or
-        :class:`~dak.core._files.NamedBytes` for files held in memory (the app's uploads), which
+        :class:`~dak.core.NamedBytes` for files held in memory (the app's uploads), which
         are read, checked and named in errors exactly as files on disk.
     order
         A whole number 1-6 (the order of every angle) or ``"auto"`` (nested F-tests, orders 1-3).
