@@ -252,7 +252,7 @@ def test_the_readme_report_example_without_markers(tmp_path):
     assert (out / "figures" / "fig08_shapes.pdf").exists()
     index = (out / "index.html").read_text()  # the gallery of this actuator: a card per report, no paper ledger
     assert index.count('class="card"') == len(NOTEBOOKS) and 'class="claims"' not in index
-    assert "5 link angles, calibrated over 0-0.8 bar" in index
+    assert "5 link angles, calibrated over 0-80 kPa" in index  # the unit the example was logged in
     assert sorted(p.name for p in (out / "html" / "supplement").glob("*.html")) == [f"{p.stem}.html" for p in NOTEBOOKS]
 
 
