@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import inspect
 import subprocess
 import sys
@@ -24,9 +25,13 @@ def test_import_star_gives_the_numpy_only_names_and_loads_nothing_heavy():
     assert out == ["", "DAKModel DataError UsageError"]
 
 
-def test_every_public_name_resolves_and_the_lazy_ones_are_not_in_import_star():
+def test_every_public_name_resolves_to_a_documented_object_at_a_public_home_and_the_lazy_ones_are_not_in_import_star():
     for name in dak.__all__ + list(dak.LAZY):
-        assert getattr(dak, name) is not None, name
+        obj = getattr(dak, name)
+        home = getattr(obj, "__module__", None) or ""
+        assert home.split(".")[0] == "dak" and not any(part.startswith("_") for part in home.split(".")), (name, home)
+        assert (obj.__doc__ or "").strip(), f"dak.{name} has no docstring"
+        assert getattr(importlib.import_module(home), name) is obj, (name, home)  # importable where it says it lives
     assert not set(dak.LAZY) & set(dak.__all__)
     assert dak.UsageError is UsageError and dak.joint_jacobian is dak.core.kinematics.joint_jacobian
 

@@ -84,7 +84,24 @@ def test_order_auto(tmp_path):
     assert run("fit", angles_csv, "--geometry", geometry_json, "--order", "auto", "-o", out).returncode == 0
     doc = json.loads(out.read_text())
     assert doc["source"]["order_selection"].startswith("auto")
-    assert all(a["order"] in (1, 2, 3) for a in doc["angles"])
+    # the forward selection by nested F-tests at 5 %, done here with numpy's least squares and scipy's F law
+    from scipy import stats
+
+    angles = pd.read_csv(angles_csv)
+    for j, entry in enumerate(doc["angles"], start=1):
+        sub = angles[angles["chamber"] == j]
+        p, y = sub["pressure_bar"].to_numpy(), sub["phi_deg"].to_numpy()
+        rss = {k: float(np.linalg.lstsq(np.vander(p, k + 1, increasing=True), y, rcond=None)[1][0]) for k in (1, 2, 3)}
+        order = 1
+        for k in (2, 3):
+            dof = len(p) - k - 1
+            f = (rss[k - 1] - rss[k]) / (rss[k] / dof)
+            if stats.f.sf(f, 1, dof) >= 0.05:
+                break
+            order = k
+        assert entry["order"] == order, (j, entry["order"], order)
+        b = np.linalg.lstsq(np.vander(p, order + 1, increasing=True), y, rcond=None)[0]
+        np.testing.assert_allclose(entry["coefficients"][: order + 1], b, rtol=1e-8, atol=1e-9)
 
 
 # -- the paper's data through the command line -----------------------------------------------------

@@ -41,10 +41,13 @@ def model(frames, geometry):
 def test_each_branch_is_fitted_on_its_own_frames_and_hold_is_left_out(frames, model, geometry):
     assert model.branches == ("inflate", "deflate")
     assert model.branch == "inflate"
-    for name in model.branches:
+    for name in model.branches:  # least squares done here (numpy's polyfit) on the branch's own rows, hold left out
         rows = frames[frames["branch"] == name]
-        alone = dak.fit(rows, geometry, list(model.branch_model(name).orders))
-        np.testing.assert_array_equal(model.branch_model(name).coefficient_array, alone.coefficient_array)
+        branch = model.branch_model(name)
+        for j, order in enumerate(branch.orders, start=1):
+            sub = rows[rows["chamber"] == j]
+            alone = np.polynomial.polynomial.polyfit(sub["pressure_bar"], sub["phi_deg"], order)
+            np.testing.assert_allclose(branch.coefficient_array[j - 1, : order + 1], alone, rtol=1e-7, atol=1e-9)
     # the mixed model's order selection finds the drawn quadratics
     assert model.orders == (2,) * 5 and model.branch_model("deflate").orders == (2,) * 5
     assert all({"tau_deg", "sigma_deg", "n_trials"} <= set(s) for s in model.statistics)
