@@ -49,7 +49,7 @@ LAZY = {
     "load_angles": "dak.io.inputs",
     "load_validation": "dak.io.inputs",
     "load_inputs": "dak.workflows.inputs",
-    "fit": "dak.stats.regression",
+    "fit": "dak.stats.fitting",
     "fit_models": "dak.stats.regression",
     "coefficient_table": "dak.stats.regression",
     "calibrate": "dak.stats.calibration",

@@ -27,7 +27,7 @@ from dak.core import _kernel
 from dak.core.geometry import Geometry
 from dak.core.model import DAKModel
 from dak.stats.metrics import joint_error_summary, validation_summary, validation_table
-from dak.stats.regression import MODEL_ORDERS, fit
+from dak.stats.regression import MODEL_ORDERS, fit_curves
 
 #: Gauss-Legendre nodes per link for integrating the Euler spiral
 _QUAD_NODES = 16
@@ -246,7 +246,7 @@ def fit_all(
         ``angles(p)`` and ``shape(p)``.
     """
     if dak_models is None:
-        dak_models = {name: fit(angles, geometry, order) for name, order in MODEL_ORDERS.items()}
+        dak_models = {name: fit_curves(angles, geometry, order) for name, order in MODEL_ORDERS.items()}
     return {
         "eb_cc": fit_constant_curvature(angles, geometry, quadratic=True),
         "linear_cc": fit_constant_curvature(angles, geometry, quadratic=False),

@@ -37,10 +37,11 @@ def test_every_public_name_resolves_to_a_documented_object_at_a_public_home_and_
 
 
 def test_fitting_functions_take_angles_then_geometry():
-    from dak.stats.regression import fit, fit_models
+    from dak.stats.fitting import fit
+    from dak.stats.regression import fit_curves, fit_models
     from dak.stats.selection import fit_orders
 
-    for function in (fit, fit_models, fit_orders):
+    for function in (fit, fit_curves, fit_models, fit_orders):
         assert list(inspect.signature(function).parameters)[:2] == ["angles", "geometry"], function.__name__
 
 
@@ -76,3 +77,25 @@ def test_the_model_raises_data_error_as_the_rest_of_the_package(model_m2):
         dak.DAKModel(model_m2.coefficient_array[:2], model_m2.geometry, (0.0, 1.2))
     with pytest.raises(DataError, match="NaN"):
         model_m2.shape(float("nan"))
+
+
+@pytest.mark.parametrize("order", ["auto", "2"])
+def test_dak_fit_gives_the_model_dak_fit_writes_on_a_sweep_with_both_branches(tmp_path, order):
+    """Issue 32: dak.fit fitted a sweep's inflate, deflate and hold rows as one curve; dak fit fitted each branch."""
+    from cli_run import run
+
+    from dak.io.config import DATA_DIR
+    from dak.vision.sweep_example import sweep_angles
+
+    angles_csv, geometry_json = tmp_path / "angles.csv", DATA_DIR / "examples" / "geometry.json"
+    sweep_angles(3).to_csv(angles_csv, index=False)
+    written = run("fit", angles_csv, "--geometry", geometry_json, "--order", order, "-o", tmp_path / "model.json")
+    assert written.returncode == 0, written.stderr
+    on_disk = dak.load_model(tmp_path / "model.json")
+    here = dak.fit(dak.load_angles(angles_csv), dak.load_geometry(geometry_json), order if order == "auto" else 2)
+    assert here.branches == on_disk.branches == ("inflate", "deflate")
+    for branch in here.branches:
+        np.testing.assert_array_equal(
+            here.branch_model(branch).coefficient_array, on_disk.branch_model(branch).coefficient_array
+        )
+    np.testing.assert_array_equal(here.shape(0.5, branch="deflate"), on_disk.shape(0.5, branch="deflate"))

@@ -12,7 +12,7 @@ def paper_page():
     from dak.gripper import Gripper
     from dak.io.inputs import load_angles, load_geometry, load_validation
     from dak.stats.calibration import calibrate
-    from dak.stats.regression import fit
+    from dak.stats.regression import fit_curves
     from dak.viz.explorer import Explorer
     from dak.viz.style import use_style
 
@@ -20,7 +20,7 @@ def paper_page():
     geometry = load_geometry()
     angles = load_angles(n_chambers=geometry.n_chambers)
     validation = load_validation(n_chambers=geometry.n_chambers)
-    model = calibrate(fit(angles, order=2, geometry=geometry), validation)
+    model = calibrate(fit_curves(angles, order=2, geometry=geometry), validation)
     explorer = Explorer(model, validation, fit_constant_curvature(angles, geometry), Gripper(model))
     intro = w.HTML(
         "<h2>The paper's finger</h2><p>Drag the pressure (or type it into the box beside the slider): the finger is "

@@ -61,7 +61,7 @@ def fit_branches(angles: pd.DataFrame, geometry: Geometry, order: int | None = 2
     DataError
         When no row is on the inflation or deflation branch.
     """
-    from dak.stats.regression import fit, fit_statistics
+    from dak.stats.regression import fit_curves, fit_statistics
     from dak.stats.selection import fit_orders, selected_model
 
     present = [b for b in BRANCHES if (angles["branch"] == b).any()]
@@ -76,11 +76,11 @@ def fit_branches(angles: pd.DataFrame, geometry: Geometry, order: int | None = 2
                 choose_order_mixed(mixed_order_statistics(rows[rows["chamber"] == j]))
                 for j in range(1, geometry.n_chambers + 1)
             ]
-            model = fit(rows, geometry, orders)
+            model = fit_curves(rows, geometry, orders)
         elif order is None:
             model = selected_model(fit_orders(rows, geometry))
         else:
-            model = fit(rows, geometry, order)
+            model = fit_curves(rows, geometry, order)
         stats = [fit_statistics(r) for r in model.fits]
         if mixed:
             for j, st in enumerate(stats, start=1):

@@ -63,8 +63,11 @@ def fit_statistics(result: RegressionResultsWrapper) -> dict[str, float]:
     }
 
 
-def fit(angles: pd.DataFrame, geometry: Geometry | None = None, order: int | Sequence[int] = 2) -> DAKModel:
-    """Fit the DAK approximation functions phi_j(P), one OLS per angle.
+def fit_curves(angles: pd.DataFrame, geometry: Geometry | None = None, order: int | Sequence[int] = 2) -> DAKModel:
+    """Fit the DAK approximation functions phi_j(P), one OLS per angle, at given orders, on every row given.
+
+    The primitive under :func:`dak.fit` (:func:`dak.stats.fitting.fit`), which also chooses orders and fits a
+    sweep's branches; this one fits one curve per angle through all the rows, whatever their ``branch``.
 
     Every fitting function takes ``(angles, geometry, ...)`` in this order (:func:`fit_models`,
     :func:`dak.stats.selection.fit_orders`).
@@ -91,7 +94,9 @@ def fit(angles: pd.DataFrame, geometry: Geometry | None = None, order: int | Seq
 
         geometry = load_geometry()
     if not isinstance(geometry, Geometry):
-        raise TypeError(f"fit(angles, geometry, order): geometry must be a Geometry, not {type(geometry).__name__}")
+        raise TypeError(
+            f"fit_curves(angles, geometry, order): geometry must be a Geometry, not {type(geometry).__name__}"
+        )
     chambers = sorted(int(c) for c in angles["chamber"].unique())
     if len(chambers) != geometry.n_chambers:
         raise DataError(
@@ -144,7 +149,7 @@ def fit_models(
     dict
         Model name to fitted :class:`DAKModel`, in the order of ``orders``.
     """
-    return {name: fit(angles, geometry, order) for name, order in orders.items()}
+    return {name: fit_curves(angles, geometry, order) for name, order in orders.items()}
 
 
 def _results(model: DAKModel) -> list[RegressionResultsWrapper]:

@@ -16,7 +16,7 @@ from statsmodels.regression.linear_model import RegressionResultsWrapper
 
 from dak.core.geometry import Geometry
 from dak.core.model import DAKModel
-from dak.stats.regression import fit, from_results
+from dak.stats.regression import fit_curves, from_results
 
 DEFAULT_ORDERS = (1, 2, 3)
 DEFAULT_ALPHA = 0.05
@@ -34,7 +34,7 @@ def fit_orders(
         M1 and M2); they are reused instead of refitted.
     """
     known = {m.orders[0]: m for m in fitted if len(set(m.orders)) == 1}
-    return {int(k): known[int(k)] if int(k) in known else fit(angles, geometry, int(k)) for k in orders}
+    return {int(k): known[int(k)] if int(k) in known else fit_curves(angles, geometry, int(k)) for k in orders}
 
 
 def order_statistics(results: Sequence[RegressionResultsWrapper]) -> pd.DataFrame:

@@ -117,10 +117,10 @@ def _angles(angles: pd.DataFrame | None) -> pd.DataFrame:
 def _paper_model(order: int = 2, rest_point: bool = True) -> Any:
     """The package's fit of the paper's angles (M2 by default), made once for every check that needs it."""
     from dak.io.inputs import load_angles, load_geometry
-    from dak.stats.regression import fit
+    from dak.stats.regression import fit_curves
 
     angles = load_angles()
-    return fit(angles if rest_point else angles[angles["pressure_bar"] != 0], load_geometry(), order)
+    return fit_curves(angles if rest_point else angles[angles["pressure_bar"] != 0], load_geometry(), order)
 
 
 def _check_number(

@@ -33,16 +33,16 @@ def _fit_angle(angle: int, order: int, angles: pd.DataFrame | None = None, rest_
     """The package's statsmodels fit of phi_angle on 1, P, ..., P^order (the reference of exercise 1).
 
     The paper's angles are fitted once (:func:`_paper_model`); other angles are fitted by
-    :func:`dak.stats.regression.fit` on a geometry of as many unit links (the lengths do not enter the angle fits).
+    :func:`dak.stats.regression.fit_curves` on a geometry of as many unit links (the lengths do not enter the angle fits).
     """
     if angles is None:
         return _paper_model(order, rest_point).fits[angle - 1]
     from dak.core.geometry import Geometry
-    from dak.stats.regression import fit
+    from dak.stats.regression import fit_curves
 
     data = angles if rest_point else angles[angles["pressure_bar"] != 0]
     n = int(data["chamber"].max())
-    return fit(data, Geometry(base_mm=(0.0, 0.0), lengths_mm=(1.0,) * n), order).fits[angle - 1]
+    return fit_curves(data, Geometry(base_mm=(0.0, 0.0), lengths_mm=(1.0,) * n), order).fits[angle - 1]
 
 
 def check_coefficients(b: Any, angle: int = 7, order: int = 2, angles: pd.DataFrame | None = None) -> Check:

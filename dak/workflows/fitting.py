@@ -9,7 +9,7 @@ from typing import Any
 import pandas as pd
 
 from dak.core._files import FileLike, as_file, file_sha256, writable_folder
-from dak.core.exceptions import UsageError
+from dak.core.exceptions import DataError, UsageError
 from dak.core.geometry import Geometry
 from dak.core.model import DAKModel
 
@@ -80,7 +80,7 @@ def fit_files(angles_path: FileLike, geometry_path: FileLike, order: str | int =
         For an order that is neither a whole number 1-6 nor ``"auto"``.
     """
     from dak.io.inputs import angles_for_geometry, load_geometry
-    from dak.stats.regression import fit
+    from dak.stats.fitting import AUTO, fit
 
     k = parse_order(order)
     angles_path, geometry_path = as_file(angles_path), as_file(geometry_path)
@@ -88,15 +88,13 @@ def fit_files(angles_path: FileLike, geometry_path: FileLike, order: str | int =
     angles = angles_for_geometry(angles_path, geometry, geometry_path)
     selection = AUTO_ORDER if k is None else str(k)
     extra: dict[str, Any] = {}
+    try:
+        model = fit(angles, geometry, AUTO if k is None else k)  # dak.fit: the same function, the same model
+    except DataError as exc:  # a sweep with no row on a branch, say: named with the file
+        raise DataError(exc.reason, angles_path) from None
     if "branch" in angles.columns:
-        from dak.core.exceptions import DataError
-        from dak.stats.hysteresis import fit_branches
         from dak.stats.trials import MIN_TRIALS, MIXED_ORDER, n_trials
 
-        try:
-            model = fit_branches(angles, geometry, k)
-        except DataError as exc:
-            raise DataError(exc.reason, angles_path) from None
         trials = n_trials(angles)
         if k is None and trials >= MIN_TRIALS:
             selection = MIXED_ORDER
@@ -105,12 +103,6 @@ def fit_files(angles_path: FileLike, geometry_path: FileLike, order: str | int =
             "hold_rows_left_out": int((angles["branch"] == "hold").sum()),
             "n_trials": trials,
         }
-    elif k is None:
-        from dak.stats.selection import fit_orders, selected_model
-
-        model = selected_model(fit_orders(angles, geometry))
-    else:
-        model = fit(angles, geometry, order=k)
     source = {
         "angles_file": angles_path.name,
         "angles_sha256": file_sha256(angles_path),

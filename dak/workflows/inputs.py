@@ -117,7 +117,7 @@ def _same_curves(a, b) -> bool:
 def _refit_like(model, inputs: Inputs):
     """The model fitted again on the inputs with its own orders (and branches), so that it carries its statsmodels
     fits (a model file holds coefficients only); None when no such refit gives the file's coefficients."""
-    from dak.stats.regression import fit
+    from dak.stats.regression import fit_curves
 
     if "branch" in inputs.angles.columns and model.branches:
         from dak.stats.hysteresis import fit_branches
@@ -130,5 +130,5 @@ def _refit_like(model, inputs: Inputs):
         return None
     if model.branches:
         return None
-    candidate = fit(inputs.angles, inputs.geometry, order=[int(o) for o in model.orders])
+    candidate = fit_curves(inputs.angles, inputs.geometry, order=[int(o) for o in model.orders])
     return candidate if _same_curves(model, candidate) else None

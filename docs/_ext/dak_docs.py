@@ -262,7 +262,7 @@ class CliDirective(Directive):
 
 
 def resolve_reexport(app, env, node, contnode):
-    """Resolve ``dak.fit`` to ``dak.stats.regression.fit``, and a bare ``DAKModel`` to where it lives."""
+    """Resolve ``dak.fit`` to ``dak.stats.fitting.fit``, and a bare ``DAKModel`` to where it lives."""
     if node.get("refdomain") != "py":
         return None
     domain = env.get_domain("py")
