@@ -33,7 +33,7 @@ from scipy import stats
 from dak.core import _kernel
 from dak.core.kinematics import joint_jacobian
 from dak.core.model import DAKModel
-from dak.stats.regression import _results, prediction_frame
+from dak.stats.regression import _results, design_matrix, prediction_frame
 
 Correlation = Literal["independent", "correlated"]
 DEFAULT_SAMPLES = 20_000
@@ -128,13 +128,9 @@ def angle_prediction_sd(model: DAKModel, pressure_bar: ArrayLike) -> np.ndarray:
     """
     p = np.asarray(pressure_bar, dtype=float)
     results = _results(model)
-    covariances = [(r.cov_params().to_numpy(), len(r.params), r.scale) for r in results]
     out = np.empty((p.size, len(results)))
-    for m, pressure in enumerate(p.ravel()):
-        for j, (cov, width, scale) in enumerate(covariances):
-            x = np.vander([float(pressure)], width, increasing=True)  # Eq. 4/5's design row
-            se_mean = float(np.sqrt(x @ cov @ x.T).item())
-            out[m, j] = np.sqrt(se_mean**2 + scale)
+    for j, result in enumerate(results):  # statsmodels' standard error of a new observation, se_obs
+        out[:, j] = result.get_prediction(design_matrix(p.ravel(), len(result.params) - 1)).se_obs
     return out.reshape(p.shape + (len(results),))
 
 

@@ -286,13 +286,10 @@ def _factor(shape: tuple[int, ...], diameter_px: float | None) -> int:
 
 
 def _fill_holes(mask: np.ndarray) -> np.ndarray:
-    """The mask with every hole filled (a highlight inside a bead): what a flood from the border does not reach."""
-    import cv2
+    """The mask with every hole filled (a highlight inside a bead): ``scipy.ndimage.binary_fill_holes``."""
+    from scipy import ndimage
 
-    framed = np.pad(mask.astype(np.uint8), 1)
-    flood = framed.copy()
-    cv2.floodFill(flood, np.zeros((flood.shape[0] + 2, flood.shape[1] + 2), np.uint8), (0, 0), 1)
-    return (framed | (1 - flood)).astype(bool)[1:-1, 1:-1]
+    return ndimage.binary_fill_holes(mask)
 
 
 def _compact(w: int, h: int, area: int, min_area: float, max_area: float) -> bool:

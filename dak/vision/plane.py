@@ -85,9 +85,13 @@ class PlaneMap:
 
 
 def _apply(h: np.ndarray, points: np.ndarray) -> np.ndarray:
-    p = np.asarray(points, dtype=float).reshape(-1, 2)
-    q = p @ h[:, :2].T + h[:, 2]
-    return q[:, :2] / q[:, 2:]
+    """Points ``(..., 2)`` through the homography ``h``: ``cv2.perspectiveTransform``, as ``(n, 2)``."""
+    import cv2
+
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 1, 2)
+    if not len(p):
+        return np.empty((0, 2))
+    return cv2.perspectiveTransform(p, np.asarray(h, dtype=np.float64)).reshape(-1, 2)
 
 
 def _handedness(h: np.ndarray, at_px: np.ndarray) -> bool:
