@@ -94,9 +94,10 @@ def _kinematics(shapes: pd.DataFrame) -> str:
 def _validation(summary: pd.DataFrame) -> str:
     worst = summary.loc[(summary["MAE_x"] + summary["MAE_y"]).idxmax()]
     largest = summary[["MAE_x", "MAE_y"]].to_numpy().max()
+    column, unit = _pressure(summary)
     return (
         f"Mean absolute marker error at most {largest:.2f} mm over {len(summary)} pressures "
-        f"(largest at {worst[_pressure(summary)[0]]:g} {_pressure(summary)[1]})."
+        f"(largest at {worst[column]:g} {unit})."
     )
 
 
@@ -132,7 +133,7 @@ def _gripper(opening: pd.DataFrame) -> str:
 
 @_finding("explorer", "gripper_opening")
 def _explorer(opening: pd.DataFrame) -> str:
-    return f"A live slider over {_range(opening['pressure_bar'])} bar (make app), and a static view here."  # in bar
+    return f"A live slider over {_range(opening['pressure_bar'])} bar (make app), and a static view here."  # the slider is in bar
 
 
 @_finding("images", "image_accuracy")

@@ -27,7 +27,7 @@ import numpy as np
 
 from dak.core.exceptions import DataError
 from dak.core.geometry import Geometry
-from dak.vision.detection import Detection, centre_in_plane, detect
+from dak.vision.detection import WHOLE_SCORE, Detection, centre_in_plane, detect
 from dak.vision.frame import Frame, Lens, frame_from_dict, load_frame, load_lens  # noqa: F401 - the module's API
 from dak.vision.identify import chain_in_pixels, chain_in_plane
 from dak.vision.images import read_image  # noqa: F401 - the module's API
@@ -244,8 +244,13 @@ def measure_image(
         chain = [found[k] for k in idx]
         joints = plane.to_mm(np.array([[d.u_px, d.v_px] for d in chain]))
         if not clicked and frame.shape == "round":  # a partly hidden bead: its centre where it is round
-            chain = [centre_in_plane(image, frame.appearance, d, plane.px_per_mm(xy)) for d, xy in zip(chain, joints)]
-            joints = plane.to_mm(np.array([[d.u_px, d.v_px] for d in chain]))
+            refitted = [
+                centre_in_plane(image, frame.appearance, d, plane.px_per_mm(xy)) if d.score < WHOLE_SCORE else d
+                for d, xy in zip(chain, joints)
+            ]  # the map's Jacobian only where a bead is partly hidden, the joints again only where one moved
+            if any(new is not old for new, old in zip(refitted, chain)):
+                chain = refitted
+                joints = plane.to_mm(np.array([[d.u_px, d.v_px] for d in chain]))
         residual = np.linalg.norm(np.diff(joints, axis=0), axis=1) - geometry.lengths_array()
         result = Measurement(joints, chain, None, plane, residual, len(found), clicked)
     if result.angles_deg[-1] < -MIRROR_TOLERANCE_DEG:

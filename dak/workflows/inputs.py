@@ -64,17 +64,17 @@ def load_report_model(model_path: FileLike, inputs: Inputs, angles_path: FileLik
     DataError
         Naming the model file: unreadable, other links than the geometry's, or fitted on another angles file.
     """
-    import json
     from pathlib import Path
 
     import numpy as np
 
-    from dak.core._files import file_sha256
+    from dak.core._files import file_sha256, read_json
     from dak.core.exceptions import DataError
-    from dak.core.modelfile import load_model
+    from dak.core.modelfile import model_from_dict
 
     path = as_file(model_path)
-    model = load_model(path)
+    doc = read_json(path, "model")  # read once: the model and the record of what it was fitted on
+    model = model_from_dict(doc, path)
     mine, theirs = inputs.geometry.lengths_array(), model.geometry.lengths_array()
     if len(mine) != len(theirs) or not np.allclose(mine, theirs, rtol=0, atol=1e-9):
         raise DataError(
@@ -82,7 +82,7 @@ def load_report_model(model_path: FileLike, inputs: Inputs, angles_path: FileLik
             "fit the model with this geometry (dak fit ... --geometry)",
             path,
         )
-    source = json.loads(Path(path).read_text()).get("source") or {}
+    source = doc.get("source") or {}
     recorded = source.get("angles_sha256")
     given = as_file(angles_path) if angles_path is not None else ANGLES_CSV
     if recorded and recorded != file_sha256(given):
@@ -104,10 +104,9 @@ def load_report_model(model_path: FileLike, inputs: Inputs, angles_path: FileLik
 def _same_curves(a, b) -> bool:
     import numpy as np
 
-    pairs = [(a, b)] + [(a.branch_model(n), b.branch_model(n)) for n in a.branches if n in b.branches]
     if a.branches != b.branches:
         return False
-    for x, y in pairs:
+    for x, y in [(a, b)] + [(a.branch_model(n), b.branch_model(n)) for n in a.branches]:
         cx, cy = x.coefficient_array, y.coefficient_array
         if cx.shape != cy.shape or not np.allclose(cx, cy, rtol=1e-9, atol=1e-9):
             return False
