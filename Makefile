@@ -17,7 +17,7 @@ $(STAMP): environment.txt pyproject.toml
 
 ## execute every notebook in a fresh kernel and write reports/ (tables, figures, html)
 report: $(STAMP)
-	$(PY) -m dak.report --jobs 2
+	$(PY) -m dak report --jobs 2
 
 ## after a deliberate change of results: the build recorded in reports/record/ (commit it, naming the change)
 record: report

@@ -63,7 +63,7 @@ def test_pressure_for_opening_100k(benchmark, gripper):
 @pytest.fixture(scope="module")
 def photograph(model):
     """A synthetic 1600 x 1200 photograph of the paper's finger at 0.9 bar (about 16 px/mm)."""
-    from dak.vision.render import EXAMPLE_FRAME, camera_for, render
+    from dak.examples.render import EXAMPLE_FRAME, camera_for, render
 
     joints = model.shape(0.9)
     extent = np.vstack(
@@ -86,9 +86,9 @@ def test_measure_one_photograph_1600x1200(benchmark, model, photograph):
 @pytest.fixture(scope="module")
 def phone_photograph(tmp_path_factory):
     """A 4000 x 3000 phone JPEG at 25 px/mm: red beads, a board, wood, a hand, a date stamp, 15 deg out of square."""
-    from dak.vision.examples import BOARD, DOTS_MM, REFERENCE_MM, example_model
+    from dak.examples.photographs import BOARD, DOTS_MM, REFERENCE_MM, example_model
+    from dak.examples.scene import Scene, photograph, save_jpeg, tilted_camera
     from dak.vision.images import read_image
-    from dak.vision.scene import Scene, photograph, save_jpeg, tilted_camera
 
     camera = tilted_camera((20.0, -16.0), 25.0, (3000, 4000), tilt_deg=15.0, tilt_axis_deg=40.0, roll_deg=5.0)
     scene = Scene(background="wood", board=BOARD, dots_mm=DOTS_MM, reference_mm=REFERENCE_MM, hand=True,

@@ -69,6 +69,7 @@ SUBPACKAGES = (
     "baselines",
     "cli",
     "core",
+    "examples",
     "export",
     "gallery",
     "gripper",

@@ -1,4 +1,4 @@
-"""Command-line interface: ``dak fit``, ``dak shape``, ``dak detect``, ``dak measure``, ``dak calibrate-camera``, ``dak export`` and ``dak report`` (also ``python -m dak``; ``python -m dak.report`` is ``dak report``).
+"""Command-line interface: ``dak fit``, ``dak shape``, ``dak detect``, ``dak measure``, ``dak calibrate-camera``, ``dak export`` and ``dak report`` (also ``python -m dak``).
 
 The command line parses arguments and prints lines; the work is done by :mod:`dak.workflows`.
 
@@ -16,6 +16,7 @@ from pathlib import Path
 
 from dak.core.exceptions import DataError, OpeningError, ReportError, UsageError
 from dak.workflows import error_line
+from dak.workflows.measuring import LINK_TOLERANCE_MM
 
 EXIT_BAD_INPUT = 2
 EXIT_FAILURE = 1
@@ -47,7 +48,7 @@ my_report/html and my_report/index.html, printing one line per notebook with its
 Without arguments it is `make report`: the paper's data into reports/. When the files are
 the paper's own (recognised by their checksums), the report compares with the paper too.
 A notebook that fails does not stop the others: every report is written, and the command then
-exits with 1 naming the failed notebook. `python -m dak.report` takes the same flags.
+exits with 1 naming the failed notebook. `python -m dak report` is the same command.
 With --model MODEL.json (what `dak fit ... --order auto` wrote on the same angles) the report uses
 that model, its orders and branches, wherever it uses one model; the paper's M1-M2 comparison stays."""
 
@@ -210,9 +211,9 @@ def _parser() -> argparse.ArgumentParser:
     measure.add_argument(
         "--link-tolerance-mm",
         type=float,
-        default=1.0,
+        default=LINK_TOLERANCE_MM,
         metavar="T",
-        help="refuse a photograph whose measured link lengths differ from the geometry by more (1 mm)",
+        help=f"refuse a photograph whose measured link lengths differ from the geometry by more ({LINK_TOLERANCE_MM:g} mm)",
     )
 
     det = command("detect", "find the markers in photographs, without naming them", DETECT_EXAMPLE)
@@ -431,7 +432,7 @@ def _report(args: argparse.Namespace) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of ``dak``, ``python -m dak`` and ``python -m dak.report``; returns the exit code."""
+    """Entry point of ``dak`` and ``python -m dak``; returns the exit code."""
     args = _parser().parse_args(argv)
     handler = {
         "fit": _fit,

@@ -84,8 +84,8 @@ def test_dak_fit_gives_the_model_dak_fit_writes_on_a_sweep_with_both_branches(tm
     """Issue 32: dak.fit fitted a sweep's inflate, deflate and hold rows as one curve; dak fit fitted each branch."""
     from cli_run import run
 
+    from dak.examples.sweep import sweep_angles
     from dak.io.config import DATA_DIR
-    from dak.vision.sweep_example import sweep_angles
 
     angles_csv, geometry_json = tmp_path / "angles.csv", DATA_DIR / "examples" / "geometry.json"
     sweep_angles(3).to_csv(angles_csv, index=False)

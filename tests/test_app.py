@@ -76,7 +76,7 @@ def test_the_download_is_dak_fits_model_file_byte_for_byte(tmp_path, order):
 
 
 def test_a_sweeps_angles_fit_both_branches_on_page_2(tmp_path):
-    from dak.vision.sweep_example import sweep_angles
+    from dak.examples.sweep import sweep_angles
 
     angles = tmp_path / "sweep_angles.csv"
     sweep_angles().to_csv(angles, index=False)
@@ -273,7 +273,7 @@ def test_page_1_slider_readout_and_target_opening(page, model_m2):
 @pytest.mark.slow
 @pytest.mark.xdist_group("app")
 def test_page_1_branch_toggle_of_a_filmed_finger(page):
-    from dak.app.paper import sweep_explorer
+    from dak.workflows.exploring import sweep_explorer
 
     explorer = sweep_explorer()
     model, gripper = explorer.model, explorer.gripper
@@ -383,9 +383,11 @@ def test_page_3_downloads_what_dak_measure_writes_and_a_click_moves_a_marker(tmp
     markers, angles = _cli_measure(tmp_path, tmp_path / "IMAGES.csv")
     assert page.outputs["markers.csv"] == markers and page.outputs["angles.csv"] == angles
     shot = page.shots["synthetic_80kPa.jpg"]
+    others = {name: s for name, s in page.shots.items() if name != "synthetic_80kPa.jpg"}
     u, v = shot.centres_px[shot.marker_names.index("A3")]
     page.place("synthetic_80kPa.jpg", "A3", u + 1.5, v - 1.0)
     assert page.message.value == "Measured 2 of 2 photographs." and "POINTS.csv" in page.outputs
+    assert others and all(page.shots[name] is s for name, s in others.items())  # only the clicked one measured again
     moved = page.shots["synthetic_80kPa.jpg"]
     assert moved.clicked and np.allclose(moved.centres_px[moved.marker_names.index("A3")], (u + 1.5, v - 1.0))
     (tmp_path / "POINTS.csv").write_bytes(page.outputs["POINTS.csv"])
@@ -435,7 +437,15 @@ def test_page_3_writes_nothing_outside_a_temporary_folder_it_removes(tmp_path, t
     monkeypatch.chdir(work)
     monkeypatch.setattr(tempfile, "tempdir", str(scratch))
     page = _measure_page(two_photos)
-    assert page.outputs and list(work.iterdir()) == [] and list(scratch.iterdir()) == []
+    assert page.outputs and list(work.iterdir()) == []
+    (kept,) = scratch.iterdir()  # the uploads, kept while the page lives: a click measures one photograph again
+    assert sorted(p.name for p in kept.iterdir()) == sorted(
+        ["IMAGES.csv", "frame", "geometry"] + [p.name for p in two_photos]
+    )
+    page.refresh()  # new uploads: a new folder, the old one removed
+    assert [p.name for p in scratch.iterdir()] != [kept.name] and len(list(scratch.iterdir())) == 1
+    page.close()
+    assert list(scratch.iterdir()) == []
 
 
 @pytest.mark.slow

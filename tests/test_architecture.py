@@ -14,7 +14,7 @@ import dak
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "dak"
 #: the front doors: they parse input and present output, and nothing else of dak imports them
-FRONT_DOORS = {"dak.cli", "dak.app", "dak.notebook", "dak.teaching", "dak.__main__", "dak.report.__main__"}
+FRONT_DOORS = {"dak.cli", "dak.app", "dak.notebook", "dak.teaching", "dak.__main__"}
 
 
 def _module_name(path: Path) -> str:
@@ -103,8 +103,47 @@ def test_no_package_imports_in_a_circle():
 
 def test_no_module_imports_a_front_door():
     importers = {name: sorted(m for m, deps in GRAPH.items() if name in deps) for name in FRONT_DOORS}
-    allowed = {"dak.cli": ["dak.__main__", "dak.report.__main__"]}
+    allowed = {"dak.cli": ["dak.__main__"]}
     assert {k: v for k, v in importers.items() if v != allowed.get(k, [])} == {}
+
+
+#: what a front door may import besides itself: the workflows that do the work, the figures and explorers that
+#: show it, the core's public types and errors, and the folders of the checkout (dak.io.config: paths, no reading)
+FRONT_DOOR_MAY_IMPORT = ("dak.workflows", "dak.viz", "dak.core", "dak.core.exceptions", "dak.io.config")
+
+
+def test_the_front_doors_go_through_the_workflows():
+    """The command line and every page of the app call dak.workflows; none reads, measures or fits by itself."""
+    doors = {m for m in GRAPH if m == "dak.cli" or m == "dak.__main__" or m.startswith("dak.app")}
+    assert {"dak.cli", "dak.app.fit", "dak.app.measure", "dak.app.paper"} <= doors
+
+    def allowed(dep: str) -> bool:
+        if dep == "dak.cli" or dep.startswith("dak.app"):
+            return True
+        if dep == "dak":  # the lazy top level would let everything in: the version alone
+            return True
+        if dep.startswith("dak.core."):
+            return dep == "dak.core.exceptions"  # the public names come from dak.core itself
+        return any(
+            dep == p or (p in ("dak.workflows", "dak.viz") and dep.startswith(p + ".")) for p in FRONT_DOOR_MAY_IMPORT
+        )
+
+    doing_the_work = {m: sorted(d for d in GRAPH[m] if not allowed(d)) for m in sorted(doors)}
+    assert {m: d for m, d in doing_the_work.items() if d} == {}
+    from_top = {
+        m: sorted(a.name for node in ast.walk(ast.parse(MODULES[m].read_text())) if isinstance(node, ast.ImportFrom)
+                  and node.module == "dak" for a in node.names)
+        for m in doors
+    }  # fmt: skip
+    assert {m: n for m, n in from_top.items() if set(n) - {"__version__"}} == {}
+
+
+def test_measuring_does_not_import_the_renderers_of_its_test_pictures():
+    """dak.vision measures; dak.examples draws the synthetic photographs and videos: nothing may lean on the drawing."""
+    leaning = {m: sorted(d for d in deps if d.startswith("dak.examples")) for m, deps in GRAPH.items()}
+    assert {
+        m: d for m, d in leaning.items() if m.startswith(("dak.vision", "dak.io", "dak.stats", "dak.core")) and d
+    } == {}
 
 
 def test_the_core_imports_nothing_else_of_dak():

@@ -285,11 +285,16 @@ def test_report_rejects_bad_input_before_running_and_leaves_nothing(tmp_path):
 
 
 def test_report_and_python_m_dak_report_are_one_program(tmp_path):
-    """The same parser: the same help, and the same exit code and message for the same bad input."""
-    assert run_process("--help", module="dak.report").stdout == run_process("report", "--help").stdout
+    """The console script ``dak`` and ``python -m dak``: the same help, exit code and message for the same bad input."""
+    script = Path(sys.executable).with_name("dak")
+
+    def console(*args):
+        return subprocess.run([script, *map(str, args)], capture_output=True, text=True)
+
+    assert console("report", "--help").stdout == run_process("report", "--help").stdout
     bad = _bad_file(tmp_path, replace_cell(4, 2, "x1"))
-    a = run_process("--angles", bad, "--out", tmp_path / "a", module="dak.report")
-    b = run_process("report", "--angles", bad, "--out", tmp_path / "b")
+    a = run_process("report", "--angles", bad, "--out", tmp_path / "a")
+    b = console("report", "--angles", bad, "--out", tmp_path / "b")
     assert a.returncode == b.returncode == 2
     assert a.stderr == b.stderr and "row 4" in a.stderr and "Traceback" not in a.stderr
 

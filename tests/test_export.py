@@ -258,8 +258,8 @@ int main(void)
 
 def test_the_format_pages_show_what_a_model_with_branches_writes(tmp_path):
     """docs/formats/c-header.md's signatures and model.md's keys, shown by hand, are the header's and the file's."""
+    from dak.examples.sweep import sweep_angles
     from dak.stats.hysteresis import fit_branches
-    from dak.vision.sweep_example import sweep_angles
 
     geometry = dak.load_geometry(ROOT / "data" / "examples" / "geometry.json")
     path = save_model(fit_branches(sweep_angles(4), geometry, 2), tmp_path / "model.json")
@@ -279,8 +279,8 @@ def test_the_format_pages_show_what_a_model_with_branches_writes(tmp_path):
 
 @pytest.mark.parametrize("single", [False, True])
 def test_a_model_with_branches_exports_a_branch_argument_that_matches_python(tmp_path, single):
+    from dak.examples.sweep import sweep_angles
     from dak.stats.hysteresis import fit_branches
-    from dak.vision.sweep_example import sweep_angles
 
     geometry = dak.load_geometry(ROOT / "data" / "examples" / "geometry.json")
     model = fit_branches(sweep_angles(4), geometry, 2)

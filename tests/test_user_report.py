@@ -229,13 +229,13 @@ def test_the_readme_report_example_exactly_as_printed(tmp_path):
 @pytest.mark.slow
 @pytest.mark.xdist_group("cli_report")
 def test_the_readme_report_example_without_markers(tmp_path):
-    """The same command without ``--validation``, through ``python -m dak.report`` (the same program as ``dak report``)."""
+    """The same command without ``--validation``, through ``python -m dak report`` (the same program as ``dak report``)."""
     command = _readme_report_command()
     i = command.index("--validation")
     args = [ROOT / a if a.startswith("data/") else a for a in command[2:i] + command[i + 2 :]]
     out = tmp_path / "my_report"
     args = [*args[:-1], out, "--jobs", "2"]
-    result = subprocess.run([sys.executable, "-m", "dak.report", *map(str, args)], capture_output=True, text=True)
+    result = subprocess.run([sys.executable, "-m", "dak", "report", *map(str, args)], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr[-3000:]
     # one line per notebook with its time, and nothing else (no kernel warnings)
     lines = result.stderr.splitlines()
@@ -370,7 +370,7 @@ def test_a_report_on_the_users_own_model_uses_its_orders(tmp_path):
 @pytest.mark.xdist_group("cli_report")
 def test_a_report_on_a_sweeps_own_model_with_branches(tmp_path):
     """A model with two branches (a sweep's, --order auto): every page runs, and each says which model it used."""
-    from dak.vision.sweep_example import sweep_angles
+    from dak.examples.sweep import sweep_angles
 
     angles, geometry = tmp_path / "angles.csv", ROOT / "data" / "examples" / "geometry.json"
     sweep_angles(3).to_csv(angles, index=False)

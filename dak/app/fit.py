@@ -14,11 +14,9 @@ from dak.workflows import error_line
 ORDERS = [("2 (the paper's M2)", "2"), ("1 (M1)", "1"), ("3", "3"), ("auto (F-tests, orders 1-3)", "auto")]
 
 
-def coefficient_html(model) -> str:
-    """Table 3 for one fitted model (:func:`dak.stats.regression.coefficient_table`) as HTML, 6 significant digits."""
-    from dak.stats.regression import coefficient_table
-
-    table = coefficient_table({"your finger": model})
+def coefficient_html(table) -> str:
+    """Table 3 of one fitted model (:meth:`dak.workflows.fitting.Fitted.coefficient_tables`) as HTML, 6 significant
+    digits."""
     powers = [c for c in table.columns if c[0] == "b" and c[1:].isdigit()]
     head = "".join(f"<th>{c}</th>" for c in powers)
     rows = [
@@ -116,46 +114,38 @@ class FitPage:
     def _fit(self, angles: tuple[str, bytes], geometry: tuple[str, bytes], markers: tuple[str, bytes] | None) -> None:
         import matplotlib.pyplot as plt
 
-        from dak.core._files import NamedBytes
-        from dak.core.modelfile import model_json
-        from dak.io.inputs import load_validation
-        from dak.stats.metrics import validation_summary, validation_table
+        from dak.core import NamedBytes
         from dak.viz import figures
         from dak.viz.explorer import Explorer
         from dak.viz.style import use_style
-        from dak.workflows.fitting import fit_files
+        from dak.workflows.fitting import check_markers, fit_files
 
         use_style()
-        angles_file, geometry_file = NamedBytes(*angles), NamedBytes(*geometry)
         try:
-            fitted = fit_files(angles_file, geometry_file, self.order.value)
+            fitted = fit_files(NamedBytes(*angles), NamedBytes(*geometry), self.order.value)
         except (DataError, UsageError) as exc:
             raise _Failed("fit", exc) from None
-        validation = None
+        model = fitted.model
+        checked = None
         if markers is not None:
             try:  # on the command line, dak report --validation reads the markers
-                validation = load_validation(NamedBytes(*markers), n_chambers=fitted.geometry.n_chambers)
+                checked = check_markers(model, NamedBytes(*markers))
             except DataError as exc:
                 raise _Failed("report", exc) from None
-        model = fitted.model
         self.model = model
-        self.model_text = model_json(model, fitted.source)
-        if len(model.branches) == 2:  # a video sweep's angles: both branches and the gap between them
-            from dak.stats.hysteresis import gap_curves
-
-            fig = figures.branches(model, fitted.angles, gap_curves(fitted.angles, model))
-        elif model.branches:
-            fig = figures.fits({"your finger": model}, fitted.angles[fitted.angles["branch"] == model.branch])
+        self.model_text = fitted.model_text
+        gaps = fitted.gaps()
+        if gaps is not None:  # a video sweep's angles: both branches and the gap between them
+            fig = figures.branches(model, fitted.angles, gaps)
         else:
-            fig = figures.fits({"your finger": model}, fitted.angles)
+            fig = figures.fits({"your finger": model}, fitted.fitted_angles())
         buffer = io.BytesIO()
         fig.savefig(buffer, format="png", dpi=110)
         plt.close(fig)
         self.fits_image.value = buffer.getvalue()
-        self.coefficients.value = (
-            "".join(f"<h4>{b} branch</h4>" + coefficient_html(model.branch_model(b)) for b in model.branches)
-            if model.branches
-            else coefficient_html(model)
+        self.coefficients.value = "".join(
+            ("" if branch is None else f"<h4>{branch} branch</h4>") + coefficient_html(table)
+            for branch, table in fitted.coefficient_tables().items()
         )
         payload = base64.b64encode(self.model_text.encode()).decode()
         self.download.value = (
@@ -164,16 +154,13 @@ class FitPage:
             f"(what <code>dak fit {html.escape(fitted.source['angles_file'])} --geometry "
             f"{html.escape(fitted.source['geometry_file'])} --order {self.order.value} -o MODEL.json</code> writes)"
         )
-        shown = model
-        if validation is not None and not model.branches:
-            from dak.stats.calibration import calibrate
-
-            shown = calibrate(model, validation)  # its regions cover the markers, as in notebook 08
-            table = validation_table(model, validation)
+        shown, validation = model, None if checked is None else checked.validation
+        if checked is not None and checked.calibrated is not None:
+            shown = checked.calibrated  # its regions cover the markers, as in notebook 08
             self.validation.value = (
                 "<h3>Validation against your markers</h3>"
-                + validation_summary(table).round(3).to_html(index=False)
-                + table.round(3).to_html(index=False)
+                + checked.summary.round(3).to_html(index=False)
+                + checked.table.round(3).to_html(index=False)
             )
         self.shape.children = (Explorer(shown, validation=validation).widget(),)
         orders = ", ".join(str(k) for k in model.orders)
@@ -191,7 +178,7 @@ class FitPage:
                 f"Fitted {model.n_chambers} angles branch by branch on {fitted.source['n_observations']} frames "
                 f"({fitted.source['hold_rows_left_out']} on hold left out): {each}. The model file keeps both; "
                 "the explorer below has a branch toggle."
-                + (" Markers are not used to calibrate a model with branches." if validation is not None else "")
+                + (" Markers are not used to calibrate a model with branches." if checked is not None else "")
             )
 
 

@@ -21,6 +21,7 @@ import html
 import io
 import shutil
 import tempfile
+import weakref
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -38,7 +39,7 @@ NAMED_COLOUR, CLICKED_COLOUR = (230, 159, 0), (0, 114, 178)
 
 
 @dataclass
-class Shot:
+class ShownShot:
     """One uploaded photograph: its measurement (or the error), the centres it was measured from, its picture."""
 
     name: str
@@ -52,7 +53,7 @@ class Shot:
     marker_names: list[str] = field(default_factory=list)
 
 
-def draw(image: np.ndarray, shot: Shot) -> tuple[bytes, float]:
+def draw(image: np.ndarray, shot: ShownShot) -> tuple[bytes, float]:
     """The photograph at most :data:`SHOWN_WIDTH_PX` wide with each marker circled and named, as PNG; and the scale."""
     from PIL import Image, ImageDraw
 
@@ -104,9 +105,9 @@ class MeasurePage:
         self.centres = w.HTML().add_class("dak-centres")
         self.quality = w.HTML().add_class("dak-quality")
         self.download = w.HTML().add_class("dak-download")
-        self.shots: dict[str, Shot] = {}
-        self.inputs: dict[str, Any] = {}
-        self.points: dict[str, np.ndarray] = {}  # photograph name -> clicked centres (n, 2)
+        self.shots: dict[str, ShownShot] = {}
+        self.session: Any = None  # the PhotographSession of the current uploads (it holds the clicked points)
+        self._finalizer: weakref.finalize | None = None
         self.outputs: dict[str, bytes] = {}
         self._listen_for_clicks()
         for control in (self.photos_upload, self.images_upload, self.geometry_upload, self.frame_upload):
@@ -158,8 +159,6 @@ class MeasurePage:
         if missing:
             self.message.value = f"Upload {', '.join(missing[:-1]) + ' and ' if len(missing) > 1 else ''}{missing[-1]}."
             return
-        names = {n for n, _ in photos}
-        self.points = {k: v for k, v in self.points.items() if k in names}
         self._run()
 
     def _clear(self) -> None:
@@ -200,17 +199,6 @@ class MeasurePage:
         else:
             paths["images"] = folder / "IMAGES.csv"
             paths["images"].write_text(self._typed_images_csv())
-        if self.points:
-            import pandas as pd
-
-            from dak.io.outputs import csv_text
-
-            rows = [(name, u, v) for name, centres in sorted(self.points.items()) for u, v in centres]
-            points = pd.DataFrame(rows, columns=["image", "u_px", "v_px"])
-            paths["points"] = folder / "POINTS.csv"
-            paths["points"].write_text(csv_text(points))
-        else:
-            paths["points"] = None
         return paths
 
     def _typed_images_csv(self) -> str:
@@ -225,82 +213,76 @@ class MeasurePage:
             )
         return "image,pressure_bar\n" + "".join(f"{n},{t}\n" for n, t in zip(names, texts))
 
-    def _measure(self) -> None:
-        from dak.io.inputs import load_geometry, load_images_table
-        from dak.io.outputs import csv_text
-        from dak.vision.clicked import load_clicked_points
-        from dak.vision.frame import load_frame, load_lens
-        from dak.vision.images import read_image
-        from dak.vision.measure import photograph_tables
-        from dak.workflows.measuring import as_written
-
+    def _new_folder(self) -> Path:
+        """A fresh temporary folder for the uploads, removed with the page (or when the uploads change)."""
+        self._drop_folder()
         folder = Path(tempfile.mkdtemp(prefix="dak-app-"))
+        self._finalizer = weakref.finalize(self, shutil.rmtree, folder, True)
+        return folder
+
+    def close(self) -> None:
+        """Remove the uploads' temporary folder (done too when the kernel exits, and when the uploads change)."""
+        self._drop_folder()
+
+    def _drop_folder(self) -> None:
+        if self._finalizer is not None:
+            self._finalizer()  # removes the folder now, once
+            self._finalizer = None
+
+    def _measure(self) -> None:
+        """Write the uploads, check them as ``dak measure`` does, and measure every photograph once."""
+        from dak.workflows.photographs import PhotographSession
+
+        kept = self.session.points if self.session is not None else {}
+        self.session = None
+        folder = self._new_folder()
+        paths = self._write_uploads(folder)
         try:
-            paths = self._write_uploads(folder)
-            try:
-                geometry = load_geometry(paths["geometry"])
-                frame = load_frame(paths["frame"])
-                lens = load_lens(paths["camera"]) if paths["camera"] is not None else None
-                table = load_images_table(paths["images"])
-                points = load_clicked_points(paths["points"], table) if paths["points"] is not None else None
-            except (DataError, UsageError) as exc:
-                raise _Bad("measure", exc) from None
-            rows = list(table.itertuples(index=False))
-            for row in rows:
-                try:
-                    image = read_image(row.image)
-                except DataError as exc:
-                    raise _Bad("measure", exc) from None
-                clicked = None if points is None else points.get(str(row.image))
-                shot = self._measure_one(Path(row.image).name, row.pressure_bar, image, geometry, frame, lens, clicked)
-                self.shots[shot.name] = shot
-            if not any(s.error for s in self.shots.values()):
-                # the tables of the results just shown, as dak measure writes them (one code path, no second measurement)
-                shots = [(self.shots[Path(row.image).name].result, row) for row in rows]
-                measured = as_written(photograph_tables(shots, geometry, frame), table.attrs["has_trial"])
-                self.outputs = {
-                    "markers.csv": csv_text(measured.markers).encode(),
-                    "angles.csv": csv_text(measured.angles).encode(),
-                }
-                if paths["points"] is not None:
-                    self.outputs["POINTS.csv"] = paths["points"].read_bytes()
-                self.quality.value = "<h3>Quality, one row per photograph</h3>" + measured.quality.round(4).to_html(
-                    index=False
-                )
-        finally:
-            shutil.rmtree(folder, ignore_errors=True)
-        self._offer_downloads()
+            session = PhotographSession(paths["images"], paths["geometry"], paths["frame"], paths["camera"])
+        except (DataError, UsageError) as exc:
+            raise _Bad("measure", exc) from None
+        session.points = {k: v for k, v in kept.items() if k in session.rows}
+        self.session = session
+        for name in session.rows:
+            self._measure_one(name)
         self.choice.options = list(self.shots)
         failed_first = [s.name for s in self.shots.values() if s.error] + list(self.shots)
         self.choice.value = failed_first[0] if failed_first else None  # a photograph to fix first, if any
+        self._summarise()
+
+    def _measure_one(self, name: str, place: tuple[str, float, float] | None = None) -> ShownShot:
+        """One photograph measured by the session (``place``: a marker put by hand first); its picture drawn."""
+        try:
+            shot, image = self.session.measure(name) if place is None else self.session.place(name, *place)
+        except DataError as exc:  # the photograph cannot be read
+            raise _Bad("measure", exc) from None
+        shown = ShownShot(
+            shot.name,
+            shot.pressure_bar,
+            shot.result,
+            None if shot.error is None else error_line("measure", named_as_uploaded(shot.error)),
+            shot.centres_px,
+            shot.clicked,
+            marker_names=shot.marker_names,
+        )
+        shown.picture, shown.scale = draw(image, shown)
+        self.shots[name] = shown
+        return shown
+
+    def _summarise(self) -> None:
+        """The downloads, the quality table and the message, from the photographs as measured now."""
+        self.outputs = self.session.files()
+        quality = self.session.quality()
+        self.quality.value = (
+            ""
+            if quality is None
+            else "<h3>Quality, one row per photograph</h3>" + quality.round(4).to_html(index=False)
+        )
+        self._offer_downloads()
         bad = [s.name for s in self.shots.values() if s.error]
         self.message.value = f"Measured {len(self.shots) - len(bad)} of {len(self.shots)} photographs." + (
             f" Fix {', '.join(bad)}: choose a marker and click where it is." if bad else ""
         )
-        self._show()
-
-    def _measure_one(self, name, pressure_bar, image, geometry, frame, lens, clicked) -> Shot:
-        """One photograph measured as dak measure measures it (from ``clicked`` centres when given)."""
-        from dak.vision.detection import detect
-        from dak.vision.measure import measure_image
-
-        shot = Shot(name, float(pressure_bar), clicked=clicked is not None)
-        with_r = frame.uses_r
-        shot.marker_names = (["R"] if with_r else []) + [f"A{i}" for i in range(geometry.n_chambers + 1)]
-        try:
-            shot.result = measure_image(
-                image, geometry, frame, name, link_tolerance_mm=1.0, lens=lens, points_px=clicked
-            )
-            named = ([shot.result.reference_px] if shot.result.reference_px is not None else []) + shot.result.chain_px
-            shot.centres_px = np.array([(d.u_px, d.v_px) for d in named], dtype=float)
-        except DataError as exc:
-            shot.error = error_line("measure", named_as_uploaded(exc))
-            found = detect(image, frame.appearance) if clicked is None else None
-            shot.centres_px = (
-                clicked if clicked is not None else np.array([(d.u_px, d.v_px) for d in found], dtype=float)
-            )
-        shot.picture, shot.scale = draw(image, shot)
-        return shot
 
     # -- showing and clicking -------------------------------------------------------------------------------------
     def _show(self, *_: Any) -> None:
@@ -337,21 +319,19 @@ class MeasurePage:
         """Put ``marker`` (``"A3"``, ``"R"``; any name for a photograph that failed) of ``photograph`` at ``(u_px, v_px)``.
 
         The photograph's centres become clicked points (the named markers with this one moved, or for a
-        photograph that failed its detections and this one), and every photograph is measured again.
+        photograph that failed its detections and this one), and that photograph alone is measured again
+        (:meth:`dak.workflows.photographs.PhotographSession.place`).
         """
-        shot = self.shots[photograph]
-        centres = np.array(shot.centres_px if shot.centres_px is not None else np.empty((0, 2)), dtype=float)
-        if shot.result is not None and marker in shot.marker_names:
-            centres[shot.marker_names.index(marker)] = (u_px, v_px)
-        else:
-            centres = np.vstack([centres.reshape(-1, 2), [(u_px, v_px)]])
-        self.points[photograph] = centres
-        self._clear()
-        self._run()
-        if photograph in self.shots:
-            self.choice.value = photograph
-            if marker in self.marker.options:
-                self.marker.value = marker  # the next click places the same marker again
+        try:
+            self._measure_one(photograph, (marker, u_px, v_px))
+        except _Bad as bad:
+            self.message.value = f"<span class='dak-error'>{html.escape(bad.line)}</span>"
+            return
+        self._summarise()
+        self.choice.value = None
+        self.choice.value = photograph  # shown again, redrawn
+        if marker in self.marker.options:
+            self.marker.value = marker  # the next click places the same marker again
 
     def _offer_downloads(self) -> None:
         links = []

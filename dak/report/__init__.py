@@ -1,8 +1,8 @@
 """Executing the notebook sequence in fresh kernels and rendering the report (``make report``, ``dak report``).
 
-``python -m dak.report [--out DIR] [--angles CSV] [--geometry JSON] [--validation CSV] [--jobs N]``
-is the same program as ``dak report`` (``dak/report/__main__.py`` hands its flags to :func:`dak.cli.main`;
-nothing in this package imports the command line). The work is split by step:
+``dak report [--out DIR] [--angles CSV] [--geometry JSON] [--validation CSV] [--jobs N]`` (or
+``python -m dak report``) runs it through :mod:`dak.workflows.reporting`; nothing in this package imports
+the command line or the workflows. The work is split by step:
 
 - :mod:`~dak.report.kernels`: one notebook executed top to bottom by papermill, in a new ``python3``
   kernel over encrypted sockets, with the values of its cell tagged ``parameters`` overridden, so that

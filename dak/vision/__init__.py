@@ -8,8 +8,8 @@ One module per step, in the order a photograph goes through them: :mod:`~dak.vis
 :mod:`~dak.vision.clicked` (points clicked by hand); :mod:`dak.workflows.measuring` does what the commands do.
 A video sweep goes through :mod:`~dak.vision.video` (its frames), :mod:`~dak.vision.tracking` (the
 markers followed from frame to frame) and :mod:`~dak.vision.sweep` (every frame measured with one plane map).
-:mod:`~dak.vision.render` and :mod:`~dak.vision.scene` draw synthetic photographs of a finger of known
-shape, :mod:`~dak.vision.examples` the committed ones and :mod:`~dak.vision.sweep_example` the committed sweep.
+The synthetic photographs and videos the tests and examples measure are drawn by :mod:`dak.examples`,
+which this package never imports: nothing here draws what it measures.
 
 ``dak.vision.detect(image, appearance, diameter_px=None)`` and ``dak.vision.read_image(path)`` are the
 two calls most users need.
@@ -23,17 +23,13 @@ MODULES = (
     "accuracy",
     "clicked",
     "detection",
-    "examples",
     "frame",
     "identify",
     "images",
     "measure",
     "overlay",
     "plane",
-    "render",
-    "scene",
     "sweep",
-    "sweep_example",
     "tracking",
     "video",
 )

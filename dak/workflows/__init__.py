@@ -1,7 +1,6 @@
 """The work behind every front door: fit, shape, measure, export and report, from files or in-memory tables.
 
-The command line (:mod:`dak.cli`), the web app (:mod:`dak.app`) and ``python -m dak.report`` parse
-their input, call one function here and present what it returns; none of them imports another, and
+The command line (:mod:`dak.cli`, also ``python -m dak``) and the web app (:mod:`dak.app`) parse their input, call one function here and present what it returns; none of them imports another, and
 nothing here imports them. One module per kind of work: :mod:`~dak.workflows.inputs` (the three
 inputs of an analysis, checked together), :mod:`~dak.workflows.fitting` (``dak fit``, the app's
 page 2), :mod:`~dak.workflows.shaping` (``dak shape``), :mod:`~dak.workflows.measuring`
@@ -17,7 +16,7 @@ from __future__ import annotations
 
 from dak.core._lazy import lazy_submodules
 
-MODULES = ("exporting", "fitting", "inputs", "measuring", "reporting", "shaping")
+MODULES = ("exploring", "exporting", "fitting", "inputs", "measuring", "photographs", "reporting", "shaping")
 
 __getattr__ = lazy_submodules(__name__, MODULES)
 

@@ -29,6 +29,70 @@ class Fitted:
     geometry: Geometry
     warnings: tuple[str, ...] = ()  # likely-wrong inputs that still fit: one line each, naming the file
 
+    @property
+    def model_text(self) -> str:
+        """The model file ``dak fit -o MODEL.json`` writes for these inputs (:func:`dak.core.modelfile.model_json`)."""
+        from dak.core.modelfile import model_json
+
+        return model_json(self.model, self.source)
+
+    def coefficient_tables(self) -> dict[str | None, pd.DataFrame]:
+        """Table 3 of the model (:func:`dak.stats.regression.coefficient_table`): one for each branch of a
+        model with branches (keyed by the branch), else one keyed by ``None``."""
+        from dak.stats.regression import coefficient_table
+
+        if not self.model.branches:
+            return {None: coefficient_table({"your finger": self.model})}
+        return {b: coefficient_table({"your finger": self.model.branch_model(b)}) for b in self.model.branches}
+
+    def gaps(self) -> pd.DataFrame | None:
+        """The gap between a sweep's two branches at each pressure (:func:`dak.stats.hysteresis.gap_curves`), or
+        ``None`` for a model without two branches."""
+        from dak.stats.hysteresis import gap_curves
+
+        return gap_curves(self.angles, self.model) if len(self.model.branches) == 2 else None
+
+    def fitted_angles(self) -> pd.DataFrame:
+        """The angles the model's curves were fitted on: the default branch's rows for a model with one branch."""
+        if len(self.model.branches) == 1:
+            return self.angles[self.angles["branch"] == self.model.branch]
+        return self.angles
+
+
+@dataclass(frozen=True)
+class Checked:
+    """A model checked against measured marker positions (what ``dak report --validation`` does in notebook 04)."""
+
+    validation: pd.DataFrame  # the markers read (Tables 4-7's form)
+    #: one row per marker: measured, predicted, error (:func:`dak.stats.metrics.validation_table`); None with branches
+    table: pd.DataFrame | None
+    summary: pd.DataFrame | None  # the errors per joint (:func:`dak.stats.metrics.validation_summary`)
+    calibrated: DAKModel | None  # the model with its shape regions calibrated on the markers; None with branches
+
+
+def check_markers(model: DAKModel, markers_path: FileLike) -> Checked:
+    """Read measured markers (``markers.csv``, a path or :class:`~dak.core.NamedBytes`) and check ``model`` on them.
+
+    A model without branches is compared with them and calibrated on them
+    (:func:`dak.stats.calibration.calibrate`), so that its shape regions cover the markers, as in notebook
+    08. A model with branches is not: which branch a photograph was on is not in a markers file, so
+    only ``validation`` is given (the rest is ``None``).
+
+    Raises
+    ------
+    DataError
+        For a malformed markers file, naming it (and the row and column).
+    """
+    from dak.io.inputs import load_validation
+    from dak.stats.calibration import calibrate
+    from dak.stats.metrics import validation_summary, validation_table
+
+    validation = load_validation(as_file(markers_path), n_chambers=model.n_chambers)
+    if model.branches:
+        return Checked(validation, None, None, None)
+    table = validation_table(model, validation)
+    return Checked(validation, table, validation_summary(table), calibrate(model, validation))
+
 
 def parse_order(order: str | int) -> int | None:
     """``--order``: a whole number 1-6, or ``"auto"`` (``None``: chosen by nested F-tests).

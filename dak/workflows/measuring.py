@@ -15,6 +15,10 @@ from typing import Any
 
 from dak.core.exceptions import UsageError
 
+#: ``--link-tolerance-mm``'s default: a photograph whose measured link lengths differ from the geometry by more (mm)
+#: is refused as a misplaced marker. The app's page 3 measures with the same.
+LINK_TOLERANCE_MM = 1.0
+
 
 def parse_inner_corners(text: str) -> tuple[int, int]:
     """``"9x6"`` to ``(9, 6)``: a board's inner corners, columns by rows."""
@@ -194,7 +198,7 @@ def sweep_files(
     offset_s: float = 0.0,
     every_bar: float | None = None,
     max_skipped: str | float = MAX_SKIPPED,
-    link_tolerance_mm: float | None = 1.0,
+    link_tolerance_mm: float | None = LINK_TOLERANCE_MM,
     shape: str | None = None,
 ) -> Any:
     """``dak measure SWEEP.mp4 --pressure-log LOG.csv``: every input checked, then every frame measured.
@@ -256,7 +260,7 @@ def measure_files(
     frame_path: Path,
     camera_path: Path | None = None,
     points_path: Path | None = None,
-    link_tolerance_mm: float | None = 1.0,
+    link_tolerance_mm: float | None = LINK_TOLERANCE_MM,
     overlays: bool = False,
     shape: str | None = None,
 ) -> Any:
@@ -361,7 +365,7 @@ def measure_to_files(
     overlay_dir: Path | None = None,
     camera_path: Path | None = None,
     points_path: Path | None = None,
-    link_tolerance_mm: float | None = 1.0,
+    link_tolerance_mm: float | None = LINK_TOLERANCE_MM,
     pressure_log: Path | None = None,
     offset_s: float | None = None,
     every_bar: float | None = None,

@@ -1,6 +1,6 @@
 """Two branches: the fits, the model file, the hysteresis table and the statistics for correlated frames.
 
-The angles are the example sweep's, drawn without frames (:func:`dak.vision.sweep_example.sweep_angles`):
+The angles are the example sweep's, drawn without frames (:func:`dak.examples.sweep.sweep_angles`):
 its known branches, its cycle-to-cycle offsets, and measurement noise.
 """
 
@@ -15,10 +15,10 @@ from cli_run import run
 import dak
 from dak.core.exceptions import DataError
 from dak.core.modelfile import SCHEMA_VERSION, model_from_dict, model_to_dict, save_model
+from dak.examples.sweep import HYSTERESIS_DEG_PER_BAR, branch_coefficients, sweep_angles
 from dak.io.config import DATA_DIR
 from dak.stats.hysteresis import fit_branches, hysteresis_table
 from dak.stats.trials import MIN_TRIALS, fit_mixed, leave_one_trial_out, mixed_prediction
-from dak.vision.sweep_example import HYSTERESIS_DEG_PER_BAR, branch_coefficients, sweep_angles
 
 GEOMETRY = DATA_DIR / "examples" / "geometry.json"
 

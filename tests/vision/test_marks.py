@@ -1,6 +1,6 @@
 """Marks that are not round (``--shape any``): tape bands, bands split in two, dots edge-on (issue 30).
 
-Each is drawn by :mod:`dak.vision.scene` as the labs' videos showed them: the round detector finds none of them
+Each is drawn by :mod:`dak.examples.scene` as the labs' videos showed them: the round detector finds none of them
 where they are, ``--shape any`` finds each at its centre, and the tracker follows a mark that turns edge-on.
 """
 
@@ -12,12 +12,12 @@ import numpy as np
 import pytest
 from cli_run import run
 
+from dak.examples.photographs import BOARD, example_model
+from dak.examples.scene import MARKS_NOT_ROUND, Scene, photograph, save_jpeg, tilted_camera
 from dak.vision.detection import detect
-from dak.vision.examples import BOARD, example_model
 from dak.vision.frame import frame_from_dict
 from dak.vision.measure import measure_image
 from dak.vision.regions import detect_marks, detect_regions
-from dak.vision.scene import MARKS_NOT_ROUND, Scene, photograph, save_jpeg, tilted_camera
 from dak.vision.tracking import Tracker
 
 RED = "220,40,40"

@@ -11,12 +11,12 @@ from cli_run import run
 
 import dak
 from dak.core.exceptions import DataError
+from dak.examples.render import EXAMPLE_FRAME, finger_camera, render, save_jpeg
 from dak.io.config import DATA_DIR
 from dak.synthetic import default_coefficients, make_geometry
 from dak.vision.detection import detect
 from dak.vision.images import read_image
 from dak.vision.measure import Frame, identify, measure_image
-from dak.vision.render import EXAMPLE_FRAME, finger_camera, render, save_jpeg
 
 REFERENCE = tuple(EXAMPLE_FRAME["reference_mm"])
 
@@ -258,7 +258,7 @@ def test_the_committed_example_photographs_are_what_the_renderer_draws(tmp_path,
     """Drawn again: the pictures within one grey level, the truth within 1e-6 mm (any CPU), every file there."""
     from by_meaning import assert_same_files
 
-    from dak.vision.render import make_examples
+    from dak.examples.render import make_examples
 
     make_examples(model_m2, tmp_path)
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(p.name for p in EXAMPLES.iterdir())

@@ -1,6 +1,6 @@
 """Real photographs: beads with highlights, textures, skin and stamps; boards, dots, lenses; clicked points; bad input.
 
-The renderings come from :mod:`dak.vision.scene`, drawn as hard as the photographs of the real-photographs
+The renderings come from :mod:`dak.examples.scene`, drawn as hard as the photographs of the real-photographs
 issue; the committed examples under data/examples/photos and data/examples/lens come from the same code.
 """
 
@@ -15,12 +15,12 @@ from cli_run import run
 
 import dak
 from dak.core.exceptions import DataError
+from dak.examples.photographs import BOARD, REFERENCE_MM, example_model
+from dak.examples.scene import Board, Scene, board_view, photograph, save_jpeg, tilted_camera
 from dak.io.config import DATA_DIR
 from dak.vision.detection import detect
-from dak.vision.examples import BOARD, REFERENCE_MM, example_model
 from dak.vision.frame import frame_from_dict
 from dak.vision.measure import measure_image
-from dak.vision.scene import Board, Scene, board_view, photograph, save_jpeg, tilted_camera
 
 EXAMPLES = DATA_DIR / "examples"
 PHOTOS, LENS = EXAMPLES / "photos", EXAMPLES / "lens"
@@ -176,7 +176,7 @@ def test_beads_partly_hidden_under_a_tilted_camera_within_0_05_mm(
 ):
     """A disc seen at a tilt is an ellipse; a circle fitted to the arc a hidden bead leaves is pulled off its centre.
     Fitted in the plane, with the ends of the arc left out, every marker is within 0.05 mm (a fortieth of a bead)."""
-    from dak.vision.examples import DOTS_MM, SIZE_PX, VIEW_CENTRE_MM, _frames
+    from dak.examples.photographs import DOTS_MM, SIZE_PX, VIEW_CENTRE_MM, _frames
     from dak.vision.images import read_image
 
     joints = model.shape(kpa / 100)
@@ -208,7 +208,7 @@ def _errors(markers_path, truth_path) -> pd.Series:
 
 def _hidden_rows(truth_path) -> np.ndarray:
     """The rows of truth.csv whose bead the strip's edge partly hides in the committed photographs."""
-    from dak.vision.examples import PHOTOS as SHOTS
+    from dak.examples.photographs import PHOTOS as SHOTS
 
     truth = pd.read_csv(truth_path)
     hidden = {(kpa / 100.0, j) for kpa, *_, hide in SHOTS for j in hide if j > 0}
@@ -362,7 +362,7 @@ def test_a_cmyk_jpeg_is_named_as_such(tmp_path):
 
 
 def test_photographs_seen_from_the_other_side_are_flagged_not_written(tmp_path, model_m2):
-    from dak.vision.render import EXAMPLE_FRAME, finger_camera, render
+    from dak.examples.render import EXAMPLE_FRAME, finger_camera, render
 
     truth = model_m2.shape(0.9)
     camera, size = finger_camera(truth, tuple(EXAMPLE_FRAME["reference_mm"]), 10.0, 15.0, mirror=True)
@@ -380,7 +380,7 @@ def test_the_committed_examples_are_what_the_code_draws(tmp_path):
     """One photograph and one board view drawn again, with every table: by what they mean, on any CPU."""
     from by_meaning import assert_same_files
 
-    from dak.vision.examples import make_lens_examples, make_photo_examples
+    from dak.examples.photographs import make_lens_examples, make_photo_examples
 
     make_photo_examples(tmp_path / "photos", only=("synthetic_32kPa.jpg",))
     make_lens_examples(tmp_path / "lens", only=("board_03.jpg",))
@@ -409,7 +409,7 @@ def test_frame_files_are_checked_key_by_key(tmp_path):
 
 def _cut_off_board(path):
     """A board view with a third of the board outside the picture: OpenCV finds no board there."""
-    from dak.vision.examples import lens_camera
+    from dak.examples.photographs import lens_camera
 
     centre = np.array(BOARD.corner_mm) + BOARD.square_mm * (np.array(BOARD.inner_corners) - 1) / 2
     camera = lens_camera(10.0, 30.0, 4.0, tuple(centre + (32.0, 0.0)), 16.0)

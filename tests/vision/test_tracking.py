@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from dak.examples.scene import Scene, photograph, tilted_camera
 from dak.vision.detection import detect
-from dak.vision.scene import Scene, photograph, tilted_camera
 from dak.vision.tracking import Tracker
 
 CAMERA = tilted_camera((10.0, 0.0), 6.0, (120, 200), tilt_deg=5.0)

@@ -103,8 +103,8 @@ def test_every_bar_keeps_one_frame_per_step_and_branch(clip, tmp_path):
 
 def test_a_hidden_marker_skips_its_frame_and_too_many_fail_the_command(tmp_path):
     # a smear of finger colour over the tip's bead in frames 40-42: those frames are skipped and counted
-    from dak.vision.examples import example_model
-    from dak.vision.sweep_example import camera, true_angles, true_pressure
+    from dak.examples.photographs import example_model
+    from dak.examples.sweep import camera, true_angles, true_pressure
 
     model = example_model()
     t = np.arange(CLIP_FRAMES) / 30
@@ -142,8 +142,8 @@ def test_a_mark_that_also_fits_the_chain_does_not_take_a_markers_name_once_the_s
     # and size) 60 deg off the finger: 15 % farther from A4 than 12.3 mm in frame 0, exactly 12.3 mm from
     # frame 10 on. Each of those frames alone fits the decoy better than the tip; the names given in frame 0
     # follow the marks
-    from dak.vision.examples import example_model
-    from dak.vision.sweep_example import MARKER_DIAMETER_MM, SCALE_PX_PER_MM, camera, true_angles, true_pressure
+    from dak.examples.photographs import example_model
+    from dak.examples.sweep import MARKER_DIAMETER_MM, SCALE_PX_PER_MM, camera, true_angles, true_pressure
 
     model = example_model()
     lengths = model.geometry.lengths_array()
@@ -288,7 +288,7 @@ def test_options_that_belong_to_the_other_input_are_refused(clip, tmp_path):
 
 
 def test_the_example_sweep_is_what_its_renderer_draws(tmp_path):
-    from dak.vision.sweep_example import make_sweep_example
+    from dak.examples.sweep import make_sweep_example
 
     make_sweep_example(tmp_path, seconds=2 / 30)  # two frames, each the mean of its exposure's instants
     from by_meaning import assert_same_files, json_differences
@@ -317,7 +317,7 @@ def test_the_example_sweep_is_what_its_renderer_draws(tmp_path):
 @pytest.mark.slow
 def test_the_whole_example_sweep_every_frame_within_0_3_deg_and_the_tips_within_0_5_mm(tmp_path):
     import dak
-    from dak.vision.sweep_example import branch_coefficients
+    from dak.examples.sweep import branch_coefficients
 
     result = _measure(SWEEP / "sweep.mp4", tmp_path)
     assert result.returncode == 0, result.stderr
@@ -359,8 +359,8 @@ def test_the_whole_example_sweep_every_frame_within_0_3_deg_and_the_tips_within_
 
 @pytest.mark.slow
 def test_a_report_on_a_sweeps_angles_analyses_them_in_notebook_11(tmp_path):
+    from dak.examples.sweep import HYSTERESIS_DEG_PER_BAR, sweep_angles
     from dak.io.config import NOTEBOOKS_DIR
-    from dak.vision.sweep_example import HYSTERESIS_DEG_PER_BAR, sweep_angles
     from dak.workflows.reporting import build
 
     angles = tmp_path / "my_sweep_angles.csv"

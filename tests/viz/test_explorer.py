@@ -37,7 +37,7 @@ def test_update_draws_the_model_shape(explorer, model_m2, p):
 
 
 def test_a_model_with_branches_is_explored_one_branch_at_a_time():
-    from dak.app.paper import sweep_explorer
+    from dak.workflows.exploring import sweep_explorer
 
     explorer = sweep_explorer()
     model = explorer.model

@@ -1,7 +1,7 @@
 """The SYNTHETIC example photographs under ``data/examples/photos`` and ``data/examples/lens``, and how they are drawn.
 
 Both show the README's made-up 5-chamber actuator (``data/examples/geometry.json``) at the shape of the
-coefficients its angles were drawn from, photographed by :mod:`dak.vision.scene`: red beads 2 mm
+coefficients its angles were drawn from, photographed by :mod:`dak.examples.scene`: red beads 2 mm
 across with a highlight and a darker rim, some partly hidden by the strip's edge; a 9 x 6 checkerboard
 of 6 mm squares and four black reference dots in the bending plane; R on the clamp; wood, lined paper,
 styrofoam and card behind; a hand, a date stamp, uneven light; a camera 6-20 deg out of square.
@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
+from dak.examples.scene import Board, Scene, board_view, photograph, save_jpeg, tilted_camera
 from dak.io.outputs import write_csv
-from dak.vision.scene import Board, Scene, board_view, photograph, save_jpeg, tilted_camera
 
 #: the coefficients the README's example angles were drawn from (deg, bar)
 EXAMPLE_COEFFICIENTS = [[0, 30, -10], [0, 52, -16], [0, 75, -24], [0, 96, -30], [0, 115, -36]]

@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from dak.vision.examples import BOARD, EXAMPLE_COEFFICIENTS, example_model
-from dak.vision.scene import Scene, photograph, tilted_camera
+from dak.examples.photographs import BOARD, EXAMPLE_COEFFICIENTS, example_model
+from dak.examples.scene import Scene, photograph, tilted_camera
 
 FPS = 30.0
 #: the video's size (height, width) and scale, and where it looks (mm)

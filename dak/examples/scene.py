@@ -1,6 +1,6 @@
 """Synthetic photographs as hard as the ones labs take: a tilted camera, a lens, beads, textures, a hand.
 
-:mod:`dak.vision.render` draws flat discs seen square-on. This renderer draws what made real
+:mod:`dak.examples.render` draws flat discs seen square-on. This renderer draws what made real
 photographs hard for the marker detector (the real-photographs issue), in the bending plane's own
 coordinates, so that a camera out of square and a lens follow from one pinhole model:
 
@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import ndimage
 
-from dak.vision.render import save_jpeg  # noqa: F401 - one JPEG writer for both renderers
+from dak.examples.render import save_jpeg  # noqa: F401 - one JPEG writer for both renderers
 
 
 @dataclass(frozen=True)
