@@ -17,7 +17,7 @@ from dak.io.config import ROOT
 
 @pytest.fixture(scope="module")
 def model():
-    return dak.fit(dak.load_angles())
+    return dak.fit(dak.load_angles(), dak.load_geometry())
 
 
 @pytest.fixture(scope="module")

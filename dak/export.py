@@ -81,7 +81,7 @@ def export_c(
         so an opening does not fix one pressure (the message gives the smallest base gap that works).
     """
     if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", prefix):
-        raise UsageError(f"--prefix {prefix!r} is not a C identifier")
+        raise UsageError(f"prefix {prefix!r} is not a C identifier")
     text = c_header(model, gripper_base_gap_mm, pad_thickness_mm, prefix, model_file, command, Path(path).name)
     with atomic_write(path) as stream:
         stream.write(text)
@@ -314,15 +314,13 @@ static inline int {P}_{name}({signature.format(R=M, M=M)})
 
 def _gripper_part(model: DAKModel, base_gap_mm: float, pad_thickness_mm: float, P: str, M: str, R: str) -> str:
     """The opening of two opposed fingers and its inverse, with the constants of :class:`dak.gripper.Gripper`."""
-    if pad_thickness_mm < 0:
-        raise UsageError(f"--pad-thickness-mm must be >= 0, not {pad_thickness_mm:g}")
     if not base_gap_mm > 0:
-        raise UsageError(f"--gripper-base-gap-mm must be positive, not {base_gap_mm:g}")
+        raise UsageError(f"gripper_base_gap_mm must be positive, not {base_gap_mm:g}")
     gripper = Gripper(model, base_gap_mm=base_gap_mm, pad_thickness_mm=pad_thickness_mm)
     try:
         lo_w, hi_w = gripper.reachable_range_mm("tip")
     except OpeningError as exc:
-        raise OpeningError(f"--gripper-base-gap-mm {base_gap_mm:g}: {exc}") from None
+        raise OpeningError(f"gripper_base_gap_mm {base_gap_mm:g}: {exc}") from None
     w_sorted, p_sorted, dpdw = gripper.inverse_table("tip")  # the inverse the Python path starts from
     pick = np.unique(np.round(np.linspace(0, len(w_sorted) - 1, INVERSE_TABLE_SIZE)).astype(int))
     dR, dB = gripper.gap_constants  # the same constants as the Python scalar path

@@ -6,6 +6,7 @@ import importlib
 import inspect
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,6 +14,8 @@ import pytest
 import dak
 from dak.core.exceptions import DataError, UsageError
 from dak.gripper import ObjectSize
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_import_star_gives_the_numpy_only_names_and_loads_nothing_heavy():
@@ -72,10 +75,10 @@ def test_object_size_at_contact_always_gives_an_object_size(model_m2):
     )
 
 
-def test_the_model_raises_data_error_as_the_rest_of_the_package(model_m2):
-    with pytest.raises(DataError, match="links in the geometry"):
+def test_the_model_raises_usage_error_for_its_arguments_as_the_rest_of_the_package(model_m2):
+    with pytest.raises(UsageError, match="links in the geometry"):
         dak.DAKModel(model_m2.coefficient_array[:2], model_m2.geometry, (0.0, 1.2))
-    with pytest.raises(DataError, match="NaN"):
+    with pytest.raises(UsageError, match="NaN"):
         model_m2.shape(float("nan"))
 
 
@@ -99,3 +102,43 @@ def test_dak_fit_gives_the_model_dak_fit_writes_on_a_sweep_with_both_branches(tm
             here.branch_model(branch).coefficient_array, on_disk.branch_model(branch).coefficient_array
         )
     np.testing.assert_array_equal(here.shape(0.5, branch="deflate"), on_disk.shape(0.5, branch="deflate"))
+
+
+def test_no_module_raises_a_bare_value_error():
+    """The exception policy of dak.core.exceptions: DataError for data, UsageError for an argument, never a bare one."""
+    import ast
+
+    bare = []
+    for path in sorted((ROOT / "dak").rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Raise) and node.exc is not None:
+                call = node.exc.func if isinstance(node.exc, ast.Call) else node.exc
+                if isinstance(call, ast.Name) and call.id == "ValueError":
+                    bare.append(f"{path.relative_to(ROOT)}:{node.lineno}")
+    assert bare == []
+
+
+def test_one_fault_one_exception_wherever_it_is_met(model_m2, tmp_path):
+    """A NaN pressure, a branch the model lacks, a negative pad: UsageError naming the keyword, in every module."""
+    from dak.core.exceptions import UsageError
+    from dak.export import export_c
+    from dak.stats.regression import prediction_frame
+
+    for call in (lambda: model_m2.angles([np.nan]), lambda: prediction_frame(model_m2.fits[0], [np.nan])):
+        with pytest.raises(UsageError, match="^pressure_bar is NaN$"):
+            call()
+    with pytest.raises(UsageError, match="no branch 'deflate'"):
+        model_m2.branch_model("deflate")
+    with pytest.raises(UsageError, match="outside the calibrated range"):
+        model_m2.angles([9.0], extrapolate=False)
+    for call in (
+        lambda: dak.Gripper(model_m2, pad_thickness_mm=-1),
+        lambda: export_c(model_m2, tmp_path / "m.h", 100.0, -1.0),
+    ):
+        with pytest.raises(UsageError, match="^pad_thickness_mm must be >= 0, not -1$"):
+            call()
+    bad = tmp_path / "angles.csv"
+    bad.write_text("pressure_bar,chamber,phi_deg\n0.1,1,x\n")
+    with pytest.raises(DataError, match="angles.csv"):
+        dak.load_angles(bad)
+    assert issubclass(DataError, ValueError) and issubclass(UsageError, ValueError)

@@ -200,11 +200,15 @@ def test_arc_right_and_its_mistakes():
 def test_marker_error_right_and_its_mistakes():
     from dak.baselines import fit_constant_curvature
 
-    errors = teaching.marker_errors_mm(fit_constant_curvature(dak.load_angles(), dak.load_geometry()))
+    errors = teaching.marker_errors_mm(
+        fit_constant_curvature(dak.load_angles(), dak.load_geometry()), dak.load_validation()
+    )
     assert len(errors) == 28
     assert teaching.check_marker_error(errors.mean()).passed
     _fails_with(teaching.check_marker_error(np.sqrt((errors**2).mean())), "root-mean-square")
-    dak_mean = teaching.marker_errors_mm(dak.fit(dak.load_angles(), geometry=dak.load_geometry())).mean()
+    dak_mean = teaching.marker_errors_mm(
+        dak.fit(dak.load_angles(), geometry=dak.load_geometry()), dak.load_validation()
+    ).mean()
     _fails_with(teaching.check_marker_error(dak_mean), "DAK's error")
     assert errors.mean() > 3 * dak_mean  # what the exercise shows
 

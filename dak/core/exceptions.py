@@ -1,4 +1,20 @@
-"""Every exception and warning the package raises, in one module (as statsmodels' ``sm_exceptions``)."""
+"""Every exception and warning the package raises, in one module (as statsmodels' ``sm_exceptions``).
+
+The policy, the same in every module:
+
+- :class:`DataError` is for the content of data: a file's (naming the file, and the row and column where
+  they apply), or a data table's passed in memory (a table of angles with too few rows, say).
+- :class:`UsageError` is for an argument: a keyword of a Python call (``pressure_bar`` that is NaN or
+  outside the calibrated range without ``extrapolate``, an unknown ``kind``, a negative
+  ``pad_thickness_mm``), or an option of the command line, which the workflows word with the option's
+  name (``--pad-thickness-mm``) and the library with the keyword's.
+- :class:`OpeningError` is the one argument error of its own kind: an opening the gripper cannot reach.
+- ``TypeError`` is for an argument of the wrong type (a number where a geometry goes).
+
+Both :class:`DataError` and :class:`UsageError` are ``ValueError`` subclasses, so that plain Python
+handling (``except ValueError``) still works; no module of dak raises a bare ``ValueError`` (a test
+checks the source). The command line exits with 2 for either, printing one line and no traceback.
+"""
 
 from __future__ import annotations
 
@@ -43,10 +59,10 @@ class DataError(ValueError):
 
 
 class UsageError(ValueError):
-    """A bad command-line value (the command line exits with code 2, as for a :class:`DataError`)."""
+    """A bad argument: a Python keyword's value, or a command-line option's (the command line exits with code 2)."""
 
 
-class OpeningError(ValueError):
+class OpeningError(UsageError):
     """A target opening that the gripper cannot reach in its calibrated pressure range."""
 
 

@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from dak.core import _kernel
+from dak.core.exceptions import UsageError
 
 Convention = Literal["tables", "printed"]
 
@@ -69,11 +70,11 @@ def joint_positions(
     phi = np.deg2rad(np.asarray(phi_deg, dtype=float))
     lengths = np.asarray(lengths_mm, dtype=float)
     if phi.shape[-1] != lengths.shape[-1]:
-        raise ValueError(f"{phi.shape[-1]} angles but {lengths.shape[-1]} link lengths")
+        raise UsageError(f"{phi.shape[-1]} angles but {lengths.shape[-1]} link lengths")
     if convention == "printed":
         phi = np.concatenate([np.zeros(phi.shape[:-1] + (1,)), phi[..., :-1]], axis=-1)
     elif convention != "tables":
-        raise ValueError(f"convention must be 'tables' or 'printed', not {convention!r}")
+        raise UsageError(f"convention must be 'tables' or 'printed', not {convention!r}")
     return _kernel.chain(phi, lengths, base_mm)
 
 

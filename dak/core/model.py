@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from dak.core._kernel import Kernel, relative
-from dak.core.exceptions import DataError, ExtrapolationWarning
+from dak.core.exceptions import ExtrapolationWarning, UsageError
 from dak.core.geometry import Geometry
 
 
@@ -60,13 +60,13 @@ class DAKModel:
     ) -> None:
         coef = np.array(coefficients, dtype=float, ndmin=2)
         if coef.shape[0] != geometry.n_chambers:
-            raise DataError(f"{coef.shape[0]} angle polynomials but {geometry.n_chambers} links in the geometry")
+            raise UsageError(f"{coef.shape[0]} angle polynomials but {geometry.n_chambers} links in the geometry")
         coef.setflags(write=False)
         self._coef = coef
         self.geometry = geometry
         low, high = (float(v) for v in pressure_range_bar)
         if not low <= high:
-            raise DataError(f"invalid pressure range {pressure_range_bar}")
+            raise UsageError(f"invalid pressure range {pressure_range_bar}")
         self.pressure_range_bar = (low, high)
         self.orders = tuple(int(o) for o in orders) if orders is not None else (coef.shape[1] - 1,) * coef.shape[0]
         self.statistics = statistics
@@ -94,11 +94,11 @@ class DAKModel:
             The default branch's model, which also evaluates the others (``shape(p, branch="deflate")``).
         """
         if default not in branches:
-            raise DataError(f"the default branch {default!r} is not among the branches ({', '.join(branches)})")
+            raise UsageError(f"the default branch {default!r} is not among the branches ({', '.join(branches)})")
         named = {}
         for name, model in branches.items():
             if model.geometry != branches[default].geometry:
-                raise DataError(f"branch {name!r} has another geometry than branch {default!r}")
+                raise UsageError(f"branch {name!r} has another geometry than branch {default!r}")
             named[name] = cls(
                 model.coefficient_array, model.geometry, model.pressure_range_bar, model.orders, model.statistics,
                 model.fits, branch=name,
@@ -119,18 +119,18 @@ class DAKModel:
 
         Raises
         ------
-        DataError
+        UsageError
             For a branch the model does not hold, naming the ones it does.
         """
         if branch is None or branch == self.branch:
             return self
         if branch not in self._branches:
             if not self._branches:
-                raise DataError(
+                raise UsageError(
                     f"this model has one curve per angle, no branch {branch!r}: it was fitted without a branch "
                     "column (dak measure on a video writes one)"
                 )
-            raise DataError(f"this model has no branch {branch!r} (it has {', '.join(self._branches)})")
+            raise UsageError(f"this model has no branch {branch!r} (it has {', '.join(self._branches)})")
         return self._branches[branch]
 
     # -- description -------------------------------------------------------------
@@ -186,7 +186,7 @@ class DAKModel:
         """Validate pressures: NaN raises; outside the calibrated range warns, or raises if ``extrapolate=False``."""
         pressure = np.asarray(p, dtype=float)
         if np.isnan(pressure).any():
-            raise DataError("pressure is NaN")
+            raise UsageError("pressure_bar is NaN")
         low, high = self.pressure_range_bar
         outside = (pressure < low) | (pressure > high)
         if outside.any():
@@ -198,7 +198,7 @@ class DAKModel:
                 f"{low_text}-{high_text} bar; the polynomial is extrapolated"
             )
             if not extrapolate:
-                raise DataError(message.replace("; the polynomial is extrapolated", ""))
+                raise UsageError(message.replace("; the polynomial is extrapolated", ""))
             warnings.warn(message, ExtrapolationWarning, stacklevel=3)
         return pressure
 
@@ -210,7 +210,7 @@ class DAKModel:
         p
             Pressure(s) in bar, a float or an array of any shape.
         extrapolate
-            If False, a pressure outside the calibrated range raises :class:`DataError` (a ``ValueError``);
+            If False, a pressure outside the calibrated range raises :class:`~dak.core.exceptions.UsageError` (a ``ValueError``);
             if True (default) it is evaluated with an :class:`ExtrapolationWarning`.
         branch
             ``"inflate"`` or ``"deflate"`` for a model with two branches (:meth:`with_branches`);

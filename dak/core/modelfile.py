@@ -188,11 +188,11 @@ def model_from_dict(doc: Any, source: str | Path | None = None) -> DAKModel:
                 raise DataError(f"branch {i}: 'name' {name!r} is not a new branch name", source)
             c, b, o, st = _curves(entry, geometry, source, f"branch {name!r}: ")
             models[name] = DAKModel(c, geometry, b, o, st)
+        return DAKModel.with_branches(models, default)
     except DataError:
         raise
-    except (KeyError, TypeError, ValueError) as exc:
+    except (KeyError, TypeError, ValueError) as exc:  # a UsageError of DAKModel too: the file's content is wrong
         raise DataError(f"malformed model file ({type(exc).__name__}: {exc})", source) from None
-    return DAKModel.with_branches(models, default)
 
 
 def load_model(path: str | Path) -> DAKModel:

@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import ndimage
 
+from dak.core.exceptions import UsageError
 from dak.examples.render import save_jpeg  # noqa: F401 - one JPEG writer for both renderers
 
 
@@ -231,7 +232,7 @@ def _texture(kind: str, x: np.ndarray, y: np.ndarray, pixel_mm: np.ndarray, rng:
         out[:] = (0.55, 0.38, 0.22)
         out *= (0.85 + 0.25 * grain)[..., None].astype(np.float32)
     else:
-        raise ValueError(f"background must be plain, lined, wood or styrofoam, not {kind!r}")
+        raise UsageError(f"background must be plain, lined, wood or styrofoam, not {kind!r}")
     return out
 
 

@@ -10,7 +10,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from dak.core import _kernel
-from dak.core.exceptions import OpeningError
+from dak.core.exceptions import OpeningError, UsageError
 from dak.core.model import DAKModel
 from dak.gripper import planning, uncertainty
 from dak.gripper.inverse import InverseTable, check_widths, monotone_order
@@ -52,7 +52,7 @@ class Gripper:
     Examples
     --------
     >>> import dak
-    >>> gripper = dak.Gripper(dak.fit(dak.load_angles()))
+    >>> gripper = dak.Gripper(dak.fit(dak.load_angles(), dak.load_geometry()))
     >>> round(gripper.opening(0.6).tip_gap_mm.item(), 1)
     24.4
     """
@@ -69,12 +69,12 @@ class Gripper:
         self.base_gap_mm = None if fingers is not None else float(base_gap_mm)  # an opposed pair's, else None
         self.fingers = tuple(fingers) if fingers is not None else opposed_pair(base_gap_mm)
         if len(self.fingers) < 2:
-            raise ValueError("a gripper needs at least two fingers")
+            raise UsageError("a gripper needs at least two fingers")
         if pad_thickness_mm < 0:
-            raise ValueError(f"pad_thickness_mm must be >= 0, not {pad_thickness_mm}")
+            raise UsageError(f"pad_thickness_mm must be >= 0, not {pad_thickness_mm:g}")
         a, b = (int(i) for i in tip_pair)
         if a == b or not (0 <= a < len(self.fingers) and 0 <= b < len(self.fingers)):
-            raise ValueError(f"tip_pair must name two different fingers of {len(self.fingers)}, not {tip_pair}")
+            raise UsageError(f"tip_pair must name two different fingers of {len(self.fingers)}, not {tip_pair}")
         self.tip_pair = (a, b)
         self.pad_thickness_mm = float(pad_thickness_mm)
         self._R = np.stack([f.rotation() for f in self.fingers])  # (F, 2, 2)
@@ -182,7 +182,7 @@ class Gripper:
     # -- inverse --------------------------------------------------------------------------------
     def _inverse(self, kind: Kind, advise: bool = True) -> InverseTable:
         if kind not in ("tip", "narrowest"):
-            raise ValueError(f"kind must be 'tip' or 'narrowest', not {kind!r}")
+            raise UsageError(f"kind must be 'tip' or 'narrowest', not {kind!r}")
         if kind not in self._inverses:
             low, high = self.model.pressure_range_bar
             grid = np.linspace(low, high, TABLE_SIZE)

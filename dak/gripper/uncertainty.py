@@ -6,7 +6,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from dak.core import _kernel
-from dak.core.exceptions import OpeningError
+from dak.core.exceptions import OpeningError, UsageError
 from dak.gripper.inverse import monotone_order
 from dak.gripper.mount import pad_tip
 from dak.gripper.surfaces import GripperLike, Kind
@@ -87,7 +87,7 @@ class SafeOpening:
         from scipy import stats
 
         if not 0 < confidence < 1:
-            raise ValueError(f"confidence must lie strictly between 0 and 1, not {confidence}")
+            raise UsageError(f"confidence must lie strictly between 0 and 1, not {confidence}")
         self.gripper, self.confidence, self.kind = gripper, float(confidence), kind
         self.z = float(stats.norm.ppf(confidence))
         low, high = gripper.model.pressure_range_bar

@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from dak.core._files import FileLike, NamedBytes, as_file, read_json
-from dak.core.exceptions import DataError
+from dak.core.exceptions import DataError, UsageError
 from dak.core.geometry import Geometry, geometry_from_dict
 from dak.io.config import ANGLES_CSV, GEOMETRY_JSON, VALIDATION_CSV
 
@@ -53,7 +53,7 @@ def bar_per_unit(unit: str) -> float:
     """
     key = str(unit).lower()
     if key not in PRESSURE_UNITS:
-        raise ValueError(f"pressure unit must be one of {', '.join(UNIT_NAMES.values())}, not {unit!r}")
+        raise UsageError(f"pressure unit must be one of {', '.join(UNIT_NAMES.values())}, not {unit!r}")
     return float(PRESSURE_UNITS[key])
 
 

@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
+from dak.core.exceptions import UsageError
 from dak.core.model import DAKModel
 from dak.paper.printed import POSITION_TOLERANCE_MM, last_digit_unit, load_paper_reported, relative_error_tolerance
 from dak.stats.metrics import validation_summary
@@ -25,7 +26,7 @@ def _verdict(kind: str, paper: float, value: float, tolerance: float) -> str:
     elif kind == "lower_bound":
         ok = value > paper
     else:
-        raise ValueError(f"unknown claim kind {kind!r}")
+        raise UsageError(f"unknown claim kind {kind!r}")
     return "reproduced" if ok else "differs"
 
 

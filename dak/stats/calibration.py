@@ -34,6 +34,7 @@ from numpy.typing import ArrayLike
 from scipy import optimize, stats
 
 from dak.core import _kernel
+from dak.core.exceptions import UsageError
 from dak.core.model import DAKModel
 from dak.stats.regression import fit_polynomial
 from dak.stats.uncertainty import delta_method, inside_ellipse
@@ -88,7 +89,7 @@ def _error_covariance(form: str, variances: np.ndarray, s_over_length: np.ndarra
         t = np.stack([np.cos(phi_rad), np.sin(phi_rad)], axis=-1)
         normal = np.stack([-t[:, 1], t[:, 0]], axis=-1)
         return variances[0] * np.einsum("ia,ib->iab", t, t) + variances[1] * np.einsum("ia,ib->iab", normal, normal)
-    raise ValueError(f"form must be one of {', '.join(FORMS)}, not {form!r}")
+    raise UsageError(f"form must be one of {', '.join(FORMS)}, not {form!r}")
 
 
 def _joint_frame(model: DAKModel, p: float) -> tuple[np.ndarray, np.ndarray]:
@@ -161,7 +162,7 @@ def fit_shape_error(model: DAKModel, validation: pd.DataFrame, form: str = "isot
         ``"arc_length"`` or ``"anisotropic"``.
     """
     if form not in FORMS:
-        raise ValueError(f"form must be one of {', '.join(FORMS)}, not {form!r}")
+        raise UsageError(f"form must be one of {', '.join(FORMS)}, not {form!r}")
     r, C, s_rel, phi = _residual_rows(model, validation)
 
     def nll(log_variances: np.ndarray) -> float:
@@ -182,7 +183,7 @@ class CalibratedModel(DAKModel):
 
     def __init__(self, model: DAKModel, shape_error: ShapeError) -> None:
         if model.fits is None:
-            raise ValueError("calibration needs the angle fits' uncertainty: fit the model, do not load it")
+            raise UsageError("calibration needs the angle fits' uncertainty: fit the model, do not load it")
         super().__init__(
             model.coefficient_array,
             model.geometry,

@@ -18,6 +18,7 @@ from collections.abc import Sequence
 import numpy as np
 import pandas as pd
 
+from dak.core.exceptions import UsageError
 from dak.core.geometry import Geometry
 from dak.core.model import DAKModel
 
@@ -25,7 +26,7 @@ from dak.core.model import DAKModel
 AUTO = "auto"
 
 
-def fit(angles: pd.DataFrame, geometry: Geometry | None = None, order: int | Sequence[int] | str = 2) -> DAKModel:
+def fit(angles: pd.DataFrame, geometry: Geometry, order: int | Sequence[int] | str = 2) -> DAKModel:
     """Fit the DAK approximation functions phi_j(P) (Eq. 4/5) as ``dak fit`` does.
 
     Parameters
@@ -35,7 +36,7 @@ def fit(angles: pd.DataFrame, geometry: Geometry | None = None, order: int | Seq
         is an observation, so repeated trials are all fitted; with a ``branch`` column each branch is fitted on its
         own rows and ``hold`` is left out.
     geometry
-        Mechanism geometry; the paper's finger by default.
+        The mechanism's geometry (:func:`dak.load_geometry`; ``dak.load_geometry()`` is the paper's finger).
     order
         Polynomial order of every angle (2 = the paper's M2, Eq. 5; 1 = M1, Eq. 4), one order per angle, or
         ``"auto"``: each angle's order chosen by nested F-tests (for a sweep's branches with three or more trials,
@@ -56,20 +57,16 @@ def fit(angles: pd.DataFrame, geometry: Geometry | None = None, order: int | Seq
     """
     from dak.stats import regression
 
-    if geometry is None:
-        from dak.io.inputs import load_geometry
-
-        geometry = load_geometry()
     if not isinstance(geometry, Geometry):
         raise TypeError(f"fit(angles, geometry, order): geometry must be a Geometry, not {type(geometry).__name__}")
     auto = isinstance(order, str)
     if auto and order != AUTO:
-        raise ValueError(f"order must be a whole number, one per angle, or 'auto', not {order!r}")
+        raise UsageError(f"order must be a whole number, one per angle, or 'auto', not {order!r}")
     if "branch" in angles.columns:
         from dak.stats.hysteresis import fit_branches
 
         if not auto and np.ndim(order) != 0:
-            raise ValueError("a sweep's branches take one order for every angle, or 'auto'")
+            raise UsageError("a sweep's branches take one order for every angle, or 'auto'")
         return fit_branches(angles, geometry, None if auto else int(order))
     if auto:
         from dak.stats.selection import fit_orders, selected_model

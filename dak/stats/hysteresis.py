@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from dak.core.exceptions import DataError
+from dak.core.exceptions import DataError, UsageError
 from dak.core.geometry import Geometry
 from dak.core.model import DAKModel
 from dak.stats.trials import MIN_TRIALS, choose_order_mixed, fit_mixed, mixed_order_statistics, n_trials, trial_sd
@@ -130,7 +130,7 @@ def gap_curves(angles: pd.DataFrame, model: DAKModel, alpha: float = 0.05, n_gri
         tips in mm; ``errors`` says how the standard errors were made.
     """
     if set(BRANCHES) - set(model.branches):
-        raise DataError("the hysteresis needs a model with both branches (inflate and deflate)")
+        raise UsageError("the hysteresis needs a model with both branches (inflate and deflate)")
     low, high = _common_range(model)
     grid = np.linspace(low, high, n_grid)
     used = angles[angles["branch"].isin(BRANCHES)]

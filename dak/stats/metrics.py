@@ -28,16 +28,12 @@ def joints_at_markers(model: Any, validation: pd.DataFrame) -> np.ndarray:
     return shapes[np.arange(len(validation)), validation["joint"].to_numpy()]
 
 
-def marker_errors_mm(model: Any, validation: pd.DataFrame | None = None) -> np.ndarray:
+def marker_errors_mm(model: Any, validation: pd.DataFrame) -> np.ndarray:
     """Euclidean distance (mm) of each measured marker from the model's joint at its pressure, row by row.
 
-    ``validation`` is the paper's markers (Tables 4-7) by default; ``model`` is a :class:`DAKModel` or
-    any model with ``shape(p)`` (the baselines).
+    ``validation`` is a markers table (:func:`dak.load_validation`; ``dak.load_validation()`` is the paper's,
+    Tables 4-7); ``model`` is a :class:`DAKModel` or any model with ``shape(p)`` (the baselines).
     """
-    if validation is None:
-        from dak.io.inputs import load_validation
-
-        validation = load_validation()
     return np.linalg.norm(joints_at_markers(model, validation) - validation[["x_mm", "y_mm"]].to_numpy(), axis=1)
 
 

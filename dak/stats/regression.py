@@ -13,7 +13,7 @@ import pandas as pd
 from numpy.typing import ArrayLike
 from statsmodels.regression.linear_model import OLS, RegressionResultsWrapper
 
-from dak.core.exceptions import DataError
+from dak.core.exceptions import DataError, UsageError
 from dak.core.geometry import Geometry
 from dak.core.model import DAKModel
 
@@ -44,7 +44,7 @@ def fit_polynomial(pressure_bar: ArrayLike, phi_deg: ArrayLike, order: int) -> R
         ``np.sqrt(scale)`` the standard error of the regression S.
     """
     if order < 0:
-        raise ValueError(f"order must be >= 0, not {order}")
+        raise UsageError(f"order must be >= 0, not {order}")
     phi = np.asarray(phi_deg, dtype=float).ravel()
     X = design_matrix(pressure_bar, order)
     if len(phi) <= order + 1:
@@ -63,7 +63,7 @@ def fit_statistics(result: RegressionResultsWrapper) -> dict[str, float]:
     }
 
 
-def fit_curves(angles: pd.DataFrame, geometry: Geometry | None = None, order: int | Sequence[int] = 2) -> DAKModel:
+def fit_curves(angles: pd.DataFrame, geometry: Geometry, order: int | Sequence[int] = 2) -> DAKModel:
     """Fit the DAK approximation functions phi_j(P), one OLS per angle, at given orders, on every row given.
 
     The primitive under :func:`dak.fit` (:func:`dak.stats.fitting.fit`), which also chooses orders and fits a
@@ -78,7 +78,7 @@ def fit_curves(angles: pd.DataFrame, geometry: Geometry | None = None, order: in
         Long table from :func:`dak.load_angles` (``pressure_bar, chamber, phi_deg[, trial]``).
         Every row is an observation, so repeated trials are all fitted.
     geometry
-        Mechanism geometry; the paper's finger by default.
+        The mechanism's geometry (:func:`dak.load_geometry`; ``dak.load_geometry()`` is the paper's finger).
     order
         Polynomial order for all angles (2 = the paper's M2, Eq. 5; 1 = M1, Eq. 4),
         or one order per angle.
@@ -89,10 +89,6 @@ def fit_curves(angles: pd.DataFrame, geometry: Geometry | None = None, order: in
         Evaluates angles, relative angles and joint positions at any pressure; carries the
         statsmodels results (``model.fits``), so nothing downstream refits.
     """
-    if geometry is None:
-        from dak.io.inputs import load_geometry
-
-        geometry = load_geometry()
     if not isinstance(geometry, Geometry):
         raise TypeError(
             f"fit_curves(angles, geometry, order): geometry must be a Geometry, not {type(geometry).__name__}"
@@ -104,9 +100,9 @@ def fit_curves(angles: pd.DataFrame, geometry: Geometry | None = None, order: in
         )
     orders = [int(order)] * len(chambers) if np.ndim(order) == 0 else [int(o) for o in order]
     if len(orders) != len(chambers):
-        raise ValueError(f"{len(orders)} orders given for {len(chambers)} angles")
+        raise UsageError(f"{len(orders)} orders given for {len(chambers)} angles")
     if min(orders) < 1:
-        raise ValueError(
+        raise UsageError(
             f"order {min(orders)} is a constant angle, not a model of bending: the order must be at least 1"
         )
     results = []
@@ -140,7 +136,7 @@ def from_results(
 
 
 def fit_models(
-    angles: pd.DataFrame, geometry: Geometry | None = None, orders: Mapping[str, int | Sequence[int]] = MODEL_ORDERS
+    angles: pd.DataFrame, geometry: Geometry, orders: Mapping[str, int | Sequence[int]] = MODEL_ORDERS
 ) -> dict[str, DAKModel]:
     """Fit several models on the same data once: the paper's M1 and M2 by default.
 
@@ -154,7 +150,7 @@ def fit_models(
 
 def _results(model: DAKModel) -> list[RegressionResultsWrapper]:
     if model.fits is None:
-        raise ValueError("the model carries no fits (a model loaded from a file has no residual information)")
+        raise UsageError("the model carries no fits (a model loaded from a file has no residual information)")
     return model.fits
 
 
@@ -221,7 +217,7 @@ def prediction_frame(result: RegressionResultsWrapper, pressure_bar: ArrayLike, 
     """
     p = np.asarray(pressure_bar, dtype=float).ravel()
     if np.isnan(p).any():
-        raise ValueError("pressure is NaN")  # statsmodels would silently drop the row
+        raise UsageError("pressure_bar is NaN")  # statsmodels would silently drop the row
     order = len(result.params) - 1
     frame = result.get_prediction(design_matrix(p, order)).summary_frame(alpha=alpha)
     return pd.DataFrame(

@@ -14,6 +14,7 @@ import numpy as np
 import pandas as pd
 from statsmodels.regression.linear_model import RegressionResultsWrapper
 
+from dak.core.exceptions import UsageError
 from dak.core.geometry import Geometry
 from dak.core.model import DAKModel
 from dak.stats.regression import fit_curves, from_results
@@ -172,7 +173,7 @@ def lack_of_fit(model: DAKModel) -> pd.DataFrame:
     import statsmodels.api as sm
 
     if model.fits is None:
-        raise ValueError("lack_of_fit needs a fitted model (one that carries its statsmodels fits)")
+        raise UsageError("lack_of_fit needs a fitted model (one that carries its statsmodels fits)")
     rows = []
     for j, (result, order) in enumerate(zip(model.fits, model.orders), start=1):
         pressure = np.asarray(result.model.exog[:, 1], dtype=float)

@@ -31,6 +31,7 @@ from numpy.typing import ArrayLike
 from scipy import stats
 
 from dak.core import _kernel
+from dak.core.exceptions import UsageError
 from dak.core.kinematics import joint_jacobian
 from dak.core.model import DAKModel
 from dak.stats.regression import _results, design_matrix, prediction_frame
@@ -139,7 +140,7 @@ def _angle_covariance(sd: np.ndarray, correlation: Correlation) -> np.ndarray:
         return np.diag(sd**2)
     if correlation == "correlated":
         return np.outer(sd, sd)
-    raise ValueError(f"correlation must be 'independent' or 'correlated', not {correlation!r}")
+    raise UsageError(f"correlation must be 'independent' or 'correlated', not {correlation!r}")
 
 
 def delta_method(model: DAKModel, pressure_bar: float, correlation: Correlation = "independent"):
@@ -176,7 +177,7 @@ def monte_carlo(
         The simulated joints A0..AN.
     """
     if n_samples < 2:
-        raise ValueError("n_samples must be at least 2")
+        raise UsageError("n_samples must be at least 2")
     rng = np.random.default_rng(seed)
     sd = angle_prediction_sd(model, pressure_bar)
     n = model.n_chambers
@@ -186,7 +187,7 @@ def monte_carlo(
         else np.repeat(rng.standard_normal((n_samples, 1)), n, axis=1)
     )
     if correlation not in ("independent", "correlated"):
-        raise ValueError(f"correlation must be 'independent' or 'correlated', not {correlation!r}")
+        raise UsageError(f"correlation must be 'independent' or 'correlated', not {correlation!r}")
     phi = model.angles(pressure_bar) + z * sd
     samples = _kernel.chain(np.deg2rad(phi), model.kernel.lengths, model.kernel.base)
     joints = samples[:, 1:, :]

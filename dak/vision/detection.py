@@ -37,6 +37,8 @@ from typing import Any
 
 import numpy as np
 
+from dak.core.exceptions import UsageError
+
 #: the reduced copy's long side, in pixels (a 4000 x 3000 photograph is detected at 1333 x 1000)
 WORKING_SIDE_PX = 1333
 #: a marker must be at least this many pixels across in the reduced copy; smaller ones need ``diameter_px``
@@ -111,7 +113,7 @@ def parse_appearance(text: Any) -> str | tuple[float, float, float]:
         except (TypeError, ValueError):
             values = []
     if len(values) != 3 or not all(math.isfinite(v) and 0 <= v <= 255 for v in values):
-        raise ValueError(f'the appearance must be "dark", "bright" or a colour R,G,B (0-255), not {text!r}')
+        raise UsageError(f'the appearance must be "dark", "bright" or a colour R,G,B (0-255), not {text!r}')
     scale = 255.0 if max(values) > 1 else 1.0
     return tuple(v / scale for v in values)  # type: ignore[return-value]
 
@@ -256,7 +258,7 @@ def marker_score(
         contrast = _contrast(grey, _background(grey, look, background_px), look)
         return np.clip(contrast / (2 * MIN_CONTRAST), 0.0, 1.0).astype(np.float32)
     if image.ndim != 3:
-        raise ValueError("a coloured marker needs a colour photograph (this one is grey)")
+        raise UsageError("a coloured marker needs a colour photograph (this one is grey)")
     lab = _lab(image)
     return _hue_score(lab, photo_colour(lab, look) if colour is None else colour)
 
@@ -732,9 +734,9 @@ def reduced_score(image: np.ndarray, appearance: Any, diameter_px: float | None)
     """
     look = parse_appearance(appearance)
     if not isinstance(look, str) and image.ndim != 3:
-        raise ValueError("a coloured marker needs a colour photograph (this one is grey)")
+        raise UsageError("a coloured marker needs a colour photograph (this one is grey)")
     if diameter_px is not None and not (math.isfinite(diameter_px) and diameter_px > 0):
-        raise ValueError(f"diameter_px must be a positive number, not {diameter_px!r}")
+        raise UsageError(f"diameter_px must be a positive number, not {diameter_px!r}")
     factor = _factor(image.shape, diameter_px)
     small = _reduced(image, factor)
     short = min(small.shape[:2])

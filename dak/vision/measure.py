@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from dak.core.exceptions import DataError
+from dak.core.exceptions import DataError, UsageError
 from dak.core.geometry import Geometry
 from dak.vision.detection import WHOLE_SCORE, Detection, centre_in_plane, detect
 from dak.vision.frame import Frame, Lens, frame_from_dict, load_frame, load_lens  # noqa: F401 - the module's API
@@ -96,7 +96,7 @@ def to_frame(
         chord lengths against l_1..l_N (the rotation and A0 still from R and A0).
     """
     if scale not in ("reference", "links"):
-        raise ValueError(f"scale must be 'reference' or 'links', not {scale!r}")
+        raise UsageError(f"scale must be 'reference' or 'links', not {scale!r}")
     px = np.array([[d.u_px, d.v_px] for d in chain])
     plane = similarity(px[0], px[1], frame.reference_mm, geometry.base_mm, frame.mirror, lens)
     joints = plane.to_mm(px[1:])
@@ -237,7 +237,7 @@ def measure_image(
         )  # fmt: skip
     else:
         if scale != "reference":
-            raise ValueError("scale='links' applies to a markers reference only; a homography fixes the scale")
+            raise UsageError("scale='links' applies to a markers reference only; a homography fixes the scale")
         if maps is None:
             maps = reference_maps(image, frame, lens, found, source, geometry)
         plane, idx = _homography_chain(found, geometry, frame, maps, source)

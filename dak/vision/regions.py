@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from dak.core.exceptions import UsageError
 from dak.vision.detection import (
     GUESS_FACTOR,
     MIN_CONTRAST,
@@ -64,7 +65,7 @@ def detect_marks(
         For a shape other than ``"round"`` or ``"any"``, and as the detector does.
     """
     if shape not in SHAPES:
-        raise ValueError(f"the shape must be round or any, not {shape!r}")
+        raise UsageError(f"the shape must be round or any, not {shape!r}")
     if shape == "round":
         return detect(image, appearance, diameter_px)
     return detect_regions(image, appearance, diameter_px)

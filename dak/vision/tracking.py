@@ -14,6 +14,7 @@ import math
 
 import numpy as np
 
+from dak.core.exceptions import UsageError
 from dak.vision.detection import Detection, _Photo, _refine, parse_appearance
 from dak.vision.regions import SHAPES, detect_marks, detect_regions
 
@@ -52,7 +53,7 @@ class Tracker:
         self, appearance, diameter_px: float | None = None, expected: int | None = None, shape: str = "round"
     ) -> None:
         if shape not in SHAPES:
-            raise ValueError(f"the shape must be round or any, not {shape!r}")
+            raise UsageError(f"the shape must be round or any, not {shape!r}")
         self.look = parse_appearance(appearance)
         self.diameter_px = diameter_px
         self.expected = expected

@@ -88,12 +88,10 @@ def shape_from_file(
     doc = read_json(model_path, "model")
     model = model_from_dict(doc, model_path)
     if branch is not None:
-        from dak.core.exceptions import DataError
-
         try:
             model = model.branch_model(branch)
-        except DataError as exc:
-            raise UsageError(f"--branch {branch}: {exc.reason}") from None
+        except UsageError as exc:
+            raise UsageError(f"--branch {branch}: {exc}") from None
     data_unit = (doc.get("source") or {}).get("angles_pressure_unit", "bar")
     given = np.asarray([pressure_number(option, text) for text in texts], dtype=float)
     pressures = pressures_to_bar(texts, unit)

@@ -9,7 +9,7 @@ import warnings
 import numpy as np
 import pytest
 
-from dak.core.exceptions import DataError, ExtrapolationWarning
+from dak.core.exceptions import ExtrapolationWarning, UsageError
 
 
 def test_scalar_and_array_shapes(model_m2):
@@ -48,9 +48,9 @@ def test_outside_the_range_warns(model_m2):
 
 
 def test_outside_the_range_raises_when_asked(model_m2):
-    with pytest.raises(DataError, match="1.5 bar is outside the calibrated range"):
+    with pytest.raises(UsageError, match="1.5 bar is outside the calibrated range"):
         model_m2.angles([0.2, 1.5], extrapolate=False)
-    with pytest.raises(DataError, match="outside"):
+    with pytest.raises(UsageError, match="outside"):
         model_m2.shape(-0.1, extrapolate=False)
 
 
@@ -61,9 +61,9 @@ def test_inside_the_range_is_silent(model_m2):
 
 
 def test_nan_raises(model_m2):
-    with pytest.raises(DataError, match="NaN"):
+    with pytest.raises(UsageError, match="NaN"):
         model_m2.angles(np.nan)
-    with pytest.raises(DataError, match="NaN"):
+    with pytest.raises(UsageError, match="NaN"):
         model_m2.shape([0.1, np.nan])
 
 
@@ -96,7 +96,7 @@ def test_a_pressure_just_outside_the_range_is_printed_so_that_it_differs_from_th
 
     top = 15 * 0.0689475729316836
     model = DAKModel(default_coefficients(2), make_geometry(2), (0.0, top))
-    with pytest.raises(DataError) as info:
+    with pytest.raises(UsageError) as info:
         model.angles(np.round(top, 10), extrapolate=False)
     value, high = str(info.value).split("pressure ")[1].split(" bar is outside the calibrated range 0-")
     assert value != high.removesuffix(" bar") and float(value) > float(high.removesuffix(" bar"))

@@ -13,7 +13,7 @@ import pytest
 from cli_run import run
 
 import dak
-from dak.core.exceptions import DataError
+from dak.core.exceptions import DataError, UsageError
 from dak.core.modelfile import SCHEMA_VERSION, model_from_dict, model_to_dict, save_model
 from dak.examples.sweep import HYSTERESIS_DEG_PER_BAR, branch_coefficients, sweep_angles
 from dak.io.config import DATA_DIR
@@ -63,10 +63,10 @@ def test_the_fitted_branches_put_the_tip_within_0_5_mm_at_0_3_0_6_0_9_bar(model,
 def test_the_model_without_a_branch_is_the_inflation_branch_and_an_unknown_one_is_refused(model):
     np.testing.assert_array_equal(model.shape(0.4), model.shape(0.4, branch="inflate"))
     assert not np.allclose(model.shape(0.4), model.shape(0.4, branch="deflate"))
-    with pytest.raises(DataError, match="has no branch 'down' \\(it has inflate, deflate\\)"):
+    with pytest.raises(UsageError, match="has no branch 'down' \\(it has inflate, deflate\\)"):
         model.shape(0.4, branch="down")
-    single = dak.fit(dak.load_angles())
-    with pytest.raises(DataError, match="one curve per angle"):
+    single = dak.fit(dak.load_angles(), dak.load_geometry())
+    with pytest.raises(UsageError, match="one curve per angle"):
         single.shape(0.4, branch="deflate")
 
 
@@ -78,7 +78,7 @@ def test_the_model_file_keeps_both_branches_and_version_1_files_still_load(model
     for name in model.branches:
         for p in (0.1, 0.5, 0.95):
             np.testing.assert_array_equal(loaded.shape(p, branch=name), model.shape(p, branch=name))
-    old = model_to_dict(dak.fit(dak.load_angles()))
+    old = model_to_dict(dak.fit(dak.load_angles(), dak.load_geometry()))
     old["schema_version"] = 1  # a file written by an older dak: no branches
     assert model_from_dict(old).branches == ()
     old["schema_version"] = 3
