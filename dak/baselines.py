@@ -94,19 +94,19 @@ class ArcModel:
         """Number of fitted parameters."""
         return len(self.coefficients)
 
-    def tip_angle(self, p: ArrayLike) -> np.ndarray:
+    def tip_angle(self, pressure_bar: ArrayLike) -> np.ndarray:
         """theta(P) in degrees (Eq. 2, or Eq. 1's linear law): a polynomial without intercept."""
-        return _no_intercept(self.coefficients, p)
+        return _no_intercept(self.coefficients, pressure_bar)
 
-    def angles(self, p: ArrayLike) -> np.ndarray:
+    def angles(self, pressure_bar: ArrayLike) -> np.ndarray:
         """Orientation of the chord of each link, ``(..., N)``: the tangent angle at its middle."""
         s = _link_midpoints(self.geometry)
-        return self.tip_angle(p)[..., None] * s / self.geometry.total_length_mm
+        return self.tip_angle(pressure_bar)[..., None] * s / self.geometry.total_length_mm
 
-    def shape(self, p: ArrayLike) -> np.ndarray:
+    def shape(self, pressure_bar: ArrayLike) -> np.ndarray:
         """Joints A0..AN on the arc, shape ``(..., N + 1, 2)``."""
         s = np.r_[0.0, np.cumsum(self.geometry.lengths_array())]
-        return arc_points(self.tip_angle(p), self.geometry.total_length_mm, s, self.geometry.base_mm)
+        return arc_points(self.tip_angle(pressure_bar), self.geometry.total_length_mm, s, self.geometry.base_mm)
 
 
 def _no_intercept(coefficients: tuple[float, ...], p: ArrayLike) -> np.ndarray:
@@ -165,23 +165,23 @@ class EulerSpiralModel:
     def _ab(self, p: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         return _no_intercept(self.a, p), _no_intercept(self.b, p)
 
-    def tangent_angle(self, p: ArrayLike, s_mm: ArrayLike) -> np.ndarray:
+    def tangent_angle(self, pressure_bar: ArrayLike, s_mm: ArrayLike) -> np.ndarray:
         """theta(s, P) in degrees, shape ``(..., M)`` for pressures ``(...)`` and ``M`` arc lengths."""
-        a, b = self._ab(p)
+        a, b = self._ab(pressure_bar)
         s = np.asarray(s_mm, dtype=float)
         return a[..., None] * s + b[..., None] * s**2 / 2
 
-    def angles(self, p: ArrayLike) -> np.ndarray:
+    def angles(self, pressure_bar: ArrayLike) -> np.ndarray:
         """Tangent angle at each link's middle, ``(..., N)``: the model's phi_j."""
-        return self.tangent_angle(p, _link_midpoints(self.geometry))
+        return self.tangent_angle(pressure_bar, _link_midpoints(self.geometry))
 
-    def shape(self, p: ArrayLike) -> np.ndarray:
+    def shape(self, pressure_bar: ArrayLike) -> np.ndarray:
         """Joints A0..AN: the curve integrated (Gauss-Legendre) up to each ``s_i``."""
         lengths = self.geometry.lengths_array()
         starts = np.r_[0.0, np.cumsum(lengths)[:-1]]
         nodes, weights = np.polynomial.legendre.leggauss(_QUAD_NODES)
         s = starts[:, None] + (nodes + 1)[None, :] / 2 * lengths[:, None]  # (N, Q)
-        theta = np.deg2rad(self.tangent_angle(p, s.ravel())).reshape(np.shape(p) + s.shape)
+        theta = np.deg2rad(self.tangent_angle(pressure_bar, s.ravel())).reshape(np.shape(pressure_bar) + s.shape)
         w = weights[None, :] * lengths[:, None] / 2
         steps = np.stack([(np.cos(theta) * w).sum(-1), (np.sin(theta) * w).sum(-1)], axis=-1)
         return _kernel.place(steps, self.geometry.base_mm)
@@ -243,7 +243,7 @@ def fit_all(
     -------
     dict
         ``{"eb_cc", "linear_cc", "euler_spiral", "dak_m1", "dak_m2"}`` to fitted models, each with
-        ``angles(p)`` and ``shape(p)``.
+        ``angles(pressure_bar)`` and ``shape(pressure_bar)``.
     """
     if dak_models is None:
         dak_models = {name: fit_curves(angles, geometry, order) for name, order in MODEL_ORDERS.items()}

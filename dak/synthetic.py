@@ -25,7 +25,7 @@ def default_coefficients(n_chambers: int) -> np.ndarray:
 
 def make_angles(
     coefficients: np.ndarray,
-    pressures_bar: np.ndarray | None = None,
+    pressure_bar: np.ndarray | None = None,
     noise_sd_deg: float = 0.5,
     trials: int = 1,
     seed: int = 0,
@@ -46,7 +46,7 @@ def make_angles(
         Seed of :func:`numpy.random.default_rng`.
     """
     coef = np.asarray(coefficients, dtype=float)
-    p = np.round(np.arange(0, 1.2 + 1e-9, 0.1), 10) if pressures_bar is None else np.asarray(pressures_bar, float)
+    p = np.round(np.arange(0, 1.2 + 1e-9, 0.1), 10) if pressure_bar is None else np.asarray(pressure_bar, float)
     rng = np.random.default_rng(seed)
     rows = []
     for trial in range(1, trials + 1):

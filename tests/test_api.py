@@ -142,3 +142,72 @@ def test_one_fault_one_exception_wherever_it_is_met(model_m2, tmp_path):
     with pytest.raises(DataError, match="angles.csv"):
         dak.load_angles(bad)
     assert issubclass(DataError, ValueError) and issubclass(UsageError, ValueError)
+
+
+#: a test's significance level, not an interval's: the forward selections keep ``alpha`` (dak.stats.levels)
+TEST_SIZE_ALPHA = {"choose_order", "model_selection", "selected_model", "choose_order_mixed"}
+
+
+def test_one_name_for_each_quantity_in_every_public_signature():
+    """A pressure is ``pressure_bar`` (never p, pressures_bar, pressures) and an interval's level ``confidence``."""
+    import ast
+
+    wrong = []
+    for path in sorted((ROOT / "dak").rglob("*.py")):
+        if any(part.startswith("_") and part != "__init__.py" for part in path.relative_to(ROOT).parts):
+            continue
+        tree = ast.parse(path.read_text())
+        defs = [n for n in tree.body if isinstance(n, ast.FunctionDef)]
+        defs += [m for c in tree.body if isinstance(c, ast.ClassDef) for m in c.body if isinstance(m, ast.FunctionDef)]
+        for node in defs:  # the module's functions and its classes' methods: what a user calls
+            if not node.name.startswith("_"):
+                for arg in node.args.args + node.args.kwonlyargs:
+                    if arg.arg in {"p", "pressures_bar", "pressures", "p_bar", "level"} or (
+                        arg.arg == "alpha" and node.name not in TEST_SIZE_ALPHA
+                    ):
+                        wrong.append(f"{path.relative_to(ROOT)}:{node.lineno} {node.name}({arg.arg})")
+    assert wrong == []
+
+
+def test_the_two_pressures_for_an_opening_take_the_same_arguments_in_the_same_order(model_m2):
+    head = list(inspect.signature(dak.Gripper.pressure_for_opening).parameters)
+    assert list(inspect.signature(dak.Gripper.pressure_for_safe_opening).parameters) == head
+    gripper = dak.Gripper(model_m2)
+    assert gripper.pressure_for_safe_opening(40.0, "tip", 0.9) == gripper.pressure_for_opening(40.0, "tip", 0.9)
+    assert gripper.pressure_for_safe_opening(40.0, confidence=0.9) < gripper.pressure_for_opening(40.0)
+
+
+def test_one_return_type_for_each_kind_of_result(model_m2):
+    from dak.gripper import OpeningBand
+    from dak.stats.uncertainty import delta_method, monte_carlo
+
+    gripper = dak.Gripper(model_m2)
+    band, size = gripper.opening_band(0.6), gripper.object_size_at_contact(0.6)
+    assert isinstance(band, OpeningBand) and isinstance(size, ObjectSize)
+    assert band.lower_mm < band.width_mm < band.upper_mm and size.lower_mm < size.size_mm < size.upper_mm
+    mean, cov = delta_method(model_m2, 0.6)
+    mc_mean, mc_cov, samples = monte_carlo(model_m2, 0.6, n_samples=50)
+    assert mean.shape == mc_mean.shape == samples.shape[1:] == (model_m2.n_chambers, 2)  # A1..AN, each of them
+
+
+def test_a_calibrated_branch_stays_that_branch():
+    from dak.examples.sweep import sweep_angles
+
+    sweep = dak.fit(sweep_angles(), dak.load_geometry(ROOT / "data" / "examples" / "geometry.json"), 2)
+    markers = _sweep_markers(sweep)
+    deflate = dak.calibrate(sweep.branch_model("deflate"), markers)
+    assert deflate.branch == "deflate" and deflate.branches == ("deflate",)  # the branch it was calibrated on
+    np.testing.assert_array_equal(deflate.shape(0.5), sweep.shape(0.5, branch="deflate"))
+
+
+def _sweep_markers(model):
+    """Markers on the model's own deflation shape at a few pressures (their noise is the test's business)."""
+    import pandas as pd
+
+    rng = np.random.default_rng(1)
+    low, high = model.branch_model("deflate").pressure_range_bar
+    rows = []
+    for p in np.linspace(low, high, 6)[1:]:
+        for j, (x, y) in enumerate(model.shape(p, branch="deflate")[1:], start=1):
+            rows.append({"pressure_bar": p, "joint": j, "x_mm": x + rng.normal(0, 0.3), "y_mm": y + rng.normal(0, 0.3)})
+    return pd.DataFrame(rows)

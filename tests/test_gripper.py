@@ -256,7 +256,7 @@ def test_calibrated_band_adds_the_shape_error_moving_both_fingertips_alike(model
 
 @pytest.mark.parametrize(("p", "scale", "rel"), [(0.8, 1.0, 0.04), (0.0, 0.01, 0.02)])
 def test_size_interval_is_the_spread_of_the_narrowest_gap(gripper, angles, geometry, p, scale, rel):
-    """``object_size_at_contact(p, level)`` is first order in the angle errors; Monte Carlo checks it.
+    """``object_size_at_contact(pressure_bar, confidence)`` is first order in the angle errors; Monte Carlo checks it.
 
     Curled (0.8 bar), the narrowest gap is the tip gap and the first-order band holds at the full angle errors.
     At rest the narrowest gap sits between middle joints and is a minimum over joints, so it is not smooth: at
@@ -264,7 +264,7 @@ def test_size_interval_is_the_spread_of_the_narrowest_gap(gripper, angles, geome
     itself is checked, on errors a hundredth as large, where first order is exact.
     """
     _, narrowest = _monte_carlo_gaps(angles, geometry, p, scale=scale)
-    size, lo, hi = gripper.object_size_at_contact(p, level=0.95)
+    size, lo, hi = gripper.object_size_at_contact(p, confidence=0.95)
     phi, _ = _hand_angles_and_sd(angles, 2, p)
     assert float(size) == pytest.approx(_hand_narrowest(_hand_fingers(phi, geometry))[0], abs=1e-9)
     assert float(hi - size) == pytest.approx(1.959964 * narrowest.std() / scale, rel=rel)

@@ -1,7 +1,7 @@
 """The DAK model itself: geometry, the Eq. 4-7 kernel, :class:`DAKModel`, the model file, exceptions.
 
 Imports numpy and the standard library only: this is what a control loop loads
-(``dak.load_model(path).shape(p)``). Every other part of ``dak`` may import it; it imports
+(``dak.load_model(path).shape(pressure_bar)``). Every other part of ``dak`` may import it; it imports
 nothing else of ``dak``.
 """
 

@@ -54,9 +54,9 @@ def horner_with_slope(coefs_high_first, x):
 
 
 # -- vectorised path ---------------------------------------------------------------------------
-def polyval(coef: np.ndarray, pressure: np.ndarray) -> np.ndarray:
+def polyval(coef: np.ndarray, pressure_bar: np.ndarray) -> np.ndarray:
     """Eq. 4/5: ``phi_j(P) = sum_k coef[j, k] P**k``, shape ``(..., N)`` for ``P`` of shape ``(...)``."""
-    p = np.asarray(pressure, dtype=float)
+    p = np.asarray(pressure_bar, dtype=float)
     return np.stack([horner(row[::-1], p) + np.zeros_like(p) for row in coef], axis=-1)
 
 
@@ -123,13 +123,13 @@ class Kernel:
         self.base_xy = (float(self.base[0]), float(self.base[1]))
 
     # -- vectorised --------------------------------------------------------------------------
-    def angles(self, pressure: np.ndarray) -> np.ndarray:
+    def angles(self, pressure_bar: np.ndarray) -> np.ndarray:
         """Eq. 4/5 at pressures of any shape: ``(..., N)`` in degrees."""
-        return polyval(self.coef, pressure)
+        return polyval(self.coef, pressure_bar)
 
-    def shape_array(self, pressure: np.ndarray) -> np.ndarray:
+    def shape_array(self, pressure_bar: np.ndarray) -> np.ndarray:
         """Eq. 6 for an array of pressures, link by link on contiguous vectors: ``(..., N + 1, 2)``."""
-        flat = np.ascontiguousarray(pressure, dtype=float).ravel()
+        flat = np.ascontiguousarray(pressure_bar, dtype=float).ravel()
         n = len(self.rows)
         out = np.empty((n + 1, 2, flat.size))
         out[0, 0] = self.base[0]
@@ -150,7 +150,7 @@ class Kernel:
             sy += step
             np.add(sy, self.base[1], out=out[j + 1, 1])
         # (N + 1, 2, M) -> (..., N + 1, 2): a view, no copy
-        return np.moveaxis(out, -1, 0).reshape(np.shape(pressure) + (n + 1, 2))
+        return np.moveaxis(out, -1, 0).reshape(np.shape(pressure_bar) + (n + 1, 2))
 
     def tip_array(self, pressure_flat: np.ndarray):
         """Tip relative to A0 and its pressure derivative, for ``M`` pressures.
@@ -173,21 +173,21 @@ class Kernel:
         return u, v, du, dv, c[:, -1], s[:, -1], dphi[:, -1]
 
     # -- scalar --------------------------------------------------------------------------------
-    def shape_scalar(self, p: float) -> np.ndarray:
+    def shape_scalar(self, pressure_bar: float) -> np.ndarray:
         """Eq. 6 at one pressure in plain Python: ``(N + 1, 2)``."""
         bx, by = self.base_xy
         out = [bx, by]
         sx = sy = 0.0
         cos, sin, deg, poly = math.cos, math.sin, DEG, horner  # locals: the loop runs in a control loop
         for coefs, length in self.rows:
-            r = poly(coefs, p) * deg
+            r = poly(coefs, pressure_bar) * deg
             sx += length * cos(r)
             sy += length * sin(r)
             out.append(bx + sx)
             out.append(by + sy)
         return np.array(out).reshape(-1, 2)
 
-    def tip_scalar(self, p: float) -> tuple[float, float, float, float, float, float]:
+    def tip_scalar(self, pressure_bar: float) -> tuple[float, float, float, float, float, float]:
         """Tip relative to A0 and its pressure derivative at one pressure, in plain Python.
 
         Returns
@@ -200,7 +200,7 @@ class Kernel:
         deg = DEG
         phi_r = dphi_r = 0.0
         for coefs, length in self.rows:
-            phi, dphi = horner_with_slope(coefs, p)
+            phi, dphi = horner_with_slope(coefs, pressure_bar)
             phi_r = phi * deg
             dphi_r = dphi * deg
             c_, s_ = math.cos(phi_r), math.sin(phi_r)

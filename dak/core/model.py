@@ -182,9 +182,9 @@ class DAKModel:
         return np.clip(grid, low, high)
 
     # -- evaluation ------------------------------------------------------------------
-    def check_pressure(self, p: ArrayLike, extrapolate: bool = True) -> np.ndarray:
+    def check_pressure(self, pressure_bar: ArrayLike, extrapolate: bool = True) -> np.ndarray:
         """Validate pressures: NaN raises; outside the calibrated range warns, or raises if ``extrapolate=False``."""
-        pressure = np.asarray(p, dtype=float)
+        pressure = np.asarray(pressure_bar, dtype=float)
         if np.isnan(pressure).any():
             raise UsageError("pressure_bar is NaN")
         low, high = self.pressure_range_bar
@@ -202,7 +202,7 @@ class DAKModel:
             warnings.warn(message, ExtrapolationWarning, stacklevel=3)
         return pressure
 
-    def angles(self, p: ArrayLike, extrapolate: bool = True, branch: str | None = None) -> np.ndarray:
+    def angles(self, pressure_bar: ArrayLike, extrapolate: bool = True, branch: str | None = None) -> np.ndarray:
         """Eq. 4/5: absolute angles phi_1 .. phi_N in degrees, shape ``(..., N)``.
 
         Parameters
@@ -217,14 +217,16 @@ class DAKModel:
             ``None`` (default) is the model's default branch, the inflation's.
         """
         if branch is not None:
-            return self.branch_model(branch).angles(p, extrapolate)
-        return self.kernel.angles(self.check_pressure(p, extrapolate))
+            return self.branch_model(branch).angles(pressure_bar, extrapolate)
+        return self.kernel.angles(self.check_pressure(pressure_bar, extrapolate))
 
-    def relative_angles(self, p: ArrayLike, extrapolate: bool = True, branch: str | None = None) -> np.ndarray:
+    def relative_angles(
+        self, pressure_bar: ArrayLike, extrapolate: bool = True, branch: str | None = None
+    ) -> np.ndarray:
         """Eq. 7: relative angles q_1 .. q_N (degrees), shape ``(..., N)``, on ``branch`` as :meth:`angles`."""
-        return relative(self.angles(p, extrapolate, branch))
+        return relative(self.angles(pressure_bar, extrapolate, branch))
 
-    def shape(self, p: ArrayLike, extrapolate: bool = True, branch: str | None = None) -> np.ndarray:
+    def shape(self, pressure_bar: ArrayLike, extrapolate: bool = True, branch: str | None = None) -> np.ndarray:
         """Eq. 6: joint positions A0 .. AN in mm, shape ``(..., N + 1, 2)``, on ``branch`` as :meth:`angles`.
 
         A single Python or numpy float takes a scalar path written for control loops
@@ -233,10 +235,10 @@ class DAKModel:
         differ from the array path in the last bit, as ``math.cos`` and ``numpy.cos`` may.
         """
         if branch is not None:
-            return self.branch_model(branch).shape(p, extrapolate)
-        if isinstance(p, float):
+            return self.branch_model(branch).shape(pressure_bar, extrapolate)
+        if isinstance(pressure_bar, float):
             low, high = self.pressure_range_bar
-            if not low <= p <= high:
-                self.check_pressure(p, extrapolate)  # raises on NaN, warns or raises outside the range
-            return self._shape_scalar_path(p)
-        return self.kernel.shape_array(self.check_pressure(p, extrapolate))
+            if not low <= pressure_bar <= high:
+                self.check_pressure(pressure_bar, extrapolate)  # raises on NaN, warns or raises outside the range
+            return self._shape_scalar_path(pressure_bar)
+        return self.kernel.shape_array(self.check_pressure(pressure_bar, extrapolate))

@@ -99,7 +99,7 @@ def render(
     Parameters
     ----------
     joints_mm
-        ``(N + 1, 2)``: the markers A0..AN on the strain-limiting layer (e.g. ``model.shape(p)``).
+        ``(N + 1, 2)``: the markers A0..AN on the strain-limiting layer (e.g. ``model.shape(pressure_bar)``).
     reference_mm
         The reference marker R on the clamp.
     camera

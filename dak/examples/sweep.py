@@ -98,7 +98,7 @@ def cycle_offsets(seed: int = 11) -> np.ndarray:
 
 
 def true_angles(
-    p_bar: np.ndarray, branch: np.ndarray, cycle: np.ndarray, offsets: np.ndarray, t_s: np.ndarray | None = None
+    pressure_bar: np.ndarray, branch: np.ndarray, cycle: np.ndarray, offsets: np.ndarray, t_s: np.ndarray | None = None
 ) -> np.ndarray:
     """``(frames, N)``: the angles drawn at each frame (a hold is on both branches: they meet at 0 and P_max).
 
@@ -106,7 +106,7 @@ def true_angles(
     moves from the last cycle's offset to its own, so that the finger never jumps.
     """
     coef = branch_coefficients()
-    p = np.asarray(p_bar, dtype=float)
+    p = np.asarray(pressure_bar, dtype=float)
     powers = np.stack([np.ones_like(p), p, p**2], axis=-1)
     up, down = powers @ coef["inflate"].T, powers @ coef["deflate"].T
     phi = np.where((np.asarray(branch) == "deflate")[:, None], down, up)

@@ -30,6 +30,15 @@ band and the safe pressure) and :mod:`~dak.gripper.planning` (tables and the gra
 from dak.core.exceptions import OpeningError
 from dak.gripper.gripper import Gripper, ObjectSize
 from dak.gripper.mount import DEFAULT_BASE_GAP_MM, Finger, opposed_pair
-from dak.gripper.surfaces import Opening
+from dak.gripper.surfaces import Opening, OpeningBand
 
-__all__ = ["DEFAULT_BASE_GAP_MM", "Finger", "Gripper", "ObjectSize", "Opening", "OpeningError", "opposed_pair"]
+__all__ = [
+    "DEFAULT_BASE_GAP_MM",
+    "Finger",
+    "Gripper",
+    "ObjectSize",
+    "Opening",
+    "OpeningBand",
+    "OpeningError",
+    "opposed_pair",
+]

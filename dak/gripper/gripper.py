@@ -15,7 +15,7 @@ from dak.core.model import DAKModel
 from dak.gripper import planning, uncertainty
 from dak.gripper.inverse import InverseTable, check_widths, monotone_order
 from dak.gripper.mount import DEFAULT_BASE_GAP_MM, Finger, opposed_pair, pad_segments, pad_tip
-from dak.gripper.surfaces import Kind, Opening, narrowest_gap
+from dak.gripper.surfaces import Kind, Opening, OpeningBand, narrowest_gap
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -108,7 +108,7 @@ class Gripper:
         return self._branch_grippers[branch]
 
     # -- geometry ----------------------------------------------------------------------------
-    def finger_surfaces(self, p: ArrayLike) -> np.ndarray:
+    def finger_surfaces(self, pressure_bar: ArrayLike) -> np.ndarray:
         """Gripping-surface segments of every finger, in the gripper frame.
 
         Returns
@@ -116,20 +116,20 @@ class Gripper:
         numpy.ndarray
             Shape ``(..., F, N, 2, 2)``: finger, link, segment start/end, xy (mm).
         """
-        p = np.asarray(p, dtype=float)
-        joints = self.model.shape(p) - self._a0  # (..., N+1, 2) in (u, v)
+        pressure_bar = np.asarray(pressure_bar, dtype=float)
+        joints = self.model.shape(pressure_bar) - self._a0  # (..., N+1, 2) in (u, v)
         seg = np.stack([joints[..., :-1, :], joints[..., 1:, :]], axis=-2)  # (..., N, 2, 2)
         if self.pad_thickness_mm:
-            seg = pad_segments(seg, np.deg2rad(self.model.angles(p)), self.pad_thickness_mm)
+            seg = pad_segments(seg, np.deg2rad(self.model.angles(pressure_bar)), self.pad_thickness_mm)
         return self._place(seg)
 
     def _place(self, seg: np.ndarray) -> np.ndarray:
         """Finger-frame segments ``(..., N, 2, 2)`` placed at every mount: ``(..., F, N, 2, 2)``."""
         return np.einsum("fab,...nsb->...fnsa", self._R, seg) + self._B[:, None, None, :]
 
-    def fingertips(self, p: ArrayLike) -> np.ndarray:
+    def fingertips(self, pressure_bar: ArrayLike) -> np.ndarray:
         """Tip of each finger's gripping surface, shape ``(..., F, 2)`` (mm)."""
-        return self.finger_surfaces(p)[..., -1, 1, :]
+        return self.finger_surfaces(pressure_bar)[..., -1, 1, :]
 
     def gap_vector(self, u: ArrayLike, v: ArrayLike) -> tuple[ArrayLike, ArrayLike]:
         """The gap vector between the tip pair, ``dB + dR (u, v)``, for fingertips at ``(u, v)`` from A0 (finger frame)."""
@@ -142,16 +142,16 @@ class Gripper:
         return self._dR, self._dB
 
     # -- openings -----------------------------------------------------------------------------
-    def opening(self, p: ArrayLike, branch: str | None = None) -> Opening:
-        """Opening level at pressure(s) ``p``: fingertip gap and narrowest gap, in mm.
+    def opening(self, pressure_bar: ArrayLike, branch: str | None = None) -> Opening:
+        """Opening level at ``pressure_bar``: fingertip gap and narrowest gap, in mm.
 
-        Vectorised: ``p`` of any shape gives arrays of that shape. Pressures outside the
+        Vectorised: ``pressure_bar`` of any shape gives arrays of that shape. Pressures outside the
         calibrated range warn (or raise, as :meth:`DAKModel.shape` does). ``branch`` picks a branch
         of a model with two (the default branch, the inflation's, without it).
         """
         if branch is not None:
-            return self.for_branch(branch).opening(p)
-        surfaces = self.finger_surfaces(p)
+            return self.for_branch(branch).opening(pressure_bar)
+        surfaces = self.finger_surfaces(pressure_bar)
         a, b = self.tip_pair
         tip_gap = np.linalg.norm(surfaces[..., a, -1, 1, :] - surfaces[..., b, -1, 1, :], axis=-1)
         return Opening(tip_gap, narrowest_gap(surfaces))
@@ -167,17 +167,17 @@ class Gripper:
             return float(np.linalg.norm(world[a, -1, 1] - world[b, -1, 1]))
         return float(narrowest_gap(world))
 
-    def object_size_at_contact(self, p: ArrayLike, level: float = 0.95) -> ObjectSize:
-        """Size (mm) of the object the fingers touch at contact pressure ``p``: the narrowest gap then.
+    def object_size_at_contact(self, pressure_bar: ArrayLike, confidence: float = 0.95) -> ObjectSize:
+        """Size (mm) of the object the fingers touch at contact pressure ``pressure_bar``: the narrowest gap then.
 
         Size recognition: the finger bends freely until it meets the object, so at the moment
         of contact the object's width across the fingers equals the free-bending narrowest gap.
-        The ``level`` interval (:meth:`opening_band`) comes with it when the model carries its fits
+        The ``confidence`` interval (:meth:`opening_band`) comes with it when the model carries its fits
         (a calibrated model's interval covers the measurements); else its bounds are ``None``.
         """
         if self.model.fits is None:
-            return ObjectSize(self.opening(p).narrowest_gap_mm, None, None)
-        return ObjectSize(*self.opening_band(p, kind="narrowest", alpha=1 - level))
+            return ObjectSize(self.opening(pressure_bar).narrowest_gap_mm, None, None)
+        return ObjectSize(*self.opening_band(pressure_bar, kind="narrowest", confidence=confidence))
 
     # -- inverse --------------------------------------------------------------------------------
     def _inverse(self, kind: Kind, advise: bool = True) -> InverseTable:
@@ -282,7 +282,7 @@ class Gripper:
         if branch is not None:
             return self.for_branch(branch).pressure_for_opening(width_mm, kind, confidence)
         if confidence is not None:
-            return self.pressure_for_safe_opening(width_mm, confidence, kind)
+            return self.pressure_for_safe_opening(width_mm, kind, confidence)
         table = self._inverse(kind)
         low, high = self.model.pressure_range_bar
         if np.ndim(width_mm) == 0:
@@ -318,8 +318,8 @@ class Gripper:
         return p
 
     # -- uncertainty ---------------------------------------------------------------------------
-    def opening_sd(self, p: ArrayLike, kind: Kind = "tip") -> tuple[np.ndarray, np.ndarray]:
-        """Opening (mm) and its predictive standard deviation (mm) at pressure(s) ``p``.
+    def opening_sd(self, pressure_bar: ArrayLike, kind: Kind = "tip") -> tuple[np.ndarray, np.ndarray]:
+        """Opening (mm) and its predictive standard deviation (mm) at ``pressure_bar``.
 
         The angle fits' prediction uncertainty (independent angles, :func:`dak.stats.uncertainty.angle_prediction_sd`)
         carried to the opening to first order; for a calibrated model (:class:`dak.stats.calibration.CalibratedModel`)
@@ -330,23 +330,25 @@ class Gripper:
         is not smooth in the angles, and Monte Carlo on the full angle errors spreads about 9% wider than this sd
         (``tests/test_gripper.py``); once the fingers curl the narrowest gap is the tip gap and first order holds.
         """
-        return uncertainty.opening_sd(self, p, kind)
+        return uncertainty.opening_sd(self, pressure_bar, kind)
 
-    def opening_band(
-        self, p: ArrayLike, kind: Kind = "tip", alpha: float = 0.05
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Opening with a (1 - alpha) band: ``width, width - z sd, width + z sd`` of :meth:`opening_sd`.
+    def opening_band(self, pressure_bar: ArrayLike, kind: Kind = "tip", confidence: float = 0.95) -> OpeningBand:
+        """Opening with a ``confidence`` band: ``width, width - z sd, width + z sd`` of :meth:`opening_sd`, as an
+        :class:`~dak.gripper.surfaces.OpeningBand`.
 
         With a calibrated model (``dak.calibrate(model, markers)``) the band includes the shape error term
         estimated from measured markers and so covers the measurements; with a plain fitted model it covers
         the angle-fit uncertainty only, which notebook 05 shows to be far too narrow.
         """
-        return uncertainty.opening_band(self, p, kind, alpha)
+        return uncertainty.opening_band(self, pressure_bar, kind, confidence)
 
     def pressure_for_safe_opening(
-        self, width_mm: ArrayLike, confidence: float, kind: Kind = "tip"
+        self, width_mm: ArrayLike, kind: Kind = "tip", confidence: float = 0.95, branch: str | None = None
     ) -> np.ndarray | float:
         """The pressure at which the opening is at least ``width_mm`` with probability ``confidence``.
+
+        The arguments are :meth:`pressure_for_opening`'s, in its order; ``branch`` picks a branch of a model
+        with two, as there.
 
         Where the point estimate (:meth:`pressure_for_opening`) puts the opening at ``width_mm`` exactly, this
         leaves room for the model's error: the one-sided lower bound ``width - z_c sd`` (:meth:`opening_sd`,
@@ -358,13 +360,15 @@ class Gripper:
         OpeningError
             If the lower bound is not monotone over the calibrated range, or never reaches ``width_mm`` there.
         """
+        if branch is not None:
+            return self.for_branch(branch).pressure_for_safe_opening(width_mm, kind, confidence)
         key = (kind, float(confidence))
         if key not in self._safe:
             self._safe[key] = uncertainty.SafeOpening(self, confidence, kind)
         return self._safe[key](width_mm)
 
     # -- tables --------------------------------------------------------------------------------
-    def opening_table(self, pressures_bar: ArrayLike) -> pd.DataFrame:
+    def opening_table(self, pressure_bar: ArrayLike) -> pd.DataFrame:
         """Fingertip and narrowest gap at each pressure, with the tip gap's 95 % band when the model has fits.
 
         Returns
@@ -372,7 +376,7 @@ class Gripper:
         pandas.DataFrame
             ``pressure_bar, tip_gap_mm, narrowest_gap_mm[, tip_gap_lower_mm, tip_gap_upper_mm]``.
         """
-        return planning.opening_table(self, pressures_bar)
+        return planning.opening_table(self, pressure_bar)
 
     def size_recognition(self, contact_pressures_bar: ArrayLike) -> pd.DataFrame:
         """Object size read off the contact pressure (:meth:`object_size_at_contact`), with its 95 % band.

@@ -13,9 +13,9 @@ from dak.gripper.inverse import monotone_inverse
 from dak.gripper.surfaces import GripperLike
 
 
-def opening_table(gripper: GripperLike, pressures_bar: ArrayLike) -> pd.DataFrame:
+def opening_table(gripper: GripperLike, pressure_bar: ArrayLike) -> pd.DataFrame:
     """``pressure_bar, tip_gap_mm, narrowest_gap_mm[, tip_gap_lower_mm, tip_gap_upper_mm]`` (:meth:`Gripper.opening_table`)."""
-    grid = np.asarray(pressures_bar, dtype=float)
+    grid = np.asarray(pressure_bar, dtype=float)
     opening = gripper.opening(grid)
     table = pd.DataFrame(
         {"pressure_bar": grid, "tip_gap_mm": opening.tip_gap_mm, "narrowest_gap_mm": opening.narrowest_gap_mm}
@@ -63,7 +63,7 @@ def grasp_plan(
             row["contact_pressure_low_bar"] = float(np.min(crossing))
             row["contact_pressure_high_bar"] = float(np.max(crossing))
             try:
-                row["safe_pressure_bar"] = gripper.pressure_for_safe_opening(float(size), confidence)
+                row["safe_pressure_bar"] = gripper.pressure_for_safe_opening(float(size), confidence=confidence)
             except OpeningError:
                 row["safe_pressure_bar"] = float("nan")
         rows.append(row)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Literal, Protocol
+from typing import TYPE_CHECKING, Any, Literal, NamedTuple, Protocol
 
 import numpy as np
 
@@ -24,6 +24,15 @@ class Opening:
     narrowest_gap_mm: np.ndarray
 
 
+class OpeningBand(NamedTuple):
+    """An opening (mm) with its band: what :meth:`dak.gripper.Gripper.opening_band` returns (it unpacks as
+    ``width, lower, upper``, as :class:`~dak.gripper.ObjectSize` does as ``size, lower, upper``)."""
+
+    width_mm: np.ndarray
+    lower_mm: np.ndarray
+    upper_mm: np.ndarray
+
+
 class GripperLike(Protocol):
     """What the gripper's tables and uncertainty (:mod:`dak.gripper.planning`, :mod:`dak.gripper.uncertainty`) read
     of a gripper. :class:`dak.gripper.Gripper` is one; the Protocol lets those modules take it without importing
@@ -36,11 +45,13 @@ class GripperLike(Protocol):
     def gap_constants(self) -> tuple[tuple[float, float, float, float], tuple[float, float]]: ...
     def gap_vector(self, u: ArrayLike, v: ArrayLike) -> tuple[ArrayLike, ArrayLike]: ...
     def width_from_angles(self, phi_deg: np.ndarray, kind: Kind) -> float: ...
-    def opening(self, p: ArrayLike, branch: str | None = None) -> Opening: ...
-    def opening_band(self, p: ArrayLike, kind: Kind = "tip", alpha: float = 0.05) -> Any: ...
-    def object_size_at_contact(self, p: ArrayLike, level: float = 0.95) -> Any: ...
+    def opening(self, pressure_bar: ArrayLike, branch: str | None = None) -> Opening: ...
+    def opening_band(self, pressure_bar: ArrayLike, kind: Kind = "tip", confidence: float = 0.95) -> OpeningBand: ...
+    def object_size_at_contact(self, pressure_bar: ArrayLike, confidence: float = 0.95) -> Any: ...
     def pressure_for_opening(self, width_mm: ArrayLike, *args: Any, **kwargs: Any) -> Any: ...
-    def pressure_for_safe_opening(self, width_mm: ArrayLike, confidence: float, kind: Kind = "tip") -> Any: ...
+    def pressure_for_safe_opening(
+        self, width_mm: ArrayLike, kind: Kind = "tip", confidence: float = 0.95, branch: str | None = None
+    ) -> Any: ...
 
 
 def _point_segment_distance(p, a, b):

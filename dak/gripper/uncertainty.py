@@ -9,16 +9,17 @@ from dak.core import _kernel
 from dak.core.exceptions import OpeningError, UsageError
 from dak.gripper.inverse import monotone_order
 from dak.gripper.mount import pad_tip
-from dak.gripper.surfaces import GripperLike, Kind
+from dak.gripper.surfaces import GripperLike, Kind, OpeningBand
+from dak.stats.levels import alpha_of
 
 #: pressures on which the lower bound of the opening is tabulated before it is inverted
 TABLE_SIZE = 2049
 
 
-def tip_gap_angle_gradient(gripper: GripperLike, pressures: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def tip_gap_angle_gradient(gripper: GripperLike, pressure_bar: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Fingertip gap ``(M,)``, its exact gradient in the angles ``(M, N)`` (mm/deg), and the finger-frame
     direction ``(M, 2)`` along which a mirrored tip displacement changes the gap (``dR^T g / |g|``)."""
-    phi = np.deg2rad(gripper.model.angles(pressures))
+    phi = np.deg2rad(gripper.model.angles(pressure_bar))
     L = gripper.model.kernel.lengths
     c, s = np.cos(phi), np.sin(phi)
     du, dv = -L * s * _kernel.DEG, L * c * _kernel.DEG  # d(u, v) / d phi_k, per degree
@@ -35,11 +36,11 @@ def tip_gap_angle_gradient(gripper: GripperLike, pressures: np.ndarray) -> tuple
     return gap, grad, direction
 
 
-def opening_sd(gripper: GripperLike, p: ArrayLike, kind: Kind = "tip") -> tuple[np.ndarray, np.ndarray]:
-    """Opening (mm) and its predictive standard deviation (mm) at pressure(s) ``p`` (:meth:`Gripper.opening_sd`)."""
+def opening_sd(gripper: GripperLike, pressure_bar: ArrayLike, kind: Kind = "tip") -> tuple[np.ndarray, np.ndarray]:
+    """Opening (mm) and its predictive standard deviation (mm) at ``pressure_bar`` (:meth:`Gripper.opening_sd`)."""
     from dak.stats.uncertainty import angle_prediction_sd
 
-    pressures = np.atleast_1d(np.asarray(p, dtype=float)).ravel()
+    pressures = np.atleast_1d(np.asarray(pressure_bar, dtype=float)).ravel()
     sds = angle_prediction_sd(gripper.model, pressures)  # (M, N)
     phi = gripper.model.angles(pressures)
     if kind == "tip":
@@ -61,19 +62,20 @@ def opening_sd(gripper: GripperLike, p: ArrayLike, kind: Kind = "tip") -> tuple[
         s_tip = np.ones(len(pressures))
         E = error.covariance(s_tip, np.deg2rad(phi[:, -1]))  # (M, 2, 2) at the tip, finger frame
         var = var + np.einsum("ma,mab,mb->m", direction, E, direction)
-    shape = np.shape(p)
+    shape = np.shape(pressure_bar)
     return width.reshape(shape), np.sqrt(var).reshape(shape)
 
 
 def opening_band(
-    gripper: GripperLike, p: ArrayLike, kind: Kind = "tip", alpha: float = 0.05
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Opening with a (1 - alpha) band, ``width -+ z sd`` (:meth:`Gripper.opening_band`)."""
+    gripper: GripperLike, pressure_bar: ArrayLike, kind: Kind = "tip", confidence: float = 0.95
+) -> OpeningBand:
+    """Opening with a ``confidence`` band, ``width -+ z sd`` (:meth:`Gripper.opening_band`)."""
+    alpha = alpha_of(confidence)
     from scipy import stats
 
-    width, sd = opening_sd(gripper, p, kind)
+    width, sd = opening_sd(gripper, pressure_bar, kind)
     z = stats.norm.ppf(1 - alpha / 2)
-    return width, width - z * sd, width + z * sd
+    return OpeningBand(width, width - z * sd, width + z * sd)
 
 
 class SafeOpening:

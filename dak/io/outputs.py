@@ -75,7 +75,7 @@ def write_text(destination: str | Path, text: str) -> Path:
     return destination
 
 
-def shape_table(model: DAKModel, pressures_bar: ArrayLike, extrapolate: bool = False) -> pd.DataFrame:
+def shape_table(model: DAKModel, pressure_bar: ArrayLike, extrapolate: bool = False) -> pd.DataFrame:
     """The joints and angles of a model at each pressure, one row per joint (what ``dak shape`` prints).
 
     Parameters
@@ -95,7 +95,7 @@ def shape_table(model: DAKModel, pressures_bar: ArrayLike, extrapolate: bool = F
     """
     import pandas as pd
 
-    pressures = np.asarray(pressures_bar, dtype=float).ravel()
+    pressures = np.asarray(pressure_bar, dtype=float).ravel()
     phi = model.angles(pressures, extrapolate=extrapolate)
     joints = model.shape(pressures, extrapolate=extrapolate)
     q = model.relative_angles(pressures, extrapolate=extrapolate)

@@ -18,8 +18,8 @@ length or different along and across the finger cover no better under leave-one-
 one scale factor), so 28 markers are closer to four independent samples than to 28: coverage
 figures carry that caveat.
 
-Regions are the ellipses ``(x - m)^T C^-1 (x - m) <= chi2_2(level)``; their size is reported as the
-radius of the circle of equal area, ``sqrt(chi2_2(level) sqrt(det C))``, so that coverage cannot be
+Regions are the ellipses ``(x - m)^T C^-1 (x - m) <= chi2_2(confidence)``; their size is reported as the
+radius of the circle of equal area, ``sqrt(chi2_2(confidence) sqrt(det C))``, so that coverage cannot be
 bought with large regions unnoticed.
 """
 
@@ -36,10 +36,11 @@ from scipy import optimize, stats
 from dak.core import _kernel
 from dak.core.exceptions import UsageError
 from dak.core.model import DAKModel
+from dak.stats.levels import alpha_of
 from dak.stats.regression import fit_polynomial
 from dak.stats.uncertainty import delta_method, inside_ellipse
 
-LEVELS = (0.5, 0.8, 0.9, 0.95)
+CONFIDENCES = (0.5, 0.8, 0.9, 0.95)
 
 #: the error forms compared, with their number of parameters; "isotropic" is the one the package uses
 FORMS = {"isotropic": 1, "arc_length": 1, "anisotropic": 2}
@@ -100,11 +101,11 @@ def _joint_frame(model: DAKModel, p: float) -> tuple[np.ndarray, np.ndarray]:
 
 @dataclass(frozen=True)
 class ShapeRegion:
-    """Each joint's predictive mean, covariance and ``level`` region at one pressure.
+    """Each joint's predictive mean, covariance and ``confidence`` region at one pressure.
 
     Attributes
     ----------
-    pressure_bar, level
+    pressure_bar, confidence
         Where and at which probability.
     mean_mm
         Joints A1..AN, ``(N, 2)``.
@@ -113,14 +114,14 @@ class ShapeRegion:
     """
 
     pressure_bar: float
-    level: float
+    confidence: float
     mean_mm: np.ndarray
     cov_mm2: np.ndarray
 
     @property
     def threshold(self) -> float:
-        """``chi2_2(level)``: the squared Mahalanobis radius of the region."""
-        return float(stats.chi2.ppf(self.level, 2))
+        """``chi2_2(confidence)``: the squared Mahalanobis radius of the region."""
+        return float(stats.chi2.ppf(self.confidence, 2))
 
     @property
     def radius_mm(self) -> np.ndarray:
@@ -178,7 +179,9 @@ class CalibratedModel(DAKModel):
     """A :class:`DAKModel` whose shape uncertainty includes the error term estimated from markers.
 
     It evaluates angles and shapes exactly as the model it wraps, and adds :meth:`shape_region`.
-    :class:`dak.gripper.Gripper` built on it widens its opening band by the error term.
+    :class:`dak.gripper.Gripper` built on it widens its opening band by the error term. Of a model with
+    branches it is the one branch it was calibrated on (``model.branch``, kept as its ``branch``): markers
+    do not say which branch they were measured on, so the other branch is not calibrated with them.
     """
 
     def __init__(self, model: DAKModel, shape_error: ShapeError) -> None:
@@ -191,16 +194,22 @@ class CalibratedModel(DAKModel):
             model.orders,
             model.statistics,
             model.fits,
+            branch=model.branch,  # a branch's model stays that branch's
         )
         self.shape_error = shape_error
 
     def __repr__(self) -> str:
         return super().__repr__()[:-1] + f", tau_mm={self.shape_error.sd_mm:.3g})"
 
-    def shape_region(self, p: float, level: float = 0.95) -> ShapeRegion:
-        """Each joint's mean, covariance and ``level`` region at pressure ``p`` (angle fits plus error term)."""
-        mean, cov = delta_method(self, float(p))
-        return ShapeRegion(float(p), float(level), mean, cov + self.shape_error.covariance(*_joint_frame(self, p)))
+    def shape_region(self, pressure_bar: float, confidence: float = 0.95) -> ShapeRegion:
+        """Each joint's mean, covariance and ``confidence`` region at ``pressure_bar`` (angle fits plus error term)."""
+        mean, cov = delta_method(self, float(pressure_bar))
+        return ShapeRegion(
+            float(pressure_bar),
+            float(confidence),
+            mean,
+            cov + self.shape_error.covariance(*_joint_frame(self, pressure_bar)),
+        )
 
 
 def calibrate(model: DAKModel, validation: pd.DataFrame, form: str = "isotropic") -> CalibratedModel:
@@ -208,10 +217,10 @@ def calibrate(model: DAKModel, validation: pd.DataFrame, form: str = "isotropic"
     return CalibratedModel(model, fit_shape_error(model, validation, form))
 
 
-def angle_fit_region(model: DAKModel, p: float, level: float = 0.95) -> ShapeRegion:
+def angle_fit_region(model: DAKModel, pressure_bar: float, confidence: float = 0.95) -> ShapeRegion:
     """The region of the angle fits alone (delta method, independent angle errors), as notebook 05 had it."""
-    mean, cov = delta_method(model, float(p))
-    return ShapeRegion(float(p), float(level), mean, cov)
+    mean, cov = delta_method(model, float(pressure_bar))
+    return ShapeRegion(float(pressure_bar), float(confidence), mean, cov)
 
 
 def leave_one_pressure_out(
@@ -224,17 +233,17 @@ def leave_one_pressure_out(
     return out
 
 
-def _coverage_row(regions, validation: pd.DataFrame, level: float) -> dict:
-    """Markers inside their regions (``regions(p, level)`` gives a :class:`ShapeRegion`) and the mean equal-area radius."""
+def _coverage_row(regions, validation: pd.DataFrame, confidence: float) -> dict:
+    """Markers inside their regions (``regions(p, confidence)`` gives a :class:`ShapeRegion`) and the mean equal-area radius."""
     covered, radii = 0, []
     for p, group in validation.groupby("pressure_bar", sort=True):
-        region = regions(float(p), level)
+        region = regions(float(p), confidence)
         joints = group["joint"].to_numpy()
         covered += int(region.contains(group[["x_mm", "y_mm"]].to_numpy(), joints).sum())
         radii.extend(region.radius_mm[joints - 1])
     n = len(validation)
     return {
-        "nominal": level,
+        "nominal": confidence,
         "n": n,
         "covered": covered,
         "coverage": covered / n,
@@ -242,18 +251,20 @@ def _coverage_row(regions, validation: pd.DataFrame, level: float) -> dict:
     }
 
 
-def compare_error_forms(model: DAKModel, validation: pd.DataFrame, levels: Sequence[float] = LEVELS) -> pd.DataFrame:
+def compare_error_forms(
+    model: DAKModel, validation: pd.DataFrame, confidences: Sequence[float] = CONFIDENCES
+) -> pd.DataFrame:
     """Leave-one-pressure-out coverage of every error form of :data:`FORMS`, to choose one from the data:
     a table of ``form, n_params, nominal, n, covered, coverage, mean_radius_mm``."""
     rows = []
     for form, n_params in FORMS.items():
         held_out = leave_one_pressure_out(model, validation, form)
 
-        def regions(p, level, held_out=held_out):
-            return held_out[p].shape_region(p, level)
+        def regions(p, confidence, held_out=held_out):
+            return held_out[p].shape_region(p, confidence)
 
-        for level in levels:
-            rows.append({"form": form, "n_params": n_params, **_coverage_row(regions, validation, level)})
+        for confidence in confidences:
+            rows.append({"form": form, "n_params": n_params, **_coverage_row(regions, validation, confidence)})
     return pd.DataFrame(rows)
 
 
@@ -287,7 +298,9 @@ def residual_rms(residuals: pd.DataFrame, by: str) -> pd.DataFrame:
     return residuals.groupby(by)[columns].agg(lambda x: float(np.sqrt(np.mean(np.square(x)))))
 
 
-def shape_coverage(model: DAKModel, validation: pd.DataFrame, levels: Sequence[float] = LEVELS) -> pd.DataFrame:
+def shape_coverage(
+    model: DAKModel, validation: pd.DataFrame, confidences: Sequence[float] = CONFIDENCES
+) -> pd.DataFrame:
     """Coverage of the measured markers by the angle-fit and the calibrated regions.
 
     ``angle_fit`` regions use no markers, so every marker is out of sample for them. The calibrated
@@ -303,23 +316,24 @@ def shape_coverage(model: DAKModel, validation: pd.DataFrame, levels: Sequence[f
     held_out = leave_one_pressure_out(model, validation)
     everything = calibrate(model, validation)
     regions = {
-        ("angle_fit", "leave-one-pressure-out"): lambda p, level: angle_fit_region(model, p, level),
-        ("calibrated", "leave-one-pressure-out"): lambda p, level: held_out[p].shape_region(p, level),
-        ("calibrated", "in-sample"): lambda p, level: everything.shape_region(p, level),
+        ("angle_fit", "leave-one-pressure-out"): lambda p, confidence: angle_fit_region(model, p, confidence),
+        ("calibrated", "leave-one-pressure-out"): lambda p, confidence: held_out[p].shape_region(p, confidence),
+        ("calibrated", "in-sample"): lambda p, confidence: everything.shape_region(p, confidence),
     }
     rows = [
-        {"method": method, "evaluation": evaluation, **_coverage_row(region_at, validation, level)}
+        {"method": method, "evaluation": evaluation, **_coverage_row(region_at, validation, confidence)}
         for (method, evaluation), region_at in regions.items()
-        for level in levels
+        for confidence in confidences
     ]
     return pd.DataFrame(rows)
 
 
-def binomial_band(n: int, nominal: float, alpha: float = 0.05) -> tuple[float, float]:
-    """The coverage a correct ``nominal`` region shows on ``n`` independent points, with probability ``1 - alpha``.
+def binomial_band(n: int, nominal: float, confidence: float = 0.95) -> tuple[float, float]:
+    """The coverage a correct ``nominal`` region shows on ``n`` independent points, with probability ``confidence``.
 
     The exact binomial central interval of ``covered / n`` (``scipy.stats.binom.ppf``).
     """
+    alpha = alpha_of(confidence)
     lower = stats.binom.ppf(alpha / 2, n, nominal) / n
     upper = stats.binom.ppf(1 - alpha / 2, n, nominal) / n
     return float(lower), float(upper)

@@ -23,6 +23,7 @@ import pandas as pd
 from dak.core.exceptions import DataError, UsageError
 from dak.core.geometry import Geometry
 from dak.core.model import DAKModel
+from dak.stats.levels import alpha_of
 from dak.stats.trials import MIN_TRIALS, choose_order_mixed, fit_mixed, mixed_order_statistics, n_trials, trial_sd
 
 #: the branches a model keeps, the default (used when none is asked for) first
@@ -111,7 +112,7 @@ def _common_range(model: DAKModel) -> tuple[float, float]:
     return max(lows), min(highs)
 
 
-def gap_curves(angles: pd.DataFrame, model: DAKModel, alpha: float = 0.05, n_grid: int = N_GRID) -> pd.DataFrame:
+def gap_curves(angles: pd.DataFrame, model: DAKModel, confidence: float = 0.95, n_grid: int = N_GRID) -> pd.DataFrame:
     """The gap between the branches across their common pressure range, with its confidence band.
 
     Parameters
@@ -129,6 +130,7 @@ def gap_curves(angles: pd.DataFrame, model: DAKModel, alpha: float = 0.05, n_gri
         (``phi1`` ..) deflation minus inflation in deg, and for the tip the distance between the two
         tips in mm; ``errors`` says how the standard errors were made.
     """
+    alpha = alpha_of(confidence)
     if set(BRANCHES) - set(model.branches):
         raise UsageError("the hysteresis needs a model with both branches (inflate and deflate)")
     low, high = _common_range(model)
@@ -157,7 +159,7 @@ def gap_curves(angles: pd.DataFrame, model: DAKModel, alpha: float = 0.05, n_gri
     return pd.concat(frames, ignore_index=True)
 
 
-def hysteresis_table(angles: pd.DataFrame, model: DAKModel, alpha: float = 0.05) -> pd.DataFrame:
+def hysteresis_table(angles: pd.DataFrame, model: DAKModel, confidence: float = 0.95) -> pd.DataFrame:
     """The gap between the branches, for each angle and for the tip: its largest value and the loop's area.
 
     Parameters
@@ -174,7 +176,7 @@ def hysteresis_table(angles: pd.DataFrame, model: DAKModel, alpha: float = 0.05)
         that range (deg bar for an angle, mm bar for the tip).
     """
     rows = []
-    for quantity, curve in gap_curves(angles, model, alpha).groupby("quantity", sort=False):
+    for quantity, curve in gap_curves(angles, model, confidence).groupby("quantity", sort=False):
         i = int(np.argmax(np.abs(curve["gap"].to_numpy())))
         at = curve.iloc[i]
         rows.append(

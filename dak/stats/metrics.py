@@ -32,7 +32,7 @@ def marker_errors_mm(model: Any, validation: pd.DataFrame) -> np.ndarray:
     """Euclidean distance (mm) of each measured marker from the model's joint at its pressure, row by row.
 
     ``validation`` is a markers table (:func:`dak.load_validation`; ``dak.load_validation()`` is the paper's,
-    Tables 4-7); ``model`` is a :class:`DAKModel` or any model with ``shape(p)`` (the baselines).
+    Tables 4-7); ``model`` is a :class:`DAKModel` or any model with ``shape(pressure_bar)`` (the baselines).
     """
     return np.linalg.norm(joints_at_markers(model, validation) - validation[["x_mm", "y_mm"]].to_numpy(), axis=1)
 
@@ -43,7 +43,7 @@ def validation_table(model: DAKModel, validation: pd.DataFrame) -> pd.DataFrame:
     Parameters
     ----------
     model
-        A fitted :class:`DAKModel`, or any model with a ``shape(p)`` method returning
+        A fitted :class:`DAKModel`, or any model with a ``shape(pressure_bar)`` method returning
         joints A0..AN of shape ``(..., N + 1, 2)`` (the baselines of :mod:`dak.baselines`).
     validation
         Measured markers from :func:`dak.load_validation`.

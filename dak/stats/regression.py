@@ -16,6 +16,7 @@ from statsmodels.regression.linear_model import OLS, RegressionResultsWrapper
 from dak.core.exceptions import DataError, UsageError
 from dak.core.geometry import Geometry
 from dak.core.model import DAKModel
+from dak.stats.levels import alpha_of
 
 #: the paper's two models, the only place their orders are spelled: M1 is Eq. 4, M2 is Eq. 5
 MODEL_ORDERS: dict[str, int] = {"M1": 1, "M2": 2}
@@ -207,7 +208,9 @@ def coefficients_in_unit(table: pd.DataFrame, unit: str) -> pd.DataFrame:
     return out
 
 
-def prediction_frame(result: RegressionResultsWrapper, pressure_bar: ArrayLike, alpha: float = 0.05) -> pd.DataFrame:
+def prediction_frame(
+    result: RegressionResultsWrapper, pressure_bar: ArrayLike, confidence: float = 0.95
+) -> pd.DataFrame:
     """Fitted value with confidence and prediction intervals from ``get_prediction``.
 
     Returns
@@ -215,6 +218,7 @@ def prediction_frame(result: RegressionResultsWrapper, pressure_bar: ArrayLike, 
     pandas.DataFrame
         ``pressure_bar, fit, ci_lower, ci_upper, pi_lower, pi_upper``.
     """
+    alpha = alpha_of(confidence)
     p = np.asarray(pressure_bar, dtype=float).ravel()
     if np.isnan(p).any():
         raise UsageError("pressure_bar is NaN")  # statsmodels would silently drop the row

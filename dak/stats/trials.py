@@ -29,6 +29,7 @@ import pandas as pd
 from numpy.typing import ArrayLike
 
 from dak.core.exceptions import DataError
+from dak.stats.levels import alpha_of
 from dak.stats.regression import design_matrix, fit_polynomial, prediction_frame
 
 #: the fewest trials with which a variance between trials is estimated
@@ -81,7 +82,7 @@ def trial_sd(result) -> tuple[float, float]:
     return float(np.sqrt(max(float(np.asarray(result.cov_re)[0, 0]), 0.0))), float(np.sqrt(result.scale))
 
 
-def mixed_prediction(result, pressure_bar: ArrayLike, alpha: float = 0.05) -> pd.DataFrame:
+def mixed_prediction(result, pressure_bar: ArrayLike, confidence: float = 0.95) -> pd.DataFrame:
     """The fit with its confidence interval and the prediction interval for a frame of a new trial.
 
     ``pi = fit +- t(trials - 1) sqrt(x' V x + tau^2 + sigma^2)``, ``V`` the fixed effects' covariance.
@@ -92,6 +93,7 @@ def mixed_prediction(result, pressure_bar: ArrayLike, alpha: float = 0.05) -> pd
         ``pressure_bar, fit, ci_lower, ci_upper, pi_lower, pi_upper``, as
         :func:`dak.stats.regression.prediction_frame` gives for OLS.
     """
+    alpha = alpha_of(confidence)
     from scipy import stats
 
     p = np.asarray(pressure_bar, dtype=float).ravel()
@@ -151,7 +153,7 @@ def choose_order_mixed(stats_table: pd.DataFrame, alpha: float = 0.05) -> int:
     return choose_order(stats_table, alpha, "lr_pvalue")
 
 
-def leave_one_trial_out(frames: pd.DataFrame, order: int, alpha: float = 0.05) -> pd.DataFrame:
+def leave_one_trial_out(frames: pd.DataFrame, order: int, confidence: float = 0.95) -> pd.DataFrame:
     """How often each kind of 95 % prediction interval holds a held-out trial's frames.
 
     Each trial in turn is left out; both intervals are fitted on the others and scored on its frames:
@@ -173,8 +175,10 @@ def leave_one_trial_out(frames: pd.DataFrame, order: int, alpha: float = 0.05) -
     for trial in pd.unique(frames["trial"]):
         train, test = frames[frames["trial"] != trial], frames[frames["trial"] == trial]
         p, y = test["pressure_bar"].to_numpy(), test["phi_deg"].to_numpy()
-        ols = prediction_frame(fit_polynomial(train["pressure_bar"], train["phi_deg"], order), p, alpha)
-        mixed = mixed_prediction(fit_mixed(train["pressure_bar"], train["phi_deg"], train["trial"], order), p, alpha)
+        ols = prediction_frame(fit_polynomial(train["pressure_bar"], train["phi_deg"], order), p, confidence)
+        mixed = mixed_prediction(
+            fit_mixed(train["pressure_bar"], train["phi_deg"], train["trial"], order), p, confidence
+        )
         row = {"trial": trial, "frames": len(test)}
         for name, band in (("ols", ols), ("mixed", mixed)):
             inside = (y >= band["pi_lower"].to_numpy()) & (y <= band["pi_upper"].to_numpy())

@@ -34,6 +34,7 @@ from dak.core import _kernel
 from dak.core.exceptions import UsageError
 from dak.core.kinematics import joint_jacobian
 from dak.core.model import DAKModel
+from dak.stats.levels import alpha_of
 from dak.stats.regression import _results, design_matrix, prediction_frame
 
 Correlation = Literal["independent", "correlated"]
@@ -42,7 +43,9 @@ DEFAULT_SEED = 20220126
 CHI2_2DOF_95 = float(stats.chi2.ppf(0.95, 2))
 
 
-def prediction_intervals(models: Mapping[str, DAKModel], pressures_bar: ArrayLike, alpha: float = 0.05) -> pd.DataFrame:
+def prediction_intervals(
+    models: Mapping[str, DAKModel], pressure_bar: ArrayLike, confidence: float = 0.95
+) -> pd.DataFrame:
     """Exact intervals beside the paper's ``fit +- 2S`` for every angle and model.
 
     Parameters
@@ -58,11 +61,11 @@ def prediction_intervals(models: Mapping[str, DAKModel], pressures_bar: ArrayLik
         ``angle, model, pressure_bar, fit, pi_lower, pi_upper, ci_lower, ci_upper,
         two_S_lower, two_S_upper`` (``reports/tables/prediction_intervals.csv``).
     """
-    p = np.asarray(pressures_bar, dtype=float)
+    p = np.asarray(pressure_bar, dtype=float)
     frames = []
     for name, model in models.items():
         for j, result in enumerate(_results(model), start=1):
-            frame = prediction_frame(result, p, alpha)
+            frame = prediction_frame(result, p, confidence)
             S = float(np.sqrt(result.scale))
             frame.insert(0, "model", name)
             frame.insert(0, "angle", f"phi{j}")
@@ -88,14 +91,14 @@ def interval_summary(intervals: pd.DataFrame) -> pd.DataFrame:
     )
 
 
-def half_widths_at(intervals: pd.DataFrame, pressures_bar: ArrayLike, model: str = "M2") -> pd.DataFrame:
+def half_widths_at(intervals: pd.DataFrame, pressure_bar: ArrayLike, model: str = "M2") -> pd.DataFrame:
     """Exact 95 % prediction half-widths of one model at the given pressures: angles by pressure (deg)."""
-    rows = intervals[intervals["pressure_bar"].isin(np.asarray(pressures_bar, float)) & (intervals["model"] == model)]
+    rows = intervals[intervals["pressure_bar"].isin(np.asarray(pressure_bar, float)) & (intervals["model"] == model)]
     rows = rows.assign(pi_half=(rows["pi_upper"] - rows["pi_lower"]) / 2)
     return rows.pivot(index="angle", columns="pressure_bar", values="pi_half")
 
 
-def coefficient_intervals(models: Mapping[str, DAKModel], alpha: float = 0.05) -> pd.DataFrame:
+def coefficient_intervals(models: Mapping[str, DAKModel], confidence: float = 0.95) -> pd.DataFrame:
     """95 % confidence intervals of Table 3's coefficients (statsmodels ``conf_int``).
 
     Returns
@@ -103,6 +106,7 @@ def coefficient_intervals(models: Mapping[str, DAKModel], alpha: float = 0.05) -
     pandas.DataFrame
         ``angle, model, coefficient, estimate, std_error, ci_lower, ci_upper``.
     """
+    alpha = alpha_of(confidence)
     rows = []
     for name, model in models.items():
         for j, result in enumerate(_results(model), start=1):
@@ -173,8 +177,9 @@ def monte_carlo(
     -------
     mean : ndarray (N, 2)
     cov : ndarray (N, 2, 2)
-    samples : ndarray (n_samples, N + 1, 2)
-        The simulated joints A0..AN.
+    samples : ndarray (n_samples, N, 2)
+        The simulated joints A1..AN, as ``mean`` and ``cov`` and :func:`delta_method` give them (A0 is the
+        fixed base).
     """
     if n_samples < 2:
         raise UsageError("n_samples must be at least 2")
@@ -194,7 +199,7 @@ def monte_carlo(
     mean = joints.mean(axis=0)
     centred = joints - mean
     cov = np.einsum("sia,sib->iab", centred, centred) / (n_samples - 1)
-    return mean, cov, samples
+    return mean, cov, joints
 
 
 def inside_ellipse(

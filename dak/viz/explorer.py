@@ -121,7 +121,7 @@ class Explorer:
             calibrated = hasattr(model, "shape_region")  # a calibrated model's regions cover the markers
             region = model.shape_region(p) if calibrated else angle_fit_region(model, p)
             for m, c in zip(region.mean_mm, region.cov_mm2):
-                ax.add_patch(covariance_ellipse(m, c, region.level, color="C0", alpha=0.3, lw=0))
+                ax.add_patch(covariance_ellipse(m, c, region.confidence, color="C0", alpha=0.3, lw=0))
             what = "calibrated" if calibrated else "angle fits only"
             ax.plot([], [], color="C0", alpha=0.3, lw=4, label=f"95% region per joint ({what})")
         label = f"DAK ({model_label(model)})" + (f", {model.branch} branch" if model.branch else "")

@@ -62,7 +62,7 @@ def model_label(model) -> str:
     return "orders " + ", ".join(str(o) for o in model.orders)
 
 
-def constant_curvature(model: ArcModel, pressures_bar: Sequence[float], pressure_range_bar=None, ax=None):
+def constant_curvature(model: ArcModel, pressure_bar: Sequence[float], pressure_range_bar=None, ax=None):
     """Figure 2: the constant-curvature assumption, arcs C_i(O_i, R_i) for a few pressures.
 
     The arc starts at A0 tangent to the x axis; its centre O_i lies on the vertical through A0
@@ -72,11 +72,11 @@ def constant_curvature(model: ArcModel, pressures_bar: Sequence[float], pressure
     fig, ax = new_axes(ax, "column", aspect=1.0)
     base = np.asarray(model.geometry.base_mm)
     L = model.geometry.total_length_mm
-    low, high = pressure_range_bar if pressure_range_bar is not None else (0.0, float(np.max(pressures_bar)))
-    colors, mappable = pressure_colors(pressures_bar, low, high)
+    low, high = pressure_range_bar if pressure_range_bar is not None else (0.0, float(np.max(pressure_bar)))
+    colors, mappable = pressure_colors(pressure_bar, low, high)
     s = np.linspace(0, L, 200)
     ax.plot([base[0], base[0] + L], [base[1]] * 2, color=GREY, lw=0.8, ls="--", label="P = 0 (straight)")
-    for p, color in zip(pressures_bar, colors):
+    for p, color in zip(pressure_bar, colors):
         theta = float(model.tip_angle(p))
         R = L / np.deg2rad(theta)
         curve = model.shape(p)
@@ -198,7 +198,7 @@ def _panels(n: int, height: float, axes=None, sharey: bool = True):
     return fig, axes[0]
 
 
-def fits(models: Mapping[str, DAKModel], angles: pd.DataFrame, alpha: float = 0.05, n_grid: int = 121, axes=None):
+def fits(models: Mapping[str, DAKModel], angles: pd.DataFrame, confidence: float = 0.95, n_grid: int = 121, axes=None):
     """Figure 7: best fits phi_j(P) with 95 % prediction bands, one panel per model (M1 beside M2).
 
     Parameters
@@ -215,13 +215,13 @@ def fits(models: Mapping[str, DAKModel], angles: pd.DataFrame, alpha: float = 0.
     for ax, (name, model) in zip(axes, models.items()):
         for j, color, result in zip(chambers, palette, model.fits):
             sub = angles[angles["chamber"] == j]
-            band = prediction_frame(result, grid, alpha)
+            band = prediction_frame(result, grid, confidence)
             ax.fill_between(grid, band["pi_lower"], band["pi_upper"], color=color, alpha=0.22, lw=0)
             ax.plot(grid, band["fit"], color=color, lw=1.0, label=f"$\\varphi_{j}$")
             ax.plot(sub["pressure_bar"], sub["phi_deg"], "o", color=color, ms=2.5, mec="none")
         order = max(model.orders)
         ax.set_title(
-            f"{name} (Eq. {4 if order == 1 else 5 if order == 2 else '-'}): order {order}, band = {100 * (1 - alpha):g}% prediction interval"
+            f"{name} (Eq. {4 if order == 1 else 5 if order == 2 else '-'}): order {order}, band = {100 * confidence:g}% prediction interval"
         )
         pressure_axis(ax.xaxis)
     axes[0].set_ylabel("absolute angle $\\varphi_j$ (deg)")
@@ -269,10 +269,10 @@ def residuals(models: Mapping[str, DAKModel], angles: pd.DataFrame, axes=None):
     return fig
 
 
-def shapes(model: DAKModel, pressures_bar: Sequence[float] | None = None, ax=None):
+def shapes(model: DAKModel, pressure_bar: Sequence[float] | None = None, ax=None):
     """Figure 8: the DAK shape over the working range, coloured by pressure, with a colour bar."""
     low, high = model.pressure_range_bar
-    pressures = np.linspace(low, high, 25) if pressures_bar is None else np.asarray(pressures_bar, float)
+    pressures = np.linspace(low, high, 25) if pressure_bar is None else np.asarray(pressure_bar, float)
     fig, ax = new_axes(ax, "column", aspect=0.95)
     colors, mappable = pressure_colors(pressures, low, high)
     joints = model.shape(pressures)
@@ -480,7 +480,7 @@ def uncertainty_shapes(
                     covariance_ellipse(
                         mean,
                         cov,
-                        region.level,
+                        region.confidence,
                         fill=filled,
                         alpha=0.45 if filled else 1.0,
                         color=colors[label],
@@ -497,7 +497,7 @@ def uncertainty_shapes(
         ax.set_title(f"P = {pressure_text(p)}: {inside} of {len(g)} inside")
     _share_shape_limits(axes, len(groups), points, 1.0)
     for label in regions:
-        level = next(iter(regions[label].values())).level
+        level = next(iter(regions[label].values())).confidence
         filled = label == first
         axes.flat[0].plot(
             [],
@@ -573,13 +573,13 @@ def gripper_opening(gripper, n_grid: int = 121, band: bool = True, ax=None):
     return fig
 
 
-def gripper_shapes(gripper, pressures_bar: Sequence[float], objects: dict[str, float] | None = None, ax=None):
+def gripper_shapes(gripper, pressure_bar: Sequence[float], objects: dict[str, float] | None = None, ax=None):
     """The gripper's fingers at a few pressures, with round objects of the given sizes at their contact pressures."""
     from matplotlib.patches import Circle
 
     fig, ax = new_axes(ax, "column", aspect=1.0)
-    colors, mappable = pressure_colors(pressures_bar, *gripper.model.pressure_range_bar)
-    for p, color in zip(pressures_bar, colors):
+    colors, mappable = pressure_colors(pressure_bar, *gripper.model.pressure_range_bar)
+    for p, color in zip(pressure_bar, colors):
         surfaces = gripper.finger_surfaces(float(p))  # (F, N, 2, 2)
         for f, seg in enumerate(surfaces):
             xy = np.vstack([seg[:, 0, :], seg[-1:, 1, :]])
@@ -607,7 +607,7 @@ def gripper_shapes(gripper, pressures_bar: Sequence[float], objects: dict[str, f
 
 
 def branches(
-    model: DAKModel, angles: pd.DataFrame, gaps: pd.DataFrame, alpha: float = 0.05, n_grid: int = 121, axes=None
+    model: DAKModel, angles: pd.DataFrame, gaps: pd.DataFrame, confidence: float = 0.95, n_grid: int = 121, axes=None
 ):
     """Both branches of a sweep in the style of Figure 7, and the gap between them.
 
@@ -632,15 +632,17 @@ def branches(
             sub = rows[rows["chamber"] == j]
             k = sub_model.orders[j - 1]
             if mixed:
-                band = mixed_prediction(fit_mixed(sub["pressure_bar"], sub["phi_deg"], sub["trial"], k), grid, alpha)
+                band = mixed_prediction(
+                    fit_mixed(sub["pressure_bar"], sub["phi_deg"], sub["trial"], k), grid, confidence
+                )
             else:
-                band = prediction_frame(fit_polynomial(sub["pressure_bar"], sub["phi_deg"], k), grid, alpha)
+                band = prediction_frame(fit_polynomial(sub["pressure_bar"], sub["phi_deg"], k), grid, confidence)
             axes[0].fill_between(grid, band["pi_lower"], band["pi_upper"], color=color, alpha=0.15, lw=0)
             label = f"$\\varphi_{j}$" if branch == "inflate" else None
             axes[0].plot(grid, band["fit"], style, color=color, lw=1.0, label=label)
             axes[0].plot(sub["pressure_bar"], sub["phi_deg"], ".", color=color, ms=1.2, mec="none", alpha=0.5)
     what = "a new trial (mixed model)" if mixed else "a frame (OLS: one or two trials)"
-    axes[0].set_title(f"inflate (solid), deflate (dashed)\nband: {100 * (1 - alpha):g}% prediction for {what}")
+    axes[0].set_title(f"inflate (solid), deflate (dashed)\nband: {100 * confidence:g}% prediction for {what}")
     pressure_axis(axes[0].xaxis)
     axes[0].set_ylabel("absolute angle $\\varphi_j$ (deg)")
     axes[0].legend(loc="upper left", ncol=2)
@@ -649,7 +651,7 @@ def branches(
         axes[1].plot(curve["pressure_bar"], curve["gap"], color=color, lw=1.0, label=f"$\\varphi_{quantity[3:]}$")
     axes[1].axhline(0, color=GREY, lw=0.6)
     errors = gaps["errors"].iloc[0]
-    axes[1].set_title(f"deflate minus inflate\nband: {100 * (1 - alpha):g}% confidence, {errors}")
+    axes[1].set_title(f"deflate minus inflate\nband: {100 * confidence:g}% confidence, {errors}")
     pressure_axis(axes[1].xaxis)
     axes[1].set_ylabel("gap (deg)")
     axes[1].legend(loc="upper right", ncol=2)

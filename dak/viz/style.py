@@ -78,18 +78,18 @@ def new_axes(ax=None, width: str | float = "column", aspect: float = 0.75):
     return figure(width, aspect=aspect)
 
 
-def pressure_colors(pressures_bar, vmin: float | None = None, vmax: float | None = None):
+def pressure_colors(pressure_bar, vmin: float | None = None, vmax: float | None = None):
     """Colours of the pressure colour map, and the ``ScalarMappable`` for a colour bar.
 
     The colour scale spans ``vmin``-``vmax`` (a model's calibrated range, say); by default the
     pressures given.
     """
-    p = np.asarray(pressures_bar, dtype=float)
+    p = np.asarray(pressure_bar, dtype=float)
     vmin = float(p.min()) if vmin is None else vmin
     vmax = float(p.max()) if vmax is None else vmax
     norm = mpl.colors.Normalize(vmin=vmin, vmax=vmax)
     mappable = mpl.cm.ScalarMappable(norm=norm, cmap=PRESSURE_CMAP)
-    return mappable.to_rgba(np.asarray(pressures_bar, dtype=float)), mappable
+    return mappable.to_rgba(np.asarray(pressure_bar, dtype=float)), mappable
 
 
 #: the unit every figure shows pressures in (the data's own: :func:`set_pressure_unit`); values stay in bar
@@ -157,13 +157,13 @@ def label_shape_axes(ax, adjustable: str = "datalim") -> None:
     ax.set_aspect("equal", adjustable=adjustable)
 
 
-def covariance_ellipse(mean, cov, level: float = 0.95, min_size_mm: float = 0.05, **kwargs) -> Ellipse:
-    """The ``level`` region of a 2-D normal as an ellipse patch: ``(x - m)^T C^-1 (x - m) <= chi2_2(level)``.
+def covariance_ellipse(mean, cov, confidence: float = 0.95, min_size_mm: float = 0.05, **kwargs) -> Ellipse:
+    """The ``confidence`` region of a 2-D normal as an ellipse patch: ``(x - m)^T C^-1 (x - m) <= chi2_2(confidence)``.
 
     A degenerate (rank-one) covariance is drawn as a thin ellipse ``min_size_mm`` wide, so it stays visible.
     """
     values, vectors = np.linalg.eigh(np.asarray(cov, dtype=float))
     values = np.clip(values, 0, None)
-    w, h = 2 * np.sqrt(stats.chi2.ppf(level, 2) * values[::-1])
+    w, h = 2 * np.sqrt(stats.chi2.ppf(confidence, 2) * values[::-1])
     angle = np.degrees(np.arctan2(vectors[1, 1], vectors[0, 1]))
     return Ellipse(tuple(mean), max(w, min_size_mm), max(h, min_size_mm), angle=angle, **kwargs)

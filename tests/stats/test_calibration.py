@@ -90,7 +90,7 @@ def test_on_markers_of_a_known_error_model_the_calibrated_regions_reach_nominal_
             points, joints = group[["x_mm", "y_mm"]].to_numpy(), group["joint"].to_numpy()
             inside += calibrated.shape_region(p, level).contains(points, joints).sum()
             fit_inside += angle_fit_region(model_m2, p, level).contains(points, joints).sum()
-        lo, hi = binomial_band(len(test), level, alpha=0.001)
+        lo, hi = binomial_band(len(test), level, confidence=0.999)
         assert lo <= inside / len(test) <= hi, (level, inside)
         assert fit_inside / len(test) < level / 2, (
             level,
@@ -160,7 +160,7 @@ def test_a_safe_opening_out_of_reach_is_a_clear_error(calibrated_gripper):
 
 
 def test_size_at_contact_has_an_interval(calibrated_gripper):
-    size, lo, hi = calibrated_gripper.object_size_at_contact(np.array([0.4, 0.9]), level=0.95)
+    size, lo, hi = calibrated_gripper.object_size_at_contact(np.array([0.4, 0.9]), confidence=0.95)
     np.testing.assert_array_equal(size, calibrated_gripper.opening(np.array([0.4, 0.9])).narrowest_gap_mm)
     assert np.all(lo < size) and np.all(size < hi)
 

@@ -175,7 +175,7 @@ def test_figure_labels_come_from_the_data(tmp_path):
     from dak.gripper import Gripper
 
     p = np.round(np.arange(0, 2.01, 0.2), 10)
-    angles = make_angles(default_coefficients(3) / 2, pressures_bar=p, seed=3)
+    angles = make_angles(default_coefficients(3) / 2, pressure_bar=p, seed=3)
     geometry = make_geometry(3, 12.0)
     models = dak.fit_models(angles, geometry)
     model = dak.fit(angles, order=[1, 2, 3], geometry=geometry)
