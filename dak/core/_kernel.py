@@ -85,16 +85,17 @@ def chain(phi_rad: np.ndarray, lengths: np.ndarray, base_mm) -> np.ndarray:
 
 
 def chain_jacobian(phi_deg: np.ndarray, lengths: np.ndarray) -> np.ndarray:
-    """Jacobian of Eq. 6, ``d A_i / d phi_k`` in mm/deg, shape ``(N, 2, N)`` for joints A1..AN.
+    """Jacobian of Eq. 6, ``d A_i / d phi_k`` in mm/deg, shape ``(..., N, 2, N)`` for joints A1..AN.
 
     ``A_i = A_0 + sum_{k <= i} l_k (cos phi_k, sin phi_k)``, so the derivative is
-    ``l_k (-sin phi_k, cos phi_k) pi / 180`` for ``k <= i`` and zero otherwise.
+    ``l_k (-sin phi_k, cos phi_k) pi / 180`` for ``k <= i`` and zero otherwise. ``phi_deg`` is ``(N,)`` for
+    one pressure or ``(..., N)`` for many.
     """
     phi = np.deg2rad(phi_deg)
-    d = np.stack([-lengths * np.sin(phi), lengths * np.cos(phi)]) * np.pi / 180  # (2, N)
+    d = np.stack([-lengths * np.sin(phi), lengths * np.cos(phi)], axis=-2) * np.pi / 180  # (..., 2, N)
     n = len(lengths)
     mask = np.tril(np.ones((n, n)))  # joint i depends on angles k <= i
-    return mask[:, None, :] * d[None, :, :]
+    return mask[:, None, :] * d[..., None, :, :]
 
 
 class Kernel:

@@ -107,12 +107,12 @@ def base_from_joints(
 
 
 def joint_jacobian(phi_deg: ArrayLike, lengths_mm: ArrayLike) -> np.ndarray:
-    """Jacobian of Eq. 6, ``d A_i / d phi_k`` in mm/deg, shape ``(N, 2, N)`` for joints A1..AN.
+    """Jacobian of Eq. 6, ``d A_i / d phi_k`` in mm/deg, shape ``(..., N, 2, N)`` for joints A1..AN.
 
     Parameters
     ----------
     phi_deg
-        Angles phi_1..phi_N at one pressure, shape ``(N,)``.
+        Angles phi_1..phi_N: ``(N,)`` at one pressure, or ``(..., N)`` at many.
     lengths_mm
         Link lengths, shape ``(N,)``.
     """

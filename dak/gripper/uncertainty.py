@@ -12,6 +12,8 @@ from dak.gripper.mount import pad_tip
 from dak.gripper.surfaces import GripperLike, Kind, OpeningBand
 from dak.stats.levels import alpha_of
 
+#: the angle step (deg) of the narrowest gap's forward differences
+NARROWEST_STEP_DEG = 1e-6
 #: pressures on which the lower bound of the opening is tabulated before it is inverted
 TABLE_SIZE = 2049
 
@@ -19,11 +21,15 @@ TABLE_SIZE = 2049
 def tip_gap_angle_gradient(gripper: GripperLike, pressure_bar: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Fingertip gap ``(M,)``, its exact gradient in the angles ``(M, N)`` (mm/deg), and the finger-frame
     direction ``(M, 2)`` along which a mirrored tip displacement changes the gap (``dR^T g / |g|``)."""
-    phi = np.deg2rad(gripper.model.angles(pressure_bar))
-    L = gripper.model.kernel.lengths
+    from dak.core.kinematics import joint_jacobian
+
+    phi_deg = gripper.model.angles(pressure_bar)
+    phi = np.deg2rad(phi_deg)
     c, s = np.cos(phi), np.sin(phi)
-    du, dv = -L * s * _kernel.DEG, L * c * _kernel.DEG  # d(u, v) / d phi_k, per degree
-    u, v = (L * c).sum(axis=1), (L * s).sum(axis=1)
+    tip = joint_jacobian(phi_deg, gripper.model.kernel.lengths)[:, -1]  # (M, 2, N): d(u, v) / d phi_k, per degree
+    du, dv = tip[:, 0], tip[:, 1]
+    joints = gripper.model.shape(pressure_bar)
+    u, v = (joints[:, -1] - joints[:, 0]).T  # the tip from A0, in the finger frame (Eq. 6)
     u, v, du[:, -1], dv[:, -1] = pad_tip(
         u, v, du[:, -1], dv[:, -1], c[:, -1], s[:, -1], _kernel.DEG, gripper.pad_thickness_mm
     )
@@ -45,16 +51,11 @@ def opening_sd(gripper: GripperLike, pressure_bar: ArrayLike, kind: Kind = "tip"
     phi = gripper.model.angles(pressures)
     if kind == "tip":
         width, grad, direction = tip_gap_angle_gradient(gripper, pressures)
-    else:
-        eps = 1e-6
+    else:  # the narrowest gap is a minimum over pairs of segments: its gradient by forward differences
+        from scipy.optimize import approx_fprime
+
         width = np.array([gripper.width_from_angles(a, kind) for a in phi])
-        eye = np.eye(phi.shape[1])
-        grad = np.array(
-            [
-                [(gripper.width_from_angles(a + eps * eye[k], kind) - w) / eps for k in range(len(a))]
-                for a, w in zip(phi, width)
-            ]
-        )
+        grad = np.array([approx_fprime(a, gripper.width_from_angles, NARROWEST_STEP_DEG, kind) for a in phi])
         direction = tip_gap_angle_gradient(gripper, pressures)[2]  # the error term, projected as at the tip
     var = np.sum((grad * sds) ** 2, axis=-1)
     error = getattr(gripper.model, "shape_error", None)

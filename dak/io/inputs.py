@@ -267,12 +267,10 @@ def angles_from_frame(frame: pd.DataFrame, path: Path | None = None, n_chambers:
             raise DataError(f"missing column '{what}' (angle columns must be phi1_deg .. phiN_deg)", path)
         pressure = _pressures_bar(frame, pcol, path)
         _check_pressures(pressure, path, column=pcol, frame=frame, repeats=True)  # replicates are data
-        parts = []
-        for j in numbers:
-            col = f"phi{j}_deg"
-            phi = _numeric(frame, col, path)
-            parts.append(pd.DataFrame({"pressure_bar": pressure, "chamber": j, "phi_deg": phi, "trial": "1"}))
-        long = pd.concat(parts, ignore_index=True)
+        angles = pd.DataFrame({j: _numeric(frame, f"phi{j}_deg", path) for j in numbers})  # each cell checked
+        angles.insert(0, "pressure_bar", pressure)
+        long = angles.melt(id_vars="pressure_bar", var_name="chamber", value_name="phi_deg")  # chamber by chamber
+        long["trial"] = "1"
     else:
         raise DataError(
             "no angle columns: expected phi1_deg .. phiN_deg (wide form) or chamber, phi_deg (long form)", path

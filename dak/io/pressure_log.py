@@ -56,18 +56,17 @@ class PressureLog:
     def rate_at(self, time_s: np.ndarray, window_s: float = RATE_WINDOW_S) -> np.ndarray:
         """dP/dt (bar/s) at each time: the slope of a least-squares line through the log within ``window_s``."""
         t = np.asarray(time_s, dtype=float)
-        lo = np.searchsorted(self.time_s, t - window_s / 2, side="left")
-        hi = np.searchsorted(self.time_s, t + window_s / 2, side="right")
-        out = np.empty(len(t))
-        for i, (a, b) in enumerate(zip(lo, hi)):
-            a, b = int(a), int(b)
-            if b - a < 2:  # fewer than two samples in the window: the two around the time
-                a = max(0, min(a, len(self.time_s) - 2))
-                b = a + 2
-            tt, pp = self.time_s[a:b], self.pressure_bar[a:b]
-            dt = tt - tt.mean()
-            out[i] = float(dt @ (pp - pp.mean()) / (dt @ dt))
-        return out
+        a = np.searchsorted(self.time_s, t - window_s / 2, side="left")
+        b = np.searchsorted(self.time_s, t + window_s / 2, side="right")
+        few = b - a < 2  # fewer than two samples in the window: the two around the time
+        a = np.where(few, np.clip(a, 0, len(self.time_s) - 2), a)
+        b = np.where(few, a + 2, b)
+        # every window's sums at once, from cumulative sums of the log centred on its mean (so they stay small)
+        tc, pc = self.time_s - self.time_s.mean(), self.pressure_bar - self.pressure_bar.mean()
+        sums = np.concatenate([np.zeros((1, 4)), np.cumsum(np.column_stack([tc, pc, tc * tc, tc * pc]), axis=0)])
+        s_t, s_p, s_tt, s_tp = (sums[b] - sums[a]).T
+        n = (b - a).astype(float)
+        return (n * s_tp - s_t * s_p) / (n * s_tt - s_t * s_t)
 
     def typical_rate(self) -> float:
         """The log's typical absolute dP/dt (bar/s): the 90th percentile over its samples."""

@@ -119,11 +119,10 @@ def parse_appearance(text: Any) -> str | tuple[float, float, float]:
 
 
 def _as_float32(image: np.ndarray) -> np.ndarray:
-    if image.dtype == np.uint8:
-        return image.astype(np.float32) / 255.0
-    if image.dtype == np.uint16:
-        return image.astype(np.float32) / 65535.0
-    return np.asarray(image, dtype=np.float32)
+    """An image as float32 in 0..1 (:func:`skimage.util.img_as_float32`; float32 is returned as it is)."""
+    from skimage.util import img_as_float32
+
+    return img_as_float32(image)
 
 
 def _lab(rgb: np.ndarray) -> np.ndarray:
@@ -142,9 +141,12 @@ def _target_hue(colour: tuple[float, float, float]) -> tuple[float, float]:
 
 
 def _grey(image: np.ndarray) -> np.ndarray:
+    """Luma (ITU-R BT.601: 0.299 R + 0.587 G + 0.114 B) of a float RGB image, by :func:`cv2.cvtColor`."""
     if image.ndim == 2:
         return image
-    return image[..., 0] * 0.299 + image[..., 1] * 0.587 + image[..., 2] * 0.114
+    import cv2
+
+    return cv2.cvtColor(np.ascontiguousarray(image, dtype=np.float32), cv2.COLOR_RGB2GRAY)
 
 
 def _background(grey: np.ndarray, appearance: str, size_px: int) -> np.ndarray:

@@ -52,13 +52,7 @@ def read_image(path: str | Path) -> np.ndarray:
         image = image[..., 0]
     if image.ndim not in (2, 3) or min(image.shape[:2]) < 16 or (image.ndim == 3 and image.shape[-1] != 3):
         raise DataError(f"not a photograph (array of shape {image.shape})", path)
-    if image.dtype == np.uint8:
-        return image.astype(np.float32) / np.float32(255)
-    if image.dtype == np.uint16:
-        return image.astype(np.float32) / np.float32(65535)
-    if image.dtype == bool:
-        return image.astype(np.float32)
-    out = image.astype(np.float32)
-    if np.issubdtype(image.dtype, np.integer):
-        out /= np.float32(np.iinfo(image.dtype).max)
-    return np.clip(out, 0, 1)
+    from skimage.util import img_as_float32
+
+    out = img_as_float32(image)  # 8, 16 or 32 bits to 0..1; a float image as it is
+    return out if image.dtype.kind in "bu" else np.clip(out, 0, 1)  # signed or float: nothing below 0 or above 1

@@ -126,13 +126,20 @@ def similarity(r_px: np.ndarray, a0_px: np.ndarray, r_mm, a0_mm, mirror: bool, l
 
 
 def _grey_uint8(image: np.ndarray) -> np.ndarray:
+    """The 8-bit grey image OpenCV's board finders take: float in 0..1 (or 0..255), 8 or 16 bits, grey or RGB
+    (:func:`skimage.util.img_as_float32`, then BT.601 luma by :func:`cv2.cvtColor`, then rounded to 8 bits)."""
+    import cv2
+    from skimage.util import img_as_float32
+
     img = np.asarray(image)
-    if img.ndim == 3:
-        img = img[..., 0] * 0.299 + img[..., 1] * 0.587 + img[..., 2] * 0.114
-    if img.dtype == np.uint8:
+    if img.dtype == np.uint8 and img.ndim == 2:
         return img
-    scale = 65535.0 if img.dtype == np.uint16 else 255.0 if img.max() > 1.5 else 1.0
-    return np.clip(np.round(img / scale * 255), 0, 255).astype(np.uint8)
+    if img.dtype.kind == "f" and img.max() > 1.5:  # a float image in 0..255
+        img = img / 255.0
+    img = img_as_float32(img)
+    if img.ndim == 3:
+        img = cv2.cvtColor(np.ascontiguousarray(img), cv2.COLOR_RGB2GRAY)
+    return np.clip(np.round(img * 255), 0, 255).astype(np.uint8)
 
 
 def _board_searches(cv2) -> list[tuple[str, Any, int]]:
