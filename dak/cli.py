@@ -103,6 +103,11 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
 
 
+def _say(command: str, text: str) -> None:
+    """One line of ``dak COMMAND`` on standard error: what it wrote, a warning, a note."""
+    print(f"dak {command}: {text}", file=sys.stderr)
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="dak",
@@ -300,13 +305,13 @@ def _fit(args: argparse.Namespace) -> int:
 
     fitted = fit_to_file(args.angles, args.geometry, args.order, args.output)
     for line in fitted.warnings:
-        print(f"dak fit: warning: {line}", file=sys.stderr)
+        _say("fit", f"warning: {line}")
     model = fitted.model
     if model.branches:
         each = "; ".join(f"{b} orders {list(model.branch_model(b).orders)}" for b in model.branches)
-        print(f"dak fit: wrote {args.output} ({model.n_chambers} angles, branches: {each})", file=sys.stderr)
+        _say("fit", f"wrote {args.output} ({model.n_chambers} angles, branches: {each})")
         return 0
-    print(f"dak fit: wrote {args.output} ({model.n_chambers} angles, orders {list(model.orders)})", file=sys.stderr)
+    _say("fit", f"wrote {args.output} ({model.n_chambers} angles, orders {list(model.orders)})")
     return 0
 
 
@@ -321,18 +326,13 @@ def _shape(args: argparse.Namespace) -> int:
     shaped = shape_from_file(args.model, texts, unit, args.extrapolate, args.branch, output=args.output)
     if shaped.branches and args.branch is None:
         others = ", ".join(b for b in shaped.branches if b != shaped.branch)
-        print(
-            f"dak shape: the model has branches; using {shaped.branch}, its default (--branch {others} for the other)",
-            file=sys.stderr,
-        )
+        _say("shape", f"the model has branches; using {shaped.branch}, its default (--branch {others} for the other)")
     if shaped.extrapolated:
-        print(
-            f"dak shape: warning: {shaped.extrapolated} is outside the calibrated range; extrapolating", file=sys.stderr
-        )
+        _say("shape", f"warning: {shaped.extrapolated} is outside the calibrated range; extrapolating")
     if args.output is None:
         sys.stdout.write(shaped.csv)
     else:
-        print(f"dak shape: wrote {args.output}", file=sys.stderr)
+        _say("shape", f"wrote {args.output}")
     return 0
 
 
@@ -340,34 +340,22 @@ def _measure(args: argparse.Namespace) -> int:
     from dak.workflows.measuring import measure_to_files
 
     measured = measure_to_files(
-        args.images,
-        args.geometry,
-        args.frame,
-        args.output,
-        angles_out=args.angles_out,
-        detections_out=args.detections,
-        quality_out=args.quality,
-        overlay_dir=args.overlay,
-        camera_path=args.camera,
-        points_path=args.points,
-        link_tolerance_mm=args.link_tolerance_mm,
-        pressure_log=args.pressure_log,
-        offset_s=args.offset_s,
-        every_bar=args.every_bar,
-        max_skipped=args.max_skipped,
+        args.images, args.geometry, args.frame, args.output,
+        angles_out=args.angles_out, detections_out=args.detections, quality_out=args.quality, overlay_dir=args.overlay,
+        camera_path=args.camera, points_path=args.points, link_tolerance_mm=args.link_tolerance_mm,
+        pressure_log=args.pressure_log, offset_s=args.offset_s, every_bar=args.every_bar, max_skipped=args.max_skipped,
         shape=args.shape,
-    )
+    )  # fmt: skip
     written = [str(p) for p in (args.output, args.angles_out, args.detections, args.quality) if p is not None]
     if args.overlay is not None and getattr(measured, "overlays", None):
         written.append(f"{len(measured.overlays)} overlays in {args.overlay}")
     if hasattr(measured, "shots"):
-        print(f"dak measure: {len(measured.shots)} photographs, wrote {', '.join(written)}", file=sys.stderr)
+        _say("measure", f"{len(measured.shots)} photographs, wrote {', '.join(written)}")
     else:
         kept = int(measured.quality["status"].eq("measured").sum())
-        print(
-            f"dak measure: {measured.n_frames} frames, {len(measured.skipped)} skipped, {kept} written; "
-            f"wrote {', '.join(written)}",
-            file=sys.stderr,
+        _say(
+            "measure",
+            f"{measured.n_frames} frames, {len(measured.skipped)} skipped, {kept} written; wrote {', '.join(written)}",
         )
     return 0
 
@@ -377,14 +365,14 @@ def _detect(args: argparse.Namespace) -> int:
 
     found = detect_to_files(args.images, args.appearance, args.output, args.diameter_px, args.overlay, args.shape)
     for note in found.notes:
-        print(f"dak detect: {note}", file=sys.stderr)
+        _say("detect", note)
     if "frame" in found.table.columns:
         frames = found.table["frame"].nunique()
-        print(f"dak detect: {len(found.table)} markers in {frames} frames; wrote {args.output}", file=sys.stderr)
+        _say("detect", f"{len(found.table)} markers in {frames} frames; wrote {args.output}")
         return 0
     counts = found.table.groupby("image", sort=False).size()
     each = ", ".join(f"{counts.get(Path(p).name, 0)}" for p in args.images)
-    print(f"dak detect: {len(args.images)} photographs, markers found: {each}; wrote {args.output}", file=sys.stderr)
+    _say("detect", f"{len(args.images)} photographs, markers found: {each}; wrote {args.output}")
     return 0
 
 
@@ -394,15 +382,12 @@ def _calibrate(args: argparse.Namespace) -> int:
     calibration = calibrate_to_file(args.boards, args.inner_corners, args.square_mm, args.output)
     if calibration.skipped:
         why = "; ".join(f"{name} ({reason})" for name, reason in calibration.skipped)
-        print(
-            f"dak calibrate-camera: skipped {len(calibration.skipped)} of {len(args.boards)} views: {why}",
-            file=sys.stderr,
-        )
+        _say("calibrate-camera", f"skipped {len(calibration.skipped)} of {len(args.boards)} views: {why}")
     worst = max(e for _, e in calibration.views)
-    print(
-        f"dak calibrate-camera: {len(calibration.views)} views, RMS reprojection error {calibration.lens.rms_px:.3f} px "
+    _say(
+        "calibrate-camera",
+        f"{len(calibration.views)} views, RMS reprojection error {calibration.lens.rms_px:.3f} px "
         f"(worst view {worst:.3f} px); wrote {args.output}",
-        file=sys.stderr,
     )
     return 0
 
@@ -411,7 +396,7 @@ def _export(args: argparse.Namespace) -> int:
     from dak.workflows.exporting import export_file
 
     export_file(args.model, args.output, args.lang, args.gripper_base_gap_mm, args.pad_thickness_mm, args.prefix)
-    print(f"dak export: wrote {args.output}", file=sys.stderr)
+    _say("export", f"wrote {args.output}")
     return 0
 
 
