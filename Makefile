@@ -53,6 +53,7 @@ bench: $(STAMP)
 	$(PY) -m pytest benchmarks -q --benchmark-json=reports/benchmarks.json --benchmark-columns=median,iqr,rounds
 	$(PY) benchmarks/c_speed.py reports/benchmarks_c.json
 	$(PY) benchmarks/summary.py reports/benchmarks.json
+	$(PY) benchmarks/app_class.py --sessions 8
 
 clean:
 	rm -rf reports/tables reports/html reports/notebooks reports/index.html docs/_build docs/api/generated

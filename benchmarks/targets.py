@@ -31,3 +31,12 @@ C_SPEED_TARGETS_S: dict[str, float] = {
 
 #: the C ``shape`` must be at least this many times faster than the Python scalar path of the same run
 C_SPEEDUP_TARGET = 15.0
+
+#: the app's first page (``benchmarks/app_class.py``): opened by one visitor while a pre-started kernel is free, the
+#: last of a class of 8 opening it together, and the kernels after every page is closed
+APP_CLASS_TARGETS: dict[str, float] = {
+    "one_visitor_ready_s": 2.0,
+    "last_ready_s": 20.0,
+    "all_session_kernels_gone_s": 120.0,
+    "kernels_after": 4,
+}

@@ -12,7 +12,9 @@ click and downloads the markers. Every expected value is computed here from the 
 from __future__ import annotations
 
 import datetime
+import html
 import io
+import re
 import time
 from pathlib import Path
 
@@ -503,3 +505,205 @@ def test_page_3_upload_click_a_marker_and_download_what_dak_measure_writes(page,
     REPORTS_DIR.mkdir(exist_ok=True)
     page.screenshot(path=str(REPORTS_DIR / "app_measure_photographs.png"), full_page=True)
     assert page.problems == []
+
+
+# --- serving a class: the kernels' settings and bound ------------------------------------------------------
+
+
+def test_the_server_command_culls_left_kernels_keeps_a_pool_and_bounds_them():
+    from dak.app.server import FIRST_PAGE, ServeSettings
+
+    settings = ServeSettings()
+    argv = voila_command(8866)[0]
+    assert "--VoilaConfiguration.multi_kernel_manager_class=dak.app.kernels.AppKernelManager" in argv
+    for option in (
+        f"--AppKernelManager.max_kernels={settings.max_kernels}",
+        f"--AppKernelManager.cull_idle_timeout={settings.cull_idle_timeout_s}",
+        f"--AppKernelManager.cull_interval={settings.cull_interval_s}",
+        "--AppKernelManager.cull_connected=False",  # a page that stays open keeps its kernel
+        "--Voila.tornado_settings=disable_check_xsrf=True",  # so that a closed page's beacon shuts its kernel
+        "--VoilaConfiguration.preheat_kernel=True",
+        f"--VoilaKernelManager.fill_delay={settings.fill_delay_s}",
+    ):
+        assert option in argv
+    assert f"--VoilaConfiguration.default_pool_size={settings.pool_size}" in argv
+    (deny,) = [a.split("=", 1)[1] for a in argv if a.startswith("--VoilaKernelManager.preheat_denylist=")]
+    from dak.app.server import APP_DIR
+
+    pages = sorted(APP_DIR.glob("*.ipynb"))
+    for name in (lambda p: p.name, str):  # as Voila matches it: the served name, and the path when it fills pools
+        assert [p.name for p in pages if not re.match(deny, name(p))] == [FIRST_PAGE] and len(pages) == 3
+    assert settings.cull_idle_timeout_s + settings.cull_interval_s <= 120 and settings.pool_size <= 4
+    assert not any(a.startswith("--Voila.token") for a in argv) and "--Voila.ip=127.0.0.1" in argv
+    shared = voila_command(8866, "0.0.0.0", "s3cret", ServeSettings(pool_size=0))[0]
+    assert "--Voila.token=s3cret" in shared and not any("preheat" in a for a in shared)
+
+
+def test_served_beyond_this_machine_the_app_needs_a_token_and_says_what_the_url_allows(monkeypatch, capsys):
+    import os
+
+    from dak.app import server
+
+    seen = {}
+    monkeypatch.setattr(os, "execvpe", lambda file, argv, env: seen.setdefault("argv", argv))
+    server.main(["--ip", "0.0.0.0", "--port", "9001"])
+    out = capsys.readouterr().out
+    (token,) = [a.split("=", 1)[1] for a in seen["argv"] if a.startswith("--Voila.token=")]
+    assert len(token) >= 24 and f":9001/?token={token}" in out and "cannot run code of their own" in out
+    seen.clear()
+    server.main(["--port", "9002"])  # on this machine only, as before: no token
+    assert not any(a.startswith("--Voila.token") for a in seen["argv"]) and "--Voila.ip=127.0.0.1" in seen["argv"]
+    assert server.main(["--pool", "3", "--max-kernels", "3"]) == 2
+    assert "leaves no kernel for a page" in capsys.readouterr().err
+
+
+def test_the_kernel_manager_refuses_a_page_beyond_its_bound_and_keeps_its_pool_from_the_culler(monkeypatch):
+    """No kernel is started: jupyter_server's own start is replaced by one that only registers an id."""
+    import asyncio
+    import itertools
+
+    from jupyter_server.services.kernels.kernelmanager import AsyncMappingKernelManager
+    from tornado.web import HTTPError
+
+    from dak.app.kernels import PREHEAT_ENV, AppKernelManager
+
+    ids = itertools.count()
+
+    async def fake_start(self, *args, **kwargs):
+        kernel_id = f"k{next(ids)}"
+        self._kernels[kernel_id] = object()
+        return kernel_id
+
+    culled = []
+
+    async def fake_cull(self, kernel_id):
+        culled.append(kernel_id)
+
+    monkeypatch.setattr(AsyncMappingKernelManager, "start_kernel", fake_start)
+    monkeypatch.setattr(AsyncMappingKernelManager, "cull_kernel_if_idle", fake_cull)
+
+    class Pooled(AppKernelManager):  # as Voila's pool subclasses the manager
+        def get_pool_size(self, notebook_name):
+            return len(self._pools.get(notebook_name, []))
+
+    async def scenario():
+        manager = Pooled(max_kernels=2)
+        first = await manager.start_kernel()
+        await manager.start_kernel(env={PREHEAT_ENV: "True"})
+        with pytest.raises(HTTPError) as refused:
+            await manager.start_kernel(env={})
+        with pytest.raises(asyncio.TimeoutError):  # a pre-started kernel waits for a free place
+            await asyncio.wait_for(manager.start_kernel(env={PREHEAT_ENV: "True"}), 0.2)
+        ready, pending = asyncio.get_running_loop().create_future(), asyncio.get_running_loop().create_future()
+        ready.set_result({"kernel_id": first})
+        manager._pools = {"page.ipynb": [pending, ready]}
+        size = manager.get_pool_size("page.ipynb")
+        assert manager._pools["page.ipynb"][0] is ready  # Voila takes the first entry: the ready one
+        await manager.cull_kernel_if_idle(first)  # in the pool: left alone
+        await manager.cull_kernel_if_idle("k1")
+        pending.cancel()
+        return refused.value, size
+
+    refused, size = asyncio.run(scenario())
+    assert refused.status_code == 503 and refused.reason == "The app is full" and "(2)" in refused.log_message
+    assert size == 1 and culled == ["k1"]
+
+
+def test_page_1_makes_the_filmed_finger_when_its_tab_is_first_opened():
+    from dak.app import paper_page
+
+    page = paper_page()
+    tabs = page.children[1]
+    assert "dak-finger-sweep" not in tabs.children[1].children[0]._dom_classes  # not fitted while the class waits
+    tabs.selected_index = 1
+    (sweep,) = tabs.children[1].children
+    assert "dak-finger-sweep" in sweep._dom_classes
+    tabs.selected_index = 0
+    tabs.selected_index = 1
+    assert tabs.children[1].children == (sweep,)  # made once
+
+
+def test_page_3_refuses_a_photograph_over_the_pixel_limit_with_the_line_of_dak_measure(
+    tmp_path, two_photos, monkeypatch, capsys
+):
+    from dak.vision import images
+
+    monkeypatch.setattr(images, "MAX_PIXELS", 1000)  # the example photographs are over it
+    page = _measure_page(two_photos)
+    args = ["measure", str(tmp_path / "IMAGES.csv"), "--geometry", str(GEOMETRY)]
+    args += ["--frame", str(PHOTOS / "FRAME_checkerboard.json"), "-o", str(tmp_path / "m.csv")]
+    assert cli_main(args) == 2
+    line = capsys.readouterr().err.strip().splitlines()[-1]
+    assert "megapixels dak reads" in line and not page.outputs
+    assert (
+        html.unescape(page.message.value) == f"<span class='dak-error'>{line.replace(str(tmp_path) + '/', '')}</span>"
+    )
+
+
+def _kernels_of(url: str) -> list:
+    """The kernel processes of the Voila server listening at ``url`` (found by its ``--port=``)."""
+    import psutil
+
+    port = url.rsplit(":", 1)[1]
+    (server,) = [p for p in psutil.process_iter(["cmdline"]) if f"--port={port}" in (p.info["cmdline"] or [])]
+    kernels = []
+    for child in server.children(recursive=True):
+        try:
+            if child.status() != psutil.STATUS_ZOMBIE and "ipykernel_launcher" in " ".join(child.cmdline()):
+                kernels.append(child)
+        except psutil.Error:  # gone meanwhile, or a shut-down kernel not yet reaped
+            pass
+    return kernels
+
+
+@pytest.mark.slow
+@pytest.mark.xdist_group("app")
+def test_a_class_opening_page_1_together_is_served_then_its_kernels_go_and_the_bound_holds(browser, tmp_path):
+    """Four sessions at once on a server with a pool of one and room for five kernels, and a short cull time.
+
+    Each renders with no page error; a fifth takes the refilled pool's kernel and a sixth is refused with the
+    app's full page; after they close (two as a tab closes, with Voila's beacon, the others as a crashed tab,
+    without), the kernels come back to the pool within the cull time."""
+    from dak.app.server import FIRST_PAGE, ServeSettings
+
+    settings = ServeSettings(cull_idle_timeout_s=4, cull_interval_s=2, pool_size=1, fill_delay_s=1.0, max_kernels=5)
+    env = voila_command(0, settings=settings)[1]
+    command = lambda port: voila_command(port, settings=settings)[0]  # noqa: E731
+    with serve(command, tmp_path / "voila.log", "/", env=env, name="Voila") as url:
+        deadline = time.monotonic() + 120
+        while len(_kernels_of(url)) < settings.pool_size and time.monotonic() < deadline:
+            time.sleep(0.5)
+        problems: list[str] = []
+        pages = []
+        for i in range(4):
+            page = browser.new_context().new_page()
+            page.on("pageerror", lambda exc, i=i: problems.append(f"session {i}: {exc}"))
+            page.goto(f"{url}/voila/render/{FIRST_PAGE}", wait_until="commit")
+            pages.append(page)
+        for page in pages:
+            page.wait_for_selector(".dak-finger-paper .dak-pressure", timeout=180_000)
+        assert problems == []
+        log = tmp_path / "voila.log"
+        deadline = time.monotonic() + 120
+        while log.read_text().count("is filled with") < 2 and time.monotonic() < deadline:
+            time.sleep(0.5)  # the pool refilled: four pages and one kernel ready make the five allowed
+        fifth = browser.new_context().new_page()  # takes the ready kernel
+        fifth.goto(f"{url}/voila/render/{FIRST_PAGE}", wait_until="commit")
+        fifth.wait_for_selector(".dak-finger-paper .dak-pressure", timeout=180_000)
+        pages.append(fifth)
+        full = browser.new_context().new_page()
+        response = full.goto(f"{url}/voila/render/{FIRST_PAGE}", wait_until="load")
+        assert response.status == 503 and "The app is full" in full.content() and "(5)" in full.content()
+        full.close()
+        assert len(_kernels_of(url)) <= settings.max_kernels
+        for i, page in enumerate(pages):
+            page.close(run_before_unload=i < 2)
+        limit = settings.cull_idle_timeout_s + 2 * settings.cull_interval_s + settings.fill_delay_s + 10
+        deadline = time.monotonic() + limit
+        while len(_kernels_of(url)) != settings.pool_size and time.monotonic() < deadline:
+            time.sleep(0.5)
+        text = log.read_text()
+        assert len(_kernels_of(url)) == settings.pool_size, text[-3000:]
+        # the two closed as a tab closes went by Voila's beacon, not by the culler (voila-dashboards/voila#1458)
+        assert "403 POST /voila/api/shutdown" not in text
+        assert text.count("Kernel shutdown:") >= text.count("] Culling '") + 2, text[-3000:]

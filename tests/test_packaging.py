@@ -69,7 +69,10 @@ def test_core_dependencies_are_what_the_package_needs_outside_its_jupyter_module
 
 def test_every_import_of_the_tests_is_declared_in_the_test_extra():
     extras = PYPROJECT["project"]["optional-dependencies"]
-    declared = {_name(r) for r in PYPROJECT["project"]["dependencies"] + extras["report"] + extras["test"]}
+    # the test extra takes dak[report] and dak[app] (the browser tests serve the app), so their packages count too
+    declared = {
+        _name(r) for r in PYPROJECT["project"]["dependencies"] + extras["report"] + extras["app"] + extras["test"]
+    }
     used = _distributions(_third_party_imports(ROOT / "tests") | _third_party_imports(ROOT / "benchmarks"))
     missing = {d: f for d, f in used.items() if d not in declared}
     assert not missing, f"imported by the tests but not in the 'test' extra: {missing}"

@@ -5,7 +5,8 @@ from __future__ import annotations
 
 def paper_page():
     """Page 1: the explorer of notebook 08 on the paper's data (M2, calibrated on Tables 4-7), and in a second tab
-    the example sweep's finger (synthetic), whose model has two branches and a branch toggle."""
+    the example sweep's finger (synthetic), whose model has two branches and a branch toggle (made when the tab is
+    first opened)."""
     import ipywidgets as w
 
     from dak.viz.style import use_style
@@ -20,9 +21,16 @@ def paper_page():
         "its finger once at each pressure, so its model has one curve per angle; the second tab shows a finger "
         "filmed through whole cycles, whose model has an inflation and a deflation branch.</p>"
     )
-    tabs = w.Tab(
-        [explorer.widget().add_class("dak-finger-paper"), sweep_explorer().widget().add_class("dak-finger-sweep")]
-    )
+    later = w.VBox([w.HTML("<p>Fitting the filmed finger's two branches…</p>")])
+    tabs = w.Tab([explorer.widget().add_class("dak-finger-paper"), later])
     tabs.set_title(0, "the paper's finger (M2)")
     tabs.set_title(1, "a filmed sweep: two branches (synthetic)")
+
+    def open_sweep(change: dict) -> None:
+        """The second tab's explorer is made when the tab is first opened: the first tab shows sooner, and a
+        class that opens the page together does not fit the sweep in every kernel."""
+        if change["new"] == 1 and "dak-finger-sweep" not in later.children[0]._dom_classes:
+            later.children = (sweep_explorer().widget().add_class("dak-finger-sweep"),)
+
+    tabs.observe(open_sweep, names="selected_index")
     return w.VBox([intro, tabs])

@@ -9,6 +9,10 @@ import numpy as np
 
 from dak.core.exceptions import DataError
 
+#: the largest photograph read (pixels): 64 megapixels, 768 MB as float32 RGB. Phones write 12-50 MP; a larger
+#: file is refused before it is decoded, so that one upload cannot take the memory a class shares
+MAX_PIXELS = 64_000_000
+
 
 def read_image(path: str | Path) -> np.ndarray:
     """A photograph as float32 in 0..1, ``(H, W)`` grey or ``(H, W, 3)`` RGB; one clear error if it cannot be used.
@@ -19,8 +23,9 @@ def read_image(path: str | Path) -> np.ndarray:
     Raises
     ------
     DataError
-        Naming the file: missing, not an image, too small, or a CMYK JPEG (printing colours, which
-        phones and cameras do not write; it needs converting to RGB first).
+        Naming the file: missing, not an image, too small, larger than :data:`MAX_PIXELS` (checked
+        before it is decoded), or a CMYK JPEG (printing colours, which phones and cameras do not write;
+        it needs converting to RGB first).
     """
     from PIL import Image
     from skimage import io
@@ -28,11 +33,23 @@ def read_image(path: str | Path) -> np.ndarray:
     path = Path(path)
     if not path.exists():
         raise DataError("image not found", path)
+    size = None
     try:
-        with Image.open(path) as probe:
-            mode = probe.mode
+        with warnings.catch_warnings(), Image.open(path) as probe:
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)  # the limit below is ours, and lower
+            mode, size = probe.mode, probe.size
+    except Image.DecompressionBombError:  # over PIL's own limit (179 MP), far over ours
+        size = (MAX_PIXELS, 2)
+        mode = None
     except Exception:  # noqa: BLE001 - PIL cannot open it: let the general reader try, and say why it failed
         mode = None
+    if size is not None and size[0] * size[1] > MAX_PIXELS:
+        what = f"{size[0]}x{size[1]} pixels" if size[1] > 2 else "far more pixels"
+        raise DataError(
+            f"{what}, more than the {MAX_PIXELS / 1e6:g} megapixels dak reads (a photograph takes 12 bytes a pixel "
+            "as it is measured): scale it down first, e.g. to 4000 pixels wide",
+            path,
+        )
     if mode == "CMYK":
         raise DataError(
             "a CMYK image (the printer's colours): save it as RGB first, e.g. in GIMP or with "

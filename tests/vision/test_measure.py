@@ -279,3 +279,21 @@ def test_png_and_tiff_of_8_and_16_bits_grey_or_colour(tmp_path, model_m2, kind):
     io.imsave(path, data, check_contrast=False)
     result = measure_image(read_image(path), model_m2.geometry, Frame(REFERENCE, 3.0))
     assert np.linalg.norm(result.joints_mm - truth, axis=1).max() <= 0.05
+
+
+def test_a_photograph_over_the_pixel_limit_is_refused_before_it_is_decoded(tmp_path, monkeypatch):
+    from PIL import Image
+
+    from dak.vision import images
+
+    path = tmp_path / "big.png"
+    Image.new("RGB", (60, 50)).save(path)
+    monkeypatch.setattr(images, "MAX_PIXELS", 60 * 50 - 1)
+    decoded = []
+    monkeypatch.setattr("skimage.io.imread", lambda *a, **k: decoded.append(a) or np.zeros((50, 60, 3), np.uint8))
+    with pytest.raises(DataError, match=r"big.png: 60x50 pixels, more than the 0.002999 megapixels dak reads"):
+        images.read_image(path)
+    assert decoded == []
+    monkeypatch.setattr(images, "MAX_PIXELS", 60 * 50)
+    images.read_image(path)  # at the limit: read
+    assert len(decoded) == 1

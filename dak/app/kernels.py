@@ -1,0 +1,96 @@
+"""The app's kernels: a bound on how many run, pre-started ones kept from the culler, refusal with a clear page.
+
+Voila starts one kernel per page view. :class:`AppKernelManager` is the kernel manager Voila is given
+(``VoilaConfiguration.multi_kernel_manager_class``); Voila's pool of pre-started kernels
+(``preheat_kernel``) is built on top of it by :func:`voila.voila_kernel_manager.voila_kernel_manager_factory`,
+which subclasses it. It adds three things:
+
+- **A bound.** At most ``max_kernels`` kernels run, the pre-started ones included. A page view beyond it is
+  refused with HTTP 503 and a page that says so (the server and the other pages go on); a pre-started
+  kernel waits for a free place instead.
+- **The pool kept.** The culler (``cull_idle_timeout``) shuts down kernels that are idle and have no page
+  connected; a pre-started kernel is both until a page takes it, so the pool's kernels are left alone.
+- **Only ready kernels offered.** A page takes a pre-started kernel only once it has finished running the
+  page; one still starting is not waited for (a new kernel is started, or the page is refused).
+
+This module imports Voila's and jupyter_server's classes only when the server starts it, never in a page.
+"""
+
+from __future__ import annotations
+
+import asyncio
+from typing import Any
+
+from jupyter_server.services.kernels.kernelmanager import AsyncMappingKernelManager
+from traitlets import Int
+
+#: the environment variable Voila sets for a kernel it starts for its pool (``voila.utils.ENV_VARIABLE``)
+PREHEAT_ENV = "VOILA_PREHEAT"
+#: how often (s) a pre-started kernel waiting for a free place looks again
+WAIT_S = 1.0
+
+
+class AppKernelManager(AsyncMappingKernelManager):
+    """jupyter_server's kernel manager with a bound on the kernels, and the pool's kernels kept from the culler."""
+
+    max_kernels = Int(
+        12,
+        config=True,
+        help="The most kernels that run at once, pre-started ones included: a page view beyond it is refused (503).",
+    )
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        """Voila's pool subclasses this manager: let its pages take only pre-started kernels that are ready."""
+        super().__init_subclass__(**kwargs)
+        if hasattr(cls, "_pools") or "get_pool_size" in cls.__dict__:
+
+            def get_pool_size(self: Any, notebook_name: str) -> int:
+                pool = getattr(self, "_pools", {}).get(notebook_name, [])
+                pool.sort(key=lambda task: not _ready(task))  # the ready first: Voila takes the pool's first entry
+                return sum(_ready(task) for task in pool)
+
+            cls.get_pool_size = get_pool_size  # type: ignore[method-assign]
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self._starting = 0  # kernels asked for and not yet in the manager: a burst of page views counts them
+
+    def _in_use(self) -> int:
+        return len(self.list_kernel_ids()) + self._starting
+
+    def pool_kernel_ids(self) -> set[str]:
+        """The pre-started kernels no page has taken yet (none without Voila's pool)."""
+        pools = getattr(self, "_pools", {})
+        return {task.result()["kernel_id"] for pool in pools.values() for task in pool if _ready(task)}
+
+    async def start_kernel(self, *args: Any, **kwargs: Any) -> str:
+        """Start a kernel within the bound: a page view at the bound is refused, a pre-started kernel waits."""
+        from tornado.web import HTTPError
+
+        preheat = (kwargs.get("env") or {}).get(PREHEAT_ENV) == "True"
+        while self._in_use() >= self.max_kernels:
+            if not preheat:
+                self.log.warning("Refused a page: %d kernels run, the most this server allows", self._in_use())
+                raise HTTPError(
+                    503,
+                    f"{self._in_use()} pages are open, the most this server runs at once ({self.max_kernels}). "
+                    "Close a page you no longer use, or try again in a minute: a closed page frees its place.",
+                    reason="The app is full",
+                )
+            await asyncio.sleep(WAIT_S)
+        self._starting += 1
+        try:
+            return await super().start_kernel(*args, **kwargs)
+        finally:
+            self._starting -= 1
+
+    async def cull_kernel_if_idle(self, kernel_id: str) -> None:
+        """Cull as jupyter_server does (idle, no page connected), but never a pre-started kernel still waiting."""
+        if kernel_id in self.pool_kernel_ids():
+            return
+        await super().cull_kernel_if_idle(kernel_id)
+
+
+def _ready(task: asyncio.Future) -> bool:
+    """A pool entry whose kernel has started and run its page."""
+    return task.done() and not task.cancelled() and task.exception() is None
