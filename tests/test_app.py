@@ -695,7 +695,8 @@ def test_a_class_opening_page_1_together_is_served_then_its_kernels_go_and_the_b
         response = full.goto(f"{url}/voila/render/{FIRST_PAGE}", wait_until="load")
         assert response.status == 503 and "The app is full" in full.content() and "(5)" in full.content()
         full.close()
-        assert len(_kernels_of(url)) <= settings.max_kernels
+        time.sleep(settings.cull_idle_timeout_s + 2 * settings.cull_interval_s)  # the open pages sit idle: kept
+        assert len(_kernels_of(url)) == settings.max_kernels  # five open pages, the pool's refill waiting for room
         for i, page in enumerate(pages):
             page.close(run_before_unload=i < 2)
         limit = settings.cull_idle_timeout_s + 2 * settings.cull_interval_s + settings.fill_delay_s + 10
