@@ -25,6 +25,7 @@ GUIDE = ROOT / "docs" / "guide"
 #: commands not run, by how they start, with the reason
 LEFT_OUT = {
     "make app": "starts a server",
+    ".venv/bin/python -m dak.app": "starts a server",
     ".venv/bin/jupyter lab": "starts an editor",
     "make report": "run by .ci/run itself (before make docs)",
     "make test": "the command that runs this test",
