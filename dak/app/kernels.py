@@ -2,7 +2,7 @@
 
 Voila starts one kernel per page view. :class:`AppKernelManager` is the kernel manager Voila is given
 (``VoilaConfiguration.multi_kernel_manager_class``); Voila's pool of pre-started kernels
-(``preheat_kernel``) is built on top of it by :func:`voila.voila_kernel_manager.voila_kernel_manager_factory`,
+(``preheat_kernel``) is built on top of it by ``voila.voila_kernel_manager.voila_kernel_manager_factory``,
 which subclasses it. It adds three things:
 
 - **A bound.** At most ``max_kernels`` kernels run, the pre-started ones included. A page view beyond it is

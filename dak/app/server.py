@@ -26,6 +26,7 @@ TEMPLATE = "dak_app"
 DEFAULT_PORT = 8866
 #: the page a class opens first, and the one that takes longest to start (it fits the paper's model)
 FIRST_PAGE = "paper-finger.ipynb"
+#: the address the app listens on unless ``--ip`` says otherwise: this machine only, and no token asked for
 LOOPBACK = "127.0.0.1"
 
 
