@@ -604,7 +604,10 @@ def test_the_kernel_manager_refuses_a_page_beyond_its_bound_and_keeps_its_pool_f
         pending.cancel()
         return refused.value, size
 
-    refused, size = asyncio.run(scenario())
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(1) as thread:  # a loop of its own: Playwright's sync API may hold this thread's
+        refused, size = thread.submit(asyncio.run, scenario()).result()
     assert refused.status_code == 503 and refused.reason == "The app is full" and "(2)" in refused.log_message
     assert size == 1 and culled == ["k1"]
 

@@ -22,7 +22,7 @@ import io
 import shutil
 import tempfile
 import weakref
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -40,17 +40,22 @@ NAMED_COLOUR, CLICKED_COLOUR = (230, 159, 0), (0, 114, 178)
 
 @dataclass
 class ShownShot:
-    """One uploaded photograph: its measurement (or the error), the centres it was measured from, its picture."""
+    """One photograph as the page shows it: its measurement (:class:`dak.workflows.photographs.Shot`), the line
+    the command line prints for its error, and its picture with the markers named."""
 
-    name: str
-    pressure_bar: float
-    result: Any = None
-    error: str | None = None
-    centres_px: np.ndarray | None = None  # (n, 2): the named markers R?, A0..AN, or the detections when it failed
-    clicked: bool = False
+    shot: Any
     picture: bytes = b""
     scale: float = 1.0  # photograph pixels per shown pixel
-    marker_names: list[str] = field(default_factory=list)
+
+    def __getattr__(self, name: str) -> Any:  # name, pressure_bar, result, centres_px, clicked, marker_names
+        if name == "shot":
+            raise AttributeError(name)
+        return getattr(self.shot, name)
+
+    @property
+    def error(self) -> str | None:
+        """``dak measure: error: ...`` for a photograph that could not be measured, naming it as uploaded."""
+        return None if self.shot.error is None else error_line("measure", named_as_uploaded(self.shot.error))
 
 
 def draw(image: np.ndarray, shot: ShownShot) -> tuple[bytes, float]:
@@ -256,27 +261,19 @@ class MeasurePage:
             shot, image = self.session.measure(name) if place is None else self.session.place(name, *place)
         except DataError as exc:  # the photograph cannot be read
             raise _Bad("measure", exc) from None
-        shown = ShownShot(
-            shot.name,
-            shot.pressure_bar,
-            shot.result,
-            None if shot.error is None else error_line("measure", named_as_uploaded(shot.error)),
-            shot.centres_px,
-            shot.clicked,
-            marker_names=shot.marker_names,
-        )
+        shown = ShownShot(shot)
         shown.picture, shown.scale = draw(image, shown)
         self.shots[name] = shown
         return shown
 
     def _summarise(self) -> None:
         """The downloads, the quality table and the message, from the photographs as measured now."""
-        self.outputs = self.session.files()
-        quality = self.session.quality()
+        measured = self.session.tables()  # once: the downloads and the quality table are of the same tables
+        self.outputs = self.session.files(measured)
         self.quality.value = (
             ""
-            if quality is None
-            else "<h3>Quality, one row per photograph</h3>" + quality.round(4).to_html(index=False)
+            if measured is None
+            else "<h3>Quality, one row per photograph</h3>" + measured.quality.round(4).to_html(index=False)
         )
         self._offer_downloads()
         bad = [s.name for s in self.shots.values() if s.error]

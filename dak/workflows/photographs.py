@@ -172,13 +172,13 @@ class PhotographSession:
         rows = [(name, u, v) for name, centres in sorted(self.points.items()) for u, v in centres]
         return csv_text(pd.DataFrame(rows, columns=["image", "u_px", "v_px"]))
 
-    def files(self) -> dict[str, bytes]:
+    def files(self, measured: Any = None) -> dict[str, bytes]:
         """``markers.csv`` and ``angles.csv`` as ``dak measure -o markers.csv --angles-out angles.csv`` writes them
         (with ``--points POINTS.csv``, and that ``POINTS.csv``, once a marker was placed); none before every
-        photograph is measured."""
+        photograph is measured. ``measured`` is :meth:`tables`, when the caller has it already."""
         from dak.io.outputs import csv_text
 
-        measured = self.tables()
+        measured = self.tables() if measured is None else measured
         if measured is None:
             return {}
         out = {"markers.csv": csv_text(measured.markers).encode(), "angles.csv": csv_text(measured.angles).encode()}
@@ -186,8 +186,3 @@ class PhotographSession:
         if points is not None:
             out["POINTS.csv"] = points.encode()
         return out
-
-    def quality(self) -> Any:
-        """The quality table, one row per photograph (``dak measure --quality-out``), or ``None`` before."""
-        measured = self.tables()
-        return None if measured is None else measured.quality
