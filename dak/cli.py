@@ -79,8 +79,10 @@ DETECT_EXAMPLE = """example:
 
 writes every marker found in each photograph (image, u_px, v_px, radius_px, score), not yet named;
 the pixel (0, 0) is the centre of the top-left pixel. For one video (.mp4, .mov, ...): frame, time_s,
-u_px, v_px, radius_px, score, the markers followed from frame to frame. --appearance is dark, bright or a rough colour
-R,G,B (0-255); --diameter-px a rough guess of the markers' size (+-30 %), found by itself without it."""
+u_px, v_px, radius_px, score, the markers followed from frame to frame. --appearance is dark, bright, a rough colour
+R,G,B (0-255) or pick:U,V (a pixel on one mark), from which the marks' colour is learned in the photograph (a video:
+its first frame); --diameter-px a rough guess of the markers' size (+-30 %), found by itself without it; --count N
+how many marks there are."""
 
 CALIBRATE_EXAMPLE = """example:
   dak calibrate-camera data/examples/lens/board_*.jpg --inner-corners 9x6 --square-mm 10 -o CAMERA.json
@@ -225,8 +227,21 @@ def _parser() -> argparse.ArgumentParser:
     det.add_argument(
         "images", type=Path, nargs="+", metavar="IMAGE", help="photographs (PNG, JPEG, TIFF), or one video"
     )
-    det.add_argument("--appearance", required=True, metavar="dark|bright|R,G,B", help="the markers' look")
+    det.add_argument(
+        "--appearance",
+        required=True,
+        metavar="dark|bright|R,G,B|pick:U,V",
+        help="the markers' look: darker or brighter than around them, a rough colour (0-255), or a pixel on one "
+        "mark; the colour is learned from the photograph from there",
+    )
     det.add_argument("--diameter-px", type=float, metavar="D", help="a rough guess of their diameter in pixels")
+    det.add_argument(
+        "--count",
+        type=int,
+        metavar="N",
+        help="how many marks there are: the N most mark-like are kept (sizes may differ up to 2.5 times), and a "
+        "line says where fewer stand out",
+    )
     det.add_argument(
         "--shape",
         choices=["round", "any"],
@@ -363,7 +378,9 @@ def _measure(args: argparse.Namespace) -> int:
 def _detect(args: argparse.Namespace) -> int:
     from dak.workflows.measuring import detect_to_files
 
-    found = detect_to_files(args.images, args.appearance, args.output, args.diameter_px, args.overlay, args.shape)
+    found = detect_to_files(
+        args.images, args.appearance, args.output, args.diameter_px, args.overlay, args.shape, args.count
+    )
     for note in found.notes:
         _say("detect", note)
     if "frame" in found.table.columns:

@@ -1,7 +1,8 @@
 """Measuring the markers in photographs (Section 4.2, Figure 9; method steps b and d).
 
 One module per step, in the order a photograph goes through them: :mod:`~dak.vision.images` (reading),
-:mod:`~dak.vision.detection` (the markers, not yet named), :mod:`~dak.vision.frame` (``FRAME.json`` and
+:mod:`~dak.vision.detection` (the markers, not yet named: the look, :mod:`~dak.vision.colour`; the
+candidates, :mod:`~dak.vision.candidates`; the outline, :mod:`~dak.vision.outline`), :mod:`~dak.vision.frame` (``FRAME.json`` and
 ``CAMERA.json``), :mod:`~dak.vision.plane` (lens, checkerboard, homography), :mod:`~dak.vision.identify`
 (which disc is which), :mod:`~dak.vision.measure` (the whole photograph, the tables and the checks),
 :mod:`~dak.vision.overlay` (pictures of a measurement), :mod:`~dak.vision.accuracy` (errors against the truth, the error budget),
@@ -21,14 +22,19 @@ from dak.core._lazy import lazy_names
 
 MODULES = (
     "accuracy",
+    "candidates",
     "clicked",
+    "colour",
     "detection",
     "frame",
     "identify",
     "images",
     "measure",
+    "measurement",
+    "outline",
     "overlay",
     "plane",
+    "regions",
     "sweep",
     "tracking",
     "video",

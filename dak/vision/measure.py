@@ -27,7 +27,8 @@ import numpy as np
 
 from dak.core.exceptions import DataError, UsageError
 from dak.core.geometry import Geometry
-from dak.vision.detection import WHOLE_SCORE, Detection, centre_in_plane, detect
+from dak.vision.colour import Pick
+from dak.vision.detection import WHOLE_SCORE, Detection, centre_in_plane, detect, reduced_score
 from dak.vision.frame import Frame, Lens, frame_from_dict, load_frame, load_lens  # noqa: F401 - the module's API
 from dak.vision.identify import chain_in_pixels, chain_in_plane
 from dak.vision.images import read_image  # noqa: F401 - the module's API
@@ -193,6 +194,7 @@ def measure_image(
     n = geometry.n_chambers
     expected = n + 2 if frame.uses_r else n + 1
     clicked = points_px is not None
+    look = frame.appearance
     if clicked:
         pts = np.asarray(points_px, dtype=float).reshape(-1, 2)
         found = [Detection(float(u), float(v), float("nan"), 1.0) for u, v in pts]
@@ -208,8 +210,11 @@ def measure_image(
             )
     else:
         try:
-            found = detect_marks(image, frame.appearance, shape=frame.shape)
-        except ValueError as exc:
+            look = reduced_score(image, frame.appearance, None).look  # learned once, for detection and refits
+            found = detect_marks(image, look, shape=frame.shape)
+            if len(found) < expected:  # a second look that knows how many marks the finger has
+                found = max(found, detect_marks(image, look, shape=frame.shape, count=expected), key=len)
+        except UsageError as exc:
             raise DataError(str(exc), source) from None
         if len(found) < expected:
             hint = ""
@@ -245,7 +250,7 @@ def measure_image(
         joints = plane.to_mm(np.array([[d.u_px, d.v_px] for d in chain]))
         if not clicked and frame.shape == "round":  # a partly hidden bead: its centre where it is round
             refitted = [
-                centre_in_plane(image, frame.appearance, d, plane.px_per_mm(xy)) if d.score < WHOLE_SCORE else d
+                centre_in_plane(image, look, d, plane.px_per_mm(xy)) if d.score < WHOLE_SCORE else d
                 for d, xy in zip(chain, joints)
             ]  # the map's Jacobian only where a bead is partly hidden, the joints again only where one moved
             if any(new is not old for new, old in zip(refitted, chain)):
@@ -281,6 +286,8 @@ def measure_image(
 def _look(appearance) -> str:
     if isinstance(appearance, str):
         return appearance
+    if isinstance(appearance, Pick):
+        return f"pick:{appearance.u_px:g},{appearance.v_px:g}"
     return ",".join(str(round(v * 255)) for v in appearance)
 
 

@@ -28,22 +28,9 @@ from typing import Any
 import numpy as np
 
 from dak.core.exceptions import UsageError
-from dak.vision.detection import (
-    GUESS_FACTOR,
-    MIN_CONTRAST,
-    MIN_REDUCED_DIAMETER_PX,
-    Detection,
-    _background,
-    _common_size,
-    _contrast,
-    _fill_holes,
-    _grey,
-    _hue_score,
-    _lab,
-    detect,
-    parse_appearance,
-    reduced_score,
-)
+from dak.vision.candidates import GUESS_FACTOR, MIN_REDUCED_DIAMETER_PX, fill_holes
+from dak.vision.colour import as_float32, colour_score, is_colour, lab, marker_score, parse_appearance
+from dak.vision.detection import Detection, _common_size, detect, reduced_score
 
 #: the marks' shapes a user can name: discs (circle or ellipse fitted to the outline) or any region
 SHAPES = ("round", "any")
@@ -55,7 +42,12 @@ WEIGHT_RAMP = (0.25, 0.75)
 
 
 def detect_marks(
-    image: np.ndarray, appearance: Any = "dark", diameter_px: float | None = None, shape: str = "round"
+    image: np.ndarray,
+    appearance: Any = "dark",
+    diameter_px: float | None = None,
+    shape: str = "round",
+    *,
+    count: int | None = None,
 ) -> list[Detection]:
     """The markers in a picture: discs (:func:`dak.vision.detection.detect`) or any region (:func:`detect_regions`).
 
@@ -67,19 +59,15 @@ def detect_marks(
     if shape not in SHAPES:
         raise UsageError(f"the shape must be round or any, not {shape!r}")
     if shape == "round":
-        return detect(image, appearance, diameter_px)
-    return detect_regions(image, appearance, diameter_px)
+        return detect(image, appearance, diameter_px, count=count)
+    return detect_regions(image, appearance, diameter_px, count=count)
 
 
-def _full_score(patch: np.ndarray, look, colour, background_px: int) -> np.ndarray:
-    from dak.vision.detection import _as_float32
-
-    patch = _as_float32(patch)
-    if isinstance(look, str):
-        grey = _grey(patch)
-        contrast = _contrast(grey, _background(grey, look, background_px), look)
-        return np.clip(contrast / (2 * MIN_CONTRAST), 0.0, 1.0)
-    return _hue_score(_lab(patch), colour)
+def _full_score(patch: np.ndarray, look, background_px: int) -> np.ndarray:
+    patch = as_float32(patch)
+    if is_colour(look):
+        return colour_score(lab(patch), look)
+    return marker_score(patch, look, background_px)
 
 
 def detect_regions(
@@ -88,6 +76,7 @@ def detect_regions(
     diameter_px: float | None = None,
     *,
     area_share: tuple[float, float] | None = None,
+    count: int | None = None,
 ) -> list[Detection]:
     """Every mark of the look whatever its outline, at its centroid (see the module for what that costs).
 
@@ -100,6 +89,10 @@ def detect_regions(
         With ``diameter_px``: the smallest and largest area a mark may have, as shares of the area of that
         diameter (by default those of a guess off by :data:`~dak.vision.detection.GUESS_FACTOR` either way). A
         tracker that knows a mark's last size widens it: a mark turning edge-on shrinks to a sliver.
+    count
+        How many marks there are: the ``count`` largest regions of the look whose areas are within
+        :data:`~dak.vision.detection.COUNT_SIZE_FACTOR` squared of each other are kept (marks of one colour may
+        differ in size: a clamp band twice an end mark), fewer when fewer stand out.
 
     Returns
     -------
@@ -109,12 +102,15 @@ def detect_regions(
     """
     import cv2
 
-    look, factor, small, short, background_px, colour, score = reduced_score(image, appearance, diameter_px)
+    from dak.vision.detection import COUNT_SIZE_FACTOR
+
+    sizes = GUESS_FACTOR if count is None else COUNT_SIZE_FACTOR
+    look, factor, small, short, background_px, score, *_ = reduced_score(image, appearance, diameter_px)
     kernel = np.ones((3, 3), np.uint8)
-    mask = _fill_holes(cv2.morphologyEx((score > 0.5).astype(np.uint8), cv2.MORPH_OPEN, kernel).astype(bool))
+    mask = fill_holes(cv2.morphologyEx((score > 0.5).astype(np.uint8), cv2.MORPH_OPEN, kernel).astype(bool))
     if diameter_px is not None:
         r_small = diameter_px / 2 / factor
-        low, high = area_share or (GUESS_FACTOR**-2, GUESS_FACTOR**2)
+        low, high = area_share or (sizes**-2, sizes**2)
         min_area, max_area = math.pi * r_small**2 * low, math.pi * r_small**2 * high
         reach = MERGE_SHARE * 2 * r_small
     else:
@@ -140,7 +136,7 @@ def detect_regions(
         left = max(int((cols.min() - margin) * factor), 0)
         bottom = min(int((rows.max() + 1 + margin) * factor), h)
         right = min(int((cols.max() + 1 + margin) * factor), w)
-        full = _full_score(image[top:bottom, left:right], look, colour, max(3, background_px * factor))
+        full = _full_score(image[top:bottom, left:right], look, max(3, background_px * factor))
         region = np.zeros((bottom - top, right - left), np.uint8)
         region[((rows * factor - top).clip(0, bottom - top - 1), (cols * factor - left).clip(0, right - left - 1))] = 1
         near = cv2.dilate(region, np.ones((2 * factor + 3, 2 * factor + 3), np.uint8)).astype(bool)
@@ -157,7 +153,10 @@ def detect_regions(
         found.append(
             Detection(u, v, math.sqrt(total / math.pi), round(min(solidity, 1.0), 4), float(full[inside > 0].mean()))
         )
-    if area_share is None:
+    if count is not None:
+        found = _common_size(found, None, COUNT_SIZE_FACTOR)
+        found = sorted(found, key=lambda d: -d.radius_px * d.contrast)[:count]
+    elif area_share is None:
         found = _common_size(found, diameter_px)
     return sorted(found, key=lambda d: (round(d.v_px), round(d.u_px)))
 
@@ -170,11 +169,11 @@ def shape_hint(image: np.ndarray, appearance: Any, found: int, wanted: int | Non
     """
     try:
         regions = len(detect_regions(image, appearance))
-    except ValueError:
+    except UsageError:
         return ""
     if regions <= found or (wanted is not None and regions < wanted):
         return ""
-    look = "the colour" if not isinstance(parse_appearance(appearance), str) else f"the look ({appearance})"
+    look = "the colour" if is_colour(parse_appearance(appearance)) else f"the look ({appearance})"
     return (
         f"; {regions} regions of {look} are there: if the marks are not round (tape, paint, stickers), try "
         '--shape any (or "shape": "any" in the frame file\'s marker)'

@@ -1,6 +1,8 @@
 """Following markers from frame to frame in a video: search near where they were, not the whole picture.
 
-The first frame (and any frame after one in which a marker was lost) is searched whole with
+A picked pixel (``pick:U,V``) is a pixel of the first frame: its mark's colour is taken there and kept. The first
+frame (and any frame after one in which a
+marker was lost) is searched whole with
 :func:`dak.vision.detection.detect`. After that each marker is looked for where its last two
 positions put it (constant velocity): its outline is refined from there at full resolution, as the
 detector refines a candidate, and kept when it has about the last frame's radius; if that fails, a window
@@ -15,7 +17,9 @@ import math
 import numpy as np
 
 from dak.core.exceptions import UsageError
-from dak.vision.detection import Detection, _Photo, _refine, parse_appearance
+from dak.vision.colour import Pick, parse_appearance
+from dak.vision.detection import Detection, reduced_score
+from dak.vision.outline import ScoredPhoto, refine
 from dak.vision.regions import SHAPES, detect_marks, detect_regions
 
 #: a marker's window, in marker radii plus its predicted motion, when refining from the prediction fails
@@ -47,16 +51,25 @@ class Tracker:
         ``"round"`` (discs, refined from their outline) or ``"any"`` (regions at their centroid,
         :mod:`dak.vision.regions`), which follows a mark through frames where it turns edge-on or its tape
         splits by allowing its area to change by :data:`AREA_SHARE_ANY`.
+    count
+        How many marks there are, for the full searches (:func:`dak.vision.detection.detect`'s ``count``).
     """
 
     def __init__(
-        self, appearance, diameter_px: float | None = None, expected: int | None = None, shape: str = "round"
+        self,
+        appearance,
+        diameter_px: float | None = None,
+        expected: int | None = None,
+        shape: str = "round",
+        *,
+        count: int | None = None,
     ) -> None:
         if shape not in SHAPES:
             raise UsageError(f"the shape must be round or any, not {shape!r}")
         self.look = parse_appearance(appearance)
         self.diameter_px = diameter_px
         self.expected = expected
+        self.count = count
         self.shape = shape
         self._last: list[Detection] = []
         self._before: list[Detection] | None = None
@@ -70,7 +83,7 @@ class Tracker:
         """The markers in this frame, in the order of the last frame's (a full search: top to bottom)."""
         if not self._last:
             return self._full(image)
-        photo = _Photo(image, self.look)
+        photo = ScoredPhoto(image, self.look)
         found: list[Detection] = []
         for i, last in enumerate(self._last):
             u, v = last.u_px, last.v_px
@@ -86,14 +99,16 @@ class Tracker:
 
     def _full(self, image: np.ndarray) -> list[Detection]:
         self.full_searches += 1
-        found = detect_marks(image, self.look, self.diameter_px, self.shape)
+        if isinstance(self.look, Pick):  # a pixel of the first frame: its mark's colour, kept for the others
+            self.look = reduced_score(image, self.look, self.diameter_px).look.rgb
+        found = detect_marks(image, self.look, self.diameter_px, self.shape, count=self.count)
         if self.expected is not None and len(found) < self.expected:
             self.reset()
         else:
             self._last, self._before = found, None
         return found
 
-    def _near(self, photo: _Photo, image: np.ndarray, last: Detection, u: float, v: float) -> Detection | None:
+    def _near(self, photo: ScoredPhoto, image: np.ndarray, last: Detection, u: float, v: float) -> Detection | None:
         r = last.radius_px
         if self.shape == "any":
             return self._near_region(image, last, u, v)
@@ -101,7 +116,7 @@ class Tracker:
         def same_size(k: Detection) -> bool:
             return abs(k.radius_px / r - 1) <= RADIUS_TOLERANCE
 
-        d = _refine(photo, v, u, r)
+        d = refine(photo, v, u, r)
         if d is not None and math.hypot(d.u_px - u, d.v_px - v) <= MAX_JUMP_RADII * r and same_size(d):
             return d
         return _search_near(image, last, u, v, 4.0, lambda crop: detect_marks(crop, self.look, 2 * r), same_size)

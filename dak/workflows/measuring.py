@@ -60,8 +60,12 @@ def detect_files(
     diameter_px: float | None = None,
     overlays: bool = False,
     shape: str = "round",
+    count: int | None = None,
 ) -> Detected:
     """Every marker in each photograph, not named: the rows of ``DETECTIONS.csv``.
+
+    ``count`` (``--count``) is how many marks there are: the ``count`` most mark-like are kept, and a
+    photograph (or a video's frames) with fewer that stand out gets a note saying so.
 
     ``shape`` is ``"round"`` (discs, :func:`dak.vision.detection.detect`) or ``"any"`` (regions at their
     centroid, :mod:`dak.vision.regions`). With ``round``, a photograph with fewer than :data:`FEW_MARKERS` discs
@@ -83,10 +87,12 @@ def detect_files(
 
     try:
         look = parse_appearance(appearance)
-    except ValueError as exc:
+    except UsageError as exc:
         raise UsageError(f"--appearance: {exc}") from None
     if diameter_px is not None and not (math.isfinite(diameter_px) and diameter_px > 0):
         raise UsageError(f"--diameter-px must be a positive number, not {diameter_px:g}")
+    if count is not None and count < 1:
+        raise UsageError(f"--count must be 1 or more, not {count}")
     shape = _shape(shape)
     from dak.vision.video import is_video
 
@@ -97,7 +103,7 @@ def detect_files(
         from dak.vision.overlay import tracks_overlay_png
 
         kept: list = []
-        table = detect_video(Path(videos[0]), look, diameter_px, shape, last_frame=kept)
+        table = detect_video(Path(videos[0]), look, diameter_px, shape, last_frame=kept, count=count)
         pictures = []
         if overlays and kept:
             counts = table.groupby("frame").size().reindex(range(int(kept[0][0]) + 1), fill_value=0)
@@ -108,6 +114,13 @@ def detect_files(
             )
             pictures.append((f"{Path(videos[0]).stem}_tracks.png", tracks_overlay_png(kept[0][1], table, title)))
         notes = []
+        if count is not None:
+            frames = table.groupby("frame").size().reindex(range(video_frames(table, kept)), fill_value=0)
+            short = int((frames < count).sum())
+            if short:
+                notes.append(
+                    f"{Path(videos[0]).name}: fewer than {count} marks stand out in {short} of {len(frames)} frames"
+                )
         if shape == "round" and (table.groupby("frame").size().median() if len(table) else 0) < FEW_MARKERS:
             from dak.vision.video import read_frames
 
@@ -123,7 +136,9 @@ def detect_files(
             from dak.core.exceptions import DataError
 
             raise DataError("a coloured marker needs a colour photograph (this one is grey)", path)
-        found = detect_marks(image, look, diameter_px, shape)
+        found = detect_marks(image, look, diameter_px, shape, count=count)
+        if count is not None and len(found) < count:
+            notes.append(f"{Path(path).name}: only {len(found)} marks stand out, fewer than --count {count}")
         if shape == "round" and len(found) < FEW_MARKERS:
             hint = shape_hint(image, look, len(found))
             if hint:
@@ -140,8 +155,20 @@ def detect_files(
     return Detected(table, pictures, tuple(notes))
 
 
+def video_frames(table: Any, last_frame: list) -> int:
+    """How many frames a video's detections cover: to its last frame read, or its last row."""
+    if last_frame:
+        return int(last_frame[0][0]) + 1
+    return int(table["frame"].max()) + 1 if len(table) else 0
+
+
 def detect_video(
-    path: Path, look: Any, diameter_px: float | None = None, shape: str = "round", last_frame: list | None = None
+    path: Path,
+    look: Any,
+    diameter_px: float | None = None,
+    shape: str = "round",
+    last_frame: list | None = None,
+    count: int | None = None,
 ) -> Any:
     """The markers of every frame of a video, followed from frame to frame: ``frame, time_s, u_px, v_px, radius_px,
     score`` (``time_s`` is the frame's time from the first frame's: ``frame / fps`` at a constant frame rate).
@@ -153,7 +180,7 @@ def detect_video(
     from dak.vision.video import read_frames, video_info
 
     info = video_info(path)
-    tracker = Tracker(look, diameter_px, shape=shape)
+    tracker = Tracker(look, diameter_px, expected=count, shape=shape, count=count)
     rows = []
     image = None
     for k, image in enumerate(read_frames(path)):  # PyAV gives RGB, so a colour always applies
@@ -341,13 +368,14 @@ def detect_to_files(
     diameter_px: float | None = None,
     overlay_dir: Path | None = None,
     shape: str = "round",
+    count: int | None = None,
 ) -> Detected:
     """``dak detect``: :func:`detect_files`, then ``DETECTIONS.csv`` and the overlays written (nothing before)."""
     from dak.core._files import writable_folder
     from dak.io.outputs import write_csv
 
     writable_folder(output)
-    found = detect_files(paths, appearance, diameter_px, overlay_dir is not None, shape)
+    found = detect_files(paths, appearance, diameter_px, overlay_dir is not None, shape, count)
     write_csv(found.table, output)
     write_pictures(overlay_dir, found.overlays)
     return found
