@@ -181,6 +181,15 @@ class Scene:
     body_thickness_mm: float = 8.0
     hidden: tuple[int, ...] = ()  # markers (0 = A0) that the strip's edge partly hides
     light: float = 1.0  # overall exposure
+    # marks that differ within one view (the kept-back failures of issue 38): each marker's own colour and
+    # diameter factor (A0 first; the reference R keeps ``marker_rgb``), a texture on the marks (``"glitter"``: tape's
+    # sparkle, a speckle of +-35 % at the pixel scale), and a translucent skin over the body and its marks
+    marker_rgbs: tuple[tuple[float, float, float], ...] | None = None
+    marker_scales: tuple[float, ...] | None = None
+    marker_texture: str | None = None
+    skin_over_marks: tuple[float, float, float, float] | None = None  # (r, g, b, opacity)
+    # ribs across the body: (every_mm, width_mm, (r, g, b)), the chambers' walls of another colour
+    ribs: tuple[float, float, tuple[float, float, float]] | None = None
 
 
 def _grid(camera: PhotoCamera):
@@ -342,6 +351,30 @@ def _marker(
     image[sl] = image[sl] * (1 - a) + a * colour
 
 
+def _ribs(image: np.ndarray, camera: PhotoCamera, joints: np.ndarray, normals: np.ndarray, scene: Scene) -> None:
+    """Ribs across the body every ``every_mm`` of its length, ``width_mm`` wide, from the strip to the body's top."""
+    every, width, rgb = scene.ribs  # type: ignore[misc]
+    lengths = np.linalg.norm(np.diff(joints, axis=0), axis=1)
+    s_joint = np.r_[0.0, np.cumsum(lengths)]
+    for s in np.arange(every / 2, s_joint[-1], every):
+        k = min(int(np.searchsorted(s_joint, s, side="right")) - 1, len(lengths) - 1)
+        t = (joints[k + 1] - joints[k]) / lengths[k]
+        n = normals[k]
+        at = joints[k] + (s - s_joint[k]) * t
+        half = 0.5 * width * t
+        poly = np.array([at - half + 0.2 * n, at + half + 0.2 * n, at + half + scene.body_thickness_mm * n,
+                         at - half + scene.body_thickness_mm * n])  # fmt: skip
+        _paint(image, _polygon_mask(camera, poly), rgb)
+
+
+def _glitter(image: np.ndarray, before: np.ndarray, rng: np.random.Generator) -> None:
+    """Tape's sparkle on what a mark just changed: a speckle of +-35 % at the pixel scale, where it was painted."""
+    changed = np.abs(image - before).max(axis=-1) > 1e-4
+    if changed.any():
+        speckle = 1 + 0.35 * rng.standard_normal(int(changed.sum())).astype(np.float32)
+        image[changed] = np.clip(image[changed] * speckle[:, None], 0.0, 1.0)
+
+
 def _date_stamp(image: np.ndarray, text: str) -> None:
     from PIL import Image, ImageDraw, ImageFont
 
@@ -415,13 +448,21 @@ def photograph(
         )
         _paint(image, _polygon_mask(camera, clamp), (0.35, 0.36, 0.38))
     outline, normals = _body_outline(joints, scene.body_thickness_mm)
-    _paint(image, _polygon_mask(camera, outline), scene.body_rgb)
+    body = _polygon_mask(camera, outline)
+    _paint(image, body, scene.body_rgb)
+    if scene.ribs is not None:
+        _ribs(image, camera, joints, normals, scene)
     r = scene.marker_diameter_mm / 2
     if scene.reference_mm is not None:
         _marker(image, x, y, pixel_mm, scene.reference_mm, r, scene, scene.marker, scene.marker_rgb, camera)
     for k, centre in enumerate(joints):
         kind = "edge-on" if k in scene.edge_on else scene.marker
-        _marker(image, x, y, pixel_mm, centre, r, scene, kind, scene.marker_rgb, camera, normals[k])
+        rgb = scene.marker_rgbs[k] if scene.marker_rgbs is not None else scene.marker_rgb
+        rk = r * (scene.marker_scales[k] if scene.marker_scales is not None else 1.0)
+        before = image.copy() if scene.marker_texture else None
+        _marker(image, x, y, pixel_mm, centre, rk, scene, kind, rgb, camera, normals[k])
+        if before is not None:
+            _glitter(image, before, rng)
         if k in scene.hidden:  # the strip's edge in front of a third of the bead
             n = -normals[k]
             t = np.array([-n[1], n[0]])
@@ -431,6 +472,9 @@ def photograph(
                 along, across = px * n[0] + py * n[1], px * t[0] + py * t[1]
                 tab = np.minimum.reduce([along - 0.35 * r, 2.5 * r - along, 2.2 * r - np.abs(across)])
                 _paint(image[sl], _coverage(tab, pixel_mm[sl]), scene.body_rgb)
+    if scene.skin_over_marks is not None:
+        *skin, opacity = scene.skin_over_marks
+        _paint(image, body * np.float32(opacity), skin)
     # uneven light: a gradient and a vignette
     vv, uu = v / H - 0.5, u / W - 0.5
     light = scene.light * (1.0 + 0.18 * uu - 0.12 * vv) * (1 - 0.35 * (uu**2 + vv**2))

@@ -3,7 +3,8 @@
 A candidate is a compact region of pixels more mark-like than not (:func:`dak.vision.colour.marker_score`
 above a half), its holes filled (a bead's highlight, tape's glint). A region too large or not compact, such as
 a bead touching a finger of its hue, is split at levels between its median and its most mark-like pixels:
-a mark touching something as mark-like stands apart at one of them. Nothing here decides what is a mark; the
+a mark touching something as mark-like stands apart at one of them, and marks touching each other are the
+discs of the region's distance transform. Nothing here decides what is a mark; the
 outline (:mod:`dak.vision.outline`) and the marks' common look (:mod:`dak.vision.detection`) do.
 """
 
@@ -21,6 +22,10 @@ MIN_REDUCED_DIAMETER_PX = 4.0
 GUESS_FACTOR = 1.6
 #: a region too large or not compact is split at these levels between its median and its most mark-like pixels
 SPLIT_LEVELS = (0.5, 0.65, 0.8)
+#: touching discs: the discs at a region's distance-transform maxima, each this many of the larger radius from
+#: the others, cover this share of it (a hand or a strip is not a chain of discs)
+SEPARATION = 1.2
+UNION_SHARE = 0.85
 #: at most this many candidates are refined, the largest and most mark-like first
 MAX_CANDIDATES = 80
 
@@ -53,10 +58,18 @@ def mark_areas(diameter_px: float | None, factor: int, short_px: int) -> tuple[f
 
 
 def fill_holes(mask: np.ndarray) -> np.ndarray:
-    """The mask with every hole filled (a highlight inside a bead): ``scipy.ndimage.binary_fill_holes``."""
-    from scipy import ndimage
+    """The mask with every hole filled (a highlight inside a bead), as ``scipy.ndimage.binary_fill_holes`` fills
+    them (the background 4-connected), by one labelling (``cv2.connectedComponents``) instead of its repeated
+    dilations: a hole is a part of the background that does not reach the border."""
+    import cv2
 
-    return ndimage.binary_fill_holes(mask)
+    mask = np.asarray(mask, dtype=bool)
+    if mask.size == 0:
+        return mask.copy()
+    _, labels = cv2.connectedComponents((~mask).astype(np.uint8), connectivity=4)
+    border = np.unique(np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]]))
+    holes = (labels > 0) & ~np.isin(labels, border)
+    return mask | holes
 
 
 def compact(w: int, h: int, area: int, min_area: float, max_area: float) -> bool:
@@ -65,12 +78,14 @@ def compact(w: int, h: int, area: int, min_area: float, max_area: float) -> bool
 
 
 def candidates(
-    score: np.ndarray, grading: np.ndarray, min_area: float, max_area: float
+    score: np.ndarray, grading: np.ndarray, min_area: float, max_area: float, *, touching: bool = True
 ) -> list[tuple[float, float, float, float]]:
     """``(row, col, radius, strength)`` of every compact region above half the score, holes filled, in ``score``'s pixels.
 
     A region too large or not compact is split at :data:`SPLIT_LEVELS` of its own ``grading`` (how mark-like each
-    pixel is, not clipped), between its median and its most mark-like pixels, as a second look. The strongest (area times score) come first.
+    pixel is, not clipped), between its median and its most mark-like pixels, as a second look; and, with
+    ``touching``, into the discs of its distance transform when it is a chain of them (beads touching each other
+    along a strip, whose seams are shading, not colour). The strongest (area times score) come first.
     """
     import cv2
 
@@ -105,6 +120,38 @@ def candidates(
                 row, col = float(sub_centroids[j][1] + y), float(sub_centroids[j][0] + x)
                 if all(math.hypot(row - f[0], col - f[1]) > max(r, f[2]) for f in found):  # once per mark
                     found.append((row, col, r, float(sarea)))
+        if touching:
+            found += _touching_discs(inside, y, x, min_area, max_area)
         out += found
     out.sort(key=lambda c: -c[3])
     return out[:MAX_CANDIDATES]
+
+
+def _touching_discs(
+    inside: np.ndarray, top: int, left: int, min_area: float, max_area: float
+) -> list[tuple[float, float, float, float]]:
+    """Discs touching each other in one region (``inside``, a mask whose top left is ``(top, left)``).
+
+    The classic split of touching round objects, whatever their colour or shading: the maxima of the region's
+    distance transform (``cv2.distanceTransform``, ``skimage.feature.peak_local_max``), the deepest first, each
+    at least :data:`SEPARATION` times the larger radius from those kept, are the discs' centres, each with its
+    depth as its radius. They count only when their discs cover :data:`UNION_SHARE` of the region: a hand, a
+    strip or a finger is not a chain of discs.
+    """
+    import cv2
+    from skimage.feature import peak_local_max
+
+    r_min, r_max = math.sqrt(min_area / math.pi), math.sqrt(max_area / math.pi)
+    depth = cv2.distanceTransform(inside.astype(np.uint8), cv2.DIST_L2, 5)
+    peaks = peak_local_max(depth, min_distance=max(1, int(r_min)), threshold_abs=max(r_min, 1.0), exclude_border=False)
+    kept: list[tuple[int, int, float]] = []
+    for row, col in sorted(peaks.tolist(), key=lambda p: (-depth[p[0], p[1]], p[0], p[1])):
+        r = float(depth[row, col])
+        if all(math.hypot(row - a, col - b) >= SEPARATION * max(r, c) for a, b, c in kept):
+            kept.append((row, col, r))
+    union = np.zeros(inside.shape, np.uint8)
+    for row, col, r in kept:
+        cv2.circle(union, (int(col), int(row)), int(round(r)), 1, -1)
+    if (union.astype(bool) & inside).sum() < UNION_SHARE * inside.sum():
+        return []
+    return [(float(row + top), float(col + left), r, math.pi * r * r) for row, col, r in kept if r <= r_max]

@@ -1,15 +1,28 @@
-"""The marks' look in one photograph: step 1 of :func:`dak.vision.detection.detect`.
+"""The marks' look, learned from the photograph itself: step 1 of :func:`dak.vision.detection.detect`.
 
 A user says what the marks look like in one of four ways (:func:`parse_appearance`): ``"dark"`` or
 ``"bright"`` (than their surroundings), a rough colour ``"R,G,B"`` (0-255), or ``"pick:U,V"``, a pixel on one
-mark, as Fiji's Color Threshold and MATLAB's Color Thresholder let a user pick a colour from the image: the
-colour of the pixels connected to it within :data:`PICK_DELTA_E` (CIELAB) becomes the colour given.
+mark, as Fiji's Color Threshold and MATLAB's Color Thresholder let a user pick a colour from the image.
 
-A colour given is rough (real red beads were seen 4-8 deg of hue off ``220,40,40``), so the photograph's own
-colour of the marks is taken (:func:`learn_look`): the hue of its most saturated patch of about the colour given,
-and a saturation relative to that patch's, so that a washed-out mark counts, and skin or wood of about the same
-hue, which is paler, does not. ``"dark"`` and ``"bright"`` are contrasts against the local background (a
-morphological closing or opening wider than a mark), so that exposure and shadows change nothing.
+A typed colour or a picked pixel is only where the colour model starts. The model itself (:class:`Look`) is
+learned from the photograph (:func:`learn_look`), on three principles:
+
+1. **Hue is what a mark's colour keeps.** Shadow scales a mark's colour, glare and a translucent white skin
+   over it mix it with a grey: both leave its hue in the opponent plane ``(2R - G - B, sqrt(3) (G - B))``
+   (:func:`opponent_hue`) alone, where CIELAB's turns by 10-15 deg for a red seen through a white skin. So the
+   marks are first looked for by that hue, widely (:data:`SEED_HUE_SIGMA_DEG`) around the colour given, among
+   pixels coloured enough to have a hue.
+2. **The marks are the compact regions of the hue nearest the colour given.** From the region nearest in hue,
+   a mean shift over the regions' hues finds the marks' own (:func:`_marks_hue`; a pick sets it); every compact
+   region of a mark's size within :data:`CLUSTER_HUE_DEG` of it is a mark of that colour, however pale, dark or
+   saturated. Their pixels give
+   the model its hue, its hue spread and the saturation that counts fully: that of the palest of them. No
+   single most saturated patch sets the scale, so a pale mark beside a vivid one still counts.
+3. **Lightness is relative.** ``"dark"`` and ``"bright"`` are contrasts against the local background (a
+   morphological closing or opening wider than a mark), so that exposure and shadows change nothing.
+
+A video learns its look once, on its first frame, and keeps it (:class:`dak.vision.tracking.Tracker`): a
+window around one mark holds too little of the picture to learn from.
 """
 
 from __future__ import annotations
@@ -24,19 +37,25 @@ from dak.core.exceptions import UsageError
 
 #: a pixel of lightness L counts its chroma against ``0.5 L`` plus this, so that near-black pixels have no hue
 CHROMA_FLOOR = 6.0
-#: hue tolerance of a coloured mark (deg, the sigma of a von Mises weight in CIELAB hue angle)
-HUE_SIGMA_DEG = 10.0
-#: the saturation a mark's pixel needs, as a share of the photograph's most saturated mark-sized patch of the
-#: hue: 0 at the first, full at the second. Real beads, dyed through, are the most saturated thing of their hue in
-#: the picture; skin and wood of about the same hue reach half to two thirds of their saturation (seen on phone
-#: photographs of red beads held in a hand), and a washed-out bead keeps its share because the share is relative
-SATURATION_RAMP = (0.5, 0.8)
-#: below this saturation nothing is coloured enough to set the scale (greys: 0; a pale skin tone: about 1)
-MIN_TOP_SATURATION = 1.0
-#: the photograph's own hue of the marks may be this far from the colour given (deg)
-MAX_HUE_SHIFT_DEG = 15.0
+#: pixels whose saturation (chroma over half the lightness plus :data:`CHROMA_FLOOR`) is below this have no hue
+#: worth the name: greys, white paper, a translucent skin (a pale mark under one: about 0.35)
+MIN_SATURATION = 0.25
+#: the first look for the marks: this wide in hue (the sigma of a von Mises weight) around the colour given
+SEED_HUE_SIGMA_DEG = 20.0
+#: compact regions within this hue of the marks' hue are marks of one colour (real red beads and tape under one
+#: light: within 6 deg of each other in opponent hue, pale or vivid; skin: 10-20 deg off them)
+CLUSTER_HUE_DEG = 8.0
+#: the learned hue tolerance is twice the marks' hue spread, kept within these bounds (deg): below, a bead's rim
+#: and its blur into the background fall out; above, another colour comes in
+HUE_SIGMA_BOUNDS_DEG = (8.0, 14.0)
+#: a pixel counts fully as a mark from this share of the palest mark's median saturation, and from half of it at all
+FLOOR_SHARE = 0.8
+#: a region's colour is read within this share of its radius of its centre, away from the blend at its edge
+CORE_SHARE = 0.7
 #: a picked pixel's mark: the pixels connected to it within this CIELAB distance of its colour
 PICK_DELTA_E = 18.0
+#: without a compact region of the hue: the colour given, this wide in hue, full from twice MIN_SATURATION
+DEFAULT_HUE_SIGMA_DEG = 10.0
 
 
 @dataclass(frozen=True)
@@ -49,20 +68,20 @@ class Pick:
 
 @dataclass(frozen=True)
 class Look:
-    """The marks' colour as one photograph shows it (:func:`learn_look`).
+    """The marks' colour as one photograph shows it, learned by :func:`learn_look`.
 
     Attributes
     ----------
     rgb
-        The colour given (typed, or the picked mark's mean; sRGB, 0..1): the direction
-        :class:`dak.vision.outline.ScoredPhoto` scores along.
+        The marks' mean colour (sRGB, 0..1): the direction :class:`dak.vision.outline.ScoredPhoto` scores along.
     hue
-        The marks' CIELAB hue angle in this photograph, in radians.
+        Their CIELAB hue angle, in radians.
     hue_sigma
         The hue tolerance (radians), the width of the von Mises weight of :func:`colour_score`.
     low, high
-        A pixel's saturation counts from ``low``, fully from ``high`` (:data:`SATURATION_RAMP` of the photograph's
-        most saturated patch of the hue).
+        A pixel's saturation counts from ``low``, fully from ``high`` (the palest mark's, :data:`FLOOR_SHARE`).
+    marks
+        How many compact regions the model was learned from (0: the colour given, unlearned).
     """
 
     rgb: tuple[float, float, float]
@@ -70,6 +89,7 @@ class Look:
     hue_sigma: float
     low: float
     high: float
+    marks: int = 0
 
 
 def parse_appearance(text: Any) -> str | tuple[float, float, float] | Pick | Look:
@@ -163,11 +183,23 @@ def contrast(grey_image: np.ndarray, ground: np.ndarray, appearance: str) -> np.
 MIN_CONTRAST = 0.3
 
 
-def hue_and_saturation(lab_image: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Each pixel's CIELAB hue angle (rad) and its saturation: chroma over lightness, which exposure leaves
-    about alone (both scale with its cube root)."""
+def opponent_hue(rgb: np.ndarray) -> np.ndarray:
+    """The hue angle (rad) of sRGB colours in the opponent plane ``(2R - G - B, sqrt(3) (G - B))``: 0 for red.
+
+    A colour mixed with a grey (``a c + b (1, 1, 1)``: shading, over-exposure, a translucent white skin over a
+    mark, the blur of its edge into white paper) keeps this hue exactly, where CIELAB's turns by 10-15 deg for a
+    red mixed half with white.
+    """
+    r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
+    return np.arctan2(math.sqrt(3) * (g - b), 2 * r - g - b)
+
+
+def hue_and_saturation(rgb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each pixel's hue (:func:`opponent_hue`, rad) and its saturation: CIELAB chroma over lightness, which
+    exposure leaves about alone (both scale with its cube root)."""
+    lab_image = lab(rgb)
     a, b = lab_image[..., 1], lab_image[..., 2]
-    return np.arctan2(b, a), np.hypot(a, b) / (0.5 * lab_image[..., 0] + CHROMA_FLOOR)
+    return opponent_hue(rgb), np.hypot(a, b) / (0.5 * lab_image[..., 0] + CHROMA_FLOOR)
 
 
 def _von_mises(hue: np.ndarray, centre: float, sigma: float) -> np.ndarray:
@@ -176,14 +208,21 @@ def _von_mises(hue: np.ndarray, centre: float, sigma: float) -> np.ndarray:
 
 
 def _typed_hue(rgb: tuple[float, float, float]) -> float:
-    from skimage.color import rgb2lab
+    return float(opponent_hue(np.asarray(rgb, dtype=float)))
 
-    v = rgb2lab(np.asarray(rgb, dtype=float).reshape(1, 1, 3))[0, 0]
-    return float(math.atan2(v[2], v[1]))
+
+def _circular_mean(angles: np.ndarray, weights: np.ndarray | None = None) -> float:
+    w = np.ones_like(angles) if weights is None else weights
+    return float(math.atan2(float((w * np.sin(angles)).sum()), float((w * np.cos(angles)).sum())))
+
+
+def _wrap(angle):
+    return (np.asarray(angle) + math.pi) % (2 * math.pi) - math.pi
 
 
 def _picked_pixels(lab_image: np.ndarray, pick: Pick, factor: int) -> np.ndarray:
-    """The mark under a picked pixel: the pixels connected to it within :data:`PICK_DELTA_E` of its colour."""
+    """The mark under a picked pixel: the pixels connected to it within :data:`PICK_DELTA_E` of its colour
+    (``skimage.segmentation.flood``), in the reduced copy ``lab_image``."""
     from skimage.segmentation import flood
 
     h, w = lab_image.shape[:2]
@@ -192,21 +231,48 @@ def _picked_pixels(lab_image: np.ndarray, pick: Pick, factor: int) -> np.ndarray
         raise UsageError(
             f"pick:{pick.u_px:g},{pick.v_px:g} lies outside the photograph ({w * factor} x {h * factor} px)"
         )
-    top, left = max(row - 1, 0), max(col - 1, 0)
-    centre = np.median(lab_image[top : row + 2, left : col + 2].reshape(-1, 3), axis=0)
+    centre = np.median(lab_image[max(row - 1, 0) : row + 2, max(col - 1, 0) : col + 2].reshape(-1, 3), axis=0)
     distance = np.linalg.norm(lab_image - centre, axis=-1)
-    seeded = distance.copy()
-    seeded[row, col] = 0.0
-    return flood(seeded, (row, col), tolerance=PICK_DELTA_E)
+    distance[row, col] = 0.0
+    return flood(distance, (row, col), tolerance=PICK_DELTA_E)
 
 
-def learn_look(rgb: np.ndarray, appearance: Any, *, factor: int = 1) -> str | Look:
-    """The marks' look in this picture, from the appearance given (see the module).
+def _cores(hue: np.ndarray, saturation: np.ndarray, seed: float, min_area: float, max_area: float) -> list[np.ndarray]:
+    """The cores of the compact regions of about the seed's hue (:func:`dak.vision.candidates.candidates`, split
+    where a mark touches something of its hue but paler, such as skin): masks of their pixels within
+    :data:`CORE_SHARE` of each region's radius of its centre."""
+    from dak.vision.candidates import candidates
 
-    The most saturated patch of about the hue given is the 5 x 5 opening's maximum of hue closeness times
-    saturation (a speck or a line of colour fringe does not set it); its pixels' mean hue, within
-    :data:`MAX_HUE_SHIFT_DEG` of the hue given, is the marks' hue, and its saturation the scale, at least
-    :data:`MIN_TOP_SATURATION`.
+    weight = _von_mises(hue, seed, math.radians(SEED_HUE_SIGMA_DEG))
+    score = (weight * np.clip(saturation / MIN_SATURATION - 1.0, 0.0, 1.0)).astype(np.float32)
+    rows, cols = np.ogrid[: hue.shape[0], : hue.shape[1]]
+    cores = []
+    for row, col, r, _ in candidates(
+        score, (weight * saturation).astype(np.float32), min_area, max_area, touching=False
+    ):
+        core = ((rows - row) ** 2 + (cols - col) ** 2 <= (CORE_SHARE * r) ** 2) & (score > 0.5)
+        if core.any():
+            cores.append(core)
+    return cores
+
+
+def _marks_hue(hues: np.ndarray, areas: np.ndarray, seed: float) -> float:
+    """The marks' hue: from the compact region nearest the colour given in hue, a mean shift (the area-weighted
+    circular mean of the regions within :data:`CLUSTER_HUE_DEG` of it, five times), so that the marks, not the
+    one region that happened to be nearest, set it and a region of another colour at the cluster's edge falls out."""
+    centre = float(hues[int(np.argmin(np.abs(_wrap(hues - seed))))])
+    weights = areas * _von_mises(hues, seed, math.radians(SEED_HUE_SIGMA_DEG))
+    limit = math.radians(CLUSTER_HUE_DEG)
+    for _ in range(5):
+        near = np.abs(_wrap(hues - centre)) <= limit
+        centre = _circular_mean(hues[near], weights[near])
+    return centre
+
+
+def learn_look(
+    rgb: np.ndarray, appearance: Any, min_area: float = 3.0, max_area: float = np.inf, *, factor: int = 1
+) -> str | Look:
+    """The marks' look in this picture, from the appearance given (see the module for the principles).
 
     Parameters
     ----------
@@ -214,6 +280,8 @@ def learn_look(rgb: np.ndarray, appearance: Any, *, factor: int = 1) -> str | Lo
         The picture (a reduced copy), float RGB in 0..1; grey for ``"dark"`` and ``"bright"``.
     appearance
         As :func:`parse_appearance` takes it. ``"dark"``, ``"bright"`` and a :class:`Look` are returned as they are.
+    min_area, max_area
+        A mark's area in ``rgb``'s pixels: compact regions outside these are not marks.
     factor
         How many full-resolution pixels one of ``rgb``'s is across (a :class:`Pick` is in full-resolution pixels).
 
@@ -222,41 +290,58 @@ def learn_look(rgb: np.ndarray, appearance: Any, *, factor: int = 1) -> str | Lo
     UsageError
         A colour on a grey picture, or a pick outside it.
     """
-    import cv2
-
     look = parse_appearance(appearance)
     if isinstance(look, (str, Look)):
         return look
     if rgb.ndim != 3:
         raise UsageError("a coloured mark needs a colour photograph (this one is grey)")
     lab_image = lab(rgb)
-    if isinstance(look, Pick):
-        look = tuple(float(c) for c in rgb[_picked_pixels(lab_image, look, factor)].mean(axis=0))
-    typed = _typed_hue(look)
-    sigma = math.radians(HUE_SIGMA_DEG)
-    hue, saturation = hue_and_saturation(lab_image)
-    weight = _von_mises(hue, typed, sigma)
-    opened = cv2.morphologyEx((weight * saturation).astype(np.float32), cv2.MORPH_OPEN, np.ones((5, 5), np.uint8))
-    peak = float(opened.max()) if opened.size else 0.0
-    low, high = SATURATION_RAMP
-    if peak < MIN_TOP_SATURATION:
-        return Look(look, typed, sigma, low * MIN_TOP_SATURATION, high * MIN_TOP_SATURATION)
-    patch = opened >= 0.9 * peak
-    a, b = float(lab_image[..., 1][patch].mean()), float(lab_image[..., 2][patch].mean())
-    shift = (math.atan2(b, a) - typed + math.pi) % (2 * math.pi) - math.pi
-    limit = math.radians(MAX_HUE_SHIFT_DEG)
-    centre = typed + min(max(shift, -limit), limit)
-    top = max(float(np.median(saturation[patch])), MIN_TOP_SATURATION)
-    return Look(look, centre, sigma, low * top, high * top)
+    hue, saturation = hue_and_saturation(rgb)
+    picked = _picked_pixels(lab_image, look, factor) if isinstance(look, Pick) else None
+    if picked is not None:
+        seed = _circular_mean(hue[picked], saturation[picked])
+        seed_rgb = tuple(float(c) for c in rgb[picked].mean(axis=0))
+    else:
+        seed, seed_rgb = _typed_hue(look), tuple(look)
+    unlearned = Look(seed_rgb, seed, math.radians(DEFAULT_HUE_SIGMA_DEG), MIN_SATURATION, 2 * MIN_SATURATION)  # type: ignore[arg-type]
+    cores = _cores(hue, saturation, seed, min_area, max_area)
+    hues = [_circular_mean(hue[c], saturation[c]) for c in cores]
+    if picked is not None:
+        centre_hue = seed
+    elif cores:
+        centre_hue = _marks_hue(np.array(hues), np.array([float(c.sum()) for c in cores]), seed)
+    else:
+        return unlearned
+    limit = math.radians(CLUSTER_HUE_DEG)
+    marks = [c for c, h in zip(cores, hues) if abs(float(_wrap(h - centre_hue))) <= limit]
+    if picked is not None:
+        marks = [picked & (saturation >= MIN_SATURATION)] + [c for c in marks if not (c & picked).any()]
+        marks = [m for m in marks if m.any()]
+    if not marks:
+        return unlearned
+    pixels = np.any(marks, axis=0)
+    centre = _circular_mean(hue[pixels], saturation[pixels])
+    spread = 1.4826 * float(np.median(np.abs(_wrap(hue[pixels] - centre))))  # the median absolute deviation
+    low, high = (math.radians(b) for b in HUE_SIGMA_BOUNDS_DEG)
+    floor = max(FLOOR_SHARE * min(float(np.median(saturation[m])) for m in marks), MIN_SATURATION)
+    mean_rgb = tuple(float(c) for c in rgb[pixels].mean(axis=0))
+    return Look(mean_rgb, centre, min(max(2 * spread, low), high), 0.5 * floor, floor, len(marks))  # type: ignore[arg-type]
 
 
-def colour_score(lab_image: np.ndarray, look: Look) -> np.ndarray:
-    """How much each pixel looks like the marks, in 0..1: closeness to their hue (a von Mises weight) times a
-    ramp of saturation from ``look.low`` to ``look.high``, so that a washed-out or underexposed mark counts, skin
-    or wood a hue or two away does not, and neither does skin of the same hue, which is paler."""
-    hue, saturation = hue_and_saturation(lab_image)
+def colour_score(rgb: np.ndarray, look: Look, *, graded: bool = False) -> np.ndarray:
+    """How much each pixel looks like the marks, in 0..1: closeness to their hue (a von Mises weight of the
+    learned tolerance) times a ramp of saturation from ``look.low`` to ``look.high``.
+
+    ``graded``: the hue weight times the saturation over ``look.high``, not clipped, so that a mark more
+    saturated than what it touches (a bead in a hand of its hue) stands above it where the clipped score is 1 on
+    both (:func:`dak.vision.candidates.candidates` splits a region at levels of this).
+    """
+    hue, saturation = hue_and_saturation(rgb)
+    weight = _von_mises(hue, look.hue, look.hue_sigma)
+    if graded:
+        return (weight * saturation / look.high).astype(np.float32)
     ramp = np.clip((saturation - look.low) / (look.high - look.low), 0.0, 1.0)
-    return (ramp * _von_mises(hue, look.hue, look.hue_sigma)).astype(np.float32)
+    return (ramp * weight).astype(np.float32)
 
 
 def marker_score(image: np.ndarray, look: str | Look, background_px: int = 61) -> np.ndarray:
@@ -279,4 +364,4 @@ def marker_score(image: np.ndarray, look: str | Look, background_px: int = 61) -
         )
     if image.ndim != 3:
         raise UsageError("a coloured mark needs a colour photograph (this one is grey)")
-    return colour_score(lab(image), look)
+    return colour_score(image, look)

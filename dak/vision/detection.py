@@ -5,12 +5,17 @@ rim, over-exposed or in shadow, partly hidden by the strip's edge; tape under a 
 checkerboard, wood or lined paper behind; a hand close in hue; a date stamp; uneven light. :func:`detect`
 holds on these by four principles, one module each:
 
-1. **The marks' look in this photograph** (:mod:`dak.vision.colour`): the colour typed or the pixel picked is a
-   starting point; the marks' hue and saturation scale are the photograph's most saturated patch of about it.
+1. **The marks' look is learned from the photograph** (:mod:`dak.vision.colour`): the colour typed or the
+   pixel picked is a starting point; the model is the hue (in the opponent plane, which shading, glare and a
+   translucent skin leave alone), hue spread and palest saturation of the compact regions of the marks' hue,
+   so that marks of one colour that differ in lightness or saturation are all marks.
 2. **A mark is compact** (:mod:`dak.vision.candidates`): regions of the look, holes filled, split where a mark
-   touches something of its look.
+   touches something of its look, and into discs where marks touch each other.
 3. **A round mark's centre is its outline's** (:mod:`dak.vision.outline`): a circle or an ellipse fitted to the
-   outline at full resolution, robustly, on the principle that what hides part of a disc lies inside it.
+   outline at full resolution, robustly, on the principle that what hides part of a disc lies inside it. The
+   outline is sought from the region's size and from the size guessed (a region blurred into its
+   surroundings is larger than its mark, one split from them smaller), and the fit with more of the outline
+   on its circle is kept.
 4. **The marks are alike, and there are as many as the finger has.** Without a count, they share one size
    (the most common, or the ``diameter_px`` guessed) and stand out about alike. With ``count`` (a geometry
    says how many markers a finger has), the ``count`` most mark-like are kept, whatever their sizes within
@@ -33,6 +38,7 @@ from dak.vision.candidates import GUESS_FACTOR, candidates, mark_areas, reduced,
 from dak.vision.colour import (
     Look,
     Pick,
+    colour_score,
     grey,
     is_colour,
     learn_look,
@@ -114,7 +120,7 @@ def reduced_score(
         widen = (size_factor / GUESS_FACTOR) ** 2
         min_area, max_area = min_area / widen, max_area * widen
     background_px = int(2.5 * diameter_px / factor) if diameter_px is not None else short // 12
-    learned = learn_look(small, look, factor=factor)
+    learned = learn_look(small, look, min_area, max_area, factor=factor)
     return Reduced(
         learned, factor, small, short, background_px, marker_score(small, learned, background_px), min_area, max_area
     )
@@ -165,17 +171,22 @@ def detect(
     red = reduced_score(image, appearance, diameter_px, size_factor=GUESS_FACTOR if count is None else sizes)
     photo = ScoredPhoto(image, red.look)
     found: list[Detection] = []
-    level = red.score if isinstance(red.look, Look) else _level(red.small, red.look)
+    level = (
+        colour_score(red.small, red.look, graded=True) if isinstance(red.look, Look) else _level(red.small, red.look)
+    )
     span = sizes / SIZE_FACTOR  # 1 without a count
     for row, col, r, _ in candidates(red.score, level, red.min_area, red.max_area):
-        r_full = r * red.factor
-        if diameter_px is not None:
-            r_full = max(r_full, diameter_px / 2 / (GUESS_FACTOR * span))
+        # a region's size is a mark's only when whole: split from what it touched it is smaller, blurred into its
+        # surroundings larger, and the user's guess (+-30 %) is rough too; the outline is looked for from both
+        starts = [r * red.factor] if diameter_px is None else [r * red.factor, diameter_px / 2]
         if len(found) >= 3:  # the strongest candidates come first: once three marks agree on a size, skip
             typical = float(np.median([d.radius_px for d in found]))  # blobs of another size (specks of texture)
-            if not 0.4 / span * typical <= r_full <= 2.0 * span * typical:
+            if not any(0.4 / span * typical <= start <= 2.0 * span * typical for start in starts):
                 continue
-        detection = refine(photo, (row + 0.5) * red.factor - 0.5, (col + 0.5) * red.factor - 0.5, r_full)
+        row_full, col_full = (row + 0.5) * red.factor - 0.5, (col + 0.5) * red.factor - 0.5
+        fits = [refine(photo, row_full, col_full, start) for start in starts]
+        fits = [f for f in fits if f is not None]
+        detection = max(fits, key=lambda f: f.score) if fits else None
         if detection is not None:
             found.append(detection)
     found = _dedupe(found)

@@ -1,15 +1,17 @@
 """A mark's outline and centre at full resolution: step 3 of :func:`dak.vision.detection.detect`.
 
 Rays cast from a candidate's centre (``cv2.remap``) find the outline: on each ray, the strong fall of the
-score nearest the candidate's size (:func:`edge_points`). A circle is fitted to it (``skimage.measure.CircleModel``)
-robustly, on one principle: **what hides part of a disc lies inside it**, so points inside the circle (the part
+score nearest the candidate's size (:func:`edge_points`). A circle is fitted to it (an algebraic fit of Kasa,
+:func:`fit_circle`) robustly, on one principle: **what hides part of a disc lies inside it**, so points inside the circle (the part
 the strip's edge hides, the dent of a highlight) are dropped step by step, while points well outside reject the
 candidate (a square, a digit or two merged blobs stick out of any circle). A camera out of square makes an
 ellipse of a disc (``cv2.fitEllipseDirect``), taken when it puts clearly more of the outline on itself. A
 brightness centroid would be pulled towards a highlight; the outline is not.
 
 The score along the rays is linear in the mark's coverage (:class:`ScoredPhoto`), so that the steepest fall
-is the outline itself, whatever the levels on either side.
+is the outline itself, whatever the levels on either side. A coloured mark whose ring holds a colour near its
+own on one side is scored, at a second look, along the colour direction that separates it from every side of
+its ring by the widest margin (:func:`separating_direction`): no single "mark minus background" direction does.
 """
 
 from __future__ import annotations
@@ -217,6 +219,40 @@ def _lighter_or_darker_all_round(inner: np.ndarray, ring: np.ndarray, angle: np.
     return all(x > 0 for x in diffs) or all(x < 0 for x in diffs)
 
 
+def _ring_sides(ring: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """The median colour of each of the ring's :data:`RING_SECTORS` sectors that holds pixels, ``(k, 3)``."""
+    sector = ((angle + np.pi) / (2 * np.pi) * RING_SECTORS).astype(int) % RING_SECTORS
+    return np.array([np.median(ring[sector == k], axis=0) for k in range(RING_SECTORS) if (sector == k).any()])
+
+
+def separating_direction(mark_rgb: np.ndarray, sides_rgb: np.ndarray) -> np.ndarray | None:
+    """The colour direction that tells a mark from every side of its surroundings by the widest margin.
+
+    The maximum-margin direction between one colour (the mark's) and a few (its ring's sectors) is the
+    shortest vector of the convex hull of their differences ``mark - side`` (the hard-margin support vector
+    machine of one point against a set): found as the non-negative least squares ``min |P^T l|``, ``sum l = 1``
+    (``scipy.optimize.nnls`` with the sum as a heavily weighted row). None when the mark's colour lies within its
+    surroundings' hull: no line through colour space tells them apart.
+    """
+    from scipy.optimize import nnls
+
+    diffs = (np.asarray(mark_rgb, np.float64) - np.asarray(sides_rgb, np.float64)).reshape(-1, 3)
+    weight = 1e3
+    system = np.vstack([diffs.T, weight * np.ones((1, len(diffs)))])
+    shares, _ = nnls(system, np.r_[0.0, 0.0, 0.0, weight])
+    w = diffs.T @ shares
+    norm = float(np.linalg.norm(w))
+    if norm < MIN_MARGIN:
+        return None
+    return (w / norm).astype(np.float32)
+
+
+#: a separating direction shorter than this (sRGB, 0..1) leaves the mark inside its surroundings' colours
+MIN_MARGIN = 1e-3
+#: the separating direction must stay this close (cosine) to the marks' own colour direction
+MIN_ALIGNMENT = 0.3
+
+
 class ScoredPhoto:
     """The photograph as the refinement reads it: full-resolution windows, scored linearly in the marker's coverage.
 
@@ -235,7 +271,13 @@ class ScoredPhoto:
         else:
             self.direction = None
 
-    def window(self, row: float, col: float, half: int) -> tuple[np.ndarray, int, int]:
+    def window(self, row: float, col: float, half: int, separate: bool = False) -> tuple[np.ndarray, int, int]:
+        """The score of the window ``half`` pixels either side of ``(row, col)``, and the window's top and left.
+
+        ``separate``: a coloured mark is scored along the direction that separates its inside from every sector of
+        the ring around it by the widest margin (:func:`separating_direction`), when there is one close to the
+        marks' colour; otherwise along its inside minus the ring's mean, as without it.
+        """
         h, w = self.image.shape[:2]
         top, left = max(int(row) - half, 0), max(int(col) - half, 0)
         bottom, right = min(int(row) + half + 1, h), min(int(col) + half + 1, w)
@@ -250,6 +292,11 @@ class ScoredPhoto:
             in_ring = (dist > 1.3 * r) & (dist < 1.9 * r)
             ring = patch[in_ring]
             redness = patch @ self.direction
+            if separate and len(inner) and len(ring):
+                sides = _ring_sides(ring, np.arctan2(rr - row, cc - col)[in_ring])
+                d = separating_direction(inner.mean(axis=0), sides)
+                if d is not None and float(d @ self.direction) > MIN_ALIGNMENT:
+                    return patch @ d, top, left
             if len(inner) and len(ring):
                 d = inner.mean(axis=0) - ring.mean(axis=0)
                 if not _lighter_or_darker_all_round(inner, ring, np.arctan2(rr - row, cc - col)[in_ring]):
@@ -335,52 +382,78 @@ def edge_points(score: np.ndarray, row: float, col: float, radius: float) -> tup
     return points, float(np.median((inside - outside)[has]))
 
 
-def refine(photo: ScoredPhoto, row: float, col: float, radius: float) -> Detection | None:
-    """The marker's centre from its outline at full resolution, or None when the candidate is not a disc.
+#: a coloured mark's outline with less than this share on its circle is looked at a second time (:func:`refine`)
+CLEAN_OUTLINE = 0.9
+#: casts of the rays from the last fit's centre, at most, before the outline is taken
+CASTS = 4
+#: a cast whose circle moved less than this share of its radius from the last one's has settled
+SETTLED_SHARE = 0.01
 
-    Rays from the candidate's centre find the outline (:func:`edge_points`); a circle is fitted to it
-    robustly (:func:`robust_circle`), and the rays are cast again from that circle's centre.
+
+def refine(photo: ScoredPhoto, row: float, col: float, radius: float) -> Detection | None:
+    """The mark's centre from its outline at full resolution, or None when the candidate is not a disc.
+
+    Rays from the candidate's centre find the outline (:func:`edge_points`) and a circle or ellipse is fitted to
+    it (:func:`robust_outline`). Then the window is scored again around that circle, and the rays cast again from
+    its centre, until the circle settles (:data:`SETTLED_SHARE`, at most :data:`CASTS` casts): what the window's
+    score compares a mark with (its inside against the ring around it) and where the rays start both follow the
+    mark, not the candidate, so the outline does not depend on where the candidate was found. Of the casts, the
+    one that puts most of the outline on its circle is taken.
+
+    A coloured mark that the projection on its colour against its ring's mean does not show as a clean disc
+    (:data:`CLEAN_OUTLINE`: a neighbour of a near colour, a pink strip beside salmon beads, scores as high as the
+    mark on one side) is looked at a second time, scored along the direction that separates it from every side
+    of its ring (:func:`separating_direction`); the look that puts more of the outline on its circle is taken.
     """
-    half = int(math.ceil(2.3 * radius)) + 4
-    score, top, left = photo.window(row, col, half)
-    if min(score.shape) < 5:
-        return None
-    # the sensor noise of this window (the median absolute difference of neighbouring pixels): a disc must stand
-    # out of it by far, or the rays' steepest falls are noise and any circle fits them
-    noise = 1.4826 * float(np.median(np.abs(np.diff(score, axis=1)))) / math.sqrt(2)
-    r0, c0, rad = row - top, col - left, radius
+    found = _refine(photo, row, col, radius, separate=False)
+    if isinstance(photo.look, Look) and (found is None or found.score < CLEAN_OUTLINE):
+        second = _refine(photo, row, col, radius, separate=True)  # see ScoredPhoto.window's ``separate``
+        if second is not None and (found is None or second.score > found.score):
+            return second
+    return found
+
+
+def _refine(photo: ScoredPhoto, row: float, col: float, radius: float, *, separate: bool) -> Detection | None:
+    """:func:`refine`'s casts, with the window scored as ``separate`` says (:meth:`ScoredPhoto.window`)."""
+    r0, c0, rad = row, col, radius
     best = None
-    for _ in range(3):
+    for _ in range(CASTS):
+        half = int(math.ceil(2.3 * rad)) + 4
+        score, top, left = photo.window(r0, c0, half, separate)
+        if min(score.shape) < 5:
+            break
         # the strong fall nearest the candidate's size from the first look on: on a bead out of focus in a hand
         # or against a finger's edge, the outermost fall is often the skin's or the strip's, not the bead's
-        outline, contrast = edge_points(score, r0, c0, rad)
+        outline, contrast = edge_points(score, r0 - top, c0 - left, rad)
         if len(outline) < MIN_RAYS_WITH_EDGE * RAYS:  # an outline open on one side is not a disc
             break
         fitted = robust_outline(outline)
         if fitted is None:
             break
         cx, cy, r, on, d = fitted
-        if not (0.5 * radius < r < 1.7 * radius) or math.hypot(cx - c0, cy - r0) > 0.6 * radius:
+        cx, cy = cx + left, cy + top
+        if not (0.5 * radius < r < 1.7 * radius) or math.hypot(cx - col, cy - row) > 0.6 * radius:
             break
         quality = float(on.sum()) / RAYS
-        if best is not None and quality < best[0]:
-            if best[0] >= MIN_ON_CIRCLE:
-                break  # cast again from the fitted centre only while that puts as much of the outline on it
-            # unless the best so far would be refused: on a bead out of focus the second cast can put less on its
-            # circle than the first, and the third more than either
-        else:
-            best = (quality, cx, cy, r, on, d, contrast, outline)
+        if best is None or quality >= best[0]:
+            best = (quality, cx, cy, r, on, d, contrast, outline + [left, top], score, top, left)
+        settled = math.hypot(cx - c0, cy - r0) + abs(r - rad) <= SETTLED_SHARE * r
         r0, c0, rad = cy, cx, r
+        if settled:
+            break
     if best is None:
         return None
-    _, cx, cy, r, on, d, contrast, outline = best
+    _, cx, cy, r, on, d, contrast, outline, score, top, left = best
+    # the sensor noise of this window (the median absolute difference of neighbouring pixels): a disc must stand
+    # out of it by far, or the rays' steepest falls are noise and any circle fits them
+    noise = 1.4826 * float(np.median(np.abs(np.diff(score, axis=1)))) / math.sqrt(2)
     share = float(on.sum()) / RAYS
     if r < MIN_DIAMETER_PX / 2 or not contrast > MIN_STEP_OVER_NOISE * noise:
         return None
-    # a dark (bright) marker stands out from all around it: a ring outside it partly as dark as its inside (the
-    # corner where two dark squares of a checkerboard meet) is not a marker's surroundings. A colour's hue
-    # already tells a checkerboard's black and white from a marker.
-    rr, cc = np.mgrid[0 : score.shape[0], 0 : score.shape[1]]
+    # a dark (bright) mark stands out from all around it: a ring outside it partly as dark as its inside (the
+    # corner where two dark squares of a checkerboard meet) is not a mark's surroundings. A colour's hue
+    # already tells a checkerboard's black and white from a mark.
+    rr, cc = np.mgrid[top : top + score.shape[0], left : left + score.shape[1]]
     dist = np.hypot(rr - cy, cc - cx)
     inner, ring = score[dist < 0.6 * r], score[(dist > 1.4 * r) & (dist < 1.9 * r)]
     if isinstance(photo.look, str) and inner.size and ring.size:
@@ -392,4 +465,4 @@ def refine(photo: ScoredPhoto, row: float, col: float, radius: float) -> Detecti
     arc = np.unique((np.degrees(np.arctan2(outline[on, 1] - cy, outline[on, 0] - cx)) // 10).astype(int)).size * 10
     if share < MIN_ON_CIRCLE or arc < MIN_ARC_DEG:
         return None
-    return Detection(float(cx + left), float(cy + top), float(r), round(share, 4), contrast)
+    return Detection(float(cx), float(cy), float(r), round(share, 4), contrast)

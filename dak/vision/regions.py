@@ -29,7 +29,7 @@ import numpy as np
 
 from dak.core.exceptions import UsageError
 from dak.vision.candidates import GUESS_FACTOR, MIN_REDUCED_DIAMETER_PX, fill_holes
-from dak.vision.colour import as_float32, colour_score, is_colour, lab, marker_score, parse_appearance
+from dak.vision.colour import as_float32, colour_score, is_colour, marker_score, parse_appearance
 from dak.vision.detection import Detection, _common_size, detect, reduced_score
 
 #: the marks' shapes a user can name: discs (circle or ellipse fitted to the outline) or any region
@@ -66,7 +66,7 @@ def detect_marks(
 def _full_score(patch: np.ndarray, look, background_px: int) -> np.ndarray:
     patch = as_float32(patch)
     if is_colour(look):
-        return colour_score(lab(patch), look)
+        return colour_score(patch, look)
     return marker_score(patch, look, background_px)
 
 

@@ -1,7 +1,8 @@
 """Following markers from frame to frame in a video: search near where they were, not the whole picture.
 
-A picked pixel (``pick:U,V``) is a pixel of the first frame: its mark's colour is taken there and kept. The first
-frame (and any frame after one in which a
+The marks' look is learned once, on the first frame (:func:`dak.vision.colour.learn_look`), and kept: a window
+around one mark holds too little of the picture to learn from (a picked pixel is one of the first frame's). The
+first frame (and any frame after one in which a
 marker was lost) is searched whole with
 :func:`dak.vision.detection.detect`. After that each marker is looked for where its last two
 positions put it (constant velocity): its outline is refined from there at full resolution, as the
@@ -17,7 +18,7 @@ import math
 import numpy as np
 
 from dak.core.exceptions import UsageError
-from dak.vision.colour import Pick, parse_appearance
+from dak.vision.colour import Look, parse_appearance
 from dak.vision.detection import Detection, reduced_score
 from dak.vision.outline import ScoredPhoto, refine
 from dak.vision.regions import SHAPES, detect_marks, detect_regions
@@ -99,8 +100,8 @@ class Tracker:
 
     def _full(self, image: np.ndarray) -> list[Detection]:
         self.full_searches += 1
-        if isinstance(self.look, Pick):  # a pixel of the first frame: its mark's colour, kept for the others
-            self.look = reduced_score(image, self.look, self.diameter_px).look.rgb
+        if not isinstance(self.look, (str, Look)):  # learned once, on the first frame, and kept
+            self.look = reduced_score(image, self.look, self.diameter_px).look
         found = detect_marks(image, self.look, self.diameter_px, self.shape, count=self.count)
         if self.expected is not None and len(found) < self.expected:
             self.reset()

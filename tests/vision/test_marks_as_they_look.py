@@ -1,0 +1,163 @@
+"""Marks found by what they look like in the photograph itself (issue 38's kept-back failures, drawn).
+
+Each scene is drawn by :mod:`dak.examples.scene` as the kept-back files were described: the detector is given
+what a user would type (the colour 220,40,40 and a diameter 10 % off) and must find every mark, nothing else,
+each within a fifth of its diameter. The webcam and tape scenes failed before the look was learned from the
+photograph (hue in the opponent plane, the marks' hue as the mode of the compact regions near the colour given)
+and before the separating direction's second look; the marks of two sizes need the count (``count=``).
+"""
+
+from __future__ import annotations
+
+import io
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from dak.examples.photographs import REFERENCE_MM, example_model
+from dak.examples.scene import Board, Scene, photograph, tilted_camera
+from dak.vision.candidates import fill_holes
+from dak.vision.detection import detect
+from dak.vision.regions import detect_marks
+from dak.vision.tracking import Tracker
+
+RED = "220,40,40"
+
+
+@pytest.fixture(scope="module")
+def model():
+    return example_model()
+
+
+def _jpeg(image: np.ndarray, quality: int) -> np.ndarray:
+    """The picture as a camera writes it: 8-bit JPEG at ``quality`` (chroma at half resolution), read back."""
+    buffer = io.BytesIO()
+    Image.fromarray(np.round(np.clip(image, 0, 1) * 255).astype(np.uint8)).save(buffer, "JPEG", quality=quality)
+    return np.asarray(Image.open(io.BytesIO(buffer.getvalue()))).astype(np.float32) / 255
+
+
+def _matched(found, truth_px: np.ndarray, diameter_px: float) -> tuple[int, int, np.ndarray]:
+    """(marks found within a fifth of a diameter, detections left over, each mark's error in diameters)."""
+    got = np.array([[d.u_px, d.v_px] for d in found]).reshape(-1, 2)
+    used: set[int] = set()
+    errors = []
+    for t in truth_px:
+        if len(got) == 0:
+            errors.append(np.inf)
+            continue
+        distance = np.hypot(*(got - t).T)
+        k = int(np.argmin(distance))
+        errors.append(distance[k] / diameter_px)
+        if distance[k] <= 0.2 * diameter_px and k not in used:
+            used.add(k)
+    return len(used), len(got) - len(used), np.round(errors, 3)
+
+
+def _webcam(model, seed: int):
+    """A 640 x 480 webcam photograph at JPEG quality 70: beads 20 px across, over-exposed to a pale salmon
+    (R at 255), on a pink strip between dark grey ribs, a checkerboard behind."""
+    joints = np.vstack([REFERENCE_MM, model.shape(0.5)])
+    camera = tilted_camera(tuple(joints.mean(axis=0)), 8.0, (480, 640), tilt_deg=5.0, tilt_axis_deg=30.0)
+    scene = Scene(
+        background="plain", board=Board((11, 8), 6.0, (-40.0, -30.0)), reference_mm=REFERENCE_MM,
+        marker_rgb=(1.0, 0.70, 0.58), marker_diameter_mm=2.5, body_rgb=(0.86, 0.55, 0.62),
+        ribs=(4.0, 1.6, (0.30, 0.30, 0.32)), light=1.25,
+    )  # fmt: skip
+    return _jpeg(photograph(joints[1:], camera, scene, seed=seed), 70), camera.to_pixels(joints)
+
+
+@pytest.mark.parametrize("seed", [4, 5])
+def test_over_exposed_webcam_beads_on_a_pink_ribbed_strip(model, seed):
+    """The pink strip is as close to the beads' colour as a projection on "bead minus background" can tell on
+    one side: the outline there is found along the direction that separates the bead from every side."""
+    image, truth = _webcam(model, seed)
+    found, extra, errors = _matched(detect(image, RED, 22.0), truth, 20.0)
+    assert (found, extra) == (len(truth), 0), errors
+
+
+def test_the_webcam_beads_from_a_picked_pixel(model):
+    image, truth = _webcam(model, 4)
+    u, v = truth[3]
+    found, extra, errors = _matched(detect(image, f"pick:{u:.0f},{v:.0f}", 22.0), truth, 20.0)
+    assert (found, extra) == (len(truth), 0), errors
+
+
+#: blur (px), the board's corner (mm), the strip's grey and thickness (mm), pressure (bar), seed
+OUT_OF_FOCUS_ON_A_BOARD = [
+    (5.0, (-29, -27), (0.30, 0.30, 0.32), 4.0, 0.3, 5),
+    (9.0, (-26, -31), (0.12, 0.12, 0.13), 2.5, 0.7, 4),
+]
+
+
+@pytest.mark.parametrize(
+    ("blur_px", "corner_mm", "body_rgb", "thickness_mm", "pressure_bar", "seed"), OUT_OF_FOCUS_ON_A_BOARD
+)
+def test_vivid_beads_at_a_dark_strips_edge_over_a_checkerboard_out_of_focus(
+    model, blur_px, corner_mm, body_rgb, thickness_mm, pressure_bar, seed
+):
+    """Beads 50 px across pinned at the edge of a dark strip, over white and black squares, out of focus. The blur
+    makes the region of the bead's colour reach into the dark strip (a red darkened keeps its hue), and the
+    outline sought from that region's size alone went to the strip (0.35 diameters off) or was refused; it is
+    sought from the guessed size too. The detector before the learned look found these as well: this guards
+    the change, and draws the kept-back photograph's failure only as closely as its description allows."""
+    joints = model.shape(pressure_bar)
+    camera = tilted_camera(tuple(joints.mean(axis=0)), 20.0, (1500, 2000), tilt_deg=6.0, tilt_axis_deg=30.0)
+    scene = Scene(
+        background="plain", board=Board((13, 9), 8.0, corner_mm), marker_diameter_mm=2.5, body_rgb=body_rgb,
+        body_thickness_mm=thickness_mm, marker_rgb=(0.85, 0.05, 0.08),
+    )  # fmt: skip
+    image = _jpeg(photograph(joints, camera, scene, seed=seed, blur_px=blur_px), 85)
+    found, extra, errors = _matched(detect(image, RED, 55.0), camera.to_pixels(joints), 50.0)
+    assert (found, extra) == (len(joints), 0), errors
+    assert errors.max() <= 0.1, errors
+
+
+def _tape(model, pressure_bar: float, edge_on: tuple[int, ...] = ()):
+    """Red tape bands on a finger under a translucent white skin: a saturated band at the clamp, five pale ones
+    with a glitter texture (the same tape seen through more skin), lined paper behind."""
+    joints = model.shape(pressure_bar)
+    camera = tilted_camera((22.0, 14.0), 12.0, (768, 720))
+    vivid, pale = (0.80, 0.08, 0.10), (0.85, 0.45, 0.48)
+    scene = Scene(
+        background="lined", marker="band", marker_rgbs=(vivid,) + (pale,) * 5, marker_scales=(1.3,) + (0.8,) * 5,
+        marker_texture="glitter", skin_over_marks=(0.92, 0.92, 0.90, 0.35), edge_on=edge_on,
+        marker_diameter_mm=3.0, body_rgb=(0.88, 0.88, 0.86), body_thickness_mm=6.0,
+    )  # fmt: skip
+    return _jpeg(photograph(joints, camera, scene, seed=4), 80), camera.to_pixels(joints)
+
+
+def test_pale_glitter_tape_under_skin_beside_a_saturated_band(model):
+    """Mixed with the skin's white, the pale bands keep the saturated band's opponent hue (CIELAB's turns by
+    10-15 deg): one colour model holds all six."""
+    image, truth = _tape(model, 0.6)
+    found, extra, errors = _matched(detect_marks(image, RED, 36.0, "any"), truth, 33.0)
+    assert (found, extra) == (len(truth), 0), errors
+
+
+def test_pale_tape_turning_edge_on_is_followed(model):
+    frames = [_tape(model, p, (5,) if k >= 2 else ()) for k, p in enumerate([0.6, 0.65, 0.7, 0.75])]
+    tracker = Tracker(RED, 36.0, shape="any")
+    for image, truth in frames:
+        found, extra, errors = _matched(tracker.update(image), truth, 33.0)
+        assert (found, extra) == (len(truth), 0), errors
+
+
+def test_a_clamp_band_twice_the_end_marks_with_the_count_known(model):
+    """Marks of one colour whose sizes differ by two times: the guessed size keeps one of them out, the count
+    (the geometry's markers) keeps all."""
+    joints = model.shape(0.5)
+    camera = tilted_camera(tuple(joints.mean(axis=0)), 10.0, (800, 1000), tilt_deg=8.0, tilt_axis_deg=40.0)
+    scene = Scene(background="wood", hand=True, marker_scales=(2.0, 1, 1, 1, 1, 1), marker_diameter_mm=2.5)
+    image = _jpeg(photograph(joints, camera, scene, seed=4), 88)
+    found, extra, errors = _matched(detect(image, RED, 27.0, count=len(joints)), camera.to_pixels(joints), 25.0)
+    assert (found, extra) == (len(joints), 0), errors
+
+
+def test_fill_holes_fills_as_scipy_does():
+    from scipy import ndimage
+
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        mask = rng.random((int(rng.integers(1, 40)), int(rng.integers(1, 40)))) < rng.uniform(0.1, 0.9)
+        assert np.array_equal(fill_holes(mask), ndimage.binary_fill_holes(mask))
