@@ -75,7 +75,7 @@ class Look:
     rgb
         The marks' mean colour (sRGB, 0..1): the direction :class:`dak.vision.outline.ScoredPhoto` scores along.
     hue
-        Their CIELAB hue angle, in radians.
+        Their hue angle in the opponent plane (:func:`opponent_hue`), in radians.
     hue_sigma
         The hue tolerance (radians), the width of the von Mises weight of :func:`colour_score`.
     low, high
