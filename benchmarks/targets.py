@@ -15,7 +15,12 @@ SPEED_TARGETS_S: dict[str, float] = {
     # 120 frames of a 1280 x 720 sweep at 30 fps or faster: decoded, followed, mapped and checked, start-up included
     "test_measure_720p_video_120_frames": 120 / 30,
     "test_detect_720p_video_120_frames": 120 / 30,
+    # issue 38: the drawn video of the development video's kind at 60 frames per second, the process's start-up included
+    "test_dak_detect_tape_video_start_up_included": 180 / 60,
 }
+
+#: the frames of the drawn tape video (``test_dak_detect_tape_video_start_up_included``)
+TAPE_VIDEO_FRAMES = 180
 
 #: the frames of the video benchmarks (their targets are this many frames at 30 frames per second)
 VIDEO_BENCH_FRAMES = 120

@@ -7,6 +7,8 @@ prints each median beside its target.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -152,3 +154,50 @@ def test_detect_720p_video_120_frames(benchmark, video_720p):
 
     table = benchmark.pedantic(detect_video, args=(video_720p[0], "220,40,40"), rounds=3, iterations=1)
     assert table["frame"].nunique() == VIDEO_BENCH_FRAMES
+
+
+@pytest.fixture(scope="module")
+def tape_video(tmp_path_factory):
+    """A phone video of the development video's kind, drawn: 720 x 736 at 30 fps, a finger bending under a translucent
+    skin with red tape marks (a saturated band at the clamp, pale glittering ones along it), lined paper behind."""
+    from targets import TAPE_VIDEO_FRAMES
+
+    from dak.examples.photographs import example_model
+    from dak.examples.scene import Scene, photograph, tilted_camera
+    from dak.vision.video import write_video
+
+    model = example_model()
+    camera = tilted_camera((22.0, 14.0), 12.0, (736, 720))
+    vivid, pale = (0.80, 0.08, 0.10), (0.85, 0.45, 0.48)
+    scene = Scene(
+        background="lined", marker="band", marker_rgbs=(vivid,) + (pale,) * 5, marker_scales=(1.3,) + (0.8,) * 5,
+        marker_texture="glitter", skin_over_marks=(0.92, 0.92, 0.90, 0.35), marker_diameter_mm=3.0,
+        body_rgb=(0.88, 0.88, 0.86), body_thickness_mm=6.0,
+    )  # fmt: skip
+    pressures = 0.4 + 0.3 * np.sin(np.linspace(0, np.pi, TAPE_VIDEO_FRAMES)) ** 2
+    frames = [
+        np.round(np.clip(photograph(model.shape(p), camera, scene, seed=4), 0, 1) * 255).astype(np.uint8)
+        for p in pressures
+    ]
+    return write_video(tmp_path_factory.mktemp("tape") / "tape.mp4", frames, 30.0)
+
+
+def test_dak_detect_tape_video_start_up_included(benchmark, tape_video):
+    """Issue 38's target: ``dak detect VIDEO --shape any`` at 60 frames per second or more, the process's start-up
+    (imports, the first frame's look) included, as ``../shared/real/score.py`` times the development video."""
+    import subprocess
+    import sys
+    import tempfile
+
+    from targets import TAPE_VIDEO_FRAMES
+
+    out = Path(tempfile.mkdtemp()) / "detections.csv"
+    command = [sys.executable, "-m", "dak", "detect", str(tape_video), "--appearance", "220,40,40"]
+    command += ["--diameter-px", "36", "--shape", "any", "-o", str(out)]
+    result = benchmark.pedantic(
+        subprocess.run, args=(command,), kwargs={"capture_output": True}, rounds=3, iterations=1
+    )
+    assert result.returncode == 0, result.stderr
+    import pandas as pd
+
+    assert pd.read_csv(out)["frame"].nunique() == TAPE_VIDEO_FRAMES

@@ -711,3 +711,39 @@ def test_a_class_opening_page_1_together_is_served_then_its_kernels_go_and_the_b
         # the two closed as a tab closes went by Voila's beacon, not by the culler (voila-dashboards/voila#1458)
         assert "403 POST /voila/api/shutdown" not in text
         assert text.count("Kernel shutdown:") >= text.count("] Culling '") + 2, text[-3000:]
+
+
+def test_page_3_a_click_picks_the_marks_colour_and_measures_as_dak_measure_with_it(tmp_path, two_photos):
+    """The marker choice "the marks' colour" makes a click on one bead the colour of every photograph's marks:
+    the page says which, and writes what ``dak measure`` writes with that colour in FRAME.json."""
+    from dak.app.measure import PICK_COLOUR
+
+    page = _measure_page(two_photos)
+    assert PICK_COLOUR in page.marker.options
+    shot = page.shots["synthetic_80kPa.jpg"]
+    u, v = shot.centres_px[shot.marker_names.index("A3")]
+    page.pick_colour("synthetic_80kPa.jpg", u, v)
+    assert page.message.value.startswith("Measured 2 of 2 photographs.")
+    typed = ",".join(str(round(c * 255)) for c in page.picked_rgb)
+    assert f"The marks' colour picked: {typed}" in page.message.value
+    red, green, blue = page.picked_rgb
+    assert red > 0.4 and red > 2 * green and red > 2 * blue  # a red bead's colour, not the strip's or the board's
+    import json
+
+    frame = json.loads((PHOTOS / "FRAME_checkerboard.json").read_text())
+    frame["marker"]["appearance"] = typed
+    (tmp_path / "FRAME_picked.json").write_text(json.dumps(frame))
+    out = tmp_path / "cli"
+    out.mkdir()
+    args = [
+        "measure",
+        str(tmp_path / "IMAGES.csv"),
+        "--geometry",
+        str(GEOMETRY),
+        "--frame",
+        str(tmp_path / "FRAME_picked.json"),
+    ]
+    assert cli_main([*args, "-o", str(out / "markers.csv"), "--angles-out", str(out / "angles.csv")]) == 0
+    assert page.outputs["markers.csv"] == (out / "markers.csv").read_bytes()
+    page.pick_colour("synthetic_80kPa.jpg", 99999, 5)  # outside: one line, nothing changed
+    assert "outside the photograph" in page.message.value and "dak-error" in page.message.value

@@ -17,6 +17,7 @@ line prints for it, naming the file as uploaded; the page keeps working.
 from __future__ import annotations
 
 import base64
+import dataclasses
 import html
 import io
 import shutil
@@ -32,6 +33,8 @@ from dak.app.uploads import BUTTON_STYLE, named_as_uploaded, upload_button, uplo
 from dak.core.exceptions import DataError, UsageError
 from dak.workflows import error_line
 
+#: the marker choice that makes a click pick the marks' colour instead of placing a marker
+PICK_COLOUR = "the marks' colour (click one mark)"
 #: the photograph is shown at most this wide (px); clicks are scaled back to the photograph's pixels
 SHOWN_WIDTH_PX = 960
 #: the colours of the names drawn on a photograph
@@ -112,6 +115,7 @@ class MeasurePage:
         self.download = w.HTML().add_class("dak-download")
         self.shots: dict[str, ShownShot] = {}
         self.session: Any = None  # the PhotographSession of the current uploads (it holds the clicked points)
+        self.picked_rgb: tuple[float, float, float] | None = None  # the marks' colour picked by a click, 0..1
         self._finalizer: weakref.finalize | None = None
         self.outputs: dict[str, bytes] = {}
         self._listen_for_clicks()
@@ -247,6 +251,8 @@ class MeasurePage:
         except (DataError, UsageError) as exc:
             raise _Bad("measure", exc) from None
         session.points = {k: v for k, v in kept.items() if k in session.rows}
+        if self.picked_rgb is not None:  # the colour picked replaces FRAME.json's appearance, for every photograph
+            session.frame = dataclasses.replace(session.frame, appearance=self.picked_rgb)
         self.session = session
         for name in session.rows:
             self._measure_one(name)
@@ -287,7 +293,7 @@ class MeasurePage:
         if shot is None:
             return
         self.photo.value = shot.picture
-        self.marker.options = shot.marker_names if shot.result is not None else ["a missing marker"]
+        self.marker.options = (shot.marker_names if shot.result is not None else ["a missing marker"]) + [PICK_COLOUR]
         self.marker.value = self.marker.options[0]
         if shot.error:
             self.status.value = f"<span class='dak-error'>{html.escape(shot.error)}</span>"
@@ -310,7 +316,31 @@ class MeasurePage:
             return
         u = (float(event["dataX"]) + 0.5) * shot.scale - 0.5  # shown pixel to photograph pixel, centres at 0
         v = (float(event["dataY"]) + 0.5) * shot.scale - 0.5
-        self.place(shot.name, self.marker.value, u, v)
+        if self.marker.value == PICK_COLOUR:
+            self.pick_colour(shot.name, u, v)
+        else:
+            self.place(shot.name, self.marker.value, u, v)
+
+    def pick_colour(self, photograph: str, u_px: float, v_px: float) -> None:
+        """Take the marks' colour from the mark under ``(u_px, v_px)`` of ``photograph`` and measure every photograph
+        again with it, as ``"appearance": "R,G,B"`` in ``FRAME.json`` would (``pick:U,V`` of ``dak detect``:
+        :func:`dak.vision.colour.picked_colour`); the message says which colour, for ``FRAME.json``."""
+        from dak.vision.colour import picked_colour
+        from dak.vision.images import read_image
+
+        try:
+            rgb = picked_colour(read_image(self.session.rows[photograph].image), u_px, v_px)
+        except (DataError, UsageError) as exc:
+            self.message.value = f"<span class='dak-error'>{html.escape(str(exc))}</span>"
+            return
+        typed = ",".join(str(round(c * 255)) for c in rgb)
+        self.picked_rgb = tuple(round(c * 255) / 255 for c in rgb)  # as typed, so that dak measure is the same
+        self.refresh()
+        self.message.value += (
+            f' The marks\' colour picked: {typed} ("appearance": "{typed}" in FRAME.json measures the same with'
+            " dak measure)."
+        )
+        self.choice.value = photograph
 
     def place(self, photograph: str, marker: str, u_px: float, v_px: float) -> None:
         """Put ``marker`` (``"A3"``, ``"R"``; any name for a photograph that failed) of ``photograph`` at ``(u_px, v_px)``.

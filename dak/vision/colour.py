@@ -13,7 +13,7 @@ learned from the photograph (:func:`learn_look`), on three principles:
    marks are first looked for by that hue, widely (:data:`SEED_HUE_SIGMA_DEG`) around the colour given, among
    pixels coloured enough to have a hue.
 2. **The marks are the compact regions of the hue nearest the colour given.** From the region nearest in hue,
-   a mean shift over the regions' hues finds the marks' own (:func:`_marks_hue`; a pick sets it); every compact
+   a mean shift over the regions' hues finds the marks' own (``_marks_hue``; a pick sets it); every compact
    region of a mark's size within :data:`CLUSTER_HUE_DEG` of it is a mark of that colour, however pale, dark or
    saturated. Their pixels give
    the model its hue, its hue spread and the saturation that counts fully: that of the palest of them. No
@@ -139,7 +139,7 @@ def is_colour(look: Any) -> bool:
 
 
 def as_float32(image: np.ndarray) -> np.ndarray:
-    """An image as float32 in 0..1 (:func:`skimage.util.img_as_float32`; float32 is returned as it is)."""
+    """An image as float32 in 0..1 (``skimage.util.img_as_float32``; float32 is returned as it is)."""
     from skimage.util import img_as_float32
 
     return img_as_float32(image)
@@ -235,6 +235,25 @@ def _picked_pixels(lab_image: np.ndarray, pick: Pick, factor: int) -> np.ndarray
     distance = np.linalg.norm(lab_image - centre, axis=-1)
     distance[row, col] = 0.0
     return flood(distance, (row, col), tolerance=PICK_DELTA_E)
+
+
+def picked_colour(image: np.ndarray, u_px: float, v_px: float) -> tuple[float, float, float]:
+    """The mean colour (sRGB, 0..1) of the mark under a picked pixel: what ``pick:U,V`` starts from, as a colour
+    that can be typed (``"R,G,B"``) and so used on other photographs of the same marks.
+
+    Raises
+    ------
+    UsageError
+        A grey picture, or a pixel outside it.
+    """
+    from dak.vision.candidates import reduced, reduction
+
+    if image.ndim != 3:
+        raise UsageError("a colour is picked on a colour photograph (this one is grey)")
+    factor = reduction(image.shape, None)
+    small = reduced(image, factor)
+    pixels = _picked_pixels(lab(small), Pick(float(u_px), float(v_px)), factor)
+    return tuple(float(c) for c in small[pixels].mean(axis=0))  # type: ignore[return-value]
 
 
 def _cores(hue: np.ndarray, saturation: np.ndarray, seed: float, min_area: float, max_area: float) -> list[np.ndarray]:

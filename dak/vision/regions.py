@@ -87,7 +87,7 @@ def detect_regions(
         (the diameter of a disc of the same area); without it, the most common size of the regions found.
     area_share
         With ``diameter_px``: the smallest and largest area a mark may have, as shares of the area of that
-        diameter (by default those of a guess off by :data:`~dak.vision.detection.GUESS_FACTOR` either way). A
+        diameter (by default those of a guess off by :data:`~dak.vision.candidates.GUESS_FACTOR` either way). A
         tracker that knows a mark's last size widens it: a mark turning edge-on shrinks to a sliver.
     count
         How many marks there are: the ``count`` largest regions of the look whose areas are within
