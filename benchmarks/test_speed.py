@@ -159,7 +159,8 @@ def test_detect_720p_video_120_frames(benchmark, video_720p):
 @pytest.fixture(scope="module")
 def tape_video(tmp_path_factory):
     """A phone video of the development video's kind, drawn: 720 x 736 at 30 fps, a finger bending under a translucent
-    skin with red tape marks (a saturated band at the clamp, pale glittering ones along it), lined paper behind."""
+    skin with three red tape marks as the development video has (a saturated band at the clamp, two pale glittering
+    ones along it), lined paper behind."""
     from targets import TAPE_VIDEO_FRAMES
 
     from dak.examples.photographs import example_model
@@ -170,13 +171,13 @@ def tape_video(tmp_path_factory):
     camera = tilted_camera((22.0, 14.0), 12.0, (736, 720))
     vivid, pale = (0.80, 0.08, 0.10), (0.85, 0.45, 0.48)
     scene = Scene(
-        background="lined", marker="band", marker_rgbs=(vivid,) + (pale,) * 5, marker_scales=(1.3,) + (0.8,) * 5,
+        background="lined", marker="band", marker_rgbs=(vivid, pale, pale), marker_scales=(1.3, 0.8, 0.8),
         marker_texture="glitter", skin_over_marks=(0.92, 0.92, 0.90, 0.35), marker_diameter_mm=3.0,
         body_rgb=(0.88, 0.88, 0.86), body_thickness_mm=6.0,
     )  # fmt: skip
     pressures = 0.4 + 0.3 * np.sin(np.linspace(0, np.pi, TAPE_VIDEO_FRAMES)) ** 2
     frames = [
-        np.round(np.clip(photograph(model.shape(p), camera, scene, seed=4), 0, 1) * 255).astype(np.uint8)
+        np.round(np.clip(photograph(model.shape(p)[[0, 3, 5]], camera, scene, seed=4), 0, 1) * 255).astype(np.uint8)
         for p in pressures
     ]
     return write_video(tmp_path_factory.mktemp("tape") / "tape.mp4", frames, 30.0)

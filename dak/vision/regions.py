@@ -118,9 +118,11 @@ def detect_regions(
         areas = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)[2][1:, 4]
         typical = float(np.median(areas[areas >= min_area])) if np.any(areas >= min_area) else min_area
         reach = MERGE_SHARE * 2 * math.sqrt(typical / math.pi)
-    # parts of a mark close together are one mark: label the mask grown by the reach, count the mask's own pixels
-    size = max(1, int(round(reach))) * 2 + 1
-    grown = cv2.dilate(mask.astype(np.uint8), cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (size, size)))
+    # parts of a mark close together are one mark: label the mask grown by the reach (every pixel within the reach of
+    # the mask, by its distance transform: a dilation by a disc, at a cost that does not grow with the reach), count
+    # the mask's own pixels
+    away = cv2.distanceTransform((~mask).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    grown = (away <= max(1, int(round(reach)))).astype(np.uint8)
     n, labels = cv2.connectedComponents(grown, connectivity=8)
     labels = np.where(mask, labels, 0)
     found: list[Detection] = []
