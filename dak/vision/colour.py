@@ -256,22 +256,28 @@ def picked_colour(image: np.ndarray, u_px: float, v_px: float) -> tuple[float, f
     return tuple(float(c) for c in small[pixels].mean(axis=0))  # type: ignore[return-value]
 
 
-def _cores(hue: np.ndarray, saturation: np.ndarray, seed: float, min_area: float, max_area: float) -> list[np.ndarray]:
+def _cores(
+    hue: np.ndarray, saturation: np.ndarray, seed: float, min_area: float, max_area: float
+) -> list[tuple[np.ndarray, np.ndarray]]:
     """The cores of the compact regions of about the seed's hue (:func:`dak.vision.candidates.candidates`, split
-    where a mark touches something of its hue but paler, such as skin): masks of their pixels within
-    :data:`CORE_SHARE` of each region's radius of its centre."""
+    where a mark touches something of its hue but paler, such as skin): the ``(rows, cols)`` of their pixels
+    within :data:`CORE_SHARE` of each region's radius of its centre."""
     from dak.vision.candidates import candidates
 
     weight = _von_mises(hue, seed, math.radians(SEED_HUE_SIGMA_DEG))
     score = (weight * np.clip(saturation / MIN_SATURATION - 1.0, 0.0, 1.0)).astype(np.float32)
-    rows, cols = np.ogrid[: hue.shape[0], : hue.shape[1]]
+    height, width = hue.shape
     cores = []
     for row, col, r, _ in candidates(
         score, (weight * saturation).astype(np.float32), min_area, max_area, touching=False
     ):
-        core = ((rows - row) ** 2 + (cols - col) ** 2 <= (CORE_SHARE * r) ** 2) & (score > 0.5)
-        if core.any():
-            cores.append(core)
+        reach = CORE_SHARE * r
+        top, left = max(int(row - reach), 0), max(int(col - reach), 0)
+        bottom, right = min(int(row + reach) + 2, height), min(int(col + reach) + 2, width)
+        rows, cols = np.mgrid[top:bottom, left:right]
+        inside = ((rows - row) ** 2 + (cols - col) ** 2 <= reach**2) & (score[top:bottom, left:right] > 0.5)
+        if inside.any():
+            cores.append((rows[inside], cols[inside]))
     return cores
 
 
@@ -324,21 +330,23 @@ def learn_look(
         seed, seed_rgb = _typed_hue(look), tuple(look)
     unlearned = Look(seed_rgb, seed, math.radians(DEFAULT_HUE_SIGMA_DEG), MIN_SATURATION, 2 * MIN_SATURATION)  # type: ignore[arg-type]
     cores = _cores(hue, saturation, seed, min_area, max_area)
-    hues = [_circular_mean(hue[c], saturation[c]) for c in cores]
+    hues = [_circular_mean(hue[c], saturation[c]) for c in cores]  # c: (rows, cols) of a core's pixels
     if picked is not None:
         centre_hue = seed
     elif cores:
-        centre_hue = _marks_hue(np.array(hues), np.array([float(c.sum()) for c in cores]), seed)
+        centre_hue = _marks_hue(np.array(hues), np.array([float(len(c[0])) for c in cores]), seed)
     else:
         return unlearned
     limit = math.radians(CLUSTER_HUE_DEG)
     marks = [c for c, h in zip(cores, hues) if abs(float(_wrap(h - centre_hue))) <= limit]
     if picked is not None:
-        marks = [picked & (saturation >= MIN_SATURATION)] + [c for c in marks if not (c & picked).any()]
-        marks = [m for m in marks if m.any()]
+        marks = [np.nonzero(picked & (saturation >= MIN_SATURATION))] + [c for c in marks if not picked[c].any()]
+        marks = [m for m in marks if len(m[0])]
     if not marks:
         return unlearned
-    pixels = np.any(marks, axis=0)
+    pixels = np.zeros(hue.shape, bool)
+    for m in marks:
+        pixels[m] = True
     centre = _circular_mean(hue[pixels], saturation[pixels])
     spread = 1.4826 * float(np.median(np.abs(_wrap(hue[pixels] - centre))))  # the median absolute deviation
     low, high = (math.radians(b) for b in HUE_SIGMA_BOUNDS_DEG)
