@@ -324,12 +324,10 @@ class MeasurePage:
     def pick_colour(self, photograph: str, u_px: float, v_px: float) -> None:
         """Take the marks' colour from the mark under ``(u_px, v_px)`` of ``photograph`` and measure every photograph
         again with it, as ``"appearance": "R,G,B"`` in ``FRAME.json`` would (``pick:U,V`` of ``dak detect``:
-        :func:`dak.vision.colour.picked_colour`); the message says which colour, for ``FRAME.json``."""
-        from dak.vision.colour import picked_colour
-        from dak.vision.images import read_image
-
+        :meth:`dak.workflows.photographs.PhotographSession.picked_colour`); the message says which colour, for
+        ``FRAME.json``."""
         try:
-            rgb = picked_colour(read_image(self.session.rows[photograph].image), u_px, v_px)
+            rgb = self.session.picked_colour(photograph, u_px, v_px)
         except (DataError, UsageError) as exc:
             self.message.value = f"<span class='dak-error'>{html.escape(str(exc))}</span>"
             return

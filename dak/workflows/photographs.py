@@ -131,6 +131,22 @@ class PhotographSession:
         self.shots[name] = shot
         return shot, image
 
+    def picked_colour(self, name: str, u_px: float, v_px: float) -> tuple[float, float, float]:
+        """The colour (sRGB, 0..1) of the mark under ``(u_px, v_px)`` of photograph ``name``, as ``pick:U,V`` takes
+        it (:func:`dak.vision.colour.picked_colour`).
+
+        Raises
+        ------
+        DataError
+            When the photograph cannot be read.
+        UsageError
+            A grey photograph, or a pixel outside it.
+        """
+        from dak.vision.colour import picked_colour
+        from dak.vision.images import read_image
+
+        return picked_colour(read_image(self.rows[name].image), u_px, v_px)
+
     def place(self, name: str, marker: str, u_px: float, v_px: float) -> tuple[Shot, np.ndarray]:
         """Put ``marker`` of photograph ``name`` at ``(u_px, v_px)`` and measure that photograph again.
 
