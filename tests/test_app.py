@@ -570,8 +570,13 @@ def test_the_kernel_manager_refuses_a_page_beyond_its_bound_and_keeps_its_pool_f
     ids = itertools.count()
 
     async def fake_start(self, *args, **kwargs):
+        from types import SimpleNamespace
+
+        from jupyter_server._tz import utcnow
+
         kernel_id = f"k{next(ids)}"
-        self._kernels[kernel_id] = object()
+        self._kernels[kernel_id] = SimpleNamespace(last_activity=utcnow())
+        self._kernel_connections[kernel_id] = 1  # a page connected to it
         return kernel_id
 
     culled = []
@@ -610,6 +615,66 @@ def test_the_kernel_manager_refuses_a_page_beyond_its_bound_and_keeps_its_pool_f
         refused, size = thread.submit(asyncio.run, scenario()).result()
     assert refused.status_code == 503 and refused.reason == "The app is full" and "(2)" in refused.log_message
     assert size == 1 and culled == ["k1"]
+
+
+def test_a_kernel_handed_to_a_page_is_not_culled_before_the_page_connects(monkeypatch):
+    """Issue 42: a pre-started kernel taken by a page minutes after it was pre-started, and a kernel started for a
+    page, are idle and have no page connected until the page, sent to the browser, opens its websocket: the culler
+    took them then. Taking a kernel starts its idle time; one no page has connected to yet is kept for the grace."""
+    import asyncio
+    from datetime import timedelta
+    from types import SimpleNamespace
+
+    from jupyter_server._tz import utcnow
+    from jupyter_server.services.kernels.kernelmanager import AsyncMappingKernelManager
+
+    from dak.app.kernels import HANDOVER_GRACE_S, AppKernelManager
+
+    culled = []
+
+    async def fake_cull(self, kernel_id):
+        culled.append(kernel_id)
+
+    monkeypatch.setattr(AsyncMappingKernelManager, "cull_kernel_if_idle", fake_cull)
+
+    class Pooled(AppKernelManager):  # as Voila's pool subclasses the manager, and hands its first entry to a page
+        def get_pool_size(self, notebook_name):
+            return len(self._pools.get(notebook_name, []))
+
+        async def get_rendered_notebook(self, notebook_name, **kwargs):
+            content = await self._pools[notebook_name].pop(0)
+            return "render task", [], content["kernel_id"]
+
+    async def scenario():
+        manager = Pooled(cull_idle_timeout=75)
+        minutes_ago = utcnow() - timedelta(seconds=300)
+        manager._kernels.update(
+            pre=SimpleNamespace(last_activity=minutes_ago),  # pre-started five minutes before the class came
+            fresh=SimpleNamespace(last_activity=utcnow() - timedelta(seconds=100)),  # started for a slow page
+            left=SimpleNamespace(last_activity=minutes_ago),  # its page connected, then was closed
+            starting=SimpleNamespace(last_activity=None),
+        )
+        ready = asyncio.get_running_loop().create_future()
+        ready.set_result({"kernel_id": "pre"})
+        manager._pools = {"page.ipynb": [ready]}
+        await manager.cull_kernel_if_idle("pre")  # waiting in the pool
+        *_, taken = await manager.get_rendered_notebook("page.ipynb")
+        assert taken == "pre" and (utcnow() - manager._kernels["pre"].last_activity).total_seconds() < 5
+        for kernel_id in ("pre", "fresh", "starting"):  # no page connected yet: kept
+            await manager.cull_kernel_if_idle(kernel_id)
+        assert culled == []
+        manager._kernel_connections["left"] = 1
+        await manager.cull_kernel_if_idle("left")  # connected: jupyter_server decides (it keeps connected ones)
+        manager._kernel_connections["left"] = 0
+        await manager.cull_kernel_if_idle("left")  # its page gone: culled as jupyter_server culls
+        manager._kernels["fresh"].last_activity = utcnow() - timedelta(seconds=HANDOVER_GRACE_S + 1)
+        await manager.cull_kernel_if_idle("fresh")  # a page that never connected frees its kernel after the grace
+        assert culled == ["left", "left", "fresh"]
+
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(1) as thread:
+        thread.submit(asyncio.run, scenario()).result()
 
 
 def test_page_1_makes_the_filmed_finger_when_its_tab_is_first_opened():

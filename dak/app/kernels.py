@@ -8,8 +8,15 @@ which subclasses it. It adds three things:
 - **A bound.** At most ``max_kernels`` kernels run, the pre-started ones included. A page view beyond it is
   refused with HTTP 503 and a page that says so (the server and the other pages go on); a pre-started
   kernel waits for a free place instead.
-- **The pool kept.** The culler (``cull_idle_timeout``) shuts down kernels that are idle and have no page
-  connected; a pre-started kernel is both until a page takes it, so the pool's kernels are left alone.
+- **The pool kept, and a page's kernel kept until the page connects.** The culler (``cull_idle_timeout``) shuts
+  down kernels that are idle and have no page connected; a pre-started kernel is both until a page takes it, so
+  the pool's kernels are left alone. A kernel handed to a page (pre-started or started for it) has no page
+  connected either until the page, sent to the browser, opens its websocket: on a busy server that takes longer
+  than a cull interval, and jupyter_server counted the idle time of a pre-started kernel from when it was
+  pre-started, so a class arriving minutes after the server started lost its kernels before their pages
+  connected. A pre-started kernel's idle time now starts when a page takes it, and a kernel no page has
+  connected to yet is not culled before :data:`HANDOVER_GRACE_S` (a page that never connects, its tab closed
+  while loading, frees its kernel then).
 - **Only ready kernels offered.** A page takes a pre-started kernel only once it has finished running the
   page; one still starting is not waited for (a new kernel is started, or the page is refused).
 
@@ -28,6 +35,8 @@ from traitlets import Int
 PREHEAT_ENV = "VOILA_PREHEAT"
 #: how often (s) a pre-started kernel waiting for a free place looks again
 WAIT_S = 1.0
+#: a kernel no page has connected to yet is culled only once idle this long (s), or the cull time if longer
+HANDOVER_GRACE_S = 600.0
 
 
 class AppKernelManager(AsyncMappingKernelManager):
@@ -50,10 +59,20 @@ class AppKernelManager(AsyncMappingKernelManager):
                 return sum(_ready(task) for task in pool)
 
             cls.get_pool_size = get_pool_size  # type: ignore[method-assign]
+        if "get_rendered_notebook" in cls.__dict__:
+            taking = cls.get_rendered_notebook
+
+            async def get_rendered_notebook(self: Any, *args: Any, **kwargs: Any) -> Any:
+                task, cache, kernel_id = await taking(self, *args, **kwargs)
+                self.handed_over(kernel_id)
+                return task, cache, kernel_id
+
+            cls.get_rendered_notebook = get_rendered_notebook  # type: ignore[method-assign]
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self._starting = 0  # kernels asked for and not yet in the manager: a burst of page views counts them
+        self._connected: set[str] = set()  # kernels a page has been seen connected to
 
     def _in_use(self) -> int:
         return len(self.list_kernel_ids()) + self._starting
@@ -84,10 +103,31 @@ class AppKernelManager(AsyncMappingKernelManager):
         finally:
             self._starting -= 1
 
+    def handed_over(self, kernel_id: str) -> None:
+        """A pre-started kernel taken by a page: its idle time starts now, not when it was pre-started."""
+        from jupyter_server._tz import utcnow
+
+        kernel = self._kernels.get(kernel_id)
+        if kernel is not None:
+            kernel.last_activity = utcnow()
+
     async def cull_kernel_if_idle(self, kernel_id: str) -> None:
-        """Cull as jupyter_server does (idle, no page connected), but never a pre-started kernel still waiting."""
+        """Cull as jupyter_server does (idle, no page connected), but never a pre-started kernel still waiting, one
+        still starting, or one no page has connected to yet within :data:`HANDOVER_GRACE_S` of its last activity."""
+        from jupyter_server._tz import utcnow
+
         if kernel_id in self.pool_kernel_ids():
             return
+        kernel = self._kernels.get(kernel_id)
+        if kernel is None or getattr(kernel, "last_activity", None) is None:
+            return  # gone, or still starting: jupyter_server's check would raise on it
+        self._connected &= set(self._kernels)
+        if self._kernel_connections.get(kernel_id, 0) > 0:
+            self._connected.add(kernel_id)
+        elif kernel_id not in self._connected:
+            idle_s = (utcnow() - kernel.last_activity).total_seconds()
+            if idle_s < max(HANDOVER_GRACE_S, float(self.cull_idle_timeout)):
+                return
         await super().cull_kernel_if_idle(kernel_id)
 
 
