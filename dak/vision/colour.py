@@ -194,10 +194,10 @@ def opponent_hue(rgb: np.ndarray) -> np.ndarray:
     return np.arctan2(math.sqrt(3) * (g - b), 2 * r - g - b)
 
 
-def hue_and_saturation(rgb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def hue_and_saturation(rgb: np.ndarray, lab_image: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Each pixel's hue (:func:`opponent_hue`, rad) and its saturation: CIELAB chroma over lightness, which
-    exposure leaves about alone (both scale with its cube root)."""
-    lab_image = lab(rgb)
+    exposure leaves about alone (both scale with its cube root). ``lab_image``: ``lab(rgb)``, when made already."""
+    lab_image = lab(rgb) if lab_image is None else lab_image
     a, b = lab_image[..., 1], lab_image[..., 2]
     return opponent_hue(rgb), np.hypot(a, b) / (0.5 * lab_image[..., 0] + CHROMA_FLOOR)
 
@@ -321,7 +321,7 @@ def learn_look(
     if rgb.ndim != 3:
         raise UsageError("a coloured mark needs a colour photograph (this one is grey)")
     lab_image = lab(rgb)
-    hue, saturation = hue_and_saturation(rgb)
+    hue, saturation = hue_and_saturation(rgb, lab_image)
     picked = _picked_pixels(lab_image, look, factor) if isinstance(look, Pick) else None
     if picked is not None:
         seed = _circular_mean(hue[picked], saturation[picked])
