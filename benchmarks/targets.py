@@ -41,7 +41,8 @@ C_SPEEDUP_TARGET = 15.0
 #: last of a class of 8 opening it together, and the kernels after every page is closed
 APP_CLASS_TARGETS: dict[str, float] = {
     "one_visitor_ready_s": 2.0,
-    "last_ready_s": 20.0,
+    "last_over_one": 4.0,  # the last of a class within 4 times one visitor alone, both measured in one run
+    "pages_failed": 0,
+    "culled_while_open": 0,
     "all_session_kernels_gone_s": 120.0,
-    "kernels_after": 4,
 }

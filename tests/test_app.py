@@ -24,6 +24,7 @@ from servers import serve
 
 import dak
 from dak.app import FitPage, voila_command
+from dak.app.kernels import culled
 from dak.cli import main as cli_main
 from dak.gripper import Gripper
 from dak.io.config import DATA_DIR, REPORTS_DIR
@@ -557,6 +558,33 @@ def test_served_beyond_this_machine_the_app_needs_a_token_and_says_what_the_url_
     assert "leaves no kernel for a page" in capsys.readouterr().err
 
 
+def test_a_class_size_keeps_a_ready_kernel_for_each_student_within_the_memory(monkeypatch, capsys):
+    import os
+
+    import psutil
+
+    from dak.app import server
+    from dak.core.exceptions import UsageError
+
+    sized = server.ServeSettings.for_class(8, free_mb=24 * 1024)
+    assert (sized.pool_size, sized.max_kernels) == (8, 16)  # one each, and as many again for a second page
+    assert server.ServeSettings.for_class(2, free_mb=24 * 1024).max_kernels == 12  # never below the default
+    tight = server.ServeSettings.for_class(8, free_mb=2.5 * 1024)  # 0.8 x 2.5 GB holds 9 kernels of 205 MB
+    assert (tight.pool_size, tight.max_kernels) == (8, 9)
+    with pytest.raises(UsageError, match=r"a class of 30 needs 31 kernels .* holds 9: serve a class of at most 8"):
+        server.ServeSettings.for_class(30, free_mb=2.5 * 1024)
+    seen = {}
+    monkeypatch.setattr(os, "execvpe", lambda file, argv, env: seen.setdefault("argv", argv))
+    monkeypatch.setattr(psutil, "virtual_memory", lambda: type("Memory", (), {"available": 24 * 2**30})())
+    server.main(["--class-size", "8"])
+    assert "--VoilaConfiguration.default_pool_size=8" in seen["argv"]
+    assert "--AppKernelManager.max_kernels=16" in seen["argv"]
+    assert "8 kernel(s) are being made ready for page 1" in capsys.readouterr().out
+    monkeypatch.setattr(psutil, "virtual_memory", lambda: type("Memory", (), {"available": 2**30})())
+    assert server.main(["--class-size", "8"]) == 2
+    assert "dak app: error: a class of 8 needs 9 kernels" in capsys.readouterr().err
+
+
 def test_the_kernel_manager_refuses_a_page_beyond_its_bound_and_keeps_its_pool_from_the_culler(monkeypatch):
     """No kernel is started: jupyter_server's own start is replaced by one that only registers an id."""
     import asyncio
@@ -576,7 +604,8 @@ def test_the_kernel_manager_refuses_a_page_beyond_its_bound_and_keeps_its_pool_f
 
         kernel_id = f"k{next(ids)}"
         self._kernels[kernel_id] = SimpleNamespace(last_activity=utcnow())
-        self._kernel_connections[kernel_id] = 1  # a page connected to it
+        self._kernel_connections[kernel_id] = 0
+        self.notify_connect(kernel_id)  # a page connected to it
         return kernel_id
 
     culled = []
@@ -663,13 +692,13 @@ def test_a_kernel_handed_to_a_page_is_not_culled_before_the_page_connects(monkey
         for kernel_id in ("pre", "fresh", "starting"):  # no page connected yet: kept
             await manager.cull_kernel_if_idle(kernel_id)
         assert culled == []
-        manager._kernel_connections["left"] = 1
-        await manager.cull_kernel_if_idle("left")  # connected: jupyter_server decides (it keeps connected ones)
         manager._kernel_connections["left"] = 0
+        manager.notify_connect("left")  # its page connected and was closed between two looks of the culler
+        manager.notify_disconnect("left")
         await manager.cull_kernel_if_idle("left")  # its page gone: culled as jupyter_server culls
         manager._kernels["fresh"].last_activity = utcnow() - timedelta(seconds=HANDOVER_GRACE_S + 1)
         await manager.cull_kernel_if_idle("fresh")  # a page that never connected frees its kernel after the grace
-        assert culled == ["left", "left", "fresh"]
+        assert culled == ["left", "fresh"]
 
     from concurrent.futures import ThreadPoolExecutor
 
@@ -724,6 +753,19 @@ def _kernels_of(url: str) -> list:
     return kernels
 
 
+def _sessions(browser, url: str, name: str, n: int) -> tuple[list, list[str]]:
+    """``n`` browser sessions opening page ``name`` at once (each its own context, as each student's browser is),
+    and the list their JavaScript errors go to."""
+    problems: list[str] = []
+    pages = []
+    for i in range(n):
+        page = browser.new_context().new_page()
+        page.on("pageerror", lambda exc, i=i: problems.append(f"session {i}: {exc}"))
+        page.goto(f"{url}/voila/render/{name}", wait_until="commit")
+        pages.append(page)
+    return pages, problems
+
+
 @pytest.mark.slow
 @pytest.mark.xdist_group("app")
 def test_a_class_opening_page_1_together_is_served_then_its_kernels_go_and_the_bound_holds(browser, tmp_path):
@@ -741,13 +783,7 @@ def test_a_class_opening_page_1_together_is_served_then_its_kernels_go_and_the_b
         deadline = time.monotonic() + 120
         while len(_kernels_of(url)) < settings.pool_size and time.monotonic() < deadline:
             time.sleep(0.5)
-        problems: list[str] = []
-        pages = []
-        for i in range(4):
-            page = browser.new_context().new_page()
-            page.on("pageerror", lambda exc, i=i: problems.append(f"session {i}: {exc}"))
-            page.goto(f"{url}/voila/render/{FIRST_PAGE}", wait_until="commit")
-            pages.append(page)
+        pages, problems = _sessions(browser, url, FIRST_PAGE, 4)
         for page in pages:
             page.wait_for_selector(".dak-finger-paper .dak-pressure", timeout=180_000)
         assert problems == []
@@ -775,7 +811,42 @@ def test_a_class_opening_page_1_together_is_served_then_its_kernels_go_and_the_b
         assert len(_kernels_of(url)) == settings.pool_size, text[-3000:]
         # the two closed as a tab closes went by Voila's beacon, not by the culler (voila-dashboards/voila#1458)
         assert "403 POST /voila/api/shutdown" not in text
-        assert text.count("Kernel shutdown:") >= text.count("] Culling '") + 2, text[-3000:]
+        assert text.count("Kernel shutdown:") >= culled(text) + 2, text[-3000:]
+
+
+@pytest.mark.slow
+@pytest.mark.xdist_group("app")
+def test_a_class_of_8_arriving_after_the_cull_time_is_served_and_no_open_pages_kernel_is_culled(browser, tmp_path):
+    """As ``--class-size 8`` serves a class, with a short cull time: the 8 sessions open page 1 together only once
+    every pre-started kernel is older than the cull time (a class arrives minutes after the server starts). Each
+    page shows its widgets, and while they stay open no kernel is culled (one was, before its page connected)."""
+    import dataclasses
+
+    from dak.app.server import FIRST_PAGE, ServeSettings
+
+    settings = dataclasses.replace(
+        ServeSettings.for_class(8, free_mb=24 * 1024), cull_idle_timeout_s=4, cull_interval_s=2, fill_delay_s=60.0
+    )
+    env = voila_command(0, settings=settings)[1]
+    log = tmp_path / "voila.log"
+    with serve(lambda port: voila_command(port, settings=settings)[0], log, "/", env=env, name="Voila") as url:
+        deadline = time.monotonic() + 240
+        while "is filled with 8" not in log.read_text() and time.monotonic() < deadline:
+            time.sleep(0.5)
+        assert "is filled with 8" in log.read_text(), log.read_text()[-3000:]
+        time.sleep(settings.cull_idle_timeout_s + 2 * settings.cull_interval_s)  # the pool is older than the cull time
+        pages, problems = _sessions(browser, url, FIRST_PAGE, 8)
+        for i, page in enumerate(pages):
+            try:
+                page.wait_for_selector(".dak-finger-paper .dak-pressure", timeout=180_000)
+            except Exception:
+                pytest.fail(f"session {i} never showed its widgets\n{log.read_text()[-3000:]}")
+        time.sleep(settings.cull_idle_timeout_s + 2 * settings.cull_interval_s)  # the open pages sit idle: kept
+        assert problems == [] and all(page.locator(".dak-notice").count() == 0 for page in pages)
+        assert culled(log.read_text()) == 0, log.read_text()[-3000:]
+        assert len(_kernels_of(url)) == 8  # the pages' own, the refill waiting its delay
+        for page in pages:
+            page.close(run_before_unload=True)
 
 
 def test_page_3_a_click_picks_the_marks_colour_and_measures_as_dak_measure_with_it(tmp_path, two_photos):

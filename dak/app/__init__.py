@@ -17,8 +17,10 @@
 A malformed upload shows the one line the command line prints for that file
 (:func:`dak.workflows.error_line`, naming the file by its uploaded name, the row and the column), and
 the page keeps working. The pages load nothing from the network. :mod:`~dak.app.server` starts Voila
-(its :class:`~dak.app.server.ServeSettings`: culling, a pool of ready kernels for page 1, a bound, a token
-with ``--ip``), and :mod:`~dak.app.kernels` is the kernel manager it gives Voila.
+(its :class:`~dak.app.server.ServeSettings`: culling, a pool of ready kernels for page 1 sized by
+``--class-size``, a bound, a token with ``--ip``) as :mod:`~dak.app.application`, Voila with the app's own
+error pages; :mod:`~dak.app.kernels` is the kernel manager it gives Voila. A page that loses its kernel, or
+that the server is too busy to connect, says so at its top (the template's ``index.html.j2``).
 
 Every part carries a CSS class (``dak-upload-angles``, ``dak-order``, ``dak-message``,
 ``dak-coefficients``, ``dak-fits``, ``dak-download``, ``dak-validation``, ``dak-photo``, and those of

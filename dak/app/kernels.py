@@ -26,6 +26,7 @@ This module imports Voila's and jupyter_server's classes only when the server st
 from __future__ import annotations
 
 import asyncio
+import re
 from typing import Any
 
 from jupyter_server.services.kernels.kernelmanager import AsyncMappingKernelManager
@@ -37,6 +38,13 @@ PREHEAT_ENV = "VOILA_PREHEAT"
 WAIT_S = 1.0
 #: a kernel no page has connected to yet is culled only once idle this long (s), or the cull time if longer
 HANDOVER_GRACE_S = 600.0
+#: jupyter_server's log line for a kernel it culls ("Culling 'idle' kernel ...", "Culling 'dead' kernel ...")
+CULL_LINE = re.compile(r"Culling '[^']*' (?:dead )?kernel")
+
+
+def culled(log_text: str) -> int:
+    """How many kernels the server's log says were culled."""
+    return len(CULL_LINE.findall(log_text))
 
 
 class AppKernelManager(AsyncMappingKernelManager):
@@ -72,7 +80,7 @@ class AppKernelManager(AsyncMappingKernelManager):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self._starting = 0  # kernels asked for and not yet in the manager: a burst of page views counts them
-        self._connected: set[str] = set()  # kernels a page has been seen connected to
+        self._connected: set[str] = set()  # kernels a page has connected to (notify_connect)
 
     def _in_use(self) -> int:
         return len(self.list_kernel_ids()) + self._starting
@@ -103,6 +111,11 @@ class AppKernelManager(AsyncMappingKernelManager):
         finally:
             self._starting -= 1
 
+    def notify_connect(self, kernel_id: str) -> None:
+        """A page connected to the kernel (jupyter_server calls this as its websocket opens): it has had its page."""
+        super().notify_connect(kernel_id)
+        self._connected.add(kernel_id)
+
     def handed_over(self, kernel_id: str) -> None:
         """A pre-started kernel taken by a page: its idle time starts now, not when it was pre-started."""
         from jupyter_server._tz import utcnow
@@ -122,9 +135,7 @@ class AppKernelManager(AsyncMappingKernelManager):
         if kernel is None or getattr(kernel, "last_activity", None) is None:
             return  # gone, or still starting: jupyter_server's check would raise on it
         self._connected &= set(self._kernels)
-        if self._kernel_connections.get(kernel_id, 0) > 0:
-            self._connected.add(kernel_id)
-        elif kernel_id not in self._connected:
+        if kernel_id not in self._connected:
             idle_s = (utcnow() - kernel.last_activity).total_seconds()
             if idle_s < max(HANDOVER_GRACE_S, float(self.cull_idle_timeout)):
                 return

@@ -18,6 +18,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from dak.core.exceptions import UsageError
 from dak.io.config import NOTEBOOKS_DIR, missing_checkout
 
 APP_DIR = NOTEBOOKS_DIR / "app"
@@ -28,6 +29,10 @@ DEFAULT_PORT = 8866
 FIRST_PAGE = "paper-finger.ipynb"
 #: the address the app listens on unless ``--ip`` says otherwise: this machine only, and no token asked for
 LOOPBACK = "127.0.0.1"
+#: the resident memory of one page's kernel (MB), measured by ``benchmarks/app_class.py`` (``docs/guide/app.md``)
+KERNEL_MB = 205
+#: the share of the memory free when the server starts that its kernels may hold
+MEMORY_SHARE = 0.8
 
 
 @dataclass(frozen=True)
@@ -46,9 +51,9 @@ class ServeSettings:
         cull_interval_s`` (75 s) of its page's last use.
     pool_size
         Kernels started in advance for :data:`FIRST_PAGE`, each having already run the page, so that a
-        visitor sees it in under 2 s. Each holds about 205 MB (``docs/guide/app.md``). With 4, a class of 8
-        opening the page together on a 2-core machine is served in 15-19 s (``benchmarks/app_class.py``);
-        with 2, in 18-21 s, over the 20 s the app promises.
+        visitor's page costs the server only its rendering (0.2 CPU-s, ``benchmarks/app_class.py``). Each
+        holds about :data:`KERNEL_MB`. 4 by default; a class sets it to its size (:meth:`for_class`), since a
+        student who finds no ready kernel waits for one to run the page while the class competes for the CPU.
     fill_delay_s
         How long a taken pre-started kernel waits before it is replaced: long enough that a class
         opening the page together is served first, since a refill competes with them for the CPU.
@@ -62,6 +67,36 @@ class ServeSettings:
     pool_size: int = 4
     fill_delay_s: float = 30.0
     max_kernels: int = 12
+
+    @classmethod
+    def for_class(cls, class_size: int, free_mb: float | None = None) -> ServeSettings:
+        """The settings for a class of ``class_size`` opening page 1 together (``--class-size``).
+
+        Each student gets a kernel that has already run the page (the pool holds ``class_size``), so that a
+        class costs the server only the pages' rendering, as one visitor does. Room is left for as many
+        again (a second page each, a reload), within :data:`MEMORY_SHARE` of ``free_mb`` (the memory free
+        now, by default) at :data:`KERNEL_MB` a kernel, and never fewer than the default bound.
+
+        Raises
+        ------
+        UsageError
+            When ``class_size`` is below 1, or the memory does not hold the pool and one kernel more; the message
+            says how many it holds.
+        """
+        if class_size < 1:
+            raise UsageError(f"--class-size must be 1 or more, not {class_size}")
+        if free_mb is None:
+            import psutil
+
+            free_mb = psutil.virtual_memory().available / 2**20
+        room = int(MEMORY_SHARE * free_mb // KERNEL_MB)
+        if room < class_size + 1:
+            raise UsageError(
+                f"a class of {class_size} needs {class_size + 1} kernels of about {KERNEL_MB} MB "
+                f"({(class_size + 1) * KERNEL_MB / 1024:.1f} GB); this machine has {free_mb / 1024:.1f} GB free, "
+                f"which holds {room}: serve a class of at most {max(room - 1, 0)}, or free memory"
+            )
+        return cls(pool_size=class_size, max_kernels=min(room, max(cls.max_kernels, 2 * class_size)))
 
 
 def is_loopback(ip: str) -> bool:
@@ -94,7 +129,7 @@ def voila_command(
     argv = [
         sys.executable,
         "-m",
-        "voila",
+        "dak.app.application",  # Voila, with the app's own error pages
         str(APP_DIR),
         "--no-browser",
         f"--port={int(port)}",
@@ -143,8 +178,8 @@ SHARED_NOTICE = (
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m dak.app [--port N] [--ip ADDRESS] [--token T] [--max-kernels N] [--pool N]``: serve the app
-    until Ctrl-C, on this machine only unless ``--ip`` says otherwise."""
+    """``python -m dak.app [--port N] [--ip ADDRESS] [--token T] [--class-size N | --pool N] [--max-kernels N]``:
+    serve the app until Ctrl-C, on this machine only unless ``--ip`` says otherwise."""
     defaults = ServeSettings()
     parser = argparse.ArgumentParser(prog="python -m dak.app", description=main.__doc__)
     parser.add_argument("--port", type=int, default=DEFAULT_PORT, help=f"port (default {DEFAULT_PORT})")
@@ -160,16 +195,32 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument(
         "--max-kernels",
         type=int,
-        default=defaults.max_kernels,
-        help=f"the most kernels at once, pre-started ones included (default {defaults.max_kernels}, about 205 MB each)",
+        help=f"the most kernels at once, pre-started ones included (default {defaults.max_kernels}, about {KERNEL_MB} MB each)",
     )
-    parser.add_argument(
+    sizing = parser.add_mutually_exclusive_group()
+    sizing.add_argument(
+        "--class-size",
+        type=int,
+        help="how many students will open the app together: a kernel that has run page 1 is kept ready for each, "
+        f"and --max-kernels follows (twice the class, within {MEMORY_SHARE:.0%} of the free memory)",
+    )
+    sizing.add_argument(
         "--pool",
         type=int,
         default=defaults.pool_size,
         help=f"kernels kept ready for the first page (default {defaults.pool_size}; 0: none)",
     )
+    parser.set_defaults(max_kernels=None)
     args = parser.parse_args(argv)
+    if args.class_size is not None:
+        try:
+            sized = ServeSettings.for_class(args.class_size)
+        except UsageError as error:
+            print(f"dak app: error: {error}", file=sys.stderr)
+            return 2
+        args.pool = sized.pool_size
+        args.max_kernels = sized.max_kernels if args.max_kernels is None else args.max_kernels
+    args.max_kernels = defaults.max_kernels if args.max_kernels is None else args.max_kernels
     if missing := missing_checkout("the app (make app)"):
         print(f"dak app: error: {missing}", file=sys.stderr)
         return 2
@@ -190,6 +241,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     host = socket.gethostname() if args.ip in ("0.0.0.0", "::") else args.ip
     query = f"?token={token}" if token else ""
     print(f"dak app: http://{host}:{args.port}/{query} (the home page links the three pages); Ctrl-C stops it")
+    if settings.pool_size:
+        print(
+            f"dak app: {settings.pool_size} kernel(s) are being made ready for page 1 (each runs the page once; "
+            f"the server's log says 'is filled with {settings.pool_size}' when all are), at most "
+            f"{settings.max_kernels} kernels run at once"
+        )
     if shared:
         print(f"dak app: {SHARED_NOTICE}")
     sys.stdout.flush()
