@@ -144,6 +144,9 @@ def _parser() -> argparse.ArgumentParser:
         "order by nested F-tests over orders 1-3",
     )
     fit.add_argument("-o", "--output", type=Path, required=True, metavar="MODEL.json", help="model file to write")
+    fit.add_argument(
+        "--quiet", action="store_true", help="print no summary of the fit (by default one line per angle on stdout)"
+    )
 
     shape = command("shape", "print joint positions and angles as CSV", SHAPE_EXAMPLE)
     shape.add_argument("model", type=Path, metavar="MODEL.json")
@@ -316,12 +319,14 @@ def _version() -> str:
 
 
 def _fit(args: argparse.Namespace) -> int:
-    from dak.workflows.fitting import fit_to_file
+    from dak.workflows.fitting import fit_summary, fit_to_file
 
     fitted = fit_to_file(args.angles, args.geometry, args.order, args.output)
     for line in fitted.warnings:
         _say("fit", f"warning: {line}")
     model = fitted.model
+    if not args.quiet:
+        print(fit_summary(model))
     if model.branches:
         each = "; ".join(f"{b} orders {list(model.branch_model(b).orders)}" for b in model.branches)
         _say("fit", f"wrote {args.output} ({model.n_chambers} angles, branches: {each})")

@@ -77,6 +77,14 @@ class Study:
         return f"your model {self.model_file} (orders {orders}{branches})"
 
     @property
+    def per_bar(self) -> float:
+        """How many of :attr:`pressure_unit` make a bar (100 for kPa): a pressure grid rounded in the unit shown,
+        ``model.pressure_grid(n, decimals, unit_per_bar=study.per_bar)``."""
+        from dak.io.inputs import bar_per_unit
+
+        return 1 / bar_per_unit(self.pressure_unit)
+
+    @property
     def has_validation(self) -> bool:
         """Whether marker positions were given."""
         return self.validation is not None
@@ -92,9 +100,74 @@ class Study:
             frame.insert(at, f"pressure_{self.pressure_unit}", frame["pressure_bar"] / bar_per_unit(self.pressure_unit))
         return write_table(frame, name, self.reports_dir)
 
+    def save_checks(self, checks: list[dict], name: str) -> bool:
+        """Write a page's checks (each a :func:`check`) to the table ``name``, print one line each, and say whether
+        all passed. The page's card on the index is computed from this table (:func:`dak.gallery.failed_checks`):
+        a check that fails is what the card says, first on the index."""
+        frame = pd.DataFrame(checks, columns=["check", "value", "limit", "unit", "passed"])
+        write_table(frame, name, self.reports_dir)
+        for row in checks:
+            verdict = "passed" if row["passed"] else "FAILED"
+            print(
+                f"check {verdict}: {row['check']}: {row['value']:.3f} {row['unit']} (at most {row['limit']:g} allowed)"
+            )
+        return bool(frame["passed"].all())
+
     def save_figure(self, fig, name: str) -> list[Path]:
         """Write ``fig`` as PDF and PNG to ``<reports_dir>/figures/`` (:func:`dak.viz.style.savefig`)."""
         return savefig(fig, name, self.reports_dir)
+
+
+def in_unit(frame: pd.DataFrame, unit: str) -> pd.DataFrame:
+    """``frame`` with its pressures in ``unit``: a ``pressure_bar`` column (or index level) becomes
+    ``pressure_<unit>``, converted and rounded to 10 significant digits (30 kPa, not 30.000000000004)."""
+    from dak.io.inputs import bar_per_unit
+
+    if unit == "bar":
+        return frame
+    factor = 1 / bar_per_unit(unit)
+    name = f"pressure_{unit}"
+
+    def convert(values):
+        return [float(f"{v * factor:.10g}") if isinstance(v, (int, float)) else v for v in values]
+
+    out = frame.copy()
+    if "pressure_bar" in out.columns:
+        at = list(out.columns).index("pressure_bar")
+        values = convert(out["pressure_bar"])
+        out = out.drop(columns="pressure_bar")
+        out.insert(at, name, values)
+    if "pressure_bar" in (out.index.names or []):
+        if out.index.nlevels == 1:
+            out.index = pd.Index(convert(out.index), name=name)
+        else:
+            level = out.index.names.index("pressure_bar")
+            out.index = out.index.set_levels(convert(out.index.levels[level]), level=level).rename(name, level=level)
+    return out
+
+
+def show_tables_in(unit: str) -> None:
+    """Every table a notebook displays from now on shows its pressures in ``unit`` (:func:`in_unit`), as its figures
+    and sentences do; the data, the models and the tables written to disk stay in bar (with the unit's column beside,
+    :meth:`Study.save_table`). Outside IPython, nothing is done."""
+    import sys
+
+    ipython = sys.modules.get("IPython")  # loaded in a kernel; never imported here, so that dak needs no IPython
+    shell = ipython.get_ipython() if ipython is not None else None
+    if shell is None:
+        return
+    formatter = shell.display_formatter.formatters["text/html"]
+    if unit == "bar":
+        formatter.type_printers.pop(pd.DataFrame, None)
+        return
+    formatter.for_type(pd.DataFrame, lambda frame: in_unit(frame, unit)._repr_html_())
+
+
+def check(what: str, value: float, limit: float, unit: str) -> dict:
+    """One check of a page: ``value`` (a largest error, say) against the most it may be, ``limit``, both in ``unit``;
+    the row :meth:`Study.save_checks` writes. A NaN value fails."""
+    value = float(value)
+    return {"check": what, "value": value, "limit": float(limit), "unit": unit, "passed": bool(value <= limit)}
 
 
 def setup(
@@ -121,6 +194,7 @@ def setup(
     use_style()
     unit = str(inputs.angles.attrs.get("pressure_unit", "bar")).lower()
     set_pressure_unit(unit)
+    show_tables_in(unit)
     models = fit_models(inputs.angles, inputs.geometry)
     return Study(
         inputs.geometry, inputs.angles, inputs.validation, inputs.is_paper_data, models, reports_dir, chosen,

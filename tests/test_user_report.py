@@ -120,24 +120,32 @@ def _readme_report_command() -> list[str]:
     return shlex.split(block.group(0).replace("\\\n", " "))
 
 
-def test_the_readme_fit_and_shape_lines_exactly_as_printed(tmp_path):
-    """``dak fit`` and ``dak shape`` of the README's "your own actuator" block, each line as printed."""
+def _readme_lines(*starts: str) -> list[str]:
+    """The lines of the README's "your own actuator" block that start with ``starts``, as printed (no comment)."""
     section = (ROOT / "README.md").read_text().split("## Your own actuator, from the command line", 1)[1]
     block = section.split("```sh\n", 1)[1].split("```", 1)[0]
-    lines = [line for line in block.splitlines() if line.startswith(("dak fit", "dak shape"))]
+    return [line.split("#", 1)[0].strip() for line in block.splitlines() if line.startswith(starts)]
+
+
+def _run_as_printed(command: str, cwd: Path) -> subprocess.CompletedProcess:
+    """A README line run in a shell, in ``cwd``, with the venv's ``dak`` first on the path."""
+    env = {"PATH": f"{Path(sys.executable).parent}:/usr/bin:/bin"}
+    return subprocess.run(command, shell=True, cwd=cwd, capture_output=True, text=True, env=env)
+
+
+def test_the_readme_fit_and_shape_lines_exactly_as_printed(tmp_path):
+    """``dak fit`` and ``dak shape`` of the README's "your own actuator" block, each line as printed; ``dak fit``
+    prints the fit, one line per angle with its order, n, adjusted R² and S."""
+    lines = _readme_lines("dak fit", "dak shape")
     assert len(lines) == 2
     (tmp_path / "data").symlink_to(ROOT / "data")
-    for line in lines:
-        command = line.split("#", 1)[0].strip()
-        ran = subprocess.run(
-            command,
-            shell=True,
-            cwd=tmp_path,
-            capture_output=True,
-            text=True,
-            env={"PATH": f"{Path(sys.executable).parent}:/usr/bin:/bin"},
-        )
+    for command in lines:
+        ran = _run_as_printed(command, tmp_path)
         assert ran.returncode == 0, (command, ran.stderr)
+        if command.startswith("dak fit"):
+            summary = ran.stdout.splitlines()
+            assert summary[0].split() == ["angle", "order", "n", "adj.", "R2", "S", "(deg)"] and len(summary) == 6
+            assert summary[1].split()[:3] == ["phi1", "2", "33"]
     shape = pd.read_csv(tmp_path / "shape.csv")
     assert list(shape.columns)[:2] == ["pressure_kpa", "joint"] and sorted(shape["pressure_kpa"].unique()) == [
         20,
@@ -214,6 +222,9 @@ def test_the_readme_report_example_exactly_as_printed(tmp_path):
     """The README's command, run where the README's relative paths hold, into my_report, with validation markers."""
     command = _readme_report_command()
     (tmp_path / "data").symlink_to(ROOT / "data")
+    (fit,) = _readme_lines("dak fit")  # the model the report is built with, as the README makes it first
+    assert _run_as_printed(fit, tmp_path).returncode == 0
+    assert command[command.index("--model") + 1] == "model.json" and "-o model.json" in fit
     result = _dak(command + ["--jobs", "2"], tmp_path)
     assert result.returncode == 0, result.stderr[-3000:]
     out = tmp_path / "my_report"
@@ -231,8 +242,12 @@ def test_the_readme_report_example_exactly_as_printed(tmp_path):
 def test_the_readme_report_example_without_markers(tmp_path):
     """The same command without ``--validation``, through ``python -m dak report`` (the same program as ``dak report``)."""
     command = _readme_report_command()
+    (fit,) = _readme_lines("dak fit")
+    (tmp_path / "data").symlink_to(ROOT / "data")
+    assert _run_as_printed(fit, tmp_path).returncode == 0
     i = command.index("--validation")
     args = [ROOT / a if a.startswith("data/") else a for a in command[2:i] + command[i + 2 :]]
+    args = [tmp_path / a if a == "model.json" else a for a in args]
     out = tmp_path / "my_report"
     args = [*args[:-1], out, "--jobs", "2"]
     result = subprocess.run([sys.executable, "-m", "dak", "report", *map(str, args)], capture_output=True, text=True)

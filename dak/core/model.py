@@ -166,19 +166,22 @@ class DAKModel:
             f"{extra})"
         )
 
-    def pressure_grid(self, n: int, decimals: int | None = 10, interior: bool = False) -> np.ndarray:
+    def pressure_grid(
+        self, n: int, decimals: int | None = 10, interior: bool = False, unit_per_bar: float = 1.0
+    ) -> np.ndarray:
         """``n`` evenly spaced pressures (bar) across the calibrated range, for tables and figures.
 
         Rounded to ``decimals`` places (``None``: not rounded) so that a table reads 0.1 rather than
         0.10000000000000002, then clipped to the range: rounding never lifts a pressure past its top (15 psi is
-        1.0342135939752541 bar, which rounds up). With ``interior`` the two ends are left out (``n`` points
-        strictly inside).
+        1.0342135939752541 bar, which rounds up). The places are those of the unit the table shows,
+        ``unit_per_bar`` of it to a bar (100 for kPa: 7.08 kPa, where rounding in bar gave 0.0708 bar = 7.08 kPa
+        at 4 places and 7 kPa at 2). With ``interior`` the two ends are left out (``n`` points strictly inside).
         """
         low, high = self.pressure_range_bar
         grid = np.linspace(low, high, n + 2 if interior else n)
         grid = grid[1:-1] if interior else grid
         if decimals is not None:
-            grid = np.round(grid, decimals)
+            grid = np.round(grid * unit_per_bar, decimals) / unit_per_bar
         return np.clip(grid, low, high)
 
     # -- evaluation ------------------------------------------------------------------

@@ -187,6 +187,20 @@ def finger_camera(
     return camera_for(extent, size, scale_px_per_mm, rotation_deg, mirror), size
 
 
+def photograph_names(pressure_bar) -> list[str]:
+    """A name for each photograph, unique: ``synthetic_0.3bar.jpg``, with as many decimals as the pressures need to
+    differ (``synthetic_0.35bar.jpg`` beside ``synthetic_0.30bar.jpg``), and the shot's number where a pressure
+    repeats. Two photographs once shared a name at steps under 0.1 bar, and the second overwrote the first."""
+    pressures = [float(p) for p in pressure_bar]
+    for decimals in range(1, 7):
+        names = [f"synthetic_{p:.{decimals}f}bar.jpg" for p in pressures]
+        if len(set(names)) == len(set(round(p, 6) for p in pressures)):
+            break
+    if len(set(names)) < len(names):
+        names = [name.replace("synthetic_", f"synthetic_{k:03d}_") for k, name in enumerate(names)]
+    return names
+
+
 def make_examples(model, folder, shots=EXAMPLE_SHOTS, frame=EXAMPLE_FRAME, seed: int = 2022) -> None:
     """Write synthetic photographs of ``model``'s finger, with ``IMAGES.csv``, ``FRAME.json`` and ``truth.csv``."""
     import json
@@ -199,10 +213,11 @@ def make_examples(model, folder, shots=EXAMPLE_SHOTS, frame=EXAMPLE_FRAME, seed:
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     images, truth = [], []
+    names = photograph_names([p for p, _, _ in shots])
     for k, (p, scale, rotation) in enumerate(shots):
         joints = model.shape(float(p))
         camera, size = finger_camera(joints, frame["reference_mm"], scale, rotation, frame["mirror"])
-        name = f"synthetic_{p:.1f}bar.jpg"
+        name = names[k]
         marker = frame["marker"]
         image = render(
             joints,

@@ -47,14 +47,42 @@ def _pressure(table: pd.DataFrame) -> tuple[str, str]:
 FINDINGS: dict[str, tuple[tuple[str, ...], Callable[..., str | None]]] = {}
 
 
-def _finding(name: str, *table_names: str) -> Callable:
-    """Register a finding: it is called with the named tables, and not at all when one of them is missing."""
+#: finding name to the table of the checks its page makes (:meth:`dak.notebook.Study.save_checks`)
+CHECKS: dict[str, str] = {}
+
+
+def _finding(name: str, *table_names: str, checks: str | None = None) -> Callable:
+    """Register a finding: it is called with the named tables, and not at all when one of them is missing. ``checks``
+    names the page's checks table: when one of its checks failed, the card says that instead (:func:`failed_checks`)."""
 
     def register(function: Callable[..., str | None]) -> Callable[..., str | None]:
         FINDINGS[name] = (table_names, function)
+        if checks is not None:
+            CHECKS[name] = checks
         return function
 
     return register
+
+
+def failed_checks(name: str | None, tables: Tables) -> str | None:
+    """What the card of the page whose finding is ``name`` says when a check of its page failed, or None.
+
+    The checks are the page's own (its table :data:`CHECKS`), so that a card never says all is well when its page
+    found otherwise. A page that declares checks and wrote none has failed to check: that is said too.
+    """
+    if name not in CHECKS:
+        return None
+    checks = tables(CHECKS[name])
+    if checks is None:
+        return "Its checks were not written: this page's results are unchecked."
+    failed = checks[~checks["passed"].astype(bool)]
+    if failed.empty:
+        return None
+    parts = [
+        f"{r['check']}: {r['value']:.3f} {r['unit']}, over the {r['limit']:g} {r['unit']} allowed"
+        for _, r in failed.iterrows()
+    ]
+    return "Check failed. " + "; ".join(parts) + "."
 
 
 @_finding("claims", "claims")
@@ -133,10 +161,14 @@ def _gripper(opening: pd.DataFrame) -> str:
 
 @_finding("explorer", "gripper_opening")
 def _explorer(opening: pd.DataFrame) -> str:
-    return f"A live slider over {_range(opening['pressure_bar'])} bar (make app), and a static view here."  # the slider is in bar
+    column, unit = _pressure(opening)
+    shown = f"{_range(opening[column])} {unit}"
+    live = f"{_range(opening['pressure_bar'])} bar"  # the live slider reads bar, whatever the data's unit
+    where = shown if unit == "bar" else f"{shown} ({live} on the slider, which reads bar)"
+    return f"A static view here, and a live slider over {where} when the notebook runs in JupyterLab."
 
 
-@_finding("images", "image_accuracy")
+@_finding("images", "image_accuracy", checks="image_checks")
 def _images(accuracy: pd.DataFrame) -> str:
     photographs = accuracy["pressure_bar"].nunique()
     scales = accuracy["scale"].nunique() if "scale" in accuracy else 1
@@ -150,7 +182,11 @@ def _photographs(accuracy: pd.DataFrame) -> str:
     whole = accuracy[(accuracy["bead"] == "whole") & (accuracy["centres"] == "detected")]
     references = ", ".join(sorted(whole["reference"].unique()))
     worst = whole["max_error_mm"].max()
-    return f"Beads on synthetic phone photographs, camera out of square: within {worst:.3f} mm with a {references} reference."
+    # the photographs show the README example's actuator whatever the report's data: the card says so, as the page does
+    return (
+        f"The example actuator (synthetic, not this report's): beads on phone photographs, camera out of square, "
+        f"measured within {worst:.3f} mm with a {references} reference."
+    )
 
 
 @_finding("sweeps", "hysteresis", "sweep_source")

@@ -10,7 +10,7 @@ from typing import Any
 
 import pandas as pd
 
-from dak.gallery.findings import finding, table_reader
+from dak.gallery.findings import failed_checks, finding, table_reader
 from dak.io.outputs import SUPPLEMENT_DIR, THUMBS_DIR, write_text
 
 
@@ -25,6 +25,12 @@ class Card:
     thumbnail_href: str | None
     finding: str | None
     error: str | None = None  # the notebook failed: the first line of its error
+    failed_check: str | None = None  # the notebook ran, and a check of its own failed: what the card says
+
+    @property
+    def failed(self) -> bool:
+        """Whether the card reports a failure: the notebook's, or one of its checks'."""
+        return bool(self.error or self.failed_check)
 
 
 # --- the page ----------------------------------------------------------------------------------
@@ -77,6 +83,7 @@ def write_index(
     page as the paper's reproduction.
     """
     blocks = []
+    cards = sorted(cards, key=lambda card: not card.failed)  # what failed first, then pipeline order (a stable sort)
     for card in cards:
         title = html.escape(card.title)
         figure = (
@@ -85,6 +92,8 @@ def write_index(
             else '<div class="nofig">(text and tables only)</div>'
         )
         text = f'<p class="finding">{html.escape(card.finding)}</p>' if card.finding else ""
+        if card.failed_check:
+            text = f'<p class="failed"><b>{html.escape(card.failed_check)}</b></p>'
         if card.error:
             text = f'<p class="failed"><b>This notebook failed:</b> {html.escape(card.error)}</p>'
         heading = f'<a href="{html.escape(card.href)}">{title}</a>' if card.href else title
@@ -94,7 +103,7 @@ def write_index(
             if card.href
             else ""
         )
-        css = "card failed-card" if card.error else "card"
+        css = "card failed-card" if card.failed else "card"
         blocks.append(
             f'<div class="{css}" id="{html.escape(card.stem)}">\n  {figure}\n'
             f"  <h2>{heading}</h2>\n  {text}\n  {links}\n</div>"
@@ -159,6 +168,7 @@ def write_gallery(out_dir: Path, reports: Iterable[Any], files: Iterable[Path], 
                 thumbnail_href=f"html/{THUMBS_DIR}/{stem}.png" if outcome.has_thumbnail else None,
                 finding=finding(outcome.finding, tables) if outcome.error is None else None,
                 error=outcome.error.splitlines()[0] if outcome.error else None,
+                failed_check=failed_checks(outcome.finding, tables) if outcome.error is None else None,
             )
         )
     destination = Path(out_dir) / "index.html"

@@ -28,7 +28,7 @@ band and the safe pressure) and :mod:`~dak.gripper.planning` (tables and the gra
 """
 
 from dak.core.exceptions import OpeningError
-from dak.gripper.gripper import Gripper, ObjectSize
+from dak.gripper.gripper import Gripper, ObjectSize, ReportGripper, report_gripper
 from dak.gripper.mount import DEFAULT_BASE_GAP_MM, Finger, opposed_pair
 from dak.gripper.surfaces import Opening, OpeningBand
 
@@ -40,5 +40,7 @@ __all__ = [
     "Opening",
     "OpeningBand",
     "OpeningError",
+    "ReportGripper",
     "opposed_pair",
+    "report_gripper",
 ]

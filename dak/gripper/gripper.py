@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
@@ -446,3 +447,42 @@ def smallest_base_gap_mm(model: DAKModel, pad_thickness_mm: float = 0.0, toleran
         middle = 0.5 * (low + high)
         low, high = (low, middle) if works(middle) else (middle, high)
     return high
+
+
+@dataclass(frozen=True)
+class ReportGripper:
+    """The gripper a report shows for one finger's model, decided once (:func:`report_gripper`), with why."""
+
+    gripper: Gripper | None  #: None: the report shows no gripper
+    lines: tuple[str, ...]  #: what the report says about the choice, one sentence a line
+
+
+def report_gripper(model: DAKModel, base_gap_mm: float | None = None) -> ReportGripper:
+    """The two-finger gripper every page of a report shows, or none, and the sentences that say why.
+
+    ``base_gap_mm`` given (``dak report --gripper-base-gap-mm``) is taken as it is. Without it, the fingers are mounted
+    :data:`~dak.gripper.mount.DEFAULT_BASE_GAP_MM` apart; where they would meet or cross there, at the smallest 5 mm
+    step that keeps the opening monotone (:func:`smallest_base_gap_mm`); where no gap does (a finger curls back over
+    its range), there is no gripper. Notebooks 07 and 08 both call this, so that they never disagree.
+    """
+    if base_gap_mm is not None:
+        return ReportGripper(Gripper(model, base_gap_mm=base_gap_mm), ())
+    gripper = Gripper(model, base_gap_mm=DEFAULT_BASE_GAP_MM)
+    if gripper.is_monotone():
+        return ReportGripper(gripper, ())
+    smallest = smallest_base_gap_mm(model)
+    if smallest is None:
+        reason = "a finger's opening turns back over the calibrated range, so an opening does not fix one pressure"
+        try:
+            gripper.reachable_range_mm("tip"), gripper.reachable_range_mm("narrowest")
+        except OpeningError as exc:
+            reason = str(exc)
+        return ReportGripper(None, (f"No gripper in this report: {reason}.",))
+    gap = 5 * math.ceil(smallest / 5)
+    return ReportGripper(
+        Gripper(model, base_gap_mm=gap),
+        (
+            f"At {DEFAULT_BASE_GAP_MM:g} mm the fingers meet or cross; this report mounts them {gap:g} mm apart, the",
+            f"smallest 5 mm step at or above {smallest:.1f} mm that keeps the opening monotone.",
+        ),
+    )

@@ -7,28 +7,38 @@ import pandas as pd
 
 from dak.io.inputs import angles_wide
 
+#: an absolute angle may fall short of the one before it by this much (deg) before the data look relative: the
+#: noise of two measured angles, and a last chamber that hardly bends
+RELATIVE_TOLERANCE_DEG = 1.0
 
-def increases_with_chamber(angles: pd.DataFrame) -> pd.DataFrame:
+
+def increases_with_chamber(angles: pd.DataFrame, tolerance_deg: float | None = None) -> pd.DataFrame:
     """Sanity check of Section 3.2: each absolute angle accumulates chambers 1..j, so it grows with j.
+
+    Near rest every angle is about zero and the measured ones differ by their noise alone, so an angle may fall
+    short of the one before it by ``tolerance_deg`` (:data:`RELATIVE_TOLERANCE_DEG` by default) and still count
+    as growing: without it the rest pressure read False on every finger.
 
     Parameters
     ----------
     angles
         Long-form angles (:func:`dak.io.inputs.load_angles`).
+    tolerance_deg
+        How far (deg) an angle may fall short of the one before it.
 
     Returns
     -------
     pandas.DataFrame
-        ``pressure_bar`` and ``phi increases with j`` (bool) per pressure of the trial means.
+        ``pressure_bar``, ``phi increases with j`` (bool) and the largest fall from one angle to the next
+        (``largest_fall_deg``, 0 where none falls) per pressure of the trial means.
     """
+    tolerance = RELATIVE_TOLERANCE_DEG if tolerance_deg is None else float(tolerance_deg)
     wide = angles_wide(angles)
-    ok = (np.diff(wide.drop(columns="pressure_bar").to_numpy(), axis=1) >= 0).all(axis=1)
-    return pd.DataFrame({"pressure_bar": wide["pressure_bar"], "phi increases with j": ok})
-
-
-#: an absolute angle may fall short of the one before it by this much (deg) before the data look relative: the
-#: noise of two measured angles, and a last chamber that hardly bends
-RELATIVE_TOLERANCE_DEG = 1.0
+    steps = np.diff(wide.drop(columns="pressure_bar").to_numpy(), axis=1)
+    fall = np.clip(-steps, 0.0, None).max(axis=1, initial=0.0)
+    return pd.DataFrame(
+        {"pressure_bar": wide["pressure_bar"], "phi increases with j": fall <= tolerance, "largest_fall_deg": fall}
+    )
 
 
 def relative_angles_hint(angles: pd.DataFrame) -> str | None:

@@ -264,23 +264,37 @@ def position_uncertainty(
     return pd.DataFrame(rows)
 
 
-def method_agreement(uncertainty: pd.DataFrame) -> pd.DataFrame:
-    """Largest relative difference between the Monte Carlo and delta-method SDs, per correlation and axis.
+def method_agreement(uncertainty: pd.DataFrame, floor_mm: float = 0.05) -> pd.DataFrame:
+    """How far the Monte Carlo and delta-method SDs differ, per correlation and axis: the largest difference in mm,
+    and the largest relative difference where the SD is at least ``floor_mm``.
+
+    A relative difference of two SDs near zero (a joint near the base, a pressure near rest) says nothing: two
+    SDs of 0.003 and 0.005 mm differ by 67 %, and by 0.002 mm. So the relative column leaves them out (NaN where
+    every SD of a row is below the floor).
 
     Parameters
     ----------
     uncertainty
         Output of :func:`position_uncertainty`.
+    floor_mm
+        The smallest SD (mm) whose relative difference is quoted.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Indexed by correlation: ``x_mm`` and ``y_mm`` (largest absolute difference), ``x`` and ``y`` (largest
+        relative difference, a fraction, over SDs of at least ``floor_mm``).
     """
     wide = uncertainty.pivot_table(
         index=["pressure_bar", "joint", "correlation"], columns="method", values=["x_sd", "y_sd"]
     )
-    return pd.DataFrame(
-        {
-            axis: (wide[f"{axis}_sd"]["mc"] / wide[f"{axis}_sd"]["delta"] - 1).abs().groupby(level="correlation").max()
-            for axis in ("x", "y")
-        }
-    )
+    out = {}
+    for axis in ("x", "y"):
+        mc, delta = wide[f"{axis}_sd"]["mc"], wide[f"{axis}_sd"]["delta"]
+        out[f"{axis}_mm"] = (mc - delta).abs().groupby(level="correlation").max()
+        relative = (mc / delta - 1).abs().where(delta >= floor_mm)
+        out[axis] = relative.groupby(level="correlation").max()
+    return pd.DataFrame(out)[["x_mm", "y_mm", "x", "y"]]
 
 
 def coverage_counts(uncertainty: pd.DataFrame, method: str = "delta") -> pd.DataFrame:

@@ -28,7 +28,14 @@ from dak.core._files import atomic_path
 from dak.core.model import DAKModel
 from dak.io.outputs import output_dirs
 from dak.viz.figures import model_label
-from dak.viz.style import COLUMN_WIDTH_IN, covariance_ellipse, label_shape_axes, pressure_colors
+from dak.viz.style import (
+    COLUMN_WIDTH_IN,
+    covariance_ellipse,
+    label_shape_axes,
+    pressure_colors,
+    pressure_readout,
+    pressure_text,
+)
 
 
 class Explorer:
@@ -133,10 +140,12 @@ class Explorer:
             pressures = np.sort(self.validation["pressure_bar"].unique())
             nearest = float(pressures[np.argmin(np.abs(pressures - p))])
             g = self.validation[self.validation["pressure_bar"] == nearest]
-            ax.plot(g["x_mm"], g["y_mm"], "s", color="k", mfc="none", ms=4, label=f"measured at {nearest:g} bar")
+            ax.plot(
+                g["x_mm"], g["y_mm"], "s", color="k", mfc="none", ms=4, label=f"measured at {pressure_text(nearest)}"
+            )
         info = self.readout(p, branch)
         text = (
-            f"P = {p:.2f} bar"
+            f"P = {pressure_readout(p)}"
             + (f" ({model.branch})" if model.branch else "")
             + f"\ntip angle {info['phi_deg'][-1]:.1f}°"
         )
@@ -251,7 +260,7 @@ def readout_frame(info: dict[str, Any]) -> pd.DataFrame:
     n = len(info["phi_deg"])
     frame = pd.DataFrame(
         {"phi_deg": info["phi_deg"], "q_deg": info["q_deg"]},
-        index=pd.Index([f"link {j}" for j in range(1, n + 1)], name=f"P = {info['pressure_bar']:.2f} bar"),
+        index=pd.Index([f"link {j}" for j in range(1, n + 1)], name=f"P = {pressure_readout(info['pressure_bar'])}"),
     )
     return frame.round(2)
 
@@ -266,7 +275,7 @@ def readout_html(info: dict[str, Any]) -> str:
         for j, (phi, q) in enumerate(zip(info["phi_deg"], info["q_deg"]), start=1)
     )
     table = (
-        f"<table class='dak-readout-table'><thead><tr><th>P = {info['pressure_bar']:.2f} bar</th>"
+        f"<table class='dak-readout-table'><thead><tr><th>P = {pressure_readout(info['pressure_bar'])}</th>"
         f"<th>φ (deg)</th><th>q (deg)</th></tr></thead><tbody>{rows}</tbody></table>"
     )
     if "tip_gap_mm" in info:
@@ -310,7 +319,7 @@ def bending_animation(
         for i in range(len(pressures)):
             trail[i].set_data(joints[i, :, 0], joints[i, :, 1]) if i < k else trail[i].set_data([], [])
         line.set_data(joints[k, :, 0], joints[k, :, 1])
-        title.set_text(f"DAK finger, P = {pressures[k]:.2f} bar")
+        title.set_text(f"DAK finger, P = {pressure_readout(pressures[k])}")
         return [line, title, *trail]
 
     anim = FuncAnimation(fig, draw, frames=len(pressures), blit=False)
@@ -321,3 +330,18 @@ def bending_animation(
     finally:
         plt.close(fig)
     return target
+
+
+def animation_html(path: str | Path, alt: str) -> Any:
+    """The animated GIF at ``path`` as an ``<img>`` with its bytes inside (an IPython ``HTML`` object).
+
+    ``IPython.display.Image`` of a GIF reaches nbconvert's HTML as ``<IPython.core.display.Image object>``, the text
+    form, since the HTML exporter renders no ``image/gif``; embedded as HTML, the animation shows in the report
+    wherever its file is opened from.
+    """
+    import base64
+
+    from IPython.display import HTML
+
+    data = base64.b64encode(Path(path).read_bytes()).decode("ascii")
+    return HTML(f'<img src="data:image/gif;base64,{data}" alt="{html.escape(alt)}">')

@@ -8,6 +8,7 @@ reproducible: no creation dates in PDF or PNG, a fixed SVG hash salt.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable
 from pathlib import Path
 
@@ -129,6 +130,13 @@ def pressure_value(pressure_bar: float) -> float:
 def pressure_text(pressure_bar: float, spec: str = "g") -> str:
     """A pressure in bar as a figure writes it, in the shown unit: ``"0.3 bar"``, ``"30 kPa"``, ``"4.35113 psi"``."""
     return f"{pressure_value(pressure_bar):{spec}} {pressure_unit()}"
+
+
+def pressure_readout(pressure_bar: float) -> str:
+    """A pressure in bar as a read-out writes it, in the shown unit, to the resolution of a hundredth of a bar:
+    ``"0.30 bar"``, ``"30 kPa"``, ``"4.4 psi"``, ``"300 mbar"``."""
+    decimals = max(0, 2 - round(math.log10(_per_bar())))
+    return pressure_text(pressure_bar, f".{decimals}f")
 
 
 def pressure_axis(axis, label: str = "pressure $P$") -> None:

@@ -191,3 +191,19 @@ def fit_to_file(angles_path: FileLike, geometry_path: FileLike, order: str | int
     fitted = fit_files(angles_path, geometry_path, order)
     save_model(fitted.model, output, fitted.source)
     return fitted
+
+
+def fit_summary(model: DAKModel) -> str:
+    """What ``dak fit`` prints: per angle (and branch), its order, n, adjusted R² and S (deg), as statsmodels' OLS
+    summary gives them (the statistics the model file keeps)."""
+    parts = [(b, model.branch_model(b)) for b in model.branches] if model.branches else [(None, model)]
+    lines = []
+    for branch, one in parts:
+        table = one.coefficients
+        if branch is not None:
+            lines.append(f"{branch} branch:")
+        lines.append(f"{'angle':<8}{'order':>6}{'n':>6}{'adj. R2':>10}{'S (deg)':>10}")
+        for row in table.itertuples():
+            n = int(row.n_obs) if row.n_obs == row.n_obs else 0
+            lines.append(f"{row.angle:<8}{int(row.order):>6}{n:>6}{row.adj_r2:>10.4f}{row.S:>10.3f}")
+    return "\n".join(lines)
