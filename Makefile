@@ -28,7 +28,7 @@ APP_PORT ?= 8866
 app: $(STAMP)
 	$(PY) -m dak.app --port $(APP_PORT)
 
-## one style (ruff), then the fast tests on two workers: all but the ones marked slow (about 105 s warm on 2 cores, 2026-12-20)
+## one style (ruff), then the fast tests on two workers: all but the ones marked slow (about 100 s warm on 2 cores, 2026-12-20)
 test: lint
 	$(PY) -m pytest -n 2 --dist loadgroup -m "not slow" --durations=10
 

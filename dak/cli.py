@@ -15,7 +15,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from dak.core.exceptions import DataError, OpeningError, ReportError, UsageError
-from dak.workflows import error_line
+from dak.workflows import PRESSURE_UNITS, error_line
 from dak.workflows.measuring import LINK_TOLERANCE_MM
 
 EXIT_BAD_INPUT = 2
@@ -152,12 +152,17 @@ def _parser() -> argparse.ArgumentParser:
     shape.add_argument("model", type=Path, metavar="MODEL.json")
     given = shape.add_mutually_exclusive_group(required=True)
     given.add_argument("--pressure", "--pressure-bar", nargs="+", metavar="P", help="pressures in bar")
-    given.add_argument(
-        "--pressure-kpa", nargs="+", metavar="P", help="pressures in kPa (the output column is pressure_kpa)"
-    )
-    given.add_argument(
-        "--pressure-psi", nargs="+", metavar="P", help="pressures in psi (the output column is pressure_psi)"
-    )
+    for (
+        key,
+        name,
+    ) in PRESSURE_UNITS.items():  # every unit a lab logs in, converted exactly (dak.io.inputs.PRESSURE_UNITS)
+        if key != "bar":
+            given.add_argument(
+                f"--pressure-{key}",
+                nargs="+",
+                metavar="P",
+                help=f"pressures in {name} (the output column is pressure_{key})",
+            )
     shape.add_argument("--extrapolate", action="store_true", help="allow pressures outside the calibrated range")
     shape.add_argument(
         "-o",
@@ -197,7 +202,7 @@ def _parser() -> argparse.ArgumentParser:
         "--pressure-log",
         type=Path,
         metavar="LOG.csv",
-        help="a video's pressure log: time_s and pressure_bar (or pressure_kpa, pressure_psi)",
+        help="a video's pressure log: time_s and pressure_bar (or pressure_<unit>: mbar, kpa, psi, ...)",
     )
     measure.add_argument(
         "--offset-s",
@@ -265,6 +270,12 @@ def _parser() -> argparse.ArgumentParser:
     cal.add_argument("--inner-corners", required=True, metavar="COLSxROWS", help="e.g. 9x6")
     cal.add_argument("--square-mm", type=float, required=True, metavar="S", help="a square's side in mm")
     cal.add_argument("-o", "--output", type=Path, required=True, metavar="CAMERA.json")
+    cal.add_argument(
+        "--fix-principal-point",
+        action="store_true",
+        help="hold the principal point at the frame's centre (when the views cannot fix it: boards near the centre)",
+    )
+    cal.add_argument("--fix-aspect-ratio", action="store_true", help="hold fx = fy (square pixels, as most cameras)")
 
     export = command("export", "write the model as a dependency-free C99 header for a controller", EXPORT_EXAMPLE)
     export.add_argument("model", type=Path, metavar="MODEL.json")
@@ -339,9 +350,9 @@ def _shape(args: argparse.Namespace) -> int:
     from dak.workflows.shaping import shape_from_file
 
     unit, texts = next(
-        (u, v)
-        for u, v in (("bar", args.pressure), ("kpa", args.pressure_kpa), ("psi", args.pressure_psi))
-        if v is not None
+        (key, getattr(args, "pressure" if key == "bar" else f"pressure_{key}"))
+        for key in PRESSURE_UNITS
+        if getattr(args, "pressure" if key == "bar" else f"pressure_{key}") is not None
     )
     shaped = shape_from_file(args.model, texts, unit, args.extrapolate, args.branch, output=args.output)
     if shaped.branches and args.branch is None:
@@ -401,7 +412,9 @@ def _detect(args: argparse.Namespace) -> int:
 def _calibrate(args: argparse.Namespace) -> int:
     from dak.workflows.measuring import calibrate_to_file
 
-    calibration = calibrate_to_file(args.boards, args.inner_corners, args.square_mm, args.output)
+    calibration = calibrate_to_file(
+        args.boards, args.inner_corners, args.square_mm, args.output, args.fix_principal_point, args.fix_aspect_ratio
+    )
     if calibration.skipped:
         why = "; ".join(f"{name} ({reason})" for name, reason in calibration.skipped)
         _say("calibrate-camera", f"skipped {len(calibration.skipped)} of {len(args.boards)} views: {why}")
@@ -409,8 +422,10 @@ def _calibrate(args: argparse.Namespace) -> int:
     _say(
         "calibrate-camera",
         f"{len(calibration.views)} views, RMS reprojection error {calibration.lens.rms_px:.3f} px "
-        f"(worst view {worst:.3f} px); wrote {args.output}",
+        f"(worst view {worst:.3f} px), the boards over {calibration.coverage:.0%} of the frame; wrote {args.output}",
     )
+    if warning := calibration.poorly_fixed():
+        _say("calibrate-camera", f"warning: {warning}")
     return 0
 
 
@@ -418,7 +433,10 @@ def _export(args: argparse.Namespace) -> int:
     from dak.workflows.exporting import export_file
 
     export_file(args.model, args.output, args.lang, args.gripper_base_gap_mm, args.pad_thickness_mm, args.prefix)
-    _say("export", f"wrote {args.output}")
+    if args.gripper_base_gap_mm is None:
+        _say("export", f"wrote {args.output}: the shape only, no gripper (examples/controller/shape_loop.c fits it)")
+    else:
+        _say("export", f"wrote {args.output}: the shape and the gripper (examples/controller/controller.c fits it)")
     return 0
 
 

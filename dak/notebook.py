@@ -80,7 +80,7 @@ class Study:
     def per_bar(self) -> float:
         """How many of :attr:`pressure_unit` make a bar (100 for kPa): a pressure grid rounded in the unit shown,
         ``model.pressure_grid(n, decimals, unit_per_bar=study.per_bar)``."""
-        from dak.io.inputs import bar_per_unit
+        from dak.io.units import bar_per_unit
 
         return 1 / bar_per_unit(self.pressure_unit)
 
@@ -93,7 +93,7 @@ class Study:
         """Write ``frame`` to ``<reports_dir>/tables/<name>.csv`` (:func:`dak.io.outputs.write_table`), with a column of
         its pressures in the data's own unit beside ``pressure_bar`` when that is not bar."""
         if self.pressure_unit != "bar" and "pressure_bar" in frame.columns:
-            from dak.io.inputs import bar_per_unit
+            from dak.io.units import bar_per_unit
 
             at = list(frame.columns).index("pressure_bar") + 1
             frame = frame.copy()
@@ -121,7 +121,7 @@ class Study:
 def in_unit(frame: pd.DataFrame, unit: str) -> pd.DataFrame:
     """``frame`` with its pressures in ``unit``: a ``pressure_bar`` column (or index level) becomes
     ``pressure_<unit>``, converted and rounded to 10 significant digits (30 kPa, not 30.000000000004)."""
-    from dak.io.inputs import bar_per_unit
+    from dak.io.units import bar_per_unit
 
     if unit == "bar":
         return frame

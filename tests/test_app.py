@@ -825,8 +825,8 @@ def test_a_class_of_8_arriving_after_the_cull_time_is_served_and_no_open_pages_k
     from dak.app.server import FIRST_PAGE, ServeSettings
 
     settings = dataclasses.replace(
-        ServeSettings.for_class(8, free_mb=24 * 1024), cull_idle_timeout_s=4, cull_interval_s=2, fill_delay_s=60.0
-    )
+        ServeSettings.for_class(8, free_mb=24 * 1024), cull_idle_timeout_s=4, cull_interval_s=2, fill_delay_s=900.0
+    )  # no refill while the class opens: on CI's shared cores the pages wait for the CPU, not for a kernel
     env = voila_command(0, settings=settings)[1]
     log = tmp_path / "voila.log"
     with serve(lambda port: voila_command(port, settings=settings)[0], log, "/", env=env, name="Voila") as url:
@@ -837,8 +837,8 @@ def test_a_class_of_8_arriving_after_the_cull_time_is_served_and_no_open_pages_k
         time.sleep(settings.cull_idle_timeout_s + 2 * settings.cull_interval_s)  # the pool is older than the cull time
         pages, problems = _sessions(browser, url, FIRST_PAGE, 8)
         for i, page in enumerate(pages):
-            try:
-                page.wait_for_selector(".dak-finger-paper .dak-pressure", timeout=180_000)
+            try:  # a generous bound: 8 browsers render on the same 2 cores as the server and the other tests
+                page.wait_for_selector(".dak-finger-paper .dak-pressure", timeout=400_000)
             except Exception:
                 pytest.fail(f"session {i} never showed its widgets\n{log.read_text()[-3000:]}")
         time.sleep(settings.cull_idle_timeout_s + 2 * settings.cull_interval_s)  # the open pages sit idle: kept

@@ -9,63 +9,23 @@ is skipped locally; under CI (``CI=true``) a missing browser is a failure (``.ci
 from __future__ import annotations
 
 from pathlib import Path
-from urllib.parse import unquote, urlparse
+from urllib.parse import urlparse
 
 import pytest
+from servers import check_page as _check_page
+from servers import serve_folder
+from servers import visit as _visit
 
 from dak.io.config import REPORTS_DIR
 
 pytestmark = pytest.mark.slow
 
 
-def _visit(browser, url: str):
-    page = browser.new_page(viewport={"width": 1200, "height": 900})
-    problems: list[str] = []
-    page.on("pageerror", lambda exc: problems.append(f"JavaScript error: {exc}"))
-    page.on("console", lambda msg: problems.append(f"console {msg.type}: {msg.text}") if msg.type == "error" else None)
-    page.on("requestfailed", lambda req: problems.append(f"request failed: {req.url} ({req.failure})"))
-    page.on("response", lambda r: problems.append(f"HTTP {r.status}: {r.url}") if r.status >= 400 else None)
-    page.goto(url, wait_until="load")
-    # let MathJax finish typesetting (its queue), where a page uses it
-    page.wait_for_function(
-        "() => !window.MathJax || !MathJax.Hub || (MathJax.Hub.queue.pending === 0 && !MathJax.Hub.queue.running)",
-        timeout=30_000,
-    )
-    return page, problems
-
-
 @pytest.fixture(scope="module")
 def served(built_report):
     """The report served over HTTP on the loopback interface (fonts and scripts load as on a web server)."""
-    import functools
-    import http.server
-    import threading
-
-    class Quiet(http.server.SimpleHTTPRequestHandler):
-        def log_message(self, *args):
-            pass
-
-    handler = functools.partial(Quiet, directory=str(built_report))
-    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
-    thread = threading.Thread(target=server.serve_forever, daemon=True)
-    thread.start()
-    yield f"http://127.0.0.1:{server.server_address[1]}", built_report
-    server.shutdown()
-    server.server_close()
-
-
-def _check_page(page, problems: list[str], folder: Path, root_url: str) -> list[str]:
-    broken_images = page.evaluate(
-        "() => Array.from(document.images).filter(i => !(i.complete && i.naturalWidth > 0)).map(i => i.src.slice(0, 80))"
-    )
-    problems += [f"broken image: {src}" for src in broken_images]
-    for href in page.evaluate("() => Array.from(document.querySelectorAll('a[href]')).map(a => a.href)"):
-        if not href.startswith(root_url):
-            continue  # external links (the paper's DOI) are not followed offline
-        target = folder / unquote(urlparse(href).path).lstrip("/")
-        if not target.exists():
-            problems.append(f"broken link: {href}")
-    return problems
+    with serve_folder(built_report) as url:
+        yield url, built_report
 
 
 @pytest.mark.xdist_group("report")

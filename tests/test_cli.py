@@ -528,6 +528,6 @@ def test_relative_angles_fit_with_a_warning_that_says_what_phi_j_is(tmp_path):
     assert fine.returncode == 0 and "warning" not in fine.stderr
     warned = run("fit", tmp_path / "relative.csv", "--geometry", tmp_path / "g.json", "-o", tmp_path / "r.json")
     assert warned.returncode == 0 and (tmp_path / "r.json").exists()  # it still runs
-    (line,) = [line for line in warned.stderr.splitlines() if "warning" in line]
+    (line,) = [line for line in warned.stderr.splitlines() if "warning" in line and "top pressure" in line]
     assert line.startswith("dak fit: warning: relative.csv: at the top pressure (1.2 bar) phi")
     assert "relative angles" in line and "running sums" in line

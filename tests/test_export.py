@@ -210,6 +210,7 @@ def test_a_model_file_of_an_unknown_version_is_refused(tmp_path, model_m2):
     assert not (tmp_path / "m.h").exists()
 
 
+@pytest.mark.slow  # over 4 s of CPU: make test stays within its two minutes; CI runs it
 def test_the_controller_example_builds_and_runs(tmp_path):
     make = shutil.which("make")
     if make is None:
@@ -232,6 +233,32 @@ def test_the_controller_example_builds_and_runs(tmp_path):
     assert result.returncode == 0, result.stderr + result.stdout
     assert "opening" in result.stdout and "command" in result.stdout
     assert (tmp_path / "dak_model.h").exists() and not list((ROOT / "examples" / "controller").glob("*.o"))
+
+
+@pytest.mark.slow  # over 4 s of CPU: make test stays within its two minutes; CI runs it
+def test_the_shape_only_example_builds_and_runs_against_a_header_without_a_gripper(tmp_path):
+    """Issue 40: a finger without a gripper exports a header without dak_opening, which controller.c needs;
+    shape_loop.c is its loop, and dak export names the example that fits the header it wrote."""
+    make = shutil.which("make")
+    if make is None:
+        pytest.skip("no make on this machine")
+    dak_cli = Path(shutil.which("dak") or ROOT / ".venv" / "bin" / "dak")
+    args = [make, "-s", "-C", str(ROOT / "examples" / "controller"), f"OUT={tmp_path}", f"DAK={dak_cli}", f"CC={CC}"]
+    result = subprocess.run([*args, "run-shape"], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr + result.stdout
+    header = (tmp_path / "dak_shape.h").read_text()
+    assert "dak_opening" not in header and "dak_shape(" in header
+    assert "shape_loop.c fits it" in result.stderr and "tip (" in result.stdout
+    last = result.stdout.strip().splitlines()[-1]  # the tip at the top of the ramp, as dak shape gives it
+    x_mm, y_mm = (float(v) for v in last.split("tip (")[1].split(")")[0].split(","))
+    pressure = float(last.split("pressure ")[1].split()[0])
+    shaped = subprocess.run(
+        [str(dak_cli), "shape", str(tmp_path / "model.json"), "--pressure", f"{pressure:.4f}"],
+        capture_output=True,
+        text=True,
+    )
+    tip = shaped.stdout.strip().splitlines()[-1].split(",")
+    assert abs(float(tip[2]) - x_mm) < 0.05 and abs(float(tip[3]) - y_mm) < 0.05  # the printed pressure's 4 places
 
 
 BRANCH_DRIVER = r"""

@@ -148,7 +148,15 @@ def test_listed_packages_are_the_package_folders():
     """pyproject lists the packages (data/ is mapped in as dak._data); a new subpackage must be added there."""
     listed = set(PYPROJECT["tool"]["setuptools"]["packages"])
     folders = {".".join(p.parent.relative_to(ROOT).parts) for p in (ROOT / "dak").rglob("__init__.py")}
-    assert listed == folders | {"dak._data"}
+    # and the folders of data files, each a package of its own so that setuptools ships it without a warning
+    data = {name for name in listed if name.startswith(("dak._data", "dak.templates."))}
+    shipped = {
+        f"dak._data.{'.'.join(p.relative_to(ROOT / 'data').parts)}" for p in (ROOT / "data").iterdir() if p.is_dir()
+    }
+    assert listed == folders | data and {"dak._data.examples", "dak._data.paper_reported"} <= data
+    templates = {".".join(p.relative_to(ROOT).parts) for p in (ROOT / "dak" / "templates").rglob("*") if p.is_dir()}
+    assert {t for t in templates if any(f.is_file() for f in (ROOT / Path(*t.split("."))).iterdir())} <= data
+    assert shipped <= data
     assert PYPROJECT["tool"]["setuptools"]["package-dir"] == {"dak._data": "data"}
 
 

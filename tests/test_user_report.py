@@ -54,7 +54,7 @@ INPUTS = {
         "plus 10 mm of clearance",
         "in 5 mm steps",
     ],
-    "08": ["One frame per 0.05 bar"],
+    "08": [],
     "09": ["at 10 px/mm"],
     "11": [
         "12 pressures",
@@ -315,7 +315,7 @@ def test_a_report_on_an_actuator_logged_in_psi_or_a_single_bender_in_kpa(tmp_pat
     assert result.returncode == 0, result.stderr[-3000:]
     gripper = _visible_text(out / "html" / "07-gripper.html")
     if n == 1:
-        assert "At 100 mm the fingers meet or cross; this page mounts them 120 mm apart" in gripper
+        assert "At 100 mm the fingers meet or cross; this report mounts them 120 mm apart" in gripper
         assert (out / "tables" / "gripper_opening.csv").exists()
     assert f"phi{n + 1}" not in _visible_text(out / "html" / "02-regression.html")  # no chamber it does not have
     if unit != "bar":  # the unit the data came in: the coefficients per it, and every table's pressures in it too

@@ -8,6 +8,8 @@ from typing import Any
 
 import pandas as pd
 
+from dak.io.units import PRESSURE_COLUMNS, UNIT_NAMES
+
 # --- findings: one line per notebook, from its tables -------------------------------------------
 
 
@@ -31,7 +33,7 @@ def _range(values: Iterable[float]) -> str:
 
 
 #: a table's pressures in the data's own unit, when :meth:`dak.notebook.Study.save_table` wrote them beside bar
-_UNIT_COLUMNS = {"pressure_kpa": "kPa", "pressure_psi": "psi"}
+_UNIT_COLUMNS = {column: UNIT_NAMES[key] for column, key in PRESSURE_COLUMNS.items() if key != "bar"}
 
 
 def _pressure(table: pd.DataFrame) -> tuple[str, str]:

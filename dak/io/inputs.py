@@ -3,14 +3,16 @@
 Every check raises one :class:`~dak.core.exceptions.DataError` that names the file, the
 row and the column, so a user can fix the file without reading a traceback.
 
-Pressures may be logged in bar, kPa or psi: the column is named ``pressure_bar``,
-``pressure_kpa`` or ``pressure_psi``, and every loader returns ``pressure_bar``, converted
-from the cell's decimal text exactly (one rounding, to the nearest double). The unit the file
+Pressures may be logged in any unit of :data:`UNIT_NAMES` (bar, mbar, kPa, Pa, MPa, psi, inH2O, cmH2O, mmHg,
+atm): the column is named ``pressure_<unit>`` (``pressure_bar``, ``pressure_mbar``, ``pressure_kpa``, any case), and
+every loader returns ``pressure_bar``, converted from the cell's decimal text exactly (one rounding, to the nearest
+double). The unit the file
 used is kept in ``frame.attrs["pressure_unit"]``.
 """
 
 from __future__ import annotations
 
+import csv
 import io
 import re
 from fractions import Fraction
@@ -20,9 +22,10 @@ import numpy as np
 import pandas as pd
 
 from dak.core._files import FileLike, NamedBytes, as_file, read_json
-from dak.core.exceptions import DataError, UsageError
+from dak.core.exceptions import DataError
 from dak.core.geometry import Geometry, geometry_from_dict
 from dak.io.config import ANGLES_CSV, GEOMETRY_JSON, VALIDATION_CSV
+from dak.io.units import PRESSURE_COLUMNS, PRESSURE_UNITS, UNIT_NAMES, unit_key
 
 _WIDE_COLUMN = re.compile(r"^phi(\d+)_deg$")
 LONG_COLUMNS = ("pressure_bar", "chamber", "phi_deg")
@@ -32,38 +35,20 @@ SWEEP_COLUMNS = ("branch", "time_s", "frame")
 BRANCH_VALUES = ("inflate", "deflate", "hold")
 VALIDATION_COLUMNS = ("pressure_bar", "joint", "x_mm", "y_mm")
 
-#: bar per unit, exactly: 1 kPa = 1/100 bar; 1 psi = 0.45359237 kg x 9.80665 m/s^2 / (0.0254 m)^2 = 0.0689475729... bar
-PRESSURE_UNITS: dict[str, Fraction] = {
-    "bar": Fraction(1),
-    "kpa": Fraction(1, 100),
-    "psi": Fraction("0.45359237") * Fraction("9.80665") / Fraction("0.0254") ** 2 / 100_000,
-}
-PRESSURE_COLUMNS = {f"pressure_{unit}": unit for unit in PRESSURE_UNITS}
-#: each unit as it is written in a sentence
-UNIT_NAMES = {"bar": "bar", "kpa": "kPa", "psi": "psi"}
-
-
-def bar_per_unit(unit: str) -> float:
-    """Bar per one ``unit`` (``"bar"``, ``"kPa"`` or ``"psi"``, any case), as a float.
-
-    Raises
-    ------
-    ValueError
-        For another unit.
-    """
-    key = str(unit).lower()
-    if key not in PRESSURE_UNITS:
-        raise UsageError(f"pressure unit must be one of {', '.join(UNIT_NAMES.values())}, not {unit!r}")
-    return float(PRESSURE_UNITS[key])
-
 
 def pressures_to_bar(texts: list[str], unit: str) -> np.ndarray:
-    """Pressures given as decimal text in ``unit`` (``"bar"``, ``"kpa"`` or ``"psi"``), in bar, each converted exactly.
+    """Pressures given as decimal text in ``unit`` (any of :data:`UNIT_NAMES`, any case), in bar, each converted
+    exactly.
 
     The same conversion as the loaders': the decimal text as an exact fraction times the unit's exact
     factor, rounded once to the nearest double.
+
+    Raises
+    ------
+    UsageError
+        For a unit dak does not know.
     """
-    factor = PRESSURE_UNITS[unit]
+    factor = PRESSURE_UNITS[unit_key(unit)]
     return np.array([float(_exact(str(t), float(t)) * factor) for t in texts], dtype=float)
 
 
@@ -82,17 +67,47 @@ def _read_raw(path: Path | NamedBytes) -> pd.DataFrame:
     if not text.strip():
         raise DataError("the file is empty", path)
     header = text.lstrip().splitlines()[0]
+    separator, read_as = ",", None
     if "," not in header:
-        for separator, name in ((";", "';'"), ("\t", "a tab")):
-            if separator in header:
-                raise DataError(
-                    f"the separator looks like {name}: dak reads comma-separated files (header: {header.strip()!r})",
-                    path,
-                )
+        if ";" in header:  # a spreadsheet's export where the comma is the decimal mark (German, French, ...)
+            separator = ";"
+            read_as = "read as semicolon-separated with decimal commas (a spreadsheet's export in a comma locale)"
+        elif "\t" in header:
+            separator = "\t"
+            read_as = "read as tab-separated"
+    rows = list(csv.reader(io.StringIO(text), delimiter=separator, skipinitialspace=True))
+    lines = [k for k, row in enumerate(rows, start=1) if any(cell.strip() for cell in row)]
+    width = len(rows[lines[0] - 1])
+    for line in lines[1:]:
+        fields = len(rows[line - 1])
+        if fields != width:
+            where = "more" if fields > width else "fewer"
+            hint = ""
+            if separator == "," and fields > width and re.search(r"\d,\d", text.splitlines()[line - 1]):
+                hint = " (decimal commas? dak reads them in a file separated by ';', as a spreadsheet in a comma locale saves it)"
+            raise DataError(
+                f"line {line} has {fields} fields, {where} than the header's {width}: a field too many or missing, or a "
+                f"separator inside a value{hint}",
+                path,
+            )
+    if width == 1 and any(s in header for s in ("|", " ")):
+        raise DataError(
+            f"one column only: dak reads comma-separated files, or ';' with decimal commas, or tabs; save the file as "
+            f"CSV (comma-separated) from your spreadsheet (header: {header.strip()!r})",
+            path,
+        )
     try:
-        frame = pd.read_csv(io.StringIO(text), dtype=str, keep_default_na=False, skipinitialspace=True)
+        frame = pd.read_csv(
+            io.StringIO(text), sep=separator, dtype=str, keep_default_na=False, skipinitialspace=True, index_col=False
+        )
     except pd.errors.ParserError as exc:
         raise DataError(f"not a readable CSV file ({str(exc).strip()})", path) from None
+    if separator == ";":
+        commas = frame.apply(lambda column: column.str.contains(",", regex=False)).to_numpy().any()
+        frame = frame.apply(lambda column: column.str.replace(",", ".", regex=False))  # 0,45 is 0.45
+        if not commas:
+            read_as = "read as semicolon-separated"
+    frame.attrs["read_as"] = read_as
     frame.columns = [_column_name(c) for c in frame.columns]
     if len(frame) == 0:
         raise DataError("the file has a header but no data rows", path)
@@ -123,8 +138,16 @@ def _pressure_column(frame: pd.DataFrame, path: Path | None) -> str:
     """The one pressure column of a table (``pressure_bar``, ``pressure_kpa`` or ``pressure_psi``)."""
     found = [c for c in frame.columns if c in PRESSURE_COLUMNS]
     if not found:
+        known = ", ".join(PRESSURE_COLUMNS)
+        unknown = [c for c in frame.columns if str(c).lower().startswith("pressure_")]
+        if unknown:
+            raise DataError(
+                f"a pressure in a unit dak does not know; the pressure column is one of {known}",
+                path,
+                column=unknown[0],
+            )
         raise DataError(
-            f"missing column 'pressure_bar' (or pressure_kpa, pressure_psi; found: {', '.join(frame.columns)})", path
+            f"missing column 'pressure_bar' (or another unit: {known}; found: {', '.join(frame.columns)})", path
         )
     if len(found) > 1:
         raise DataError(f"two pressure columns ({found[0]}, {found[1]}): give one", path, column=found[1])
@@ -208,6 +231,7 @@ def angles_from_frame(frame: pd.DataFrame, path: Path | None = None, n_chambers:
         order of first appearance) and pressure;
         ``attrs["pressure_unit"]`` is the unit of the input column.
     """
+    read_as = frame.attrs.get("read_as")
     frame = frame.astype(str)
     columns = list(frame.columns)
     pcol = _pressure_column(frame, path)
@@ -231,6 +255,8 @@ def angles_from_frame(frame: pd.DataFrame, path: Path | None = None, n_chambers:
             if c < 1:
                 raise DataError(f"chamber numbers start at 1, found {c}", path, i, "chamber")
         long = pd.DataFrame({"pressure_bar": pressure, "chamber": chamber, "phi_deg": phi, "trial": trial})
+        long["_row"] = np.arange(1, len(long) + 1)  # the file's data row, for a warning that names it
+        long["_column"] = "phi_deg"
         if "branch" in columns:
             branch = _labels(frame, "branch", path)
             for i, b in enumerate(branch, start=1):
@@ -271,6 +297,8 @@ def angles_from_frame(frame: pd.DataFrame, path: Path | None = None, n_chambers:
         angles.insert(0, "pressure_bar", pressure)
         long = angles.melt(id_vars="pressure_bar", var_name="chamber", value_name="phi_deg")  # chamber by chamber
         long["trial"] = "1"
+        long["_row"] = np.tile(np.arange(1, len(angles) + 1), len(numbers))
+        long["_column"] = np.repeat([f"phi{j}_deg" for j in numbers], len(angles))
     else:
         raise DataError(
             "no angle columns: expected phi1_deg .. phiN_deg (wide form) or chamber, phi_deg (long form)", path
@@ -286,11 +314,17 @@ def angles_from_frame(frame: pd.DataFrame, path: Path | None = None, n_chambers:
     order = pd.factorize(long["trial"])[0]  # trials in the order they first appear, whatever their labels
     long = long.assign(_t=order).sort_values(["chamber", "_t", "pressure_bar"], kind="stable")
     long = long.drop(columns="_t").reset_index(drop=True)
+    # each row's place in the file, as tuples (attrs must compare with ==, as pandas' concat does: no arrays)
+    file_rows = tuple(long.pop("_row").tolist())
+    file_columns, column_names = pd.factorize(long.pop("_column"))
     long = long.astype({"pressure_bar": float, "chamber": int, "phi_deg": float, "trial": str})
     if "branch" in long.columns:
         long["branch"] = long["branch"].astype(str)
     long.attrs["pressure_unit"] = PRESSURE_COLUMNS[pcol]
     long.attrs["repeated_rows"] = repeated_rows(frame, pcol)
+    long.attrs["file_rows"] = file_rows  # each row's data row in the file, and its column, for dak.stats.checks
+    long.attrs["file_columns"] = (tuple(file_columns.tolist()), tuple(column_names))
+    long.attrs["read_as"] = read_as  # how a file of another locale was read (dak fit says so)
     return long
 
 

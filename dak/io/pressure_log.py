@@ -20,7 +20,8 @@ import pandas as pd
 
 from dak.core._files import FileLike, as_file
 from dak.core.exceptions import DataError
-from dak.io.inputs import PRESSURE_COLUMNS, _numeric, _pressure_column, _pressures_bar, _read_raw
+from dak.io.inputs import _numeric, _pressure_column, _pressures_bar, _read_raw
+from dak.io.units import PRESSURE_COLUMNS
 
 #: the window (s) over which dP/dt is fitted to tell a frame's branch
 RATE_WINDOW_S = 0.3
@@ -130,11 +131,6 @@ def load_pressure_log(path: FileLike) -> PressureLog:
     frame = _read_raw(path)
     if "time_s" not in frame.columns:
         raise DataError(f"missing column 'time_s' (found: {', '.join(frame.columns)})", path)
-    unknown = [c for c in frame.columns if c != "time_s" and c.startswith("pressure_") and c not in PRESSURE_COLUMNS]
-    if unknown:
-        raise DataError(
-            f"unknown pressure unit in column '{unknown[0]}' (use pressure_bar, pressure_kpa or pressure_psi)", path
-        )
     column = _pressure_column(frame, path)
     extra = [c for c in frame.columns if c not in ("time_s", column)]
     if extra:

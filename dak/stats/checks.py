@@ -86,3 +86,100 @@ def repeated_rows_hint(angles: pd.DataFrame) -> str | None:
         "measured again differs in its last digits, a row pasted twice does not, and counts twice in the fit (a "
         "replicate that happened to read the same may stay)"
     )
+
+
+#: the level of the outlier test: each row's externally studentized residual against a Bonferroni bound
+OUTLIER_ALPHA = 0.05
+
+
+def _where(angles: pd.DataFrame, index: int, column: str | None = None) -> str:
+    """``row R (line L), column C`` of the file row behind ``angles``' row ``index``, when the loader kept it: the
+    angle's column, or ``column``."""
+    rows, columns = angles.attrs.get("file_rows"), angles.attrs.get("file_columns")
+    if rows is None or columns is None:
+        return f"chamber {angles.at[index, 'chamber']}"
+    codes, names = columns
+    row = int(rows[index])
+    return f"row {row} (line {row + 1}), column {column or names[codes[index]]}"
+
+
+def _pressure_in_file_unit(angles: pd.DataFrame, pressure_bar: float) -> str:
+    from dak.io.units import UNIT_NAMES, bar_per_unit
+
+    unit = str(angles.attrs.get("pressure_unit", "bar"))
+    return f"{float(f'{pressure_bar / bar_per_unit(unit):.10g}'):g} {UNIT_NAMES.get(unit, unit)}"
+
+
+def outlier_hints(angles: pd.DataFrame, orders: dict[int, int] | None = None) -> list[str]:
+    """One warning per row whose angle is an outlier of its chamber's fit: statsmodels' ``outlier_test`` (the
+    externally studentized residual, Bonferroni-corrected over the chamber's rows) rejects it at
+    :data:`OUTLIER_ALPHA`. A typed 0.54 for 0.45 makes one. The fit goes on; the line names the file's row.
+
+    ``orders`` gives each chamber's polynomial order (2, the paper's M2, by default). A sweep's angles (a ``branch``
+    column: two curves) are not tested, nor is a rest row whose angle is exactly 0 at 0 bar: that is the zero the
+    angles are measured from (the paper's Table 2 writes it), not a measurement, and a quadratic that does not pass
+    through it (the paper's phi1) is the curve's misfit, not a typo.
+    """
+    import statsmodels.api as sm
+
+    if "branch" in angles.columns:
+        return []
+    lines = []
+    for chamber, group in angles.groupby("chamber"):
+        order = (orders or {}).get(int(chamber), 2)
+        if len(group) < order + 4:  # too few rows to tell an outlier from the curve
+            continue
+        exog = pd.DataFrame(np.vander(group["pressure_bar"].to_numpy(), order + 1, increasing=True), index=group.index)
+        fit = sm.OLS(group["phi_deg"], exog).fit()
+        test = fit.outlier_test(method="bonf", alpha=OUTLIER_ALPHA)
+        for index, row in test[test["bonf(p)"] < OUTLIER_ALPHA].iterrows():
+            p = float(angles.at[index, "pressure_bar"])
+            if p == 0.0 and float(angles.at[index, "phi_deg"]) == 0.0:
+                continue
+            lines.append(
+                f"{_where(angles, index)}: phi = {angles.at[index, 'phi_deg']:g} deg at "
+                f"{_pressure_in_file_unit(angles, p)} is an outlier of chamber {chamber}'s order-{order} fit "
+                f"(externally studentized residual {row['student_resid']:.1f}, Bonferroni p = {row['bonf(p)']:.2g}): "
+                "a typed pressure or angle? It is fitted as it is"
+            )
+    return lines
+
+
+def backwards_pressure_hints(angles: pd.DataFrame) -> list[str]:
+    """One warning per row whose pressure goes back within its chamber's trial, in the file's order, where the
+    trial otherwise rises: a typed pressure (0.54 for 0.45). A trial that rises and then falls (a sweep down) is
+    data, and is not named."""
+    rows = angles.attrs.get("file_rows")
+    if rows is None or "branch" in angles.columns or "time_s" in angles.columns:
+        return []
+    order = pd.Series(rows, index=angles.index)
+    lines = []
+    for _, group in angles.assign(_row=order).groupby(["chamber", "trial"], sort=False):
+        group = group.sort_values("_row")
+        pressure = group["pressure_bar"].to_numpy()
+        back = np.flatnonzero(np.diff(pressure) < 0) + 1  # k: the pressure at k is below the one before it
+        if back.size == 0 or back.size > 2:  # none, or a trial that comes down (a sweep): data
+            continue
+        if any(k + 1 < len(pressure) and pressure[k + 1] < pressure[k] for k in back):  # two falls in a row
+            continue
+        # one value out of order between its neighbours (0.4, 0.54, 0.5): a fall back to where the trial began or
+        # below (a second run from rest in the same trial, replicates) is data
+        back = [k for k in back if k >= 2 and pressure[k] > pressure[k - 2]]
+        for k in back:
+            before, at = group.index[k - 1], group.index[k]
+            column = f"pressure_{angles.attrs.get('pressure_unit', 'bar')}"
+            lines.append(
+                f"{_where(angles, before, column)} and {_where(angles, at, column)}: the pressure goes back from "
+                f"{_pressure_in_file_unit(angles, pressure[k - 1])} to {_pressure_in_file_unit(angles, pressure[k])} "
+                f"in trial {group['trial'].iloc[k]} of chamber {group['chamber'].iloc[k]}, which otherwise rises: "
+                "one of them typed wrong?"
+            )
+    return lines
+
+
+def angle_hints(angles: pd.DataFrame, orders: dict[int, int] | None = None) -> list[str]:
+    """Every warning about an angles file that still fits, one line each: the file read as a locale's CSV, angles
+    that look relative, repeated rows, a pressure that goes back, outliers. ``dak fit`` and ``dak report`` print
+    the same lines."""
+    hints = [angles.attrs.get("read_as")] + [relative_angles_hint(angles), repeated_rows_hint(angles)]
+    return [h for h in hints if h] + backwards_pressure_hints(angles) + outlier_hints(angles, orders)

@@ -199,7 +199,7 @@ def coefficients_in_unit(table: pd.DataFrame, unit: str) -> pd.DataFrame:
     ValueError
         For another unit.
     """
-    from dak.io.inputs import bar_per_unit
+    from dak.io.units import bar_per_unit
 
     c = bar_per_unit(unit)
     out = table.copy()

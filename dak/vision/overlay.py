@@ -25,6 +25,8 @@ def _photo_axes(image: np.ndarray, max_side_px: int):
         import cv2
 
         shown = cv2.resize(np.asarray(image, np.float32), (round(w / k), round(h / k)), interpolation=cv2.INTER_AREA)
+    # resampling can leave a colour a rounding past 1 (or below 0), which imshow clipped with a warning per photograph
+    shown = np.clip(shown, 0.0, 1.0)
     fig, ax = plt.subplots(figsize=(shown.shape[1] / 150, shown.shape[0] / 150), dpi=150)
     ax.imshow(shown, cmap="gray" if shown.ndim == 2 else None, vmin=0, vmax=1, interpolation="nearest")
     return fig, ax, k

@@ -263,21 +263,94 @@ def dot_maps(dots_px: np.ndarray, reference: Reference, lens: Lens | None, toler
 MIN_VIEWS = 5
 
 
+#: an intrinsic is poorly fixed by the views when its standard deviation exceeds this share of the frame (the
+#: principal point) or of the focal length (fx, fy), or when the principal point lies this far (in frames) from the
+#: centre: boards held near the centre leave them free, and the fit puts them anywhere
+POORLY_FIXED_SHARE = 0.01
+OFF_CENTRE_SHARE = 0.1
+#: boards that cover less of the frame than this leave the lens's distortion fitted there only, extrapolated elsewhere
+MIN_COVERAGE = 0.2
+
+
 @dataclass(frozen=True)
 class LensCalibration:
     """What :func:`calibrate_lens` made of the board views: the lens, the views used with each one's RMS
-    reprojection error (px), and the views skipped with the reason."""
+    reprojection error (px), the views skipped with the reason, the standard deviations of the intrinsics
+    (``cv2.calibrateCameraExtended``: ``fx, fy, cx, cy`` in px and the distortion's ``k1, k2, p1, p2, k3``), and the
+    share of the frame the boards covered (the union of their outlines)."""
 
     lens: Lens
     views: list[tuple[str, float]]
     skipped: list[tuple[str, str]]
+    std: dict[str, float] | None = None
+    coverage: float = float("nan")
+    fixed: tuple[str, ...] = ()  #: what was held fixed: ``"principal point"``, ``"aspect ratio"``
+
+    def poorly_fixed(self) -> str | None:
+        """One line when the views do not fix the principal point or the focal lengths, naming the remedy, or None."""
+        if self.std is None:
+            return None
+        w, h = self.lens.image_size_px
+        K = self.lens.camera_matrix
+        fx, fy, cx, cy = float(K[0, 0]), float(K[1, 1]), float(K[0, 2]), float(K[1, 2])
+        problems = []
+        if "principal point" not in self.fixed:
+            loose = self.std["cx"] > POORLY_FIXED_SHARE * w or self.std["cy"] > POORLY_FIXED_SHARE * h
+            off = abs(cx - w / 2) > OFF_CENTRE_SHARE * w or abs(cy - h / 2) > OFF_CENTRE_SHARE * h
+            if loose or off:
+                problems.append(
+                    f"the principal point ({cx:.0f}, {cy:.0f}) px, +- ({self.std['cx']:.0f}, {self.std['cy']:.0f}), "
+                    f"against the frame's centre ({w / 2:.0f}, {h / 2:.0f})"
+                )
+        if "aspect ratio" not in self.fixed:
+            if self.std["fx"] > POORLY_FIXED_SHARE * fx or self.std["fy"] > POORLY_FIXED_SHARE * fy:
+                problems.append(
+                    f"the focal lengths fx {fx:.0f} +- {self.std['fx']:.0f} and fy {fy:.0f} +- {self.std['fy']:.0f} px "
+                    f"({abs(fx / fy - 1):.1%} apart)"
+                )
+        if self.coverage < MIN_COVERAGE:
+            problems.append(f"the distortion beyond the {self.coverage:.0%} of the frame the boards covered")
+        if not problems:
+            return None
+        remedy = "take more views with the board toward the corners and edges, tilted"
+        unfixed = [
+            flag
+            for flag, what in (("--fix-principal-point", "principal point"), ("--fix-aspect-ratio", "aspect ratio"))
+            if what not in self.fixed
+        ]
+        if unfixed:
+            remedy += f", or calibrate again with {' '.join(unfixed)} (the principal point at the centre, fx = fy, as most cameras have them)"
+        return f"the views do not fix {'; nor '.join(problems)}: {remedy}"
 
 
-def calibrate_lens(paths: list[Path], inner_corners: tuple[int, int], square_mm: float) -> LensCalibration:
-    """Calibrate the camera from photographs of a board (``cv2.calibrateCamera``) in every view where it is found.
+def _coverage(image_points: list[np.ndarray], size: tuple[int, int]) -> float:
+    """The share of the frame inside at least one board's outline (the convex hull of its corners)."""
+    import cv2
+
+    w, h = size
+    scale = 400.0 / max(w, h)  # a mask of 400 px on its long side: a share to the percent
+    mask = np.zeros((max(1, round(h * scale)), max(1, round(w * scale))), np.uint8)
+    for points in image_points:
+        hull = cv2.convexHull((points.reshape(-1, 2) * scale).astype(np.int32))
+        cv2.fillConvexPoly(mask, hull, 1)
+    return float(mask.mean())
+
+
+def calibrate_lens(
+    paths: list[Path],
+    inner_corners: tuple[int, int],
+    square_mm: float,
+    fix_principal_point: bool = False,
+    fix_aspect_ratio: bool = False,
+) -> LensCalibration:
+    """Calibrate the camera from photographs of a board (``cv2.calibrateCameraExtended``) in every view where it is
+    found, with the standard deviations of the intrinsics and the share of the frame the boards covered.
 
     A view in which the board is not found (cut off by the picture's edge, out of focus, at a glancing angle) is
     skipped and named with its reason; the calibration needs :data:`MIN_VIEWS` views that remain.
+    ``fix_principal_point`` holds the principal point at the frame's centre (``cv2.CALIB_FIX_PRINCIPAL_POINT``) and
+    ``fix_aspect_ratio`` holds fx = fy (``cv2.CALIB_FIX_ASPECT_RATIO``): the remedy when the views cannot fix them
+    (:meth:`LensCalibration.poorly_fixed`).
 
     Raises
     ------
@@ -321,9 +394,29 @@ def calibrate_lens(paths: list[Path], inner_corners: tuple[int, int], square_mm:
             + (f"; skipped {why}" if why else ""),
             paths[0] if n == 0 and len(paths) == 1 else None,
         )
-    rms, K, D, rvecs, tvecs = cv2.calibrateCamera(object_points, image_points, size, None, None)
+    flags, fixed = 0, []
+    guess = np.eye(3)  # fx / fy = 1 when the aspect ratio is held; the principal point at the centre when it is
+    guess[0, 2], guess[1, 2] = (size[0] - 1) / 2, (size[1] - 1) / 2
+    if fix_principal_point:
+        flags |= cv2.CALIB_FIX_PRINCIPAL_POINT
+        fixed.append("principal point")
+    if fix_aspect_ratio:
+        flags |= cv2.CALIB_FIX_ASPECT_RATIO
+        fixed.append("aspect ratio")
+    rms, K, D, rvecs, tvecs, std_in, _, _ = cv2.calibrateCameraExtended(
+        object_points, image_points, size, guess, None, flags=flags
+    )
     per_view = []
     for obj, img, rv, tv in zip(object_points, image_points, rvecs, tvecs):
         proj, _ = cv2.projectPoints(obj, rv, tv, K, D)
         per_view.append(float(np.sqrt(np.mean(np.sum((proj - img).reshape(-1, 2) ** 2, axis=1)))))
-    return LensCalibration(Lens(size, K, D.ravel()[:5], float(rms)), list(zip(used, per_view)), skipped)
+    names = ("fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3")
+    std = {name: float(v) for name, v in zip(names, np.asarray(std_in, dtype=float).ravel())}
+    return LensCalibration(
+        Lens(size, K, D.ravel()[:5], float(rms)),
+        list(zip(used, per_view)),
+        skipped,
+        std,
+        _coverage(image_points, size),
+        tuple(fixed),
+    )

@@ -19,8 +19,8 @@ from matplotlib.patches import Ellipse
 from scipy import stats
 
 from dak.core._files import atomic_path
-from dak.io.inputs import UNIT_NAMES, bar_per_unit
 from dak.io.outputs import output_dirs
+from dak.io.units import UNIT_NAMES, bar_per_unit
 
 STYLE_FILE = Path(__file__).with_name("dak.mplstyle")
 COLUMN_WIDTH_IN = 8.5 / 2.54
@@ -68,8 +68,32 @@ def savefig(fig, name: str, reports_dir: str | Path | None = None, formats: Iter
         target = folder / f"{name}.{fmt}"
         with atomic_path(target) as tmp:
             fig.savefig(tmp, format=fmt, metadata=_METADATA.get(fmt))
+            if fmt == "png" and _same_picture(Path(tmp), target):
+                Path(tmp).write_bytes(target.read_bytes())  # the CPU's last digits only: the bytes already there
         written.append(target)
     return written
+
+
+#: a PNG that differs from the one already at its path by less than this RMS (grey levels of 255) is the same
+#: picture: another CPU's antialiasing of a few pixels (0.03 at most between two CPUs, ``dak.report.record``)
+SAME_PICTURE_RMS = 0.05
+
+
+def _same_picture(new: Path, old: Path) -> bool:
+    """Whether the PNG ``new`` shows what ``old`` (if it exists) shows, to :data:`SAME_PICTURE_RMS`. A committed
+    figure rewritten by another CPU then keeps its bytes, and a fresh clone's ``make report`` leaves ``git status``
+    clean; a figure that changed is written."""
+    if not old.exists():
+        return False
+    if new.read_bytes() == old.read_bytes():
+        return True
+    from matplotlib.image import imread
+    from matplotlib.testing.compare import calculate_rms
+
+    a, b = imread(new), imread(old)
+    if a.shape != b.shape:
+        return False
+    return float(calculate_rms(255.0 * a, 255.0 * b)) < SAME_PICTURE_RMS
 
 
 def new_axes(ax=None, width: str | float = "column", aspect: float = 0.75):

@@ -15,6 +15,7 @@ anything is written; :func:`error_line` is the one line a front door shows for e
 from __future__ import annotations
 
 from dak.core._lazy import lazy_submodules
+from dak.io.units import UNIT_NAMES as PRESSURE_UNITS  # noqa: F401  (re-exported: the --pressure-<key> options)
 
 MODULES = ("exploring", "exporting", "fitting", "inputs", "measuring", "photographs", "reporting", "shaping")
 

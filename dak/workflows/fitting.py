@@ -177,9 +177,10 @@ def fit_files(angles_path: FileLike, geometry_path: FileLike, order: str | int =
         "order_selection": selection,
         **extra,
     }
-    from dak.stats.checks import relative_angles_hint, repeated_rows_hint
+    from dak.stats.checks import angle_hints
 
-    hints = [h for h in (relative_angles_hint(angles), repeated_rows_hint(angles)) if h]
+    orders = None if model.branches else {j + 1: int(k) for j, k in enumerate(model.orders)}
+    hints = angle_hints(angles, orders)
     return Fitted(model, source, angles, geometry, tuple(f"{Path(angles_path).name}: {h}" for h in hints))
 
 

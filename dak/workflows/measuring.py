@@ -337,15 +337,23 @@ def as_written(measured: Any, has_trial: bool) -> Any:
     )
 
 
-def calibrate_files(paths: list[Path], inner_corners: str, square_mm: float) -> Any:
+def calibrate_files(
+    paths: list[Path],
+    inner_corners: str,
+    square_mm: float,
+    fix_principal_point: bool = False,
+    fix_aspect_ratio: bool = False,
+) -> Any:
     """``dak calibrate-camera``: the lens from board photographs (:class:`dak.vision.plane.LensCalibration`: the
-    lens, the views used with each one's RMS reprojection error in px, and the views skipped with why)."""
+    lens, the views used with each one's RMS reprojection error in px, the views skipped with why, the intrinsics'
+    standard deviations and the share of the frame the boards covered). The two flags hold the principal point at
+    the centre and fx = fy."""
     from dak.vision.plane import calibrate_lens
 
     corners = parse_inner_corners(inner_corners)
     if not (math.isfinite(square_mm) and square_mm > 0):
         raise UsageError(f"--square-mm must be a positive number, not {square_mm:g}")
-    return calibrate_lens([Path(p) for p in paths], corners, square_mm)
+    return calibrate_lens([Path(p) for p in paths], corners, square_mm, fix_principal_point, fix_aspect_ratio)
 
 
 def write_pictures(folder: Path | None, pictures: list[tuple[str, bytes]]) -> None:
@@ -447,19 +455,30 @@ def measure_to_files(
     return measured
 
 
-def calibrate_to_file(paths: list[Path], inner_corners: str, square_mm: float, output: Path) -> Any:
-    """``dak calibrate-camera``: :func:`calibrate_files`, then ``CAMERA.json`` with the board and the views used,
-    each with its RMS (the views skipped are not in the file: the command line names them)."""
+def calibrate_to_file(
+    paths: list[Path],
+    inner_corners: str,
+    square_mm: float,
+    output: Path,
+    fix_principal_point: bool = False,
+    fix_aspect_ratio: bool = False,
+) -> Any:
+    """``dak calibrate-camera``: :func:`calibrate_files`, then ``CAMERA.json`` with the board, the views used, each
+    with its RMS, the intrinsics' standard deviations (``std``), the share of the frame the boards covered and what
+    was held fixed (the views skipped are not in the file: the command line names them)."""
     import json
 
     from dak.core._files import atomic_write, writable_folder
 
     writable_folder(output)
-    calibration = calibrate_files(paths, inner_corners, square_mm)
+    calibration = calibrate_files(paths, inner_corners, square_mm, fix_principal_point, fix_aspect_ratio)
     record = calibration.lens.to_dict() | {
         "inner_corners": list(parse_inner_corners(inner_corners)),
         "square_mm": square_mm,
         "views": [{"image": name, "rms_px": round(e, 4)} for name, e in calibration.views],
+        "std": {name: round(v, 4) for name, v in calibration.std.items()},
+        "board_coverage": round(calibration.coverage, 3),
+        "fixed": list(calibration.fixed),
     }
     with atomic_write(output) as stream:
         stream.write(json.dumps(record, indent=2) + "\n")

@@ -62,12 +62,11 @@ def report_files(
         from dak.workflows.inputs import load_report_model
 
         load_report_model(model_path, inputs, angles_path)
-    from dak.stats.checks import relative_angles_hint, repeated_rows_hint
+    from dak.stats.checks import angle_hints
 
     if angles_path is not None:
-        for hint in (relative_angles_hint(inputs.angles), repeated_rows_hint(inputs.angles)):
-            if hint:
-                log(f"dak report: warning: {Path(angles_path).name}: {hint}")
+        for hint in angle_hints(inputs.angles):  # the lines dak fit prints (the report's M2: order 2)
+            log(f"dak report: warning: {Path(angles_path).name}: {hint}")
     params = {
         key: str(Path(value).resolve())
         for key, value in (

@@ -11,9 +11,10 @@ import numpy as np
 import pandas as pd
 
 from dak.core.exceptions import UsageError
+from dak.io.units import PRESSURE_UNITS
 
-#: the option that gives pressures in each unit
-PRESSURE_OPTIONS = {"bar": "--pressure", "kpa": "--pressure-kpa", "psi": "--pressure-psi"}
+#: the option that gives pressures in each unit (``--pressure-mbar``, ``--pressure-inh2o``, ...)
+PRESSURE_OPTIONS = {key: "--pressure" if key == "bar" else f"--pressure-{key}" for key in PRESSURE_UNITS}
 
 
 @dataclass(frozen=True)
@@ -76,8 +77,9 @@ def shape_from_file(
     """
     from dak.core._files import read_json
     from dak.core.modelfile import model_from_dict
-    from dak.io.inputs import UNIT_NAMES, pressures_to_bar
+    from dak.io.inputs import pressures_to_bar
     from dak.io.outputs import shape_table
+    from dak.io.units import UNIT_NAMES
 
     option = PRESSURE_OPTIONS[unit]
     if output is not None:
@@ -111,6 +113,15 @@ def shape_from_file(
             hint = (
                 f"; {option} takes {UNIT_NAMES[unit]}, and this model's data came in {UNIT_NAMES[data_unit]}: {advice}"
             )
+        else:  # a number typed in another unit (200, meant as mbar): the units in which it is inside the range
+            inside = [
+                other
+                for other in PRESSURE_UNITS
+                if other != unit and low <= float(pressures_to_bar([texts[k]], other)[0]) <= high
+            ]
+            if inside:
+                options = " or ".join(f"use {PRESSURE_OPTIONS[o]} if it is in {UNIT_NAMES[o]}" for o in inside[:2])
+                hint = f"; {options}"
         raise UsageError(
             f"{option} {texts[k]} {UNIT_NAMES[unit]} is outside the calibrated range {lo:g}-{hi:g} {UNIT_NAMES[unit]}"
             f"{hint} (use --extrapolate to evaluate it anyway)"

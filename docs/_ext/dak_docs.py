@@ -103,10 +103,15 @@ def raised_messages(qualified: str) -> list[tuple[str, str]]:
 
 
 class ErrorsDirective(Directive):
-    """``.. dak-errors:: dak.io.inputs.load_angles [more.functions ...]``: a bullet list of the messages."""
+    """``.. dak-errors:: dak.io.inputs.load_angles [more.functions ...]``: a bullet list of the messages.
+
+    Its content is a sentence for a reader of the Markdown source (GitHub shows the fence as it is, where the site
+    shows the list), and is not rendered.
+    """
 
     required_arguments = 1
     optional_arguments = 10
+    has_content = True
 
     def run(self) -> list[nodes.Node]:
         entries: list[tuple[str, str]] = []

@@ -247,12 +247,34 @@ def test_a_byte_order_mark_is_not_content(tmp_path, angles, geometry):
     assert dak.load_geometry(json_file) == geometry
 
 
-@pytest.mark.parametrize(("separator", "named"), [(";", "';'"), ("\t", "a tab")])
-def test_a_csv_with_another_separator_says_so(tmp_path, separator, named):
-    path = tmp_path / "semicolons.csv"
+@pytest.mark.parametrize(("separator", "said"), [(";", "semicolon-separated"), ("\t", "tab-separated")])
+def test_a_csv_with_another_separator_is_read_and_says_so(tmp_path, separator, said, angles):
+    path = tmp_path / "other.csv"
     path.write_text("\n".join(line.replace(",", separator) for line in TABLE2) + "\n")
-    with pytest.raises(DataError, match=f"the separator looks like {named}: dak reads comma-separated files"):
-        dak.load_angles(path)
+    read = dak.load_angles(path)
+    assert read.drop(columns=[]).equals(angles) and said in read.attrs["read_as"]
+
+
+def test_a_german_locale_file_is_read_and_a_row_of_another_width_is_refused_with_its_line(tmp_path, angles):
+    """Semicolons and decimal commas, as a spreadsheet in a comma locale saves them; then the same file with its
+    semicolons turned to commas, which made every row one field longer than the header: the columns shifted."""
+    german = tmp_path / "german.csv"
+    german.write_text("\n".join(line.replace(",", ";").replace(".", ",") for line in TABLE2) + "\n")
+    read = dak.load_angles(german)
+    assert read.equals(angles) and "decimal commas" in read.attrs["read_as"]
+    shifted = tmp_path / "shifted.csv"
+    shifted.write_text(german.read_text().replace(";", ","))
+    with pytest.raises(DataError, match=r"line 2 has \d+ fields, more than the header's 8.*decimal commas\?"):
+        dak.load_angles(shifted)
+    short = tmp_path / "short.csv"
+    lines = TABLE2[:3] + [TABLE2[3].rsplit(",", 1)[0]] + TABLE2[4:]
+    short.write_text("\n".join(lines) + "\n")
+    with pytest.raises(DataError, match="line 4 has 7 fields, fewer than the header's 8"):
+        dak.load_angles(short)
+    pipes = tmp_path / "pipes.csv"
+    pipes.write_text("\n".join(line.replace(",", "|") for line in TABLE2) + "\n")
+    with pytest.raises(DataError, match="one column only: .*save the file as CSV"):
+        dak.load_angles(pipes)
 
 
 def test_pressure_units_are_not_case_sensitive_and_messages_use_the_files_unit(tmp_path):

@@ -74,6 +74,7 @@ def _synthetic_markers(model, pressures, tau_mm, seed):
     return pd.DataFrame(rows)
 
 
+@pytest.mark.slow  # over 4 s of CPU: make test stays within its two minutes; CI runs it
 def test_on_markers_of_a_known_error_model_the_calibrated_regions_reach_nominal_coverage(model_m2):
     """1,400 held-out markers: the calibrated regions cover as they should; the angle-fit regions fall well short.
 

@@ -416,6 +416,7 @@ def _cut_off_board(path):
     save_jpeg(board_view(camera, BOARD, seed=5), path, quality=85)
 
 
+@pytest.mark.slow  # over 4 s of CPU: make test stays within its two minutes; CI runs it
 def test_calibrate_camera_skips_a_view_without_the_board_names_it_and_lists_the_views_it_used(tmp_path):
     _cut_off_board(tmp_path / "cut_off.jpg")
     boards = [LENS / f"board_{k:02d}.jpg" for k in range(1, 6)]
@@ -454,3 +455,48 @@ def test_a_board_the_sector_based_finder_misses_is_found_by_the_classic_one(monk
     assert min(same) <= 0.05, same
     monkeypatch.setattr(cv2, "findChessboardCorners", lambda *a, **k: (False, None))
     assert find_board(image, (9, 6)) is None
+
+
+def test_a_calibration_says_what_its_views_cannot_fix():
+    """Issue 40: another lab's small board held near the frame's centre gave a principal point 300 px below it and
+    fx, fy 5 % apart, at RMS 0.48 px, without a word. The rule, on calibrations of known standard deviations."""
+    from dak.vision.frame import Lens
+    from dak.vision.plane import LensCalibration
+
+    K = np.array([[1500.0, 0, 461.0], [0, 1575.0, 784.0], [0, 0, 1]])
+    lens = Lens((1440, 960), K, np.zeros(5), 0.48)
+    std = {"fx": 90.0, "fy": 95.0, "cx": 40.0, "cy": 60.0, "k1": 0.1, "k2": 1.0, "p1": 0.0, "p2": 0.0, "k3": 1.0}
+    loose = LensCalibration(lens, [("a", 0.4)], [], std, 0.08).poorly_fixed()
+    assert "the principal point (461, 784) px" in loose and "against the frame's centre (720, 480)" in loose
+    assert "fx 1500 +- 90 and fy 1575 +- 95 px (4.8% apart)" in loose and "the 8% of the frame" in loose
+    assert "--fix-principal-point --fix-aspect-ratio" in loose
+    K_good = np.array([[1500.0, 0, 721.0], [0, 1500.5, 479.0], [0, 0, 1]])
+    tight = {k: v / 100 for k, v in std.items()}
+    assert LensCalibration(Lens((1440, 960), K_good, np.zeros(5), 0.2), [], [], tight, 0.45).poorly_fixed() is None
+    held = LensCalibration(lens, [], [], std, 0.08, ("principal point", "aspect ratio")).poorly_fixed()
+    assert "principal point (" not in held and "--fix" not in held and "toward the corners" in held
+
+
+@pytest.mark.slow
+def test_calibrate_camera_on_a_small_board_near_the_centre_warns_and_writes_the_standard_deviations(tmp_path):
+    from dak.examples.photographs import BOARD, lens_camera
+    from dak.examples.render import save_jpeg
+    from dak.examples.scene import board_view
+
+    centre = np.array(BOARD.corner_mm) + BOARD.square_mm * (np.array(BOARD.inner_corners) - 1) / 2
+    views = [(5.0, 0.0, 0.0), (8.0, 90.0, 3.0), (6.0, 180.0, -4.0), (7.0, 270.0, 6.0), (4.0, 45.0, -2.0)]
+    boards = []
+    for k, (tilt, axis, roll) in enumerate(views, start=1):
+        boards.append(tmp_path / f"small_{k}.jpg")
+        save_jpeg(board_view(lens_camera(tilt, axis, roll, tuple(centre), 4.0), BOARD, seed=k), boards[-1], quality=90)
+    camera = tmp_path / "CAMERA.json"
+    result = run("calibrate-camera", *boards, "--inner-corners", "9x6", "--square-mm", "6", "-o", camera)
+    assert result.returncode == 0, result.stderr
+    assert "warning: the views do not fix the distortion beyond the 1% of the frame" in result.stderr
+    written = json.loads(camera.read_text())
+    assert set(written["std"]) >= {"fx", "fy", "cx", "cy", "k1"} and written["board_coverage"] < 0.05
+    held = run("calibrate-camera", *boards, "--inner-corners", "9x6", "--square-mm", "6", "-o", camera,
+               "--fix-principal-point", "--fix-aspect-ratio")  # fmt: skip
+    K = json.loads(camera.read_text())["camera_matrix"]
+    assert held.returncode == 0 and K[0][0] == K[1][1] and (K[0][2], K[1][2]) == (799.5, 599.5)
+    assert json.loads(camera.read_text())["fixed"] == ["principal point", "aspect ratio"]

@@ -101,6 +101,7 @@ def test_every_bar_keeps_one_frame_per_step_and_branch(clip, tmp_path):
     assert len(frames) < CLIP_FRAMES / 2
 
 
+@pytest.mark.slow  # over 4 s of CPU: make test stays within its two minutes; CI runs it
 def test_a_hidden_marker_skips_its_frame_and_too_many_fail_the_command(tmp_path):
     # a smear of finger colour over the tip's bead in frames 40-42: those frames are skipped and counted
     from dak.examples.photographs import example_model
@@ -137,6 +138,7 @@ def test_a_hidden_marker_skips_its_frame_and_too_many_fail_the_command(tmp_path)
     assert list(strict.iterdir()) == []
 
 
+@pytest.mark.slow  # over 4 s of CPU: make test stays within its two minutes; CI runs it
 def test_a_mark_that_also_fits_the_chain_does_not_take_a_markers_name_once_the_sweep_is_named(tmp_path):
     # the last link measured 0.3 mm long (12.3 mm for 12), and a second tip bead (a disc of the tip's colour
     # and size) 60 deg off the finger: 15 % farther from A4 than 12.3 mm in frame 0, exactly 12.3 mm from
@@ -238,7 +240,7 @@ def _log(folder: Path, text: str) -> Path:
             "time_s,pressure_bar\n0,0\n2,0.1\n1,0.2\n9,0.3\n",
             "row 3 (line 4), column 'time_s': time 1 s does not increase",
         ),
-        ("time_s,pressure_mbar\n0,0\n9,100\n", "unknown pressure unit in column 'pressure_mbar'"),
+        ("time_s,pressure_torr\n0,0\n9,100\n", "column 'pressure_torr': a pressure in a unit dak does not know"),
         ("time_s,pressure_bar\n0,0\n4,x\n9,0.1\n", "row 2 (line 3), column 'pressure_bar': 'x' is not a finite number"),
     ],
 )

@@ -269,8 +269,8 @@ def test_figures_show_pressures_in_the_unit_the_data_came_in(models, angles, in_
     assert "kPa" in fig.axes[0].get_title() and fig.axes[1].get_ylabel() == "pressure $P$ (kPa)"
     plt.close(fig)
     assert plotting.pressure_text(0.3) == "30 kPa" and plotting.pressure_unit() == "kPa"
-    with pytest.raises(ValueError, match="bar, kPa, psi"):
-        plotting.set_pressure_unit("mbar")
+    with pytest.raises(ValueError, match="bar, mbar, kPa, Pa, MPa, psi, inH2O, cmH2O, mmHg, atm"):
+        plotting.set_pressure_unit("torr")
 
 
 def test_the_coefficients_per_the_datas_unit_give_the_same_curve(models):
