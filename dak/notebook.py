@@ -119,30 +119,44 @@ class Study:
 
 
 def in_unit(frame: pd.DataFrame, unit: str) -> pd.DataFrame:
-    """``frame`` with its pressures in ``unit``: a ``pressure_bar`` column (or index level) becomes
-    ``pressure_<unit>``, converted and rounded to 10 significant digits (30 kPa, not 30.000000000004)."""
+    """``frame`` with its pressures in ``unit``: every column named for a pressure in bar (``pressure_bar``,
+    ``contact_pressure_bar``, ``contact_pressure_low_bar``) becomes ``..._<unit>``, and an index or a column axis of
+    pressures (named ``pressure_bar``, as a pivot leaves it) too, each value converted and rounded to 10 significant
+    digits (30 kPa, not 30.000000000004)."""
+    import re
+
     from dak.io.units import bar_per_unit
 
     if unit == "bar":
         return frame
     factor = 1 / bar_per_unit(unit)
-    name = f"pressure_{unit}"
+    in_bar = re.compile(r"^(.*pressure.*)_bar$")
 
     def convert(values):
         return [float(f"{v * factor:.10g}") if isinstance(v, (int, float)) else v for v in values]
 
+    def renamed(name):
+        match = in_bar.match(name) if isinstance(name, str) else None
+        return f"{match.group(1)}_{unit}" if match else name
+
     out = frame.copy()
-    if "pressure_bar" in out.columns:
-        at = list(out.columns).index("pressure_bar")
-        values = convert(out["pressure_bar"])
-        out = out.drop(columns="pressure_bar")
-        out.insert(at, name, values)
-    if "pressure_bar" in (out.index.names or []):
-        if out.index.nlevels == 1:
-            out.index = pd.Index(convert(out.index), name=name)
-        else:
-            level = out.index.names.index("pressure_bar")
-            out.index = out.index.set_levels(convert(out.index.levels[level]), level=level).rename(name, level=level)
+    for column in [c for c in out.columns if isinstance(c, str) and in_bar.match(c)]:
+        out[column] = convert(out[column])
+    out = out.rename(columns=renamed)
+
+    def axis(index: pd.Index) -> pd.Index:
+        if isinstance(index, pd.MultiIndex):
+            for level, name in enumerate(index.names):
+                if renamed(name) != name:
+                    index = index.set_levels(convert(index.levels[level]), level=level).rename(
+                        renamed(name), level=level
+                    )
+            return index
+        if renamed(index.name) != index.name:
+            return pd.Index(convert(index), name=renamed(index.name))
+        return index
+
+    out.index, out.columns = axis(out.index), axis(out.columns)
     return out
 
 

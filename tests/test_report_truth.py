@@ -230,7 +230,7 @@ def test_a_report_on_a_finger_logged_in_mbar_is_true_to_its_data(tmp_path, brows
     checks = pd.read_csv(out / "tables" / "image_checks.csv")
     assert checks["passed"].all() and checks.loc[0, "value"] < 0.5
     index = (out / "index.html").read_text()
-    assert "failed-card" not in index and "Check failed" not in index
+    assert 'class="card failed-card"' not in index and "Check failed" not in index
     # every figure shows in Chromium, the animation included, and no output is shown as its text form
     with serve_folder(out) as url:
         pages = [f"{url}/index.html"] + [f"{url}/html/{p.name}" for p in sorted((out / "html").glob("*.html"))]

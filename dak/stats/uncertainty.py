@@ -298,11 +298,14 @@ def method_agreement(uncertainty: pd.DataFrame, floor_mm: float = 0.05) -> pd.Da
 
 
 def coverage_counts(uncertainty: pd.DataFrame, method: str = "delta") -> pd.DataFrame:
-    """How many measured markers fall inside their 95 % region, per correlation and pressure (with the total ``of``)."""
+    """How many measured markers fall inside their 95 % region, per correlation and pressure (with the total ``of``).
+
+    The columns are the pressures in bar, then ``of``; their axis is named ``pressure_bar``, so that a report shows
+    them in the data's unit (:func:`dak.notebook.in_unit`)."""
     rows = uncertainty[uncertainty["method"] == method]
     inside = rows.groupby(["correlation", "pressure_bar"])["measured_inside_95"].sum().unstack("pressure_bar")
-    inside.columns = [f"{p:g} bar" for p in inside.columns]
     inside["of"] = rows.groupby(["correlation", "pressure_bar"]).size().unstack("pressure_bar").iloc[0, 0]
+    inside.columns = pd.Index(list(inside.columns), name="pressure_bar", dtype=object)
     return inside
 
 
