@@ -125,15 +125,14 @@ def in_unit(frame: pd.DataFrame, unit: str) -> pd.DataFrame:
     digits (30 kPa, not 30.000000000004)."""
     import re
 
-    from dak.io.units import bar_per_unit
+    from dak.io.units import from_bar
 
     if unit == "bar":
         return frame
-    factor = 1 / bar_per_unit(unit)
     in_bar = re.compile(r"^(.*pressure.*)_bar$")
 
     def convert(values):
-        return [float(f"{v * factor:.10g}") if isinstance(v, (int, float)) else v for v in values]
+        return [from_bar(v, unit) if isinstance(v, (int, float)) else v for v in values]
 
     def renamed(name):
         match = in_bar.match(name) if isinstance(name, str) else None

@@ -19,6 +19,7 @@ process, never by a page.
 
 from __future__ import annotations
 
+import functools
 from http import HTTPStatus
 from pathlib import Path
 from typing import Any
@@ -34,11 +35,18 @@ from dak.app.server import TEMPLATE, TEMPLATES_ROOT
 TEMPLATE_DIR = Path(TEMPLATES_ROOT) / "voila" / "templates" / TEMPLATE
 
 
+@functools.cache
+def _templates() -> jinja2.Environment:
+    """The app's template folder, loaded once for the error pages the plain handlers write."""
+    return jinja2.Environment(loader=jinja2.FileSystemLoader(str(TEMPLATE_DIR)), autoescape=True)
+
+
 def error_page(status_code: int, status_message: str, message: str = "", base_url: str = "/") -> str:
     """The app's error page for ``status_code``, as every part of the server renders it (``error.html``)."""
-    environment = jinja2.Environment(loader=jinja2.FileSystemLoader(str(TEMPLATE_DIR)), autoescape=True)
-    return environment.get_template("error.html").render(
-        status_code=status_code, status_message=status_message, message=message, base_url=base_url
+    return (
+        _templates()
+        .get_template("error.html")
+        .render(status_code=status_code, status_message=status_message, message=message, base_url=base_url)
     )
 
 

@@ -67,3 +67,9 @@ def bar_per_unit(unit: str) -> float:
         For another unit.
     """
     return float(PRESSURE_UNITS[unit_key(unit)])
+
+
+def from_bar(pressure_bar: float, unit: str) -> float:
+    """A pressure in bar in ``unit``, rounded to 10 significant digits (30 kPa, not 30.000000000004): how every
+    table, sentence and figure shows a pressure in the data's unit."""
+    return float(f"{float(pressure_bar) / bar_per_unit(unit):.10g}")

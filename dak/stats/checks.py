@@ -104,10 +104,10 @@ def _where(angles: pd.DataFrame, index: int, column: str | None = None) -> str:
 
 
 def _pressure_in_file_unit(angles: pd.DataFrame, pressure_bar: float) -> str:
-    from dak.io.units import UNIT_NAMES, bar_per_unit
+    from dak.io.units import UNIT_NAMES, from_bar
 
     unit = str(angles.attrs.get("pressure_unit", "bar"))
-    return f"{float(f'{pressure_bar / bar_per_unit(unit):.10g}'):g} {UNIT_NAMES.get(unit, unit)}"
+    return f"{from_bar(pressure_bar, unit):g} {UNIT_NAMES.get(unit, unit)}"
 
 
 def outlier_hints(angles: pd.DataFrame, orders: dict[int, int] | None = None) -> list[str]:

@@ -20,7 +20,7 @@ from scipy import stats
 
 from dak.core._files import atomic_path
 from dak.io.outputs import output_dirs
-from dak.io.units import UNIT_NAMES, bar_per_unit
+from dak.io.units import UNIT_NAMES, bar_per_unit, from_bar
 
 STYLE_FILE = Path(__file__).with_name("dak.mplstyle")
 COLUMN_WIDTH_IN = 8.5 / 2.54
@@ -148,7 +148,7 @@ def _per_bar() -> float:
 
 def pressure_value(pressure_bar: float) -> float:
     """A pressure in bar in the shown unit (rounded to 10 significant digits, so that 30 kPa is not 30.000000000004)."""
-    return float(f"{float(pressure_bar) * _per_bar():.10g}")
+    return from_bar(pressure_bar, _SHOWN["unit"])
 
 
 def pressure_text(pressure_bar: float, spec: str = "g") -> str:
