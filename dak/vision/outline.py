@@ -1,7 +1,7 @@
 """A mark's outline and centre at full resolution: step 3 of :func:`dak.vision.detection.detect`.
 
 Rays cast from a candidate's centre (``cv2.remap``) find the outline: on each ray, the strong fall of the
-score nearest the candidate's size (:func:`edge_points`). A circle is fitted to it (an algebraic fit of Kasa,
+score nearest the candidate's size (:func:`edge_points`). A circle is fitted to it (``skimage.measure.CircleModel``,
 :func:`fit_circle`) robustly, on one principle: **what hides part of a disc lies inside it**, so points inside the circle (the part
 the strip's edge hides, the dent of a highlight) are dropped step by step, while points well outside reject the
 candidate (a square, a digit or two merged blobs stick out of any circle). A camera out of square makes an
@@ -54,20 +54,21 @@ class Detection:
 
 
 def fit_circle(points: np.ndarray) -> tuple[float, float, float]:
-    """The circle ``(x, y, r)`` through ``(n, 2)`` points in the least-squares sense of Kasa (an algebraic fit)."""
-    x, y = points[:, 0], points[:, 1]
-    mx, my = x.mean(), y.mean()
-    u, v = x - mx, y - my
-    uu, vv, uv = u @ u, v @ v, u @ v
-    w = u * u + v * v
-    rhs = np.array([u @ w, v @ w]) / 2
-    det = uu * vv - uv * uv
-    if abs(det) < 1e-12:
-        return float(mx), float(my), 0.0
-    cx = (rhs[0] * vv - rhs[1] * uv) / det
-    cy = (rhs[1] * uu - rhs[0] * uv) / det
-    r = math.sqrt(cx * cx + cy * cy + w.mean())
-    return float(cx + mx), float(cy + my), float(r)
+    """The circle ``(x, y, r)`` through ``(n, 2)`` points: ``skimage.measure.CircleModel``'s least-squares fit.
+
+    CircleModel solves the algebraic (Kasa) system on centred, scaled points and takes the radius as the root
+    mean square distance to the centre. Points on one line, or fewer than three, give a radius of 0.
+    """
+    from skimage.measure import CircleModel
+
+    points = np.asarray(points, np.float64)
+    if len(points) < 3:
+        return float(points[:, 0].mean()), float(points[:, 1].mean()), 0.0
+    model = CircleModel.from_estimate(points)
+    if not model:
+        return float(points[:, 0].mean()), float(points[:, 1].mean()), 0.0
+    (cx, cy), r = model.center, model.radius
+    return float(cx), float(cy), float(r)
 
 
 def _on_arc(points: np.ndarray, span: int = 3) -> np.ndarray:
@@ -118,27 +119,30 @@ def robust_circle(points: np.ndarray) -> tuple[float, float, float, np.ndarray] 
 
 
 def circle_of_radius(points: np.ndarray, radius: float, start: tuple[float, float]) -> tuple[float, float, np.ndarray]:
-    """The centre of a circle of known ``radius`` through an outline partly hidden (Gauss-Newton, inside points dropped).
+    """The centre of a circle of known ``radius`` through an outline partly hidden (inside points dropped).
 
     A disc a third hidden leaves an arc and a chord, and a smaller circle can fit the two about as well as
-    the disc's own; with the radius known (its neighbours' own), only the disc's centre fits the arc.
-    Returns ``(x, y, on_circle)``.
+    the disc's own; with the radius known (its neighbours' own), only the disc's centre fits the arc. Each
+    step is ``scipy.optimize.least_squares`` on the distances to the circle; between steps, the points more
+    than a shrinking tolerance inside it are left out (what hides a disc lies inside it: a symmetric robust
+    loss would not know which side to doubt). Returns ``(x, y, on_circle)``.
     """
-    cx, cy = start
+    from scipy.optimize import least_squares
+
+    centre = np.asarray(start, np.float64)
     keep = np.ones(len(points), bool)
+
+    def residuals(c: np.ndarray, pts: np.ndarray) -> np.ndarray:
+        return np.hypot(pts[:, 0] - c[0], pts[:, 1] - c[1]) - radius
+
     for fraction in (0.3, 0.15, 0.1, INLIER_FRACTION_OF_RADIUS, INLIER_FRACTION_OF_RADIUS):
-        for _ in range(5):
-            dx, dy = points[keep, 0] - cx, points[keep, 1] - cy
-            dist = np.maximum(np.hypot(dx, dy), 1e-9)
-            jac = -np.column_stack([dx / dist, dy / dist])
-            step, *_ = np.linalg.lstsq(jac, -(dist - radius), rcond=None)
-            cx, cy = cx + float(step[0]), cy + float(step[1])
-        d = np.hypot(points[:, 0] - cx, points[:, 1] - cy) - radius
+        centre = least_squares(residuals, centre, args=(points[keep],), method="lm", max_nfev=50).x
+        d = residuals(centre, points)
         keep = d >= -(fraction * radius + 0.5)
         if keep.sum() < 8:
             break
-    d = np.hypot(points[:, 0] - cx, points[:, 1] - cy) - radius
-    return cx, cy, np.abs(d) <= INLIER_FRACTION_OF_RADIUS * radius + 0.5
+    d = residuals(centre, points)
+    return float(centre[0]), float(centre[1]), np.abs(d) <= INLIER_FRACTION_OF_RADIUS * radius + 0.5
 
 
 #: a projected disc (an ellipse) may be this much longer than wide: a camera up to about 50 deg out of square
