@@ -66,10 +66,11 @@ def fill_holes(mask: np.ndarray) -> np.ndarray:
     mask = np.asarray(mask, dtype=bool)
     if mask.size == 0:
         return mask.copy()
-    _, labels = cv2.connectedComponents((~mask).astype(np.uint8), connectivity=4)
-    border = np.unique(np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]]))
-    holes = (labels > 0) & ~np.isin(labels, border)
-    return mask | holes
+    n, labels = cv2.connectedComponents((~mask).astype(np.uint8), connectivity=4)
+    reaches_border = np.zeros(n, bool)  # label 0 is the mask itself
+    reaches_border[np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]])] = True
+    reaches_border[0] = True
+    return mask | ~reaches_border[labels]
 
 
 def compact(w: int, h: int, area: int, min_area: float, max_area: float) -> bool:

@@ -196,13 +196,20 @@ def detect(
 
 
 def _common_size(found: list[Detection], diameter_px: float | None, factor: float = SIZE_FACTOR) -> list[Detection]:
-    """The discs of the marks' size: about the guessed diameter, or the size most discs share (weighted)."""
+    """The discs of the marks' size: about the guessed diameter or within ``factor`` of the median of those, or
+    without a guess the size most discs share (weighted)."""
     if not found:
         return []
     radii = np.array([d.radius_px for d in found])
     if diameter_px is not None:
+        # the guess (+-30 %) finds the marks; the marks found then set their own size, as without a guess, so that a
+        # disc partly hidden (its arc fits a smaller circle) is judged against its neighbours, not the rough guess
         guess = diameter_px / 2
-        return [d for d in found if 1 / GUESS_FACTOR <= d.radius_px / guess <= GUESS_FACTOR]
+        near_guess = [1 / GUESS_FACTOR <= r / guess <= GUESS_FACTOR for r in radii]
+        if not any(near_guess):
+            return []
+        typical = float(np.median(radii[near_guess]))
+        return [d for d, near in zip(found, near_guess) if near or 1 / factor <= d.radius_px / typical <= factor]
     logs = np.log(radii)
     width = math.log(factor)
     weight = np.array([d.score * d.contrast for d in found])

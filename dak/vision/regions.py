@@ -138,7 +138,10 @@ def detect_regions(
         left = max(int((cols.min() - margin) * factor), 0)
         bottom = min(int((rows.max() + 1 + margin) * factor), h)
         right = min(int((cols.max() + 1 + margin) * factor), w)
-        full = _full_score(image[top:bottom, left:right], look, max(3, background_px * factor))
+        if factor == 1 and is_colour(look):  # a colour's score is the pixel's own: the reduced copy's is the same
+            full = score[top:bottom, left:right]
+        else:
+            full = _full_score(image[top:bottom, left:right], look, max(3, background_px * factor))
         region = np.zeros((bottom - top, right - left), np.uint8)
         region[((rows * factor - top).clip(0, bottom - top - 1), (cols * factor - left).clip(0, right - left - 1))] = 1
         near = cv2.dilate(region, np.ones((2 * factor + 3, 2 * factor + 3), np.uint8)).astype(bool)

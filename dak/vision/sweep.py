@@ -130,7 +130,7 @@ def measure_video(
     named: list[Detection] | None = None  # the last measured frame's markers, R first when used
     markers, angles, detections, quality, skipped = [], [], [], [], []
     count = 0
-    for k, image in enumerate(read_frames(path)):
+    for k, image in enumerate(read_frames(path, ahead=8)):
         count += 1
         if k >= len(frames):
             raise DataError(f"the video has more frames than its header says ({len(frames)})", path)

@@ -100,17 +100,27 @@ def video_info(path: str | Path) -> VideoInfo:
     return VideoInfo(fps, len(times), width, height, times)
 
 
-def read_frames(path: str | Path) -> Iterator[np.ndarray]:
+def read_frames(path: str | Path, *, ahead: int = 0) -> Iterator[np.ndarray]:
     """Each frame of the video in turn, as ``(H, W, 3)`` RGB ``uint8``.
+
+    ``ahead``: decode up to this many frames ahead in a thread of their own, so that decoding (FFmpeg, and the
+    conversion to RGB) runs while the caller measures the frame before; the frames and their order are the same.
 
     Raises
     ------
     DataError
         Naming the file, if it cannot be decoded (at the start or at a frame).
     """
+    frames = _decoded(Path(path))
+    if ahead <= 0:
+        yield from frames
+        return
+    yield from _in_a_thread(frames, ahead)
+
+
+def _decoded(path: Path) -> Iterator[np.ndarray]:
     import av
 
-    path = Path(path)
     container = _open(path)
     try:
         stream = container.streams.video[0]
@@ -126,6 +136,54 @@ def read_frames(path: str | Path) -> Iterator[np.ndarray]:
             raise DataError("cannot decode the video (no frame could be read)", path)
     finally:
         container.close()
+
+
+_END = object()
+
+
+def _in_a_thread(items: Iterator, ahead: int) -> Iterator:
+    """The items of ``items``, produced by a thread of their own at most ``ahead`` in advance; an exception raised
+    there is raised here, in its turn. Closing the iterator early stops the thread."""
+    import queue
+    import threading
+
+    q: queue.Queue = queue.Queue(maxsize=ahead)
+    stop = threading.Event()
+
+    def put(item) -> bool:
+        while not stop.is_set():
+            try:
+                q.put(item, timeout=0.1)
+                return True
+            except queue.Full:
+                continue
+        return False
+
+    def produce() -> None:
+        try:
+            for item in items:
+                if not put((item, None)):
+                    return
+            put((_END, None))
+        except BaseException as exc:  # handed to the consumer, raised there
+            put((_END, exc))
+        finally:
+            if hasattr(items, "close"):
+                items.close()
+
+    thread = threading.Thread(target=produce, name="dak-decode", daemon=True)
+    thread.start()
+    try:
+        while True:
+            item, exc = q.get()
+            if item is _END:
+                if exc is not None:
+                    raise exc
+                return
+            yield item
+    finally:
+        stop.set()
+        thread.join()
 
 
 def write_video(

@@ -183,7 +183,7 @@ def detect_video(
     tracker = Tracker(look, diameter_px, expected=count, shape=shape, count=count)
     rows = []
     image = None
-    for k, image in enumerate(read_frames(path)):  # PyAV gives RGB, so a colour always applies
+    for k, image in enumerate(read_frames(path, ahead=8)):  # PyAV gives RGB, so a colour always applies
         rows += [
             {"frame": k, "time_s": float(info.times_s[k]), "u_px": d.u_px, "v_px": d.v_px, "radius_px": d.radius_px,
              "score": d.score}

@@ -113,6 +113,22 @@ def test_vivid_beads_at_a_dark_strips_edge_over_a_checkerboard_out_of_focus(
     assert errors.max() <= 0.1, errors
 
 
+def test_a_bead_a_third_hidden_by_the_strips_edge_among_whole_ones_is_found(model):
+    """Vivid beads 50 px across on a dark strip over a checkerboard, one a third hidden by the strip's edge, and a
+    diameter guessed 25 % large. The hidden bead's arc fits a circle about 0.8 of its neighbours', below the guess's
+    tolerance: it was dropped as a speck. The marks found near the guess now set the size it is judged by."""
+    joints = model.shape(0.4)
+    camera = tilted_camera(tuple(joints.mean(axis=0)), 20.0, (1500, 2000), tilt_deg=6.0, tilt_axis_deg=30.0)
+    scene = Scene(
+        background="plain", board=Board((13, 9), 8.0, (-33.35, -31.95)), marker_diameter_mm=2.5,
+        body_rgb=(0.15, 0.15, 0.15), body_thickness_mm=2.5, marker_rgb=(0.85, 0.05, 0.08), hidden=(1,),
+    )  # fmt: skip
+    image = _jpeg(photograph(joints, camera, scene, seed=31, blur_px=3.0), 85)
+    found, extra, errors = _matched(detect(image, RED, 55.0), camera.to_pixels(joints), 44.0)  # 44 px drawn
+    assert (found, extra) == (len(joints), 0), errors  # each within a fifth of a diameter
+    assert errors[1] <= 0.1, errors  # the hidden one
+
+
 def _tape(model, pressure_bar: float, edge_on: tuple[int, ...] = ()):
     """Red tape bands on a finger under a translucent white skin: a saturated band at the clamp, five pale ones
     with a glitter texture (the same tape seen through more skin), lined paper behind."""

@@ -378,3 +378,32 @@ def test_a_report_on_a_sweeps_angles_analyses_them_in_notebook_11(tmp_path):
         assert row.ci_lower <= c / 4 <= row.ci_upper
     loto = pd.read_csv(tables / "sweep_leave_one_trial_out.csv")
     assert sorted(loto["trial"].astype(str).unique()) == ["1", "2", "3", "4", "5"]
+
+
+def test_frames_decoded_ahead_in_a_thread_are_the_same_frames_in_order(clip):
+    plain = list(read_frames(clip))
+    ahead = list(read_frames(clip, ahead=3))
+    assert len(ahead) == len(plain) == CLIP_FRAMES
+    assert all(np.array_equal(a, b) for a, b in zip(ahead, plain))
+
+
+def test_a_thread_decoding_ahead_stops_when_the_reader_does_and_hands_on_its_error(tmp_path):
+    import threading
+
+    from dak.core.exceptions import DataError
+    from dak.vision.video import _in_a_thread
+
+    def failing():
+        yield 1
+        yield 2
+        raise DataError("cannot decode the video at frame 2 (broken)", tmp_path / "v.mp4")
+
+    got = []
+    with pytest.raises(DataError, match="frame 2"):
+        for item in _in_a_thread(failing(), 1):
+            got.append(item)
+    assert got == [1, 2]
+    frames = read_frames(SWEEP / "sweep.mp4", ahead=2)
+    next(frames)
+    frames.close()  # the decoding thread ends with the reader
+    assert not any(t.name == "dak-decode" for t in threading.enumerate())
