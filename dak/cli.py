@@ -238,9 +238,10 @@ def _parser() -> argparse.ArgumentParser:
     det.add_argument(
         "--appearance",
         required=True,
-        metavar="dark|bright|R,G,B|pick:U,V",
+        metavar="dark|bright|R,G,B|pick:U,V|aruco",
         help="the markers' look: darker or brighter than around them, a rough colour (0-255), or a pixel on one "
-        "mark; the colour is learned from the photograph from there",
+        "mark (the colour is learned from the photograph from there); aruco: printed ArUco or AprilTag 36h11 tags "
+        "(aruco:4X4_50 names the dictionary), written with their id and rotation angle_deg",
     )
     det.add_argument("--diameter-px", type=float, metavar="D", help="a rough guess of their diameter in pixels")
     det.add_argument(
@@ -399,13 +400,14 @@ def _detect(args: argparse.Namespace) -> int:
     )
     for note in found.notes:
         _say("detect", note)
+    what = "tags" if "id" in found.table.columns else "markers"
     if "frame" in found.table.columns:
         frames = found.table["frame"].nunique()
-        _say("detect", f"{len(found.table)} markers in {frames} frames; wrote {args.output}")
+        _say("detect", f"{len(found.table)} {what} in {frames} frames; wrote {args.output}")
         return 0
     counts = found.table.groupby("image", sort=False).size()
     each = ", ".join(f"{counts.get(Path(p).name, 0)}" for p in args.images)
-    _say("detect", f"{len(args.images)} photographs, markers found: {each}; wrote {args.output}")
+    _say("detect", f"{len(args.images)} photographs, {what} found: {each}; wrote {args.output}")
     return 0
 
 

@@ -11,6 +11,6 @@ from __future__ import annotations
 
 from dak.core._lazy import lazy_submodules
 
-MODULES = ("photographs", "render", "scene", "sweep")
+MODULES = ("photographs", "render", "scene", "sweep", "tags")
 
 __getattr__ = lazy_submodules(__name__, MODULES)

@@ -55,6 +55,21 @@ def detection_overlay_png(image: np.ndarray, detections: list, title: str = "", 
     return _png(fig, ax, title)
 
 
+def tags_overlay_png(image: np.ndarray, tags: list, title: str = "", max_side_px: int = 1600) -> bytes:
+    """The picture with each printed tag (:class:`dak.vision.tags.Tag`) outlined, its top edge thicker, and its id and
+    rotation written beside it (``dak detect --appearance aruco --overlay``)."""
+    from matplotlib.patches import Polygon
+
+    fig, ax, k = _photo_axes(image, max_side_px)
+    for t in tags:
+        quad = (t.corners_px + 0.5) / k - 0.5
+        ax.add_patch(Polygon(quad, closed=True, fill=False, color="#e69f00", lw=1.0))
+        ax.plot(quad[:2, 0], quad[:2, 1], color="#d55e00", lw=2.0)
+        ax.annotate(f"{t.id}: {t.angle_deg:.1f} deg", tuple(quad.max(axis=0)), xytext=(3, 3),
+                    textcoords="offset points", color="#e69f00", fontsize=6)  # fmt: skip
+    return _png(fig, ax, title)
+
+
 def tracks_overlay_png(image: np.ndarray, table, title: str = "", max_side_px: int = 1600) -> bytes:
     """A video's detections in one picture (``dak detect VIDEO --overlay``): its last frame, every frame's marks as
     dots coloured by time (dark early, light late), and the last frame's marks circled and numbered.

@@ -84,11 +84,15 @@ def detect_files(
     from dak.vision.images import read_image
     from dak.vision.overlay import detection_overlay_png
     from dak.vision.regions import detect_marks, shape_hint
+    from dak.vision.tags import parse_tags
 
     try:
-        look = parse_appearance(appearance)
+        dictionary = parse_tags(appearance)
+        look = parse_appearance(appearance) if dictionary is None else None
     except UsageError as exc:
         raise UsageError(f"--appearance: {exc}") from None
+    if dictionary is not None:
+        return detect_tag_files(paths, dictionary, overlays)
     if diameter_px is not None and not (math.isfinite(diameter_px) and diameter_px > 0):
         raise UsageError(f"--diameter-px must be a positive number, not {diameter_px:g}")
     if count is not None and count < 1:
@@ -153,6 +157,61 @@ def detect_files(
         del image
     table = pd.DataFrame(rows, columns=["image", "u_px", "v_px", "radius_px", "score"])
     return Detected(table, pictures, tuple(notes))
+
+
+def detect_tag_files(paths: list[Path], dictionary: str = "auto", overlays: bool = False) -> Detected:
+    """Every printed tag in each photograph, or in each frame of one video (``dak detect --appearance aruco``):
+    ``image`` (a video: ``frame, time_s``) and :data:`dak.vision.tags.TAG_COLUMNS`.
+
+    A video's dictionary is the one its first frame with tags is found in (``"auto"`` tries them all there), so
+    that each later frame is searched with one. A photograph or frame without a tag gets a note.
+
+    Raises
+    ------
+    UsageError
+        For several videos, or a video with photographs.
+    DataError
+        Naming a photograph or video that cannot be read.
+    """
+    import pandas as pd
+
+    from dak.vision.images import read_image
+    from dak.vision.overlay import tags_overlay_png
+    from dak.vision.tags import TAG_COLUMNS, detect_tags
+    from dak.vision.video import is_video, read_frames, video_info
+
+    videos = [p for p in paths if is_video(p)]
+    rows, pictures, notes = [], [], []
+    if videos:
+        if len(paths) > 1:
+            raise UsageError(f"dak detect takes one video, or photographs, not both or several videos ({videos[0]})")
+        path = Path(videos[0])
+        info = video_info(path)
+        empty, last = 0, None
+        for k, image in enumerate(read_frames(path, ahead=8)):
+            tags = detect_tags(image, dictionary)
+            if tags and dictionary == "auto":
+                dictionary = tags[0].dictionary
+            empty += not tags
+            rows += [{"frame": k, "time_s": float(info.times_s[k]), **t.row()} for t in tags]
+            last = (k, image, tags)
+        if empty:
+            notes.append(f"{path.name}: no tag found in {empty} of {info.n_frames} frames")
+        if overlays and last is not None:
+            title = f"{path.name}: frame {last[0]}, {len(last[2])} tags"
+            pictures.append((f"{path.stem}_tags.png", tags_overlay_png(last[1], last[2], title)))
+        return Detected(pd.DataFrame(rows, columns=["frame", "time_s", *TAG_COLUMNS]), pictures, tuple(notes))
+    for path in paths:
+        image = read_image(path)
+        tags = detect_tags(image, dictionary)
+        if not tags:
+            notes.append(f"{Path(path).name}: no tag found")
+        rows += [{"image": Path(path).name, **t.row()} for t in tags]
+        if overlays:
+            title = f"{Path(path).name}: {len(tags)} tags"
+            pictures.append((f"{Path(path).stem}_tags.png", tags_overlay_png(image, tags, title)))
+        del image
+    return Detected(pd.DataFrame(rows, columns=["image", *TAG_COLUMNS]), pictures, tuple(notes))
 
 
 def video_frames(table: Any, last_frame: list) -> int:
