@@ -74,6 +74,14 @@ the log's clock; every row gets time_s, the
 interpolated pressure_bar, its branch (inflate, deflate, hold: the sign of dP/dt) and its trial (the
 log's cycle, or the video's name); a frame with a hidden marker is skipped and counted."""
 
+OUTLINE_EXAMPLE = """example:
+  dak outline photos/*.jpg --appearance bright --base 570,285 --toward -90 -o centreline.csv --overlay overlays/
+
+writes each photograph's centreline from the base to the tip, every pixel of arc (image, s_px, u_px, v_px,
+tangent_deg, width_px): the line midway between the finger's two edges, its direction counter-clockwise from +u
+as seen (v up), in the same pixels as dak detect's. For one video: frame, time_s in place of image. The finger is
+the region of its look (--appearance bright, dark, R,G,B or pick:U,V) that leaves its clamp at --base."""
+
 DETECT_EXAMPLE = """example:
   dak detect data/examples/photos/*.jpg --appearance 220,40,40 -o detections.csv --overlay overlays/
 
@@ -266,6 +274,34 @@ def _parser() -> argparse.ArgumentParser:
         help="one PNG per photograph with the detections; a video: one, its marks' paths",
     )
 
+    out = command("outline", "measure a finger without marks: its centreline from the base to the tip", OUTLINE_EXAMPLE)
+    out.add_argument(
+        "images", type=Path, nargs="+", metavar="IMAGE", help="photographs (PNG, JPEG, TIFF), or one video"
+    )
+    out.add_argument(
+        "--appearance",
+        required=True,
+        metavar="bright|dark|R,G,B|pick:U,V",
+        help="the finger's look: brighter or darker than the background, its colour (0-255), or a pixel on it",
+    )
+    out.add_argument(
+        "--base",
+        required=True,
+        metavar="U,V",
+        help="where the finger leaves its clamp: a pixel at the clamp's edge, on the finger",
+    )
+    out.add_argument(
+        "--toward",
+        type=float,
+        metavar="DEG",
+        help="the direction it leaves in, counter-clockwise from +u as seen (v up): 90 up, -90 down; found by itself "
+        "without it (give it for a finger clamped at its middle, one half each call)",
+    )
+    out.add_argument("-o", "--output", type=Path, required=True, metavar="CENTRELINE.csv")
+    out.add_argument(
+        "--overlay", type=Path, metavar="DIR", help="one PNG per photograph: the region and the centreline"
+    )
+
     cal = command("calibrate-camera", "calibrate the lens from photographs of a checkerboard", CALIBRATE_EXAMPLE)
     cal.add_argument("boards", type=Path, nargs="+", metavar="BOARD_IMAGE", help="photographs of the board")
     cal.add_argument("--inner-corners", required=True, metavar="COLSxROWS", help="e.g. 9x6")
@@ -411,6 +447,24 @@ def _detect(args: argparse.Namespace) -> int:
     return 0
 
 
+def _outline(args: argparse.Namespace) -> int:
+    from dak.workflows.outlining import outline_to_files
+
+    found = outline_to_files(args.images, args.appearance, args.base, args.output, args.toward, args.overlay)
+    table = found.table
+    if "frame" in table.columns:
+        lengths = table.groupby("frame")["s_px"].max()
+        _say(
+            "outline",
+            f"{len(lengths)} frames, centrelines {lengths.min():.0f}-{lengths.max():.0f} px; wrote {args.output}",
+        )
+        return 0
+    lengths = table.groupby("image", sort=False)["s_px"].max()
+    each = ", ".join(f"{lengths.get(Path(p).name, 0):.0f}" for p in args.images)
+    _say("outline", f"{len(args.images)} photographs, centrelines (px): {each}; wrote {args.output}")
+    return 0
+
+
 def _calibrate(args: argparse.Namespace) -> int:
     from dak.workflows.measuring import calibrate_to_file
 
@@ -466,6 +520,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "shape": _shape,
         "measure": _measure,
         "detect": _detect,
+        "outline": _outline,
         "calibrate-camera": _calibrate,
         "export": _export,
         "report": _report,

@@ -6,7 +6,7 @@ candidates, :mod:`~dak.vision.candidates`; the outline, :mod:`~dak.vision.outlin
 ``CAMERA.json``), :mod:`~dak.vision.plane` (lens, checkerboard, homography), :mod:`~dak.vision.identify`
 (which disc is which), :mod:`~dak.vision.measure` (the whole photograph, the tables and the checks),
 :mod:`~dak.vision.overlay` (pictures of a measurement), :mod:`~dak.vision.accuracy` (errors against the truth, the error budget),
-:mod:`~dak.vision.clicked` (points clicked by hand), :mod:`~dak.vision.tags` (printed ArUco and AprilTag tags); :mod:`dak.workflows.measuring` does what the commands do.
+:mod:`~dak.vision.clicked` (points clicked by hand), :mod:`~dak.vision.tags` (printed ArUco and AprilTag tags), :mod:`~dak.vision.centreline` (a finger without marks, by its outline); :mod:`dak.workflows.measuring` does what the commands do.
 A video sweep goes through :mod:`~dak.vision.video` (its frames), :mod:`~dak.vision.tracking` (the
 markers followed from frame to frame) and :mod:`~dak.vision.sweep` (every frame measured with one plane map).
 The synthetic photographs and videos the tests and examples measure are drawn by :mod:`dak.examples`,
@@ -23,6 +23,7 @@ from dak.core._lazy import lazy_names
 MODULES = (
     "accuracy",
     "candidates",
+    "centreline",
     "clicked",
     "colour",
     "detection",

@@ -70,6 +70,24 @@ def tags_overlay_png(image: np.ndarray, tags: list, title: str = "", max_side_px
     return _png(fig, ax, title)
 
 
+def centreline_overlay_png(image: np.ndarray, line, base_px, title: str = "", max_side_px: int = 1600) -> bytes:
+    """The picture with the finger's region outlined, its centreline (:class:`dak.vision.centreline.Centreline`)
+    drawn from the base (a cross) to the tip, and the tip's tangent as an arrow (``dak outline --overlay``)."""
+    fig, ax, k = _photo_axes(image, max_side_px)
+    ax.contour((np.arange(line.region.shape[1]) + 0.5) / k - 0.5, (np.arange(line.region.shape[0]) + 0.5) / k - 0.5,
+               line.region.astype(np.float32), levels=[0.5], colors="#56b4e9", linewidths=0.8)  # fmt: skip
+    ax.plot((line.u_px + 0.5) / k - 0.5, (line.v_px + 0.5) / k - 0.5, color="#d55e00", lw=1.2)
+    u0, v0 = base_px
+    ax.plot([(u0 + 0.5) / k - 0.5], [(v0 + 0.5) / k - 0.5], marker="+", color="#e69f00", ms=9, mew=1.5)
+    if len(line.s_px):
+        a = math.radians(float(line.tangent_deg[-1]))
+        reach = 0.5 * float(np.median(line.width_px)) / k
+        tip = ((line.u_px[-1] + 0.5) / k - 0.5, (line.v_px[-1] + 0.5) / k - 0.5)
+        ax.annotate("", (tip[0] + reach * math.cos(a), tip[1] - reach * math.sin(a)), tip,
+                    arrowprops={"arrowstyle": "->", "color": "#d55e00", "lw": 1.2})  # fmt: skip
+    return _png(fig, ax, title)
+
+
 def tracks_overlay_png(image: np.ndarray, table, title: str = "", max_side_px: int = 1600) -> bytes:
     """A video's detections in one picture (``dak detect VIDEO --overlay``): its last frame, every frame's marks as
     dots coloured by time (dark early, light late), and the last frame's marks circled and numbered.

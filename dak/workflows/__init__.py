@@ -4,7 +4,8 @@ The command line (:mod:`dak.cli`, also ``python -m dak``) and the web app (:mod:
 nothing here imports them. One module per kind of work: :mod:`~dak.workflows.inputs` (the three
 inputs of an analysis, checked together), :mod:`~dak.workflows.fitting` (``dak fit``, the app's
 page 2), :mod:`~dak.workflows.shaping` (``dak shape``), :mod:`~dak.workflows.measuring`
-(``dak detect``, ``dak measure``, ``dak calibrate-camera``), :mod:`~dak.workflows.exporting`
+(``dak detect``, ``dak measure``, ``dak calibrate-camera``), :mod:`~dak.workflows.outlining` (``dak outline``),
+:mod:`~dak.workflows.exporting`
 (``dak export``) and :mod:`~dak.workflows.reporting` (``dak report``, ``make report``).
 
 Every function raises :class:`~dak.core.exceptions.DataError` for a bad file (naming it, and the row
@@ -17,7 +18,17 @@ from __future__ import annotations
 from dak.core._lazy import lazy_submodules
 from dak.io.units import UNIT_NAMES as PRESSURE_UNITS  # noqa: F401  (re-exported: the --pressure-<key> options)
 
-MODULES = ("exploring", "exporting", "fitting", "inputs", "measuring", "photographs", "reporting", "shaping")
+MODULES = (
+    "exploring",
+    "exporting",
+    "fitting",
+    "inputs",
+    "measuring",
+    "outlining",
+    "photographs",
+    "reporting",
+    "shaping",
+)
 
 __getattr__ = lazy_submodules(__name__, MODULES)
 

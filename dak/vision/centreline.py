@@ -1,0 +1,437 @@
+"""A finger without marks measured by its outline: the centreline from its clamp to its tip (``dak outline``).
+
+Labs put few marks on a finger, or none. The DAK model needs an angle at every joint, so the finger itself is
+measured: its region in the picture, and the line midway between its two edges. The method is three principles:
+
+1. **The finger is the region of its look that leaves the clamp at the base.** The look is ``bright`` or ``dark``
+   (split from the background by Otsu's threshold of the picture's lightness, ``skimage.filters.threshold_otsu``),
+   a colour ``R,G,B`` (:func:`dak.vision.colour.colour_score`) or a picked pixel ``pick:U,V`` (its colour, or its
+   lightness when it has no hue: a white finger). Lines across the finger (chamber walls, ribs of another colour)
+   are closed, and what is thinner than the finger (an air tube beside the base, the lines of the paper) is opened
+   away, both at a size taken from the finger's own width where it leaves the base (its distance transform).
+2. **The centreline is midway between the two edges, across the finger.** From the base, a step of one pixel
+   along the current direction, then a profile across it (perpendicular, ``cv2.remap``): the two edges are where
+   the region's smoothed mask crosses one half, to a fraction of a pixel, and the next point is midway between them.
+   On a finger that bends, the profile perpendicular to its direction is radial, and its middle is the centreline.
+   The walk ends where the profile finds no finger any more (the tip), or where the finger's width jumps to more
+   than :data:`MAX_WIDTH_GROWTH` times its median (a block or a clamp of the same look) or narrows to less than
+   :data:`MIN_WIDTH_SHARE` of it (the tip, where a cap or a tag may hang on).
+3. **Smoothed once, then resampled.** The points are smoothed along their arc length by a Savitzky-Golay filter
+   (``scipy.signal.savgol_filter``, quadratic, a window of half the finger's width, fitted at the ends rather than
+   padded, so the tip's tangent is not bent) and resampled every pixel of arc. The tangent is the filter's
+   derivative, in degrees counter-clockwise from +u as seen, with v up.
+
+What this costs against beads: an angle at a joint comes from the centreline's direction there, a tangent over
+about half a finger's width of arc, where two beads give a chord between two points; the centreline is as exact
+as the finger's two edges are sharp against the background, and a finger whose outline is hidden (by a hand, a
+clamp of its own look) is measured only up to there.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from dak.core.exceptions import UsageError
+
+#: the walk stops where the finger grows wider than this times its median width so far (a cap, a tag, a clamp)
+MAX_WIDTH_GROWTH = 1.6
+#: and where it narrows to less than this share of it, after its first width of length (its tip: a cap or a tag
+#: may hang beyond it, narrower)
+MIN_WIDTH_SHARE = 0.6
+#: and the walk goes back to where the width was still this share of the finger's just before
+FULL_WIDTH_SHARE = 0.95
+#: the end face: over this share of the width of arc, the width falls by more than this share of that arc
+END_FACE_SHARE = 0.25
+END_FACE_SLOPE = 0.5
+#: a stretch where no profile is across the finger (a tape's glare, a clamp, a band of another look) shorter than
+#: this share of its width is crossed, straight
+MAX_GAP_SHARE = 1.0
+#: lines across the finger narrower than this share of its width are closed (chamber walls, ribs)
+CLOSE_SHARE = 0.12
+#: what is thinner than this share of the finger's width is opened away (an air tube, the paper's lines)
+OPEN_SHARE = 0.45
+#: the Savitzky-Golay window, as a share of the finger's width
+SMOOTH_SHARE = 0.5
+#: the base may lie this far (px, and this share of the picture's short side) from the region of the finger's look
+BASE_REACH_PX = 6.0
+
+
+@dataclass(frozen=True)
+class Centreline:
+    """A finger's centreline in a picture, from the base to the tip, every pixel of arc.
+
+    ``s_px`` is the arc length from the base, ``u_px, v_px`` the points (the centre of the top-left pixel at 0, 0, as
+    ``dak detect`` writes them), ``tangent_deg`` the direction counter-clockwise from +u as seen (v up), and
+    ``width_px`` the finger's width across there. ``region`` is the finger's region (for the overlay).
+    """
+
+    s_px: np.ndarray
+    u_px: np.ndarray
+    v_px: np.ndarray
+    tangent_deg: np.ndarray
+    width_px: np.ndarray
+    region: np.ndarray = field(repr=False, compare=False)
+
+    @property
+    def length_px(self) -> float:
+        """The centreline's arc length, base to tip."""
+        return float(self.s_px[-1]) if len(self.s_px) else 0.0
+
+    def at(self, s_px: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(u_px, v_px, tangent_deg)`` at arc length(s) ``s_px``, interpolated (the tangent along the unit circle).
+
+        Raises
+        ------
+        UsageError
+            For an arc length beyond the centreline (it is never extrapolated).
+        """
+        s = np.atleast_1d(np.asarray(s_px, dtype=float))
+        if np.any(s < -1e-9) or np.any(s > self.length_px + 1e-9):
+            raise UsageError(
+                f"arc length {float(s.max()):.1f} px is beyond the centreline, which is {self.length_px:.1f} px long"
+            )
+        a = np.radians(self.tangent_deg)
+        c, d = np.interp(s, self.s_px, np.cos(a)), np.interp(s, self.s_px, np.sin(a))
+        return np.interp(s, self.s_px, self.u_px), np.interp(s, self.s_px, self.v_px), np.degrees(np.arctan2(d, c))
+
+    def table(self) -> Any:
+        """The rows of ``CENTRELINE.csv`` for this picture: ``s_px, u_px, v_px, tangent_deg, width_px``."""
+        import pandas as pd
+
+        return pd.DataFrame(
+            {"s_px": self.s_px, "u_px": self.u_px, "v_px": self.v_px, "tangent_deg": self.tangent_deg,
+             "width_px": self.width_px}
+        )  # fmt: skip
+
+
+def _lightness(rgb: np.ndarray) -> np.ndarray:
+    from dak.vision.colour import grey
+
+    return grey(rgb) if rgb.ndim == 3 else rgb
+
+
+def look_mask(image: np.ndarray, appearance: Any) -> np.ndarray:
+    """The pixels of the finger's look (principle 1), before any cleaning.
+
+    Raises
+    ------
+    UsageError
+        For an appearance that is not ``bright``, ``dark``, ``R,G,B`` or ``pick:U,V``, or a colour on a grey
+        picture.
+    """
+    from skimage.filters import threshold_otsu
+
+    from dak.vision.colour import (
+        DEFAULT_HUE_SIGMA_DEG,
+        MIN_SATURATION,
+        Look,
+        Pick,
+        as_float32,
+        colour_score,
+        hue_and_saturation,
+        opponent_hue,
+        parse_appearance,
+    )
+
+    look = parse_appearance(appearance)
+    image = as_float32(image)
+    light = _lightness(image)
+    if isinstance(look, Pick):
+        h, w = light.shape
+        row, col = int(round(look.v_px)), int(round(look.u_px))
+        if not (0 <= row < h and 0 <= col < w):
+            raise UsageError(f"pick:{look.u_px:g},{look.v_px:g} is outside the picture ({w} x {h} px)")
+        patch = image[max(row - 2, 0) : row + 3, max(col - 2, 0) : col + 3].reshape(-1, *image.shape[2:])
+        if image.ndim == 3:
+            _, saturation = hue_and_saturation(patch.reshape(1, -1, 3))
+            coloured = float(np.median(saturation)) >= 2 * MIN_SATURATION
+        else:
+            coloured = False
+        if coloured:
+            look = tuple(float(c) for c in patch.mean(axis=0))
+        else:
+            threshold = threshold_otsu(light)
+            look = (
+                "bright"
+                if float(np.median(patch if patch.ndim == 1 else _lightness(patch[None])[0])) > threshold
+                else "dark"
+            )
+    if isinstance(look, str):
+        threshold = threshold_otsu(light)
+        return light > threshold if look == "bright" else light < threshold
+    if image.ndim != 3:
+        raise UsageError("a coloured finger needs a colour photograph (this one is grey)")
+    rgb = np.asarray(look.rgb if isinstance(look, Look) else look, dtype=np.float32)
+    model = Look(tuple(rgb), float(opponent_hue(rgb)), math.radians(2 * DEFAULT_HUE_SIGMA_DEG), MIN_SATURATION,
+                 2 * MIN_SATURATION)  # fmt: skip
+    return colour_score(image, model) > 0.5
+
+
+def _disc(radius: float) -> np.ndarray:
+    import cv2
+
+    r = max(1, int(round(radius)))
+    return cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))
+
+
+def _unit(deg: float) -> np.ndarray:
+    """A direction counter-clockwise from +u as seen (v up), as a step in picture coordinates (v down)."""
+    return np.array([math.cos(math.radians(deg)), -math.sin(math.radians(deg))])
+
+
+def _deg(step: np.ndarray) -> float:
+    return math.degrees(math.atan2(-float(step[1]), float(step[0])))
+
+
+def finger_region(
+    image: np.ndarray, appearance: Any, base_px: tuple[float, float], toward_deg: float | None = None
+) -> tuple[np.ndarray, np.ndarray, float, float]:
+    """The finger's region (principle 1), every region of its look once cleaned, its half-width where it leaves the
+    base (px) and the direction it leaves in.
+
+    Raises
+    ------
+    UsageError
+        When no region of that look touches the base, or the base is outside the picture.
+    """
+    import cv2
+
+    mask = look_mask(image, appearance)
+    h, w = mask.shape
+    u0, v0 = base_px
+    if not (0 <= u0 <= w - 1 and 0 <= v0 <= h - 1):
+        raise UsageError(f"--base {u0:g},{v0:g} is outside the picture ({w} x {h} px)")
+    small = cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_CLOSE, _disc(2))
+    inside = cv2.distanceTransform(small, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    reach = BASE_REACH_PX + 0.01 * min(h, w)
+    rows, cols = np.mgrid[0:h, 0:w]
+    near = (np.hypot(cols - u0, rows - v0) <= reach) & (small > 0)
+    if not near.any():
+        raise UsageError(
+            f"no region of that look touches the base {u0:g},{v0:g} (within {reach:.0f} px): check --base and "
+            "--appearance (bright, dark, R,G,B or pick:U,V on the finger)"
+        )
+    # the half-width where the finger leaves the base: the widest inscribed disc just ahead of it
+    ahead_of = _unit(toward_deg) if toward_deg is not None else None
+    around = np.hypot(cols - u0, rows - v0)
+    # (grown until the disc sits well inside the zone looked in: near the base, only the finger's edge is)
+    half_width, radius = 1.0, reach
+    while radius <= max(h, w):
+        zone = (around <= radius) & (small > 0)
+        if ahead_of is not None:
+            zone &= ((cols - u0) * ahead_of[0] + (rows - v0) * ahead_of[1]) >= 0
+        if zone.any():
+            half_width = max(float(inside[zone].max()), 1.0)
+            if half_width < 0.5 * radius:
+                break
+        radius *= 1.5
+    width = 2 * half_width
+    cleaned = cv2.morphologyEx(small, cv2.MORPH_CLOSE, _disc(CLOSE_SHARE * width))
+    cleaned = cv2.morphologyEx(cleaned, cv2.MORPH_OPEN, _disc(OPEN_SHARE * half_width))
+    n, labels = cv2.connectedComponents(cleaned, connectivity=8)
+    touching = labels[(around <= reach + half_width) & (cleaned > 0)]
+    if not touching.size:
+        raise UsageError(f"no region of that look as wide as the finger touches the base {u0:g},{v0:g}")
+    if ahead_of is not None:
+        ahead = (around <= reach + 2 * half_width) & (((cols - u0) * ahead_of[0] + (rows - v0) * ahead_of[1]) > 0)
+        touching_ahead = labels[ahead & (cleaned > 0)]
+        if touching_ahead.size:
+            touching = touching_ahead
+    label = int(np.bincount(touching).argmax())
+    region = labels == label
+    if toward_deg is None:
+        close = region & (around <= 3 * width)
+        rr, cc = np.nonzero(close)
+        toward_deg = _deg(np.array([cc.mean() - u0, rr.mean() - v0]))
+    return region, cleaned > 0, half_width, float(toward_deg)
+
+
+def _across(
+    soft: np.ndarray, point: np.ndarray, direction: np.ndarray, steps: np.ndarray
+) -> tuple[float, float] | None:
+    """The finger's two edges on the profile through ``point`` across ``direction`` (offsets along the normal), or
+    None where the profile is not across a finger (none at ``point``, or one wider than the profile)."""
+    import cv2
+
+    normal = np.array([-direction[1], direction[0]])
+    xy = point[None, :] + steps[:, None] * normal[None, :]
+    profile = cv2.remap(soft, xy[:, 0].astype(np.float32)[None], xy[:, 1].astype(np.float32)[None], cv2.INTER_LINEAR,
+                        borderMode=cv2.BORDER_CONSTANT, borderValue=0.0)[0]  # fmt: skip
+    return _crossing(profile, steps, len(steps) // 2)
+
+
+def _whole_again(soft, point, direction, steps, level: float, reach: int):
+    """``(gap, point, edges)`` of the first profile within ``reach`` px ahead of ``point`` across a finger of about
+    the width ``level`` (within :data:`FULL_WIDTH_SHARE` of it either way), or None."""
+    for gap in range(1, reach + 1):
+        ahead = point + gap * direction
+        edges = _across(soft, ahead, direction, steps)
+        if edges is not None and FULL_WIDTH_SHARE * level <= edges[1] - edges[0] <= level / FULL_WIDTH_SHARE:
+            return gap, ahead, edges
+    return None
+
+
+def _turned_at_most(direction: np.ndarray, wanted: np.ndarray, max_rad: float) -> np.ndarray:
+    """``wanted``, or ``direction`` turned towards it by ``max_rad`` when it is farther: a finger's centreline turns
+    no faster than one radian per half-width of arc (a tighter bend would fold the finger on itself), so that a
+    profile pulled aside by something beside the finger (a tape, a clamp) does not turn the walk round."""
+    turn = math.atan2(direction[0] * wanted[1] - direction[1] * wanted[0], float(direction @ wanted))
+    if abs(turn) <= max_rad:
+        return wanted
+    a = math.copysign(max_rad, turn)
+    c, s = math.cos(a), math.sin(a)
+    return np.array([c * direction[0] - s * direction[1], s * direction[0] + c * direction[1]])
+
+
+def _walked(look: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """The regions of the look the walk went through (for the overlay)."""
+    import cv2
+
+    n, labels = cv2.connectedComponents(look.astype(np.uint8), connectivity=8)
+    h, w = look.shape
+    rows = np.clip(np.round(points[:, 1]).astype(int), 0, h - 1)
+    cols = np.clip(np.round(points[:, 0]).astype(int), 0, w - 1)
+    keep = np.unique(labels[rows, cols])
+    return np.isin(labels, keep[keep > 0])
+
+
+def _inside(soft: np.ndarray, point: np.ndarray) -> float:
+    h, w = soft.shape
+    u, v = int(round(point[0])), int(round(point[1]))
+    return float(soft[v, u]) if 0 <= v < h and 0 <= u < w else 0.0
+
+
+def _crossing(profile: np.ndarray, steps: np.ndarray, centre: int) -> tuple[float, float] | None:
+    """The offsets where ``profile`` falls through one half either side of index ``centre`` (which is above it)."""
+    above = profile >= 0.5
+    if not above[centre]:
+        return None
+    left = centre
+    while left > 0 and above[left - 1]:
+        left -= 1
+    right = centre
+    while right < len(profile) - 1 and above[right + 1]:
+        right += 1
+    if left == 0 or right == len(profile) - 1:
+        return None  # the finger reaches past the profile: not across it
+
+    def at(i: int, j: int) -> float:  # between samples i (below) and j (above)
+        t = (0.5 - profile[i]) / (profile[j] - profile[i])
+        return float(steps[i] + t * (steps[j] - steps[i]))
+
+    return at(left - 1, left), at(right + 1, right)
+
+
+def centreline(
+    image: np.ndarray, appearance: Any, base_px: tuple[float, float], toward_deg: float | None = None
+) -> Centreline:
+    """The centreline of the finger that leaves its clamp at ``base_px`` (see the module).
+
+    Parameters
+    ----------
+    image
+        ``(H, W)`` grey or ``(H, W, 3)`` RGB, float in 0..1 or 8-bit.
+    appearance
+        ``"bright"`` or ``"dark"`` (than the background), the finger's colour ``"R,G,B"`` (0-255), or
+        ``"pick:U,V"``, a pixel on the finger.
+    base_px
+        ``(u, v)``: where the finger leaves its clamp, the point a user would click (the centre of the top-left
+        pixel is 0, 0).
+    toward_deg
+        The direction the finger leaves in, counter-clockwise from +u as seen (v up); without it, the direction
+        from the base to the region's nearby pixels. A two-sided actuator clamped at its middle is measured as two
+        halves, one call each, with ``toward_deg`` telling them apart.
+
+    Raises
+    ------
+    UsageError
+        When no region of that look touches the base, or the finger found is shorter than its own width.
+    """
+    from scipy.ndimage import gaussian_filter
+    from scipy.signal import savgol_filter
+
+    region, look, half_width, toward = finger_region(image, appearance, base_px, toward_deg)
+    # the walk reads every region of the look, not the base's alone: a stretch of another look across the finger (a
+    # tape's glare, a clamp, a band) parts the region, and is crossed (:data:`MAX_GAP_SHARE`)
+    soft = gaussian_filter(look.astype(np.float32), 1.0)
+    h, w = region.shape
+    direction = _unit(toward)
+    point = np.asarray(base_px, dtype=float)
+    reach = 2.5 * half_width + 4
+    steps = np.arange(-reach, reach + 1e-9, 0.5, dtype=np.float64)
+    points, widths = [point.copy()], []
+    back = max(2, int(round(0.5 * half_width)))
+    typical = 2 * half_width
+    for _ in range(4 * (h + w)):
+        found = None
+        for gap in range(1, int(MAX_GAP_SHARE * typical) + 2):
+            ahead = point + gap * direction
+            edges = _across(soft, ahead, direction, steps)
+            if edges is not None and (not widths or edges[1] - edges[0] <= MAX_WIDTH_GROWTH * typical):
+                found = (gap, ahead, edges)
+                break
+            if not widths and gap > 2 * half_width:
+                break
+        if found is None:
+            break
+        gap, ahead, edges = found
+        width = edges[1] - edges[0]
+        if len(widths) > back:
+            typical = float(np.median(widths))
+            look_back = max(2, int(END_FACE_SHARE * typical))
+            recent = float(np.median(widths[-5:]))  # a groove between two ribs narrows one profile, not five
+            if len(widths) > max(look_back + 5, 2 * half_width):
+                level = float(np.median(widths[-look_back - 5 : -look_back]))
+                # the finger's sides are about parallel: a width falling this fast is the profile running onto the
+                # end face, and a width well below the finger's is a cap or a tag beyond its tip; either way, the
+                # middle of the profile is no longer the centreline, and the walk ends where the finger was whole
+                if level - recent > END_FACE_SLOPE * look_back or width < MIN_WIDTH_SHARE * typical:
+                    while widths and widths[-1] < FULL_WIDTH_SHARE * level:
+                        widths.pop()
+                        points.pop()
+                    point = points[-1]
+                    # unless the finger goes on, whole, within a width: then it was a glare or a band across it
+                    resumed = _whole_again(soft, point, direction, steps, level, int(MAX_GAP_SHARE * level) + 1)
+                    if resumed is None:
+                        break
+                    gap, ahead, edges = resumed
+                    width = edges[1] - edges[0]
+        new = ahead + 0.5 * (edges[0] + edges[1]) * np.array([-direction[1], direction[0]])
+        for t in range(1, gap):  # across a gap, straight
+            points.append(point + t / gap * (new - point))
+            widths.append(widths[-1] if widths else width)
+        point = new
+        points.append(point.copy())
+        widths.append(width)
+        if len(points) > back:
+            chord = points[-1] - points[-1 - back]
+            norm = float(np.hypot(*chord))
+            if norm > 0:
+                direction = _turned_at_most(direction, chord / norm, gap / max(half_width, 1.0))
+        if not (0 <= point[0] <= w - 1 and 0 <= point[1] <= h - 1):
+            break
+    pts = np.array(points)
+    if len(pts) < 4 or len(pts) < half_width:
+        raise UsageError(
+            f"the finger found at the base {base_px[0]:g},{base_px[1]:g} is only {len(pts)} px long: check --base, "
+            "--toward and --appearance"
+        )
+    widths_all = np.r_[widths[0] if widths else 2 * half_width, widths]
+    window = max(5, int(SMOOTH_SHARE * 2 * half_width) | 1)
+    if window > len(pts):
+        window = len(pts) if len(pts) % 2 else len(pts) - 1
+    # the walk's points are a pixel apart: smoothed along them, then resampled every pixel of the smoothed arc
+    u_s = savgol_filter(pts[:, 0], window, 2, mode="interp")
+    v_s = savgol_filter(pts[:, 1], window, 2, mode="interp")
+    du = savgol_filter(pts[:, 0], window, 2, deriv=1, mode="interp")
+    dv = savgol_filter(pts[:, 1], window, 2, deriv=1, mode="interp")
+    arc = np.r_[0.0, np.cumsum(np.hypot(*np.diff(np.column_stack([u_s, v_s]), axis=0).T))]
+    s = np.arange(0.0, arc[-1] + 1e-9, 1.0)
+    a = np.arctan2(-dv, du)
+    tangent = np.degrees(np.arctan2(np.interp(s, arc, np.sin(a)), np.interp(s, arc, np.cos(a))))
+    u_r, v_r, wd = np.interp(s, arc, u_s), np.interp(s, arc, v_s), np.interp(s, arc, widths_all)
+    return Centreline(s, u_r, v_r, tangent, wd, _walked(look, pts) | region)
