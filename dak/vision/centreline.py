@@ -47,6 +47,14 @@ FULL_WIDTH_SHARE = 0.95
 #: the end face: over this share of the width of arc, the width falls by more than this share of that arc
 END_FACE_SHARE = 0.25
 END_FACE_SLOPE = 0.5
+#: near the base, before the walk has the finger's width, a profile wider than this times the width the base gives
+#: is not across the finger alone
+START_WIDTH_SHARE = 1.3
+#: beyond a stretch that narrowed the finger, it goes on whole where a profile is within this share of its width
+#: either way (the finger's width changes by a tenth or so along it: ribs, a seam, the light)
+WHOLE_SHARE = 0.8
+#: and wider again than the narrowest profile on the way by this share of it
+REGROWTH_SHARE = 0.05
 #: a stretch where no profile is across the finger (a tape's glare, a clamp, a band of another look) shorter than
 #: this share of its width is crossed, straight
 MAX_GAP_SHARE = 1.0
@@ -264,14 +272,27 @@ def _across(
     return _crossing(profile, steps, len(steps) // 2)
 
 
-def _whole_again(soft, point, direction, steps, level: float, reach: int):
+def _median(values: list, default: float) -> float:
+    finite = [x for x in values if math.isfinite(x)]
+    return float(np.median(finite)) if finite else default
+
+
+def _whole_again(soft, point, direction, steps, level: float, reach: int, narrowest: float):
     """``(gap, point, edges)`` of the first profile within ``reach`` px ahead of ``point`` across a finger of about
-    the width ``level`` (within :data:`FULL_WIDTH_SHARE` of it either way), or None."""
+    the width ``level`` (within :data:`WHOLE_SHARE` of it either way) that is wider again than the narrowest
+    profile on the way (from ``narrowest``; a gap counts as none) by :data:`REGROWTH_SHARE` of ``level``, or None.
+
+    A glare or a band across the finger narrows it and it widens again beyond; its end face only narrows it."""
     for gap in range(1, reach + 1):
         ahead = point + gap * direction
         edges = _across(soft, ahead, direction, steps)
-        if edges is not None and FULL_WIDTH_SHARE * level <= edges[1] - edges[0] <= level / FULL_WIDTH_SHARE:
+        if edges is None:
+            narrowest = 0.0
+            continue
+        width = edges[1] - edges[0]
+        if WHOLE_SHARE * level <= width <= level / WHOLE_SHARE and width >= narrowest + REGROWTH_SHARE * level:
             return gap, ahead, edges
+        narrowest = min(narrowest, width)
     return None
 
 
@@ -363,7 +384,8 @@ def centreline(
     point = np.asarray(base_px, dtype=float)
     reach = 2.5 * half_width + 4
     steps = np.arange(-reach, reach + 1e-9, 0.5, dtype=np.float64)
-    points, widths = [point.copy()], []
+    points, widths = [point.copy()], []  # a width of NaN: a point stepped over a gap, not measured
+    measured = 0
     back = max(2, int(round(0.5 * half_width)))
     typical = 2 * half_width
     for _ in range(4 * (h + w)):
@@ -371,42 +393,45 @@ def centreline(
         for gap in range(1, int(MAX_GAP_SHARE * typical) + 2):
             ahead = point + gap * direction
             edges = _across(soft, ahead, direction, steps)
-            if edges is not None and (not widths or edges[1] - edges[0] <= MAX_WIDTH_GROWTH * typical):
+            # until the walk has the finger's own width, a profile across more than it (the clamp, a tape beside
+            # the base) is not across the finger alone, and is stepped over like a gap
+            wider = START_WIDTH_SHARE if measured <= back else MAX_WIDTH_GROWTH
+            if edges is not None and edges[1] - edges[0] <= wider * typical:
                 found = (gap, ahead, edges)
-                break
-            if not widths and gap > 2 * half_width:
                 break
         if found is None:
             break
         gap, ahead, edges = found
         width = edges[1] - edges[0]
-        if len(widths) > back:
-            typical = float(np.median(widths))
+        if measured > back:
+            typical = float(np.nanmedian(widths))
             look_back = max(2, int(END_FACE_SHARE * typical))
-            recent = float(np.median(widths[-5:]))  # a groove between two ribs narrows one profile, not five
-            if len(widths) > max(look_back + 5, 2 * half_width):
-                level = float(np.median(widths[-look_back - 5 : -look_back]))
+            recent = _median(widths[-5:], width)  # a groove between two ribs narrows one profile, not five
+            if measured > max(look_back + 5, 2 * half_width):
+                level = _median(widths[-look_back - 5 : -look_back], typical)
                 # the finger's sides are about parallel: a width falling this fast is the profile running onto the
                 # end face, and a width well below the finger's is a cap or a tag beyond its tip; either way, the
                 # middle of the profile is no longer the centreline, and the walk ends where the finger was whole
                 if level - recent > END_FACE_SLOPE * look_back or width < MIN_WIDTH_SHARE * typical:
-                    while widths and widths[-1] < FULL_WIDTH_SHARE * level:
-                        widths.pop()
-                        points.pop()
-                    point = points[-1]
-                    # unless the finger goes on, whole, within a width: then it was a glare or a band across it
-                    resumed = _whole_again(soft, point, direction, steps, level, int(MAX_GAP_SHARE * level) + 1)
+                    # unless the finger widens again, whole, within a width: then it was a glare or a band across it
+                    resumed = _whole_again(soft, ahead, direction, steps, level, int(MAX_GAP_SHARE * level) + 1, width)
                     if resumed is None:
+                        while widths and widths[-1] < FULL_WIDTH_SHARE * level:
+                            widths.pop()
+                            points.pop()
                         break
+                    step_over, ahead, edges = resumed
+                    gap += step_over
                     gap, ahead, edges = resumed
                     width = edges[1] - edges[0]
         new = ahead + 0.5 * (edges[0] + edges[1]) * np.array([-direction[1], direction[0]])
         for t in range(1, gap):  # across a gap, straight
             points.append(point + t / gap * (new - point))
-            widths.append(widths[-1] if widths else width)
+            widths.append(math.nan)
         point = new
         points.append(point.copy())
         widths.append(width)
+        measured += 1
         if len(points) > back:
             chord = points[-1] - points[-1 - back]
             norm = float(np.hypot(*chord))
@@ -420,7 +445,12 @@ def centreline(
             f"the finger found at the base {base_px[0]:g},{base_px[1]:g} is only {len(pts)} px long: check --base, "
             "--toward and --appearance"
         )
-    widths_all = np.r_[widths[0] if widths else 2 * half_width, widths]
+    widths_all = np.r_[math.nan, widths]
+    known = np.isfinite(widths_all)
+    if not known.any():
+        widths_all[:] = 2 * half_width
+    else:  # the points stepped over a gap, and the base, take the widths measured either side
+        widths_all = np.interp(np.arange(len(widths_all)), np.flatnonzero(known), widths_all[known])
     window = max(5, int(SMOOTH_SHARE * 2 * half_width) | 1)
     if window > len(pts):
         window = len(pts) if len(pts) % 2 else len(pts) - 1
