@@ -190,6 +190,13 @@ class Scene:
     skin_over_marks: tuple[float, float, float, float] | None = None  # (r, g, b, opacity)
     # ribs across the body: (every_mm, width_mm, (r, g, b)), the chambers' walls of another colour
     ribs: tuple[float, float, tuple[float, float, float]] | None = None
+    # a finger without marks (``marker="none"``), as labs photograph one: how much of the background shows through
+    # the body (a translucent skin), an air tube leaving beside the base ``(width_mm, (r, g, b))``, a printed tag on
+    # a cap at the tip ``(id, side_mm)`` (4x4 ArUco), and a clamp band across the body at a joint (0 = A0)
+    body_opacity: float = 1.0
+    tube: tuple[float, tuple[float, float, float]] | None = None
+    tip_tag: tuple[int, float] | None = None
+    clamp_at: int | None = None
 
 
 def _grid(camera: PhotoCamera):
@@ -235,13 +242,16 @@ def _texture(kind: str, x: np.ndarray, y: np.ndarray, pixel_mm: np.ndarray, rng:
         line = np.abs(((y + 3.5) % 7.0) - 3.5)  # distance to the nearest line: one every 7 mm, 0.25 mm wide
         _paint(out, _coverage(0.125 - line, pixel_mm) * 0.8, (0.45, 0.60, 0.85))
         _paint(out, _coverage(0.2 - np.abs(x + 40.0), pixel_mm), (0.85, 0.35, 0.35))
+    elif kind == "black":  # matte black cloth
+        out[:] = (0.06, 0.06, 0.07)
+        out += (0.01 * rng.standard_normal((H, W)))[..., None].astype(np.float32)
     elif kind == "wood":
         warp = 4.0 * ndimage.zoom(_smooth_noise((64, 64), 6, rng), (H / 64, W / 64), order=1)[:H, :W]
         grain = 0.5 + 0.5 * np.sin((y + warp) * 2 * np.pi / 2.3)
         out[:] = (0.55, 0.38, 0.22)
         out *= (0.85 + 0.25 * grain)[..., None].astype(np.float32)
     else:
-        raise UsageError(f"background must be plain, lined, wood or styrofoam, not {kind!r}")
+        raise UsageError(f"background must be plain, lined, black, wood or styrofoam, not {kind!r}")
     return out
 
 
@@ -351,6 +361,55 @@ def _marker(
     image[sl] = image[sl] * (1 - a) + a * colour
 
 
+def body_midline(joints_mm: np.ndarray, thickness_mm: float) -> np.ndarray:
+    """The line midway across the body :func:`photograph` draws on ``joints_mm`` (from 0.6 mm below the strip to
+    ``thickness_mm`` above it, along each joint's mean normal): what ``dak outline`` should find, ``(N + 1, 2)`` mm."""
+    _, normals = _body_outline(np.asarray(joints_mm, float), thickness_mm)
+    return np.asarray(joints_mm, float) + 0.5 * (thickness_mm - 0.6) * normals
+
+
+def _tube(image: np.ndarray, camera: PhotoCamera, joints: np.ndarray, normals: np.ndarray, scene: Scene) -> None:
+    """An air tube leaving beside the base: from just past the body's top edge at A0, 40 deg away from the first
+    link, 60 mm long."""
+    width, rgb = scene.tube  # type: ignore[misc]
+    start = joints[0] + (scene.body_thickness_mm + 0.3 * width) * normals[0]
+    along = (joints[1] - joints[0]) / np.linalg.norm(joints[1] - joints[0])
+    direction = math.cos(math.radians(40.0)) * along + math.sin(math.radians(40.0)) * normals[0]  # away from the body
+    side = np.array([-direction[1], direction[0]]) * width / 2
+    end = start + 60.0 * direction
+    _paint(image, _polygon_mask(camera, np.array([start - side, end - side, end + side, start + side])), rgb)
+
+
+def _clamp_band(image: np.ndarray, camera: PhotoCamera, joints: np.ndarray, normals: np.ndarray, scene: Scene) -> None:
+    """A dark clamp band across the body at joint ``scene.clamp_at``: 5 mm along it, 6 mm past either edge."""
+    k = int(scene.clamp_at)  # type: ignore[arg-type]
+    n = normals[k]
+    t = np.array([-n[1], n[0]])
+    low, high = joints[k] - 6.6 * n, joints[k] + (scene.body_thickness_mm + 6.0) * n
+    poly = np.array([low - 2.5 * t, low + 2.5 * t, high + 2.5 * t, high - 2.5 * t])
+    _paint(image, _polygon_mask(camera, poly), (0.18, 0.18, 0.20))
+
+
+def _tip_tag(
+    image: np.ndarray, camera: PhotoCamera, joints: np.ndarray, normals: np.ndarray, scene: Scene
+) -> np.ndarray:
+    """A dark cap on the tip (half the body's thickness wide, 2 mm long) and a 4x4 ArUco tag beyond it."""
+    from dak.examples.tags import DrawnTag, draw_tags
+
+    tag_id, side = scene.tip_tag  # type: ignore[misc]
+    mid = joints[-1] + 0.5 * (scene.body_thickness_mm - 0.6) * normals[-1]
+    along = (joints[-1] - joints[-2]) / np.linalg.norm(joints[-1] - joints[-2])
+    across = np.array([-along[1], along[0]]) * 0.25 * scene.body_thickness_mm
+    cap = np.array([mid - across, mid + 2.0 * along - across, mid + 2.0 * along + across, mid + across])
+    _paint(image, _polygon_mask(camera, cap), (0.20, 0.35, 0.22))
+    centre = mid + (2.0 + 0.5 * side + side / 6) * along  # past the cap: half the tag and its white border (a cell)
+    c_px = camera.to_pixels(np.array([centre, centre + along]))
+    step = c_px[1] - c_px[0]
+    angle = math.degrees(math.atan2(-step[1], step[0])) - 90.0  # the tag's top edge across the finger
+    scale = float(np.hypot(*step))
+    return draw_tags(image, [DrawnTag(int(tag_id), float(c_px[0][0]), float(c_px[0][1]), side * scale, angle)])
+
+
 def _ribs(image: np.ndarray, camera: PhotoCamera, joints: np.ndarray, normals: np.ndarray, scene: Scene) -> None:
     """Ribs across the body every ``every_mm`` of its length, ``width_mm`` wide, from the strip to the body's top."""
     every, width, rgb = scene.ribs  # type: ignore[misc]
@@ -448,14 +507,20 @@ def photograph(
         )
         _paint(image, _polygon_mask(camera, clamp), (0.35, 0.36, 0.38))
     outline, normals = _body_outline(joints, scene.body_thickness_mm)
+    if scene.tube is not None:
+        _tube(image, camera, joints, normals, scene)
     body = _polygon_mask(camera, outline)
-    _paint(image, body, scene.body_rgb)
+    _paint(image, body * np.float32(scene.body_opacity), scene.body_rgb)
     if scene.ribs is not None:
         _ribs(image, camera, joints, normals, scene)
     r = scene.marker_diameter_mm / 2
     if scene.reference_mm is not None:
         _marker(image, x, y, pixel_mm, scene.reference_mm, r, scene, scene.marker, scene.marker_rgb, camera)
+    if scene.clamp_at is not None:
+        _clamp_band(image, camera, joints, normals, scene)
     for k, centre in enumerate(joints):
+        if scene.marker == "none":
+            break
         kind = "edge-on" if k in scene.edge_on else scene.marker
         rgb = scene.marker_rgbs[k] if scene.marker_rgbs is not None else scene.marker_rgb
         rk = r * (scene.marker_scales[k] if scene.marker_scales is not None else 1.0)
@@ -475,6 +540,8 @@ def photograph(
     if scene.skin_over_marks is not None:
         *skin, opacity = scene.skin_over_marks
         _paint(image, body * np.float32(opacity), skin)
+    if scene.tip_tag is not None:
+        image = _tip_tag(image, camera, joints, normals, scene)
     # uneven light: a gradient and a vignette
     vv, uu = v / H - 0.5, u / W - 0.5
     light = scene.light * (1.0 + 0.18 * uu - 0.12 * vv) * (1 - 0.35 * (uu**2 + vv**2))

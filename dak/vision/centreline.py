@@ -6,7 +6,8 @@ measured: its region in the picture, and the line midway between its two edges. 
 1. **The finger is the region of its look that leaves the clamp at the base.** The look is ``bright`` or ``dark``
    (split from the background by Otsu's threshold of the picture's lightness, ``skimage.filters.threshold_otsu``),
    a colour ``R,G,B`` (:func:`dak.vision.colour.colour_score`) or a picked pixel ``pick:U,V`` (its colour, or its
-   lightness when it has no hue: a white finger). Lines across the finger (chamber walls, ribs of another colour)
+   lightness when it has no hue: a white finger); printed tags (:mod:`dak.vision.tags`) are not the finger, however
+   bright. Lines across the finger (chamber walls, ribs of another colour)
    are closed, and what is thinner than the finger (an air tube beside the base, the lines of the paper) is opened
    away, both at a size taken from the finger's own width where it leaves the base (its distance transform).
 2. **The centreline is midway between the two edges, across the finger.** From the base, a step of one pixel
@@ -64,6 +65,8 @@ CLOSE_SHARE = 0.12
 OPEN_SHARE = 0.45
 #: the Savitzky-Golay window, as a share of the finger's width
 SMOOTH_SHARE = 0.5
+#: the points are measured again across the smoothed line this many times
+REFINE_PASSES = 2
 #: the base may lie this far (px, and this share of the picture's short side) from the region of the finger's look
 BASE_REACH_PX = 6.0
 
@@ -179,6 +182,22 @@ def look_mask(image: np.ndarray, appearance: Any) -> np.ndarray:
     return colour_score(image, model) > 0.5
 
 
+def tags_mask(image: np.ndarray) -> np.ndarray:
+    """The printed tags in the picture (:func:`dak.vision.tags.detect_tags`) with their white border (a cell and a
+    half round each): a tag on the tip's cap, or on the base block, is not the finger, however bright."""
+    import cv2
+
+    from dak.vision.tags import detect_tags
+
+    out = np.zeros(np.asarray(image).shape[:2], np.uint8)
+    for tag in detect_tags(image):
+        centre = tag.corners_px.mean(axis=0)
+        grow = 1 + 2 * 1.5 / 6  # a 4x4 tag is 6 cells across its black border; other families are larger
+        quad = centre + (tag.corners_px - centre) * grow
+        cv2.fillConvexPoly(out, np.round(quad).astype(np.int32), 1)
+    return out.astype(bool)
+
+
 def _disc(radius: float) -> np.ndarray:
     import cv2
 
@@ -208,7 +227,7 @@ def finger_region(
     """
     import cv2
 
-    mask = look_mask(image, appearance)
+    mask = look_mask(image, appearance) & ~tags_mask(image)
     h, w = mask.shape
     u0, v0 = base_px
     if not (0 <= u0 <= w - 1 and 0 <= v0 <= h - 1):
@@ -291,9 +310,17 @@ def _whole_again(soft, point, direction, steps, level: float, reach: int, narrow
             continue
         width = edges[1] - edges[0]
         if WHOLE_SHARE * level <= width <= level / WHOLE_SHARE and width >= narrowest + REGROWTH_SHARE * level:
-            return gap, ahead, edges
+            # and it stays whole for a quarter of its width: a tag's white border beyond the tip is as wide as the
+            # finger for a cell, and its pattern breaks it after
+            if all(_is_whole(_across(soft, ahead + k * direction, direction, steps), level)
+                   for k in range(1, int(END_FACE_SHARE * level) + 1)):  # fmt: skip
+                return gap, ahead, edges
         narrowest = min(narrowest, width)
     return None
+
+
+def _is_whole(edges: tuple[float, float] | None, level: float) -> bool:
+    return edges is not None and WHOLE_SHARE * level <= edges[1] - edges[0] <= level / WHOLE_SHARE
 
 
 def _turned_at_most(direction: np.ndarray, wanted: np.ndarray, max_rad: float) -> np.ndarray:
@@ -373,7 +400,6 @@ def centreline(
         When no region of that look touches the base, or the finger found is shorter than its own width.
     """
     from scipy.ndimage import gaussian_filter
-    from scipy.signal import savgol_filter
 
     region, look, half_width, toward = finger_region(image, appearance, base_px, toward_deg)
     # the walk reads every region of the look, not the base's alone: a stretch of another look across the finger (a
@@ -390,15 +416,20 @@ def centreline(
     typical = 2 * half_width
     for _ in range(4 * (h + w)):
         found = None
-        for gap in range(1, int(MAX_GAP_SHARE * typical) + 2):
-            ahead = point + gap * direction
-            edges = _across(soft, ahead, direction, steps)
-            # until the walk has the finger's own width, a profile across more than it (the clamp, a tape beside
-            # the base) is not across the finger alone, and is stepped over like a gap
-            wider = START_WIDTH_SHARE if measured <= back else MAX_WIDTH_GROWTH
-            if edges is not None and edges[1] - edges[0] <= wider * typical:
-                found = (gap, ahead, edges)
-                break
+        edges = _across(soft, point + direction, direction, steps)
+        wider = START_WIDTH_SHARE if measured <= back else MAX_WIDTH_GROWTH
+        if edges is not None and edges[1] - edges[0] <= wider * typical:
+            found = (1, point + direction, edges)
+        elif measured <= back:
+            # until the walk has the finger's own width, a profile across more than it (the clamp, a tape beside the
+            # base) is not across the finger alone, and is stepped over
+            for gap in range(2, int(2 * typical) + 2):
+                edges = _across(soft, point + gap * direction, direction, steps)
+                if edges is not None and edges[1] - edges[0] <= START_WIDTH_SHARE * typical:
+                    found = (gap, point + gap * direction, edges)
+                    break
+        else:  # nothing across the finger here: a stretch of another look across it, if it goes on whole beyond
+            found = _whole_again(soft, point, direction, steps, typical, int(MAX_GAP_SHARE * typical) + 1, 0.0)
         if found is None:
             break
         gap, ahead, edges = found
@@ -452,16 +483,44 @@ def centreline(
     else:  # the points stepped over a gap, and the base, take the widths measured either side
         widths_all = np.interp(np.arange(len(widths_all)), np.flatnonzero(known), widths_all[known])
     window = max(5, int(SMOOTH_SHARE * 2 * half_width) | 1)
+    u, v, a = _smoothed(pts, window)
+    # the walk's profiles were across its own direction, which lags a bend by part of its chord: each point is
+    # measured again across the smoothed line's direction there, twice, and smoothed again
+    level = float(np.median(widths_all))
+    for _ in range(REFINE_PASSES):
+        pts, widths_all = _remeasured(soft, u, v, a, steps, level, widths_all)
+        u, v, a = _smoothed(pts, window)
+    arc = np.r_[0.0, np.cumsum(np.hypot(*np.diff(np.column_stack([u, v]), axis=0).T))]
+    s = np.arange(0.0, arc[-1] + 1e-9, 1.0)
+    tangent = np.degrees(np.arctan2(np.interp(s, arc, np.sin(a)), np.interp(s, arc, np.cos(a))))
+    u_r, v_r, wd = np.interp(s, arc, u), np.interp(s, arc, v), np.interp(s, arc, widths_all)
+    return Centreline(s, u_r, v_r, tangent, wd, _walked(look, pts) | region)
+
+
+def _smoothed(pts: np.ndarray, window: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(u, v, tangent_rad)`` of points about a pixel apart, smoothed by a quadratic Savitzky-Golay filter of
+    ``window`` points (fitted at the ends, not padded); the tangent counter-clockwise from +u as seen, v up."""
+    from scipy.signal import savgol_filter
+
     if window > len(pts):
         window = len(pts) if len(pts) % 2 else len(pts) - 1
-    # the walk's points are a pixel apart: smoothed along them, then resampled every pixel of the smoothed arc
-    u_s = savgol_filter(pts[:, 0], window, 2, mode="interp")
-    v_s = savgol_filter(pts[:, 1], window, 2, mode="interp")
+    u = savgol_filter(pts[:, 0], window, 2, mode="interp")
+    v = savgol_filter(pts[:, 1], window, 2, mode="interp")
     du = savgol_filter(pts[:, 0], window, 2, deriv=1, mode="interp")
     dv = savgol_filter(pts[:, 1], window, 2, deriv=1, mode="interp")
-    arc = np.r_[0.0, np.cumsum(np.hypot(*np.diff(np.column_stack([u_s, v_s]), axis=0).T))]
-    s = np.arange(0.0, arc[-1] + 1e-9, 1.0)
-    a = np.arctan2(-dv, du)
-    tangent = np.degrees(np.arctan2(np.interp(s, arc, np.sin(a)), np.interp(s, arc, np.cos(a))))
-    u_r, v_r, wd = np.interp(s, arc, u_s), np.interp(s, arc, v_s), np.interp(s, arc, widths_all)
-    return Centreline(s, u_r, v_r, tangent, wd, _walked(look, pts) | region)
+    return u, v, np.arctan2(-dv, du)
+
+
+def _remeasured(soft, u, v, a, steps, level: float, widths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each point moved to the middle of the profile across the direction ``a`` there; a point whose profile is
+    not across a whole finger (a gap, a glare) is kept where it is, with its width."""
+    out = np.column_stack([u, v]).astype(float)
+    new_widths = np.array(widths, dtype=float)
+    for k in range(len(out)):
+        direction = np.array([math.cos(a[k]), -math.sin(a[k])])
+        edges = _across(soft, out[k], direction, steps)
+        if edges is None or not (MIN_WIDTH_SHARE * level <= edges[1] - edges[0] <= MAX_WIDTH_GROWTH * level):
+            continue
+        out[k] += 0.5 * (edges[0] + edges[1]) * np.array([-direction[1], direction[0]])
+        new_widths[k] = edges[1] - edges[0]
+    return out, new_widths
