@@ -17,6 +17,8 @@ SPEED_TARGETS_S: dict[str, float] = {
     "test_detect_720p_video_120_frames": 120 / 30,
     # issue 38: the drawn video of the development video's kind at 60 frames per second, the process's start-up included
     "test_dak_detect_tape_video_start_up_included": 180 / 60,
+    # issue 39: a 1280 x 960 photograph's centreline (dak outline) in 0.2 s or less
+    "test_centreline_one_photograph_1280x960": 0.2,
 }
 
 #: the frames of the drawn tape video (``test_dak_detect_tape_video_start_up_included``)

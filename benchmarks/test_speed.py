@@ -202,3 +202,23 @@ def test_dak_detect_tape_video_start_up_included(benchmark, tape_video):
     import pandas as pd
 
     assert pd.read_csv(out)["frame"].nunique() == TAPE_VIDEO_FRAMES
+
+
+def test_centreline_one_photograph_1280x960(benchmark):
+    """Issue 39's target: a bright finger on black, a tube beside its base and a tag at its tip, drawn at 1280 x 960:
+    its centreline in 0.2 s or less (printed tags found and masked included; read not included)."""
+    from dak.examples.photographs import example_model
+    from dak.examples.scene import Scene, body_midline, photograph, tilted_camera
+    from dak.vision.centreline import centreline
+
+    joints = example_model().shape(0.5)
+    camera = tilted_camera(tuple(joints.mean(axis=0)), 10.0, (960, 1280))
+    scene = Scene(
+        background="black", marker="none", body_rgb=(0.92, 0.92, 0.90), body_thickness_mm=8.0,
+        ribs=(4.0, 0.8, (0.85, 0.80, 0.45)), tube=(2.5, (0.85, 0.85, 0.85)), tip_tag=(0, 6.0),
+    )  # fmt: skip
+    image = np.round(photograph(joints, camera, scene, seed=3) * 255).astype(np.uint8)
+    base = tuple(camera.to_pixels(body_midline(joints, 8.0)[:1])[0])
+    line = benchmark.pedantic(centreline, args=(image, "bright", base), rounds=5, iterations=1, warmup_rounds=1)
+    assert line.length_px > 400
+

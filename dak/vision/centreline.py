@@ -189,11 +189,20 @@ def tags_mask(image: np.ndarray) -> np.ndarray:
 
     from dak.vision.tags import detect_tags
 
-    out = np.zeros(np.asarray(image).shape[:2], np.uint8)
-    for tag in detect_tags(image):
-        centre = tag.corners_px.mean(axis=0)
+    image = np.asarray(image)
+    out = np.zeros(image.shape[:2], np.uint8)
+    # a mask needs no sub-pixel corners: a picture over 1000 px across is searched at half its size
+    factor = 2 if max(image.shape[:2]) > 1000 else 1
+    small = (
+        image
+        if factor == 1
+        else cv2.resize(image, (image.shape[1] // 2, image.shape[0] // 2), interpolation=cv2.INTER_AREA)
+    )
+    for tag in detect_tags(small):
+        corners = (tag.corners_px + 0.5) * factor - 0.5
+        centre = corners.mean(axis=0)
         grow = 1 + 2 * 1.5 / 6  # a 4x4 tag is 6 cells across its black border; other families are larger
-        quad = centre + (tag.corners_px - centre) * grow
+        quad = centre + (corners - centre) * grow
         cv2.fillConvexPoly(out, np.round(quad).astype(np.int32), 1)
     return out.astype(bool)
 
@@ -358,12 +367,11 @@ def _crossing(profile: np.ndarray, steps: np.ndarray, centre: int) -> tuple[floa
     above = profile >= 0.5
     if not above[centre]:
         return None
-    left = centre
-    while left > 0 and above[left - 1]:
-        left -= 1
-    right = centre
-    while right < len(profile) - 1 and above[right + 1]:
-        right += 1
+    below = np.flatnonzero(~above)
+    k = int(np.searchsorted(below, centre))
+    if k == 0 or k == len(below):
+        return None  # the finger reaches past the profile: not across it
+    left, right = int(below[k - 1]) + 1, int(below[k]) - 1
     if left == 0 or right == len(profile) - 1:
         return None  # the finger reaches past the profile: not across it
 
@@ -435,7 +443,8 @@ def centreline(
         gap, ahead, edges = found
         width = edges[1] - edges[0]
         if measured > back:
-            typical = float(np.nanmedian(widths))
+            if measured % 8 == 0 or measured == back + 1:  # the finger's width changes slowly along it
+                typical = float(np.nanmedian(widths))
             look_back = max(2, int(END_FACE_SHARE * typical))
             recent = _median(widths[-5:], width)  # a groove between two ribs narrows one profile, not five
             if measured > max(look_back + 5, 2 * half_width):

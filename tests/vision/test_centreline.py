@@ -1,0 +1,130 @@
+"""A finger without marks measured by its outline (``dak outline``, :mod:`dak.vision.centreline`), on fingers drawn
+by :mod:`dak.examples.scene` with ``marker="none"``: their drawn midline (:func:`~dak.examples.scene.body_midline`)
+is the truth. The line is compared in the bending plane (mm), through the camera that drew it."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+from cli_run import run
+from PIL import Image
+
+from dak.core.exceptions import UsageError
+from dak.examples.photographs import example_model
+from dak.examples.scene import Scene, body_midline, photograph, tilted_camera
+from dak.vision.centreline import centreline
+from dak.vision.video import write_video
+
+THICKNESS_MM = 8.0
+BRIGHT_ON_BLACK = Scene(
+    background="black", marker="none", body_rgb=(0.92, 0.92, 0.90), body_thickness_mm=THICKNESS_MM,
+    ribs=(4.0, 0.8, (0.85, 0.80, 0.45)), tube=(2.5, (0.85, 0.85, 0.85)), tip_tag=(0, 6.0),
+)  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def model():
+    return example_model()
+
+
+def _compared(line, camera, midline_mm: np.ndarray) -> tuple[float, float, np.ndarray]:
+    """(the line's length in mm, the drawn midline's, each joint's distance in mm from the line's point at that
+    joint's arc length): the line mapped to the plane through the camera that drew it."""
+    points = camera.to_plane(np.column_stack([line.u_px, line.v_px]))
+    arc = np.r_[0.0, np.cumsum(np.hypot(*np.diff(points, axis=0).T))]
+    truth_arc = np.r_[0.0, np.cumsum(np.hypot(*np.diff(midline_mm, axis=0).T))]
+    at = np.minimum(truth_arc, arc[-1])
+    found = np.column_stack([np.interp(at, arc, points[:, 0]), np.interp(at, arc, points[:, 1])])
+    return float(arc[-1]), float(truth_arc[-1]), np.hypot(*(found - midline_mm).T)
+
+
+def _toward(camera, midline_mm) -> float:
+    step = np.diff(camera.to_pixels(midline_mm[:2]), axis=0)[0]
+    return math.degrees(math.atan2(-step[1], step[0]))
+
+
+@pytest.mark.parametrize("tilt_deg", [0.0, 25.0])
+@pytest.mark.parametrize("pressure_bar", [0.3, 0.6])
+def test_a_bright_finger_with_a_tube_beside_its_base_and_a_tag_at_its_tip(model, pressure_bar, tilt_deg):
+    """The tube leaves the base beside the finger and the tag hangs on a dark cap beyond its tip: the line follows
+    neither. Its joints between the ends lie within 0.5 mm of the drawn midline, square-on and under a camera 25 deg
+    out of square; it ends within 2 mm of the tip (the opening rounds the end face, which is left out)."""
+    joints = model.shape(pressure_bar)
+    midline = body_midline(joints, THICKNESS_MM)
+    camera = tilted_camera(tuple(joints.mean(axis=0)), 10.0, (960, 1280), tilt_deg=tilt_deg, tilt_axis_deg=30.0)
+    image = photograph(joints, camera, BRIGHT_ON_BLACK, seed=3)
+    line = centreline(image, "bright", tuple(camera.to_pixels(midline[:1])[0]))  # the direction found by itself
+    length, truth, errors = _compared(line, camera, midline)
+    assert truth - 2.0 <= length <= truth + 0.5, (length, truth)
+    assert errors[1:-1].max() <= 0.5, errors
+
+
+def test_a_translucent_finger_on_lined_paper_clamped_at_its_middle_is_measured_half_by_half(model):
+    """A two-sided finger seen through its translucent skin, the paper's lines showing, a clamp band across its
+    middle: each call measures one half, ``toward_deg`` telling them apart, and neither crosses into the other."""
+    half = model.shape(0.5)
+    rel = half - half[0]
+    upper = half[0] + np.column_stack([rel[:, 1], rel[:, 0]])  # up, bending right
+    lower = half[0] + np.column_stack([rel[:, 1], -rel[:, 0]])  # down, bending right: a C
+    joints = np.vstack([lower[::-1], upper[1:]])
+    middle = len(half) - 1
+    scene = Scene(
+        background="lined", marker="none", body_rgb=(0.55, 0.62, 0.75), body_opacity=0.8, body_thickness_mm=6.0,
+        clamp_at=middle,
+    )  # fmt: skip
+    camera = tilted_camera(tuple(joints.mean(axis=0)), 6.0, (736, 720))
+    image = photograph(joints, camera, scene, seed=5)
+    midline = body_midline(joints, 6.0)
+    for half_mm in (midline[middle:], midline[middle::-1]):
+        line = centreline(image, "dark", tuple(camera.to_pixels(half_mm[:1])[0]), _toward(camera, half_mm))
+        length, truth, errors = _compared(line, camera, half_mm)
+        assert truth - 3.0 <= length <= truth + 0.5, (length, truth)
+        assert errors[:-1].max() <= 0.5, errors
+
+
+def test_no_finger_of_that_look_at_the_base_is_refused_in_one_line(model, tmp_path):
+    joints = model.shape(0.4)
+    camera = tilted_camera(tuple(joints.mean(axis=0)), 10.0, (480, 640))
+    image = photograph(joints, camera, BRIGHT_ON_BLACK, seed=1)
+    with pytest.raises(UsageError, match="no region of that look touches the base"):
+        centreline(image, "bright", (5.0, 5.0))
+    path = tmp_path / "finger.png"
+    Image.fromarray(np.round(image * 255).astype(np.uint8)).save(path)
+    out = tmp_path / "centreline.csv"
+    result = run("outline", path, "--appearance", "bright", "--base", "5,5", "-o", out)
+    assert result.returncode != 0 and not out.exists()
+    assert result.stderr.count("\n") == 1 and "finger.png" in result.stderr and "Traceback" not in result.stderr
+    result = run("outline", path, "--appearance", "bright", "--base", "five,5", "-o", out)
+    assert result.returncode != 0 and "--base" in result.stderr and not out.exists()
+
+
+def test_dak_outline_writes_a_centreline_per_photograph_and_per_frame(model, tmp_path):
+    frames, paths = [], []
+    for k, p in enumerate([0.3, 0.5]):
+        joints = model.shape(p)
+        camera = tilted_camera(tuple(model.shape(0.4).mean(axis=0)), 8.0, (480, 640))
+        image = np.round(photograph(joints, camera, BRIGHT_ON_BLACK, seed=2) * 255).astype(np.uint8)
+        frames.append(image)
+        paths.append(tmp_path / f"p{k}.png")
+        Image.fromarray(image).save(paths[-1])
+    base = camera.to_pixels(body_midline(model.shape(0.3), THICKNESS_MM)[:1])[0]
+    out = tmp_path / "centreline.csv"
+    result = run(
+        "outline", *paths, "--appearance", "bright", "--base", f"{base[0]:.1f},{base[1]:.1f}", "-o", out,
+        "--overlay", tmp_path / "overlays",
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    table = pd.read_csv(out)
+    assert list(table.columns) == ["image", "s_px", "u_px", "v_px", "tangent_deg", "width_px"]
+    assert table.groupby("image")["s_px"].apply(lambda s: bool((np.diff(s) == 1.0).all())).all()  # every pixel of arc
+    assert sorted(p.name for p in (tmp_path / "overlays").iterdir()) == ["p0_centreline.png", "p1_centreline.png"]
+    video = write_video(tmp_path / "finger.mp4", frames, 30.0)
+    result = run("outline", video, "--appearance", "bright", "--base", f"{base[0]:.1f},{base[1]:.1f}", "-o", out)
+    assert result.returncode == 0, result.stderr
+    table = pd.read_csv(out)
+    assert list(table.columns[:2]) == ["frame", "time_s"] and sorted(table["frame"].unique()) == [0, 1]
+    tips = table.groupby("frame")["tangent_deg"].last()
+    assert tips[1] > tips[0]  # the finger bent further, counter-clockwise as seen
