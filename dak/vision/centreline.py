@@ -65,6 +65,9 @@ CLOSE_SHARE = 0.12
 OPEN_SHARE = 0.45
 #: the Savitzky-Golay window, as a share of the finger's width
 SMOOTH_SHARE = 0.5
+#: a point measured again moves by the walk's lag on a bend, a few hundredths of the width; a profile that would
+#: move it farther runs onto something else (the end face, a corner) and is not taken
+MAX_SHIFT_SHARE = 0.03
 #: the points are measured again across the smoothed line this many times
 REFINE_PASSES = 2
 #: the base may lie this far (px, and this share of the picture's short side) from the region of the finger's look
@@ -530,6 +533,9 @@ def _remeasured(soft, u, v, a, steps, level: float, widths: np.ndarray) -> tuple
         edges = _across(soft, out[k], direction, steps)
         if edges is None or not (MIN_WIDTH_SHARE * level <= edges[1] - edges[0] <= MAX_WIDTH_GROWTH * level):
             continue
-        out[k] += 0.5 * (edges[0] + edges[1]) * np.array([-direction[1], direction[0]])
+        shift = 0.5 * (edges[0] + edges[1])
+        if abs(shift) > MAX_SHIFT_SHARE * level:  # more than the walk's lag: the profile ran onto the end face
+            continue
+        out[k] += shift * np.array([-direction[1], direction[0]])
         new_widths[k] = edges[1] - edges[0]
     return out, new_widths
