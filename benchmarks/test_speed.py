@@ -221,4 +221,3 @@ def test_centreline_one_photograph_1280x960(benchmark):
     base = tuple(camera.to_pixels(body_midline(joints, 8.0)[:1])[0])
     line = benchmark.pedantic(centreline, args=(image, "bright", base), rounds=5, iterations=1, warmup_rounds=1)
     assert line.length_px > 400
-
