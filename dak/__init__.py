@@ -99,4 +99,5 @@ def __getattr__(name: str) -> Any:
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_EXPORTS) | set(SUBPACKAGES))
+    own = {"LAZY", "SUBPACKAGES", "__version__"}  # not what the imports above leave (annotations, Any, importlib)
+    return sorted(own | set(_EXPORTS) | set(SUBPACKAGES))

@@ -39,6 +39,40 @@ def test_every_public_name_resolves_to_a_documented_object_at_a_public_home_and_
     assert dak.UsageError is UsageError and dak.joint_jacobian is dak.core.kinematics.joint_jacobian
 
 
+def test_every_public_module_is_an_attribute_after_a_plain_import_dak():
+    """In a fresh interpreter, ``import dak`` and then ``dak.stats.fitting`` (and every other public module, read
+    from the folders) resolves through its package's lazy ``__getattr__``, whatever was imported before; and
+    ``dir(dak)`` holds no name an import left behind."""
+    code = """
+import functools, importlib, pkgutil, sys
+import dak
+missing = []
+for info in pkgutil.walk_packages(dak.__path__, "dak."):
+    if any(part.startswith("_") for part in info.name.split(".")[1:]):
+        continue
+    parent, _, child = info.name.rpartition(".")
+    package = sys.modules.get(parent) or functools.reduce(getattr, parent.split(".")[1:], dak)
+    try:
+        package.__getattr__(child) if child not in vars(package) else None
+    except AttributeError as exc:
+        missing.append(f"{info.name}: {exc}")
+stray = sorted({"Any", "annotations", "importlib"} & set(dir(dak)))
+print(missing, stray)
+sys.exit(1 if missing or stray else 0)
+"""
+    import subprocess
+    import sys
+
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.returncode == 0, result.stdout + result.stderr
+    result = subprocess.run(
+        [sys.executable, "-c", "import dak; dak.stats.fitting; dak.io.pressure_log; dak.app.kernels; dak.io.precision"],
+        capture_output=True,
+        text=True,
+    )
+    assert result.returncode == 0, result.stderr
+
+
 def test_fitting_functions_take_angles_then_geometry():
     from dak.stats.fitting import fit
     from dak.stats.regression import fit_curves, fit_models

@@ -123,7 +123,7 @@ def test_the_front_doors_go_through_the_workflows():
         if dep == "dak":  # the lazy top level would let everything in: the version alone
             return True
         if dep.startswith("dak.core."):
-            return dep == "dak.core.exceptions"  # the public names come from dak.core itself
+            return dep in ("dak.core.exceptions", "dak.core._lazy")  # the public names come from dak.core itself
         return any(
             dep == p or (p in ("dak.workflows", "dak.viz") and dep.startswith(p + ".")) for p in FRONT_DOOR_MAY_IMPORT
         )

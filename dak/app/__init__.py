@@ -46,3 +46,7 @@ __all__ = [
     "paper_page",
     "voila_command",
 ]
+
+from dak.core._lazy import attach  # noqa: E402 - after the names it lists
+
+__getattr__, __dir__ = attach(__name__, module_globals=globals())  # every submodule, on first access

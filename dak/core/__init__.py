@@ -28,3 +28,7 @@ __all__ = [
     "relative_angles",
     "save_model",
 ]
+
+from dak.core._lazy import attach  # noqa: E402 - after the names it lists
+
+__getattr__, __dir__ = attach(__name__, module_globals=globals())  # every submodule, on first access

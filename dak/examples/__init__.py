@@ -9,8 +9,9 @@ the measurement does can lean on how a test picture was drawn.
 
 from __future__ import annotations
 
-from dak.core._lazy import lazy_submodules
+from dak.core._lazy import attach, public_submodules
 
-MODULES = ("photographs", "render", "scene", "sweep", "tags")
+#: the public submodules, read from the folder (a list kept by hand went stale)
+MODULES = public_submodules(__name__)
 
-__getattr__ = lazy_submodules(__name__, MODULES)
+__getattr__, __dir__ = attach(__name__, module_globals=globals())

@@ -39,3 +39,7 @@ __all__ = [
     "write_index",
     "write_thumbnail",
 ]
+
+from dak.core._lazy import attach  # noqa: E402 - after the names it lists
+
+__getattr__, __dir__ = attach(__name__, module_globals=globals())  # every submodule, on first access

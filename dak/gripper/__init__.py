@@ -44,3 +44,7 @@ __all__ = [
     "opposed_pair",
     "report_gripper",
 ]
+
+from dak.core._lazy import attach  # noqa: E402 - after the names it lists
+
+__getattr__, __dir__ = attach(__name__, module_globals=globals())  # every submodule, on first access

@@ -4,6 +4,6 @@ and report files written atomically (:mod:`~dak.io.outputs`).
 Importing this package loads nothing heavy; :mod:`dak.io.inputs` needs pandas.
 """
 
-from dak.core._lazy import lazy_submodules
+from dak.core._lazy import attach
 
-__getattr__ = lazy_submodules(__name__, ("config", "inputs", "outputs"))
+__getattr__, __dir__ = attach(__name__, module_globals=globals())

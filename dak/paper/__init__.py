@@ -4,6 +4,6 @@ behind each finding (:mod:`~dak.paper.evidence`) and the claims ledger (:mod:`~d
 
 Nothing outside this package reads ``data/paper_reported/``."""
 
-from dak.core._lazy import lazy_submodules
+from dak.core._lazy import attach
 
-__getattr__ = lazy_submodules(__name__, ("claims", "compare", "evidence", "files", "printed"))
+__getattr__, __dir__ = attach(__name__, module_globals=globals())

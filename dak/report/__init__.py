@@ -23,9 +23,10 @@ the command line or the workflows. The work is split by step:
 
 from __future__ import annotations
 
-from dak.core._lazy import lazy_names
+from dak.core._lazy import attach, public_submodules
 
-MODULES = ("builder", "html", "kernels", "manifest", "record")
+#: the public submodules, read from the folder (a list kept by hand went stale)
+MODULES = public_submodules(__name__)
 #: the names this package gives, each from the module of its step
 NAMES = {
     "Outcome": "builder",
@@ -47,4 +48,4 @@ NAMES = {
 
 __all__ = sorted(NAMES)
 
-__getattr__ = lazy_names(__name__, NAMES, MODULES)
+__getattr__, __dir__ = attach(__name__, NAMES, globals())

@@ -3,6 +3,6 @@ selection (:mod:`~dak.stats.selection`), uncertainty (:mod:`~dak.stats.uncertain
 (:mod:`~dak.stats.calibration`), checks of the data against the model's assumptions (:mod:`~dak.stats.checks`) and the
 validation metrics of Tables 4-7 (:mod:`~dak.stats.metrics`)."""
 
-from dak.core._lazy import lazy_submodules
+from dak.core._lazy import attach
 
-__getattr__ = lazy_submodules(__name__, ("calibration", "checks", "metrics", "regression", "selection", "uncertainty"))
+__getattr__, __dir__ = attach(__name__, module_globals=globals())

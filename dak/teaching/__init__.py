@@ -70,3 +70,7 @@ __all__ = [
     "residual_pattern",
     "write_handout",
 ]
+
+from dak.core._lazy import attach  # noqa: E402 - after the names it lists
+
+__getattr__, __dir__ = attach(__name__, module_globals=globals())  # every submodule, on first access

@@ -18,31 +18,12 @@ two calls most users need.
 
 from __future__ import annotations
 
-from dak.core._lazy import lazy_names
+from dak.core._lazy import attach, public_submodules
 
-MODULES = (
-    "accuracy",
-    "candidates",
-    "centreline",
-    "clicked",
-    "colour",
-    "detection",
-    "frame",
-    "identify",
-    "images",
-    "measure",
-    "measurement",
-    "outline",
-    "overlay",
-    "plane",
-    "regions",
-    "sweep",
-    "tags",
-    "tracking",
-    "video",
-)
+#: the public submodules, read from the folder (a list kept by hand went stale)
+MODULES = public_submodules(__name__)
 FUNCTIONS = {"detect": "detection", "read_image": "images", "measure_image": "measure", "load_frame": "frame"}
 
 __all__ = sorted(MODULES + tuple(FUNCTIONS))
 
-__getattr__ = lazy_names(__name__, FUNCTIONS, MODULES)
+__getattr__, __dir__ = attach(__name__, FUNCTIONS, globals())

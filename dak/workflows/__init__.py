@@ -15,22 +15,13 @@ anything is written; :func:`error_line` is the one line a front door shows for e
 
 from __future__ import annotations
 
-from dak.core._lazy import lazy_submodules
+from dak.core._lazy import attach, public_submodules
 from dak.io.units import UNIT_NAMES as PRESSURE_UNITS  # noqa: F401  (re-exported: the --pressure-<key> options)
 
-MODULES = (
-    "exploring",
-    "exporting",
-    "fitting",
-    "inputs",
-    "measuring",
-    "outlining",
-    "photographs",
-    "reporting",
-    "shaping",
-)
+#: the public submodules, read from the folder (a list kept by hand went stale)
+MODULES = public_submodules(__name__)
 
-__getattr__ = lazy_submodules(__name__, MODULES)
+__getattr__, __dir__ = attach(__name__, module_globals=globals())
 
 
 def error_line(command: str, exc: BaseException) -> str:
