@@ -448,11 +448,17 @@ def load_validation(path: FileLike | None = None, n_chambers: int | None = None)
         out["trial"] = pd.Series(trial, dtype=str)
     if time_s is not None:  # a sweep: every frame's markers, in time order, with their branch
         out["time_s"] = time_s
-        for col in ("branch", "frame"):
-            if col in frame.columns:
-                out[col] = frame[col].str.strip().to_numpy()
-        return out.sort_values(["time_s", "joint"], kind="stable").reset_index(drop=True)
-    out = out.sort_values(["pressure_bar", "joint"], kind="stable").reset_index(drop=True)
+        if "branch" in frame.columns:  # checked as load_angles checks it
+            branch = _labels(frame, "branch", path)
+            for i, b in enumerate(branch, start=1):
+                if b not in BRANCH_VALUES:
+                    raise DataError(f"branch {b!r} is not one of {', '.join(BRANCH_VALUES)}", path, i, "branch")
+            out["branch"] = branch
+        if "frame" in frame.columns:
+            out["frame"] = frame["frame"].str.strip().to_numpy()
+        out = out.sort_values(["time_s", "joint"], kind="stable").reset_index(drop=True)
+    else:
+        out = out.sort_values(["pressure_bar", "joint"], kind="stable").reset_index(drop=True)
     out.attrs["pressure_unit"] = PRESSURE_COLUMNS[pcol]
     return out
 

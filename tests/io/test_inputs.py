@@ -297,3 +297,13 @@ def test_a_geometry_key_the_schema_does_not_have_is_refused(tmp_path):
     path.write_text('{"base_mm": [0, 0], "lengths_mm": [10, 10], "name": 3}')
     with pytest.raises(DataError, match="'name' must be text"):
         dak.load_geometry(path)
+
+
+def test_a_sweeps_markers_keep_their_unit_and_refuse_a_branch_that_is_not_one(tmp_path):
+    """load_validation on a video sweep's MARKERS.csv set no pressure unit, and took any branch."""
+    csv = "pressure_kpa,joint,x_mm,y_mm,time_s,branch,frame\n10,1,1,2,0.0,inflate,0\n10,2,1,2,0.0,inflate,0\n"
+    (tmp_path / "sweep.csv").write_text(csv)
+    assert dak.load_validation(tmp_path / "sweep.csv").attrs["pressure_unit"] == "kpa"
+    (tmp_path / "bad.csv").write_text(csv.replace("inflate,0\n10,2", "sideways,0\n10,2"))
+    with pytest.raises(DataError, match=r"row 1 \(line 2\), column 'branch': branch 'sideways' is not one of"):
+        dak.load_validation(tmp_path / "bad.csv")
