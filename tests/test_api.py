@@ -245,3 +245,37 @@ def _sweep_markers(model):
         for j, (x, y) in enumerate(model.shape(p, branch="deflate")[1:], start=1):
             rows.append({"pressure_bar": p, "joint": j, "x_mm": x + rng.normal(0, 0.3), "y_mm": y + rng.normal(0, 0.3)})
     return pd.DataFrame(rows)
+
+
+def test_a_geometry_built_in_python_is_checked_as_a_file_is():
+    from dak.core.geometry import Geometry
+
+    for base, lengths, fragment in (
+        ((0, 0), (-5.0,), "link length 1"),
+        ((0, 0), (), "one link length or more"),
+        ((0,), (10.0,), "base_mm must be two"),
+        ((0, 0), (float("nan"),), "link length 1"),
+    ):
+        with pytest.raises(dak.UsageError, match=fragment):
+            Geometry(base, lengths)
+    assert Geometry((0, 0), (10, 12)).lengths_mm == (10.0, 12.0)
+
+
+def test_a_gripper_given_fingers_refuses_a_base_gap_it_would_ignore(model_m2):
+    from dak.gripper import opposed_pair
+
+    with pytest.raises(dak.UsageError, match="base_gap_mm spaces the default opposed pair"):
+        dak.Gripper(model_m2, fingers=opposed_pair(60.0), base_gap_mm=5.0)
+    assert dak.Gripper(model_m2, fingers=opposed_pair(60.0)).base_gap_mm is None
+    assert dak.Gripper(model_m2).base_gap_mm == 100.0
+
+
+def test_an_extrapolation_warning_names_the_users_line_whichever_method_raised_it(model_m2):
+    import warnings
+
+    high = model_m2.pressure_range_bar[1] + 0.1
+    for method in ("angles", "relative_angles", "shape", "check_pressure"):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            getattr(model_m2, method)(high)
+        assert [w.filename for w in caught] == [__file__], method

@@ -16,3 +16,17 @@ def distinct(value: float, *bounds: float, digits: int = 6) -> tuple[str, ...]:
         if all(texts[0] != t for t, b in zip(texts[1:], numbers[1:]) if b != numbers[0]):
             return texts
     return tuple(repr(x) for x in numbers)
+
+
+def users_stacklevel() -> int:
+    """The ``stacklevel`` that makes a warning raised by the caller name the first line outside the ``dak`` package
+    (the user's call, however deep inside ``dak`` it was made), for ``warnings.warn`` called by the function that
+    calls this."""
+    import sys
+    from pathlib import Path
+
+    package = str(Path(__file__).resolve().parents[1])
+    frame, level = sys._getframe(1), 1
+    while frame is not None and str(Path(frame.f_code.co_filename).resolve()).startswith(package):
+        frame, level = frame.f_back, level + 1
+    return level

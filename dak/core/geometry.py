@@ -6,6 +6,7 @@ control loop without pandas. Reading a geometry file is :func:`dak.io.inputs.loa
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -13,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from dak.core._files import is_json_number
-from dak.core.exceptions import DataError
+from dak.core.exceptions import DataError, UsageError
 
 
 @dataclass(frozen=True)
@@ -36,6 +37,33 @@ class Geometry:
     lengths_mm: tuple[float, ...]
     name: str = ""
     extra: dict[str, Any] = field(default_factory=dict, compare=False)
+
+    def __post_init__(self) -> None:
+        """Checked here as :func:`geometry_from_dict` checks a file, so that ``Geometry((0, 0), (-5.0,))`` is refused
+        wherever it is built; the numbers are kept as floats in tuples.
+
+        Raises
+        ------
+        UsageError
+            For a base that is not two finite numbers, or lengths that are not one or more finite positive numbers.
+        """
+        try:
+            base = tuple(float(v) for v in self.base_mm)
+            lengths = tuple(float(v) for v in self.lengths_mm)
+        except (TypeError, ValueError):
+            raise UsageError(
+                f"a Geometry needs base_mm (x, y) and lengths_mm (l1, ..., lN) in numbers, not {self.base_mm!r} and "
+                f"{self.lengths_mm!r}"
+            ) from None
+        if len(base) != 2 or not all(math.isfinite(v) for v in base):
+            raise UsageError(f"base_mm must be two finite numbers (x, y), not {self.base_mm!r}")
+        if not lengths:
+            raise UsageError("lengths_mm must hold one link length or more")
+        for i, v in enumerate(lengths, start=1):
+            if not (math.isfinite(v) and v > 0):
+                raise UsageError(f"link length {i} ({v!r} mm) is not a finite positive number")
+        object.__setattr__(self, "base_mm", base)
+        object.__setattr__(self, "lengths_mm", lengths)
 
     @property
     def n_chambers(self) -> int:

@@ -193,7 +193,7 @@ class DAKModel:
         low, high = self.pressure_range_bar
         outside = (pressure < low) | (pressure > high)
         if outside.any():
-            from dak.core._format import distinct
+            from dak.core._format import distinct, users_stacklevel
 
             worst, low_text, high_text = distinct(pressure[outside].flat[0], low, high)
             message = (
@@ -202,7 +202,7 @@ class DAKModel:
             )
             if not extrapolate:
                 raise UsageError(message.replace("; the polynomial is extrapolated", ""))
-            warnings.warn(message, ExtrapolationWarning, stacklevel=3)
+            warnings.warn(message, ExtrapolationWarning, stacklevel=users_stacklevel())
         return pressure
 
     def angles(self, pressure_bar: ArrayLike, extrapolate: bool = True, branch: str | None = None) -> np.ndarray:

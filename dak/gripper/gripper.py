@@ -43,7 +43,8 @@ class Gripper:
     fingers
         Mounts of the fingers; two opposed fingers :func:`opposed_pair` ``(base_gap_mm)`` by default.
     base_gap_mm
-        Spacing of the default opposed pair (ignored when ``fingers`` is given).
+        Spacing of the default opposed pair (:data:`~dak.gripper.mount.DEFAULT_BASE_GAP_MM` when not given);
+        refused with ``fingers``, whose mounts set the spacing.
     pad_thickness_mm
         Thickness of the gripping pads on the bending side (offset of the gripping surface).
     tip_pair
@@ -62,13 +63,19 @@ class Gripper:
         self,
         model: DAKModel,
         fingers: Sequence[Finger] | None = None,
-        base_gap_mm: float = DEFAULT_BASE_GAP_MM,
+        base_gap_mm: float | None = None,
         pad_thickness_mm: float = 0.0,
         tip_pair: tuple[int, int] = (0, 1),
     ) -> None:
         self.model = model
-        self.base_gap_mm = None if fingers is not None else float(base_gap_mm)  # an opposed pair's, else None
-        self.fingers = tuple(fingers) if fingers is not None else opposed_pair(base_gap_mm)
+        if fingers is not None and base_gap_mm is not None:
+            raise UsageError(
+                "base_gap_mm spaces the default opposed pair; with fingers given, their mounts (Finger.base_mm) set "
+                "the spacing: give one or the other"
+            )
+        gap = DEFAULT_BASE_GAP_MM if base_gap_mm is None else base_gap_mm
+        self.base_gap_mm = None if fingers is not None else float(gap)  # an opposed pair's, else None
+        self.fingers = tuple(fingers) if fingers is not None else opposed_pair(gap)
         if len(self.fingers) < 2:
             raise UsageError("a gripper needs at least two fingers")
         if pad_thickness_mm < 0:
