@@ -130,6 +130,11 @@ def _parser() -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=_version())
+    parser.add_argument(
+        "--debug",
+        action="store_true",
+        help="on an unexpected error (a bug), print its traceback after its one line (or set DAK_DEBUG=1)",
+    )
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     def command(name: str, summary: str, example: str) -> argparse.ArgumentParser:
@@ -541,6 +546,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"dak {args.command}: interrupted", file=sys.stderr)
         return 130
-    except Exception as exc:  # noqa: BLE001 - one clear line instead of a traceback
-        print(f"dak {args.command}: error: {type(exc).__name__}: {exc}", file=sys.stderr)
+    except Exception as exc:  # noqa: BLE001 - one clear line instead of a traceback (with --debug, the traceback too)
+        from dak.workflows import unexpected_error_text
+
+        print(unexpected_error_text(args.command, exc, True if args.debug else None), file=sys.stderr)
         return EXIT_FAILURE

@@ -152,6 +152,22 @@ def test_no_module_raises_a_bare_value_error():
     assert bare == []
 
 
+def test_no_docstring_promises_a_bare_value_error():
+    """Nor does any docstring's Raises section: it names the UsageError or DataError the code raises."""
+    import ast
+
+    promised = []
+    for path in sorted((ROOT / "dak").rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef, ast.Module)):
+                doc = ast.get_docstring(node) or ""
+                if "Raises\n------" in doc:
+                    section = doc.split("Raises\n------", 1)[1].split("\n\n", 1)[0]
+                    if any(line.strip() == "ValueError" for line in section.splitlines()):
+                        promised.append(f"{path.relative_to(ROOT)}:{getattr(node, 'lineno', 1)}")
+    assert promised == []
+
+
 def test_one_fault_one_exception_wherever_it_is_met(model_m2, tmp_path):
     """A NaN pressure, a branch the model lacks, a negative pad: UsageError naming the keyword, in every module."""
     from dak.core.exceptions import UsageError

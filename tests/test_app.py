@@ -139,13 +139,20 @@ def test_an_unexpected_failure_is_one_line_too(monkeypatch):
         raise RuntimeError("something no check foresaw")
 
     monkeypatch.setattr(dak.workflows.fitting, "fit_files", broken)
+    monkeypatch.delenv("DAK_DEBUG", raising=False)
     page = FitPage()
     _upload(page.angles_upload, ANGLES)
     _upload(page.geometry_upload, GEOMETRY)
-    assert (
-        page.message.value == "<span class='dak-error'>dak fit: error: RuntimeError: something no check foresaw</span>"
+    assert page.message.value.startswith(
+        "<pre class='dak-error'>dak fit: error: RuntimeError: something no check foresaw"
     )
+    assert "DAK_DEBUG=1" in page.message.value and "Traceback" not in page.message.value
     assert page.model is None
+    monkeypatch.setenv("DAK_DEBUG", "1")  # a bug report: the traceback after the line
+    page = FitPage()
+    _upload(page.angles_upload, ANGLES)
+    _upload(page.geometry_upload, GEOMETRY)
+    assert "Traceback (most recent call last)" in page.message.value and "in broken" in page.message.value
 
 
 def test_uploads_are_fitted_in_memory_and_nothing_is_written(tmp_path, monkeypatch):

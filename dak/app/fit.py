@@ -9,7 +9,7 @@ from typing import Any
 
 from dak.app.uploads import BUTTON_STYLE, _Failed, _upload_content, upload_button
 from dak.core.exceptions import DataError, UsageError
-from dak.workflows import error_line
+from dak.workflows import error_line, unexpected_error_text
 
 ORDERS = [("2 (the paper's M2)", "2"), ("1 (M1)", "1"), ("3", "3"), ("auto (F-tests, orders 1-3)", "auto")]
 
@@ -103,8 +103,8 @@ class FitPage:
             self.message.value = f"<span class='dak-error'>{html.escape(line)}</span>"
         except Exception as exc:  # noqa: BLE001 - as the command line: one line, no traceback, the page lives on
             self._clear()
-            line = f"dak fit: error: {type(exc).__name__}: {exc}"
-            self.message.value = f"<span class='dak-error'>{html.escape(line)}</span>"
+            line = unexpected_error_text("fit", exc)  # the traceback too with DAK_DEBUG=1, for a bug report
+            self.message.value = f"<pre class='dak-error'>{html.escape(line)}</pre>"
 
     @staticmethod
     def error_line(command: str, exc: BaseException) -> str:

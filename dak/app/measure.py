@@ -31,7 +31,7 @@ import numpy as np
 
 from dak.app.uploads import BUTTON_STYLE, named_as_uploaded, upload_button, upload_files
 from dak.core.exceptions import DataError, UsageError
-from dak.workflows import error_line
+from dak.workflows import error_line, unexpected_error_text
 
 #: the marker choice that makes a click pick the marks' colour instead of placing a marker
 PICK_COLOUR = "the marks' colour (click one mark)"
@@ -182,8 +182,8 @@ class MeasurePage:
         except _Bad as bad:
             self.message.value = f"<span class='dak-error'>{html.escape(bad.line)}</span>"
         except Exception as exc:  # noqa: BLE001 - as the command line: one line, no traceback, the page lives on
-            line = f"dak measure: error: {type(exc).__name__}: {exc}"
-            self.message.value = f"<span class='dak-error'>{html.escape(line)}</span>"
+            line = unexpected_error_text("measure", exc)  # the traceback too with DAK_DEBUG=1, for a bug report
+            self.message.value = f"<pre class='dak-error'>{html.escape(line)}</pre>"
 
     def _write_uploads(self, folder: Path) -> dict[str, Path | None]:
         """Every upload into ``folder`` as the command line would find it; ``IMAGES.csv`` from the typed pressures."""

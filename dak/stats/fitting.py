@@ -52,7 +52,7 @@ def fit(angles: pd.DataFrame, geometry: Geometry, order: int | Sequence[int] | s
     ------
     DataError
         For angles that do not match the geometry, or a sweep with no row on a branch.
-    ValueError
+    UsageError
         For an order below 1, or as many orders as there are not angles.
     """
     from dak.stats import regression

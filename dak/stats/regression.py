@@ -196,7 +196,7 @@ def coefficients_in_unit(table: pd.DataFrame, unit: str) -> pd.DataFrame:
 
     Raises
     ------
-    ValueError
+    UsageError
         For another unit.
     """
     from dak.io.units import bar_per_unit

@@ -53,7 +53,7 @@ def detect_marks(
 
     Raises
     ------
-    ValueError
+    UsageError
         For a shape other than ``"round"`` or ``"any"``, and as the detector does.
     """
     if shape not in SHAPES:

@@ -130,7 +130,7 @@ def set_pressure_unit(unit: str) -> None:
 
     Raises
     ------
-    ValueError
+    UsageError
         For another unit.
     """
     bar_per_unit(unit)  # the unit is checked

@@ -34,3 +34,22 @@ def error_line(command: str, exc: BaseException) -> str:
     "dak fit: error: angles.csv, row 3 (line 4), column 'pressure_bar': negative pressure -0.1"
     """
     return f"dak {command}: error: {exc}"
+
+
+#: set to 1 (``DAK_DEBUG=1``, or ``dak --debug``) to get the traceback of an unexpected error beside its one line
+DEBUG_ENV = "DAK_DEBUG"
+
+
+def unexpected_error_text(command: str, exc: BaseException, debug: bool | None = None) -> str:
+    """What a front door shows for an error that is not a bad input (a bug): one line, ``dak COMMAND: error: Type:
+    message``, and, when ``debug`` (by default: the environment variable :data:`DEBUG_ENV` is 1), the traceback
+    after it, so that the bug can be reported; without it, a line saying how to get one."""
+    import os
+    import traceback
+
+    line = f"dak {command}: error: {type(exc).__name__}: {exc}"
+    if debug is None:
+        debug = os.environ.get(DEBUG_ENV, "") not in ("", "0")
+    if not debug:
+        return line + f"\n(this looks like a bug in dak: run again with {DEBUG_ENV}=1 for its traceback to report it)"
+    return line + "\n" + "".join(traceback.format_exception(type(exc), exc, exc.__traceback__)).rstrip()
