@@ -7,7 +7,7 @@ import html
 import io
 from typing import Any
 
-from dak.app.uploads import BUTTON_STYLE, _Failed, _upload_content, upload_button
+from dak.app.uploads import BUTTON_STYLE, UploadError, _upload_content, upload_button
 from dak.core.exceptions import DataError, UsageError
 from dak.workflows import error_line, unexpected_error_text
 
@@ -97,9 +97,9 @@ class FitPage:
             return
         try:
             self._fit(angles, geometry, markers)
-        except _Failed as failed:
+        except UploadError as failed:
             self._clear()
-            line = self.error_line(failed.command, failed.error)
+            line = failed.line
             self.message.value = f"<span class='dak-error'>{html.escape(line)}</span>"
         except Exception as exc:  # noqa: BLE001 - as the command line: one line, no traceback, the page lives on
             self._clear()
@@ -124,14 +124,14 @@ class FitPage:
         try:
             fitted = fit_files(NamedBytes(*angles), NamedBytes(*geometry), self.order.value)
         except (DataError, UsageError) as exc:
-            raise _Failed("fit", exc) from None
+            raise UploadError("fit", exc) from None
         model = fitted.model
         checked = None
         if markers is not None:
             try:  # on the command line, dak report --validation reads the markers
                 checked = check_markers(model, NamedBytes(*markers))
             except DataError as exc:
-                raise _Failed("report", exc) from None
+                raise UploadError("report", exc) from None
         self.model = model
         self.model_text = fitted.model_text
         gaps = fitted.gaps()

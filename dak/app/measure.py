@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from dak.app.uploads import BUTTON_STYLE, named_as_uploaded, upload_button, upload_files
+from dak.app.uploads import BUTTON_STYLE, UploadError, named_as_uploaded, upload_button, upload_files
 from dak.core.exceptions import DataError, UsageError
 from dak.workflows import error_line, unexpected_error_text
 
@@ -179,7 +179,7 @@ class MeasurePage:
     def _run(self) -> None:
         try:
             self._measure()
-        except _Bad as bad:
+        except UploadError as bad:
             self.message.value = f"<span class='dak-error'>{html.escape(bad.line)}</span>"
         except Exception as exc:  # noqa: BLE001 - as the command line: one line, no traceback, the page lives on
             line = unexpected_error_text("measure", exc)  # the traceback too with DAK_DEBUG=1, for a bug report
@@ -214,7 +214,7 @@ class MeasurePage:
         names = [n for n, _ in upload_files(self.photos_upload)]
         texts = [t.strip() for t in self.pressures.value.replace(";", ",").split(",") if t.strip()]
         if len(texts) != len(names):
-            raise _Bad(
+            raise UploadError(
                 "measure",
                 UsageError(
                     f"{len(texts)} pressures typed for {len(names)} photographs (one each, in bar, in their order)"
@@ -249,7 +249,7 @@ class MeasurePage:
         try:
             session = PhotographSession(paths["images"], paths["geometry"], paths["frame"], paths["camera"])
         except (DataError, UsageError) as exc:
-            raise _Bad("measure", exc) from None
+            raise UploadError("measure", exc) from None
         session.points = {k: v for k, v in kept.items() if k in session.rows}
         if self.picked_rgb is not None:  # the colour picked replaces FRAME.json's appearance, for every photograph
             session.frame = dataclasses.replace(session.frame, appearance=self.picked_rgb)
@@ -266,7 +266,7 @@ class MeasurePage:
         try:
             shot, image = self.session.measure(name) if place is None else self.session.place(name, *place)
         except DataError as exc:  # the photograph cannot be read
-            raise _Bad("measure", exc) from None
+            raise UploadError("measure", exc) from None
         shown = ShownShot(shot)
         shown.picture, shown.scale = draw(image, shown)
         self.shots[name] = shown
@@ -349,7 +349,7 @@ class MeasurePage:
         """
         try:
             self._measure_one(photograph, (marker, u_px, v_px))
-        except _Bad as bad:
+        except UploadError as bad:
             self.message.value = f"<span class='dak-error'>{html.escape(bad.line)}</span>"
             return
         self._summarise()
@@ -374,15 +374,6 @@ class MeasurePage:
         self.download.value = (
             (" ".join(links) + f"<br>(what <code>{html.escape(command)}</code> writes)") if links else ""
         )
-
-
-class _Bad(Exception):
-    """A bad upload or value, with the line the command line prints for it."""
-
-    def __init__(self, command: str, error: DataError | UsageError) -> None:
-        named = named_as_uploaded(error) if isinstance(error, DataError) else error
-        self.line = error_line(command, named)
-        super().__init__(self.line)
 
 
 def measure_page():

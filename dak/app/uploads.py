@@ -25,12 +25,16 @@ def _upload_content(upload: Any) -> tuple[str, bytes] | None:
     return files[0] if files else None
 
 
-class _Failed(Exception):
-    """A bad upload, with the command whose line the command line would print for it."""
+class UploadError(Exception):
+    """A bad upload or value on a page: the command whose line the command line would print for it, the error, and
+    that line (``line``), with each file named as it was uploaded. One class for every page."""
 
     def __init__(self, command: str, error: DataError | UsageError) -> None:
-        super().__init__(str(error))
+        from dak.workflows import error_line
+
         self.command, self.error = command, error
+        self.line = error_line(command, named_as_uploaded(error) if isinstance(error, DataError) else error)
+        super().__init__(self.line)
 
 
 def named_as_uploaded(exc: DataError) -> DataError:
