@@ -118,6 +118,13 @@ def _say(command: str, text: str) -> None:
     print(f"dak {command}: {text}", file=sys.stderr)
 
 
+def _pictures(parser: argparse.ArgumentParser) -> None:
+    """The pictures a command reads: photographs, or one video (``dak detect``, ``dak outline``)."""
+    parser.add_argument(
+        "images", type=Path, nargs="+", metavar="IMAGE", help="photographs (PNG, JPEG, TIFF), or one video"
+    )
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="dak",
@@ -245,9 +252,7 @@ def _parser() -> argparse.ArgumentParser:
     )
 
     det = command("detect", "find the markers in photographs, without naming them", DETECT_EXAMPLE)
-    det.add_argument(
-        "images", type=Path, nargs="+", metavar="IMAGE", help="photographs (PNG, JPEG, TIFF), or one video"
-    )
+    _pictures(det)
     det.add_argument(
         "--appearance",
         required=True,
@@ -280,9 +285,7 @@ def _parser() -> argparse.ArgumentParser:
     )
 
     out = command("outline", "measure a finger without marks: its centreline from the base to the tip", OUTLINE_EXAMPLE)
-    out.add_argument(
-        "images", type=Path, nargs="+", metavar="IMAGE", help="photographs (PNG, JPEG, TIFF), or one video"
-    )
+    _pictures(out)
     out.add_argument(
         "--appearance",
         required=True,
