@@ -175,3 +175,35 @@ def make_lens_examples(folder, seed: int = 77, only: tuple[str, ...] | None = No
     write_csv(pd.DataFrame(images), folder / "IMAGES.csv")
     write_csv(pd.DataFrame(truth), folder / "truth.csv")  # at 1e-9 mm (dak.io.precision)
     _write_json(folder / "FRAME.json", {"reference": BOARD.frame_reference(), "marker": MARKER})
+
+
+#: ``outline/``: a finger without marks, bright on black, an air tube beside its base and a tag on a cap at its tip
+OUTLINE_KPA = (20, 50, 80)
+OUTLINE_SIZE_PX = (480, 640)
+
+
+def outline_camera():
+    """The camera of ``outline/``: square to the plane, 8 px/mm, 640 x 480."""
+    return tilted_camera((26.0, 10.0), 8.0, OUTLINE_SIZE_PX)
+
+
+def outline_base_px() -> tuple[float, float]:
+    """Where the finger of ``outline/`` leaves its clamp, in its pixels: the drawn midline's first point."""
+    from dak.examples.scene import body_midline
+
+    u, v = outline_camera().to_pixels(body_midline(example_model().shape(0.0), 8.0)[:1])[0]
+    return float(u), float(v)
+
+
+def make_outline_examples(folder, seed: int = 39) -> None:
+    """Write ``outline/``: three SYNTHETIC photographs of the example finger without marks, for ``dak outline``."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    model, camera = example_model(), outline_camera()
+    scene = Scene(
+        background="black", marker="none", body_rgb=(0.92, 0.92, 0.90), body_thickness_mm=8.0,
+        ribs=(4.0, 0.8, (0.85, 0.80, 0.45)), tube=(2.5, (0.85, 0.85, 0.85)), tip_tag=(0, 6.0),
+    )  # fmt: skip
+    for k, kpa in enumerate(OUTLINE_KPA):
+        image = photograph(model.shape(kpa / 100.0), camera, scene, seed=seed + k)
+        save_jpeg(image, folder / f"finger_{kpa}kPa.jpg", quality=90)

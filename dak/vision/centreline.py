@@ -264,9 +264,13 @@ def finger_region(
         if ahead_of is not None:
             zone &= ((cols - u0) * ahead_of[0] + (rows - v0) * ahead_of[1]) >= 0
         if zone.any():
-            half_width = max(float(inside[zone].max()), 1.0)
-            if half_width < 0.5 * radius:
+            grown = max(float(inside[zone].max()), 1.0)
+            # the disc sits well inside the zone, and a zone half as large again finds it no wider: the finger's,
+            # not a corner's or the tube's the first zone caught
+            if grown < 0.5 * radius and grown < 1.05 * half_width:
+                half_width = grown
                 break
+            half_width = grown
         radius *= 1.5
     width = 2 * half_width
     cleaned = cv2.morphologyEx(small, cv2.MORPH_CLOSE, _disc(CLOSE_SHARE * width))

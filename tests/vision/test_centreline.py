@@ -128,3 +128,24 @@ def test_dak_outline_writes_a_centreline_per_photograph_and_per_frame(model, tmp
     assert list(table.columns[:2]) == ["frame", "time_s"] and sorted(table["frame"].unique()) == [0, 1]
     tips = table.groupby("frame")["tangent_deg"].last()
     assert tips[1] > tips[0]  # the finger bent further, counter-clockwise as seen
+
+
+def test_the_committed_outline_examples_are_drawn_again_and_each_is_measured_whole(tmp_path):
+    """data/examples/outline/ is what make_outline_examples draws, byte for byte, and each photograph's line runs
+    from the base the docs give to the tip (at 80 kPa the first zone near the base caught only a corner, and the
+    finger's width was taken as 6 px: the line stopped after one pixel)."""
+    from dak.examples.photographs import OUTLINE_KPA, make_outline_examples, outline_base_px
+    from dak.io.config import DATA_DIR
+
+    make_outline_examples(tmp_path)
+    for kpa in OUTLINE_KPA:
+        name = f"finger_{kpa}kPa.jpg"
+        assert (tmp_path / name).read_bytes() == (DATA_DIR / "examples" / "outline" / name).read_bytes()
+    u, v = outline_base_px()
+    assert (round(u), round(v)) == (112, 349)  # as the docs print it
+    out = tmp_path / "centreline.csv"
+    photos = sorted((DATA_DIR / "examples" / "outline").glob("*.jpg"))
+    result = run("outline", *photos, "--appearance", "bright", "--base", "112,349", "-o", out)
+    assert result.returncode == 0, result.stderr
+    lengths = pd.read_csv(out).groupby("image")["s_px"].max()
+    assert (lengths > 400).all(), lengths
