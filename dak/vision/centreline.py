@@ -363,12 +363,6 @@ def _walked(look: np.ndarray, points: np.ndarray) -> np.ndarray:
     return np.isin(labels, keep[keep > 0])
 
 
-def _inside(soft: np.ndarray, point: np.ndarray) -> float:
-    h, w = soft.shape
-    u, v = int(round(point[0])), int(round(point[1]))
-    return float(soft[v, u]) if 0 <= v < h and 0 <= u < w else 0.0
-
-
 def _crossing(profile: np.ndarray, steps: np.ndarray, centre: int) -> tuple[float, float] | None:
     """The offsets where ``profile`` falls through one half either side of index ``centre`` (which is above it)."""
     above = profile >= 0.5
