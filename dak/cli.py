@@ -244,6 +244,25 @@ def _parser() -> argparse.ArgumentParser:
         "centroid (default: the frame file's marker.shape, round)",
     )
     measure.add_argument(
+        "--markers",
+        choices=["beads", "outline"],
+        default="beads",
+        help="beads (default): the marks FRAME.json describes; outline: a finger without marks, by its centreline "
+        "(dak outline), its joints at the links' arc lengths; needs --base and a checkerboard or dots reference",
+    )
+    measure.add_argument("--base", metavar="U,V", help="with --markers outline: where the finger leaves its clamp")
+    measure.add_argument(
+        "--toward",
+        type=float,
+        metavar="DEG",
+        help="with --markers outline: the direction it leaves in (see dak outline)",
+    )
+    measure.add_argument(
+        "--appearance",
+        metavar="bright|dark|R,G,B|pick:U,V",
+        help="with --markers outline: the finger's look (default: FRAME.json's marker appearance)",
+    )
+    measure.add_argument(
         "--link-tolerance-mm",
         type=float,
         default=LINK_TOLERANCE_MM,
@@ -412,6 +431,20 @@ def _shape(args: argparse.Namespace) -> int:
     return 0
 
 
+def _outline_options(args: argparse.Namespace):
+    """``--markers outline``'s options as :class:`dak.workflows.measuring.OutlineOptions`, or None for beads."""
+    from dak.workflows.measuring import OutlineOptions
+
+    given = [name for name in ("base", "toward", "appearance") if getattr(args, name) is not None]
+    if args.markers != "outline":
+        if given:
+            raise UsageError(f"--{given[0]} applies to --markers outline only")
+        return None
+    if args.base is None:
+        raise UsageError("--markers outline needs --base U,V: where the finger leaves its clamp")
+    return OutlineOptions(args.base, args.toward, args.appearance)
+
+
 def _measure(args: argparse.Namespace) -> int:
     from dak.workflows.measuring import measure_to_files
 
@@ -420,7 +453,7 @@ def _measure(args: argparse.Namespace) -> int:
         angles_out=args.angles_out, detections_out=args.detections, quality_out=args.quality, overlay_dir=args.overlay,
         camera_path=args.camera, points_path=args.points, link_tolerance_mm=args.link_tolerance_mm,
         pressure_log=args.pressure_log, offset_s=args.offset_s, every_bar=args.every_bar, max_skipped=args.max_skipped,
-        shape=args.shape,
+        shape=args.shape, outline=_outline_options(args),
     )  # fmt: skip
     written = [str(p) for p in (args.output, args.angles_out, args.detections, args.quality) if p is not None]
     if args.overlay is not None and getattr(measured, "overlays", None):

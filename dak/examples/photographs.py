@@ -178,13 +178,15 @@ def make_lens_examples(folder, seed: int = 77, only: tuple[str, ...] | None = No
 
 
 #: ``outline/``: a finger without marks, bright on black, an air tube beside its base and a tag on a cap at its tip
-OUTLINE_KPA = (20, 50, 80)
+OUTLINE_KPA = tuple(range(0, 81, 10))
 OUTLINE_SIZE_PX = (480, 640)
+#: ``outline/``'s checkerboard below the finger: its scale and its axes (``dak measure --markers outline``)
+OUTLINE_BOARD = Board((4, 3), 3.0, (-16.0, 6.0))
 
 
 def outline_camera():
-    """The camera of ``outline/``: square to the plane, 8 px/mm, 640 x 480."""
-    return tilted_camera((26.0, 10.0), 8.0, OUTLINE_SIZE_PX)
+    """The camera of ``outline/``: square to the plane, 7 px/mm, 640 x 480."""
+    return tilted_camera((26.0, 4.0), 7.0, OUTLINE_SIZE_PX)
 
 
 def outline_base_px() -> tuple[float, float]:
@@ -196,14 +198,22 @@ def outline_base_px() -> tuple[float, float]:
 
 
 def make_outline_examples(folder, seed: int = 39) -> None:
-    """Write ``outline/``: three SYNTHETIC photographs of the example finger without marks, for ``dak outline``."""
+    """Write ``outline/``: SYNTHETIC photographs of the example finger without marks at :data:`OUTLINE_KPA`, a
+    checkerboard below it, with ``IMAGES.csv`` and ``FRAME.json``, for ``dak outline`` and ``dak measure --markers
+    outline``."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     model, camera = example_model(), outline_camera()
     scene = Scene(
         background="black", marker="none", body_rgb=(0.92, 0.92, 0.90), body_thickness_mm=8.0,
-        ribs=(4.0, 0.8, (0.85, 0.80, 0.45)), tube=(2.5, (0.85, 0.85, 0.85)), tip_tag=(0, 6.0),
+        ribs=(4.0, 0.8, (0.85, 0.80, 0.45)), tube=(2.5, (0.85, 0.85, 0.85)), tip_tag=(0, 6.0), board=OUTLINE_BOARD,
     )  # fmt: skip
+    import pandas as pd
+
+    images = []
     for k, kpa in enumerate(OUTLINE_KPA):
         image = photograph(model.shape(kpa / 100.0), camera, scene, seed=seed + k)
         save_jpeg(image, folder / f"finger_{kpa}kPa.jpg", quality=90)
+        images.append({"image": f"finger_{kpa}kPa.jpg", "pressure_kpa": kpa})
+    write_csv(pd.DataFrame(images), folder / "IMAGES.csv")
+    _write_json(folder / "FRAME.json", {"reference": OUTLINE_BOARD.frame_reference()})  # no marks: no "marker"

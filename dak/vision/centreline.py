@@ -63,6 +63,9 @@ MAX_GAP_SHARE = 1.0
 CLOSE_SHARE = 0.12
 #: what is thinner than this share of the finger's width is opened away (an air tube, the paper's lines)
 OPEN_SHARE = 0.45
+#: the line's first stretch, this share of the finger's width from where the finger is first whole, is not
+#: measured but carried straight back to the base
+BASE_SHARE = 0.5
 #: the Savitzky-Golay window, as a share of the finger's width
 SMOOTH_SHARE = 0.5
 #: a point measured again moves by the walk's lag on a bend, a few hundredths of the width; a profile that would
@@ -111,6 +114,13 @@ class Centreline:
         a = np.radians(self.tangent_deg)
         c, d = np.interp(s, self.s_px, np.cos(a)), np.interp(s, self.s_px, np.sin(a))
         return np.interp(s, self.s_px, self.u_px), np.interp(s, self.s_px, self.v_px), np.degrees(np.arctan2(d, c))
+
+    def edge_px(self, side: int) -> np.ndarray:
+        """``(n, 2)``: the finger's edge on its left as seen (``side=1``, counter-clockwise from the tangent) or its
+        right (``side=-1``), half the width across from the centreline at each point."""
+        a = np.radians(self.tangent_deg)
+        left = np.column_stack([-np.sin(a), -np.cos(a)])  # the tangent turned by +90 deg as seen, in v-down pixels
+        return np.column_stack([self.u_px, self.v_px]) + side * 0.5 * self.width_px[:, None] * left
 
     def table(self) -> Any:
         """The rows of ``CENTRELINE.csv`` for this picture: ``s_px, u_px, v_px, tangent_deg, width_px``."""
@@ -492,14 +502,23 @@ def centreline(
         widths_all[:] = 2 * half_width
     else:  # the points stepped over a gap, and the base, take the widths measured either side
         widths_all = np.interp(np.arange(len(widths_all)), np.flatnonzero(known), widths_all[known])
+    level = float(np.median(widths_all))
+    # before the finger is first its own width, the profiles are not across it alone (a clamp, an end face seen at
+    # an angle, a base clicked a few pixels off); within half a width beyond, a profile at all askew runs onto the clamp (or the base's face) on one side,
+    # and its middle leaves the centreline: the first half width is carried straight back from the line beyond it
+    cut = int(round(BASE_SHARE * level))
+    near = float(np.median(widths_all[: int(3 * level)]))  # its width near the base (a tilted camera changes it)
+    first = int(np.argmax(np.abs(widths_all - near) <= (1 - FULL_WIDTH_SHARE) * near)) + cut
+    if len(pts) - first >= max(4, half_width) + cut:
+        pts, widths_all = pts[first:], widths_all[first:]
     window = max(5, int(SMOOTH_SHARE * 2 * half_width) | 1)
     u, v, a = _smoothed(pts, window)
     # the walk's profiles were across its own direction, which lags a bend by part of its chord: each point is
     # measured again across the smoothed line's direction there, twice, and smoothed again
-    level = float(np.median(widths_all))
     for _ in range(REFINE_PASSES):
         pts, widths_all = _remeasured(soft, u, v, a, steps, level, widths_all)
         u, v, a = _smoothed(pts, window)
+    u, v, a, widths_all = _straight_from_base(u, v, a, widths_all, base_px)
     arc = np.r_[0.0, np.cumsum(np.hypot(*np.diff(np.column_stack([u, v]), axis=0).T))]
     s = np.arange(0.0, arc[-1] + 1e-9, 1.0)
     tangent = np.degrees(np.arctan2(np.interp(s, arc, np.sin(a)), np.interp(s, arc, np.cos(a))))
@@ -519,6 +538,25 @@ def _smoothed(pts: np.ndarray, window: int) -> tuple[np.ndarray, np.ndarray, np.
     du = savgol_filter(pts[:, 0], window, 2, deriv=1, mode="interp")
     dv = savgol_filter(pts[:, 1], window, 2, deriv=1, mode="interp")
     return u, v, np.arctan2(-dv, du)
+
+
+def _straight_from_base(u, v, a, widths: np.ndarray, base_px):
+    """The line carried straight from the base to its first point, one pixel of arc at a time; its tangent there
+    is the chord's (the finger leaves its clamp straight: over the few pixels before the line's first point, its
+    curvature turns it by a fraction of a degree)."""
+    base = np.asarray(base_px, dtype=float)
+    chord = np.array([u[0], v[0]]) - base
+    length = float(np.hypot(*chord))
+    if length < 0.5:
+        return u, v, a, widths
+    x = np.arange(0.0, length, 1.0)[:, None] * chord / length
+    along = math.atan2(-chord[1], chord[0])
+    return (
+        np.r_[base[0] + x[:, 0], u],
+        np.r_[base[1] + x[:, 1], v],
+        np.r_[np.full(len(x), along), a],
+        np.r_[np.full(len(x), widths[0]), widths],
+    )
 
 
 def _remeasured(soft, u, v, a, steps, level: float, widths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -18,6 +18,8 @@ with one of three references, the ones labs use:
   more reference dots at known places (printed on the sheet under the finger, say), which give a
   homography too. They must differ from the markers in appearance, or in size by half as much again.
 
+A finger without marks (``dak measure --markers outline``) needs no ``marker``, only a checkerboard or dots.
+
 ``mirror`` is true when the camera sees the bending plane from its other side, so that the finger,
 which bends counter-clockwise in the actuator frame, bends clockwise in the photograph.
 """
@@ -61,7 +63,7 @@ class Frame:
     reference
         The reference (:class:`Reference`): markers R and A0, a checkerboard, or reference dots.
     diameter_mm
-        The markers' diameter.
+        The markers' diameter; NaN when ``FRAME.json`` has no ``marker`` (a finger without marks).
     appearance
         ``"dark"``, ``"bright"`` or an RGB colour (0..1).
     mirror
@@ -86,6 +88,11 @@ class Frame:
     def reference_mm(self) -> tuple[float, float] | None:
         """R, for the ``markers`` reference; None for the others."""
         return self.reference.reference_mm
+
+    @property
+    def has_markers(self) -> bool:
+        """Whether ``FRAME.json`` describes markers (a ``marker`` object); a finger without marks has none."""
+        return bool(np.isfinite(self.diameter_mm))
 
     @property
     def uses_r(self) -> bool:
@@ -181,6 +188,11 @@ def frame_from_dict(raw: Any, source: str | Path | None = None) -> Frame:
     else:
         reference = Reference("markers", reference_mm=_pair(raw["reference_mm"], "reference_mm", source))
     marker = raw.get("marker")
+    mirror = raw.get("mirror", False)
+    if not isinstance(mirror, bool):
+        raise DataError(f"'mirror' must be true or false, not {mirror!r}", source)
+    if marker is None and reference.kind != "markers":  # a finger without marks: the board or the dots alone
+        return Frame(reference, float("nan"), "dark", mirror)
     if not isinstance(marker, dict):
         raise DataError("missing object 'marker' with 'diameter_mm' and 'appearance'", source)
     d = marker.get("diameter_mm")
@@ -193,9 +205,6 @@ def frame_from_dict(raw: Any, source: str | Path | None = None) -> Frame:
     unknown_marker = [k for k in marker if k not in ("diameter_mm", "appearance", "shape")]
     if unknown_marker:
         raise DataError(f"unknown key 'marker.{unknown_marker[0]}' (allowed: diameter_mm, appearance, shape)", source)
-    mirror = raw.get("mirror", False)
-    if not isinstance(mirror, bool):
-        raise DataError(f"'mirror' must be true or false, not {mirror!r}", source)
     if reference.kind == "points" and reference.appearance == look:
         ratio = reference.diameter_mm / float(d)
         if 1 / 1.5 < ratio < 1.5:

@@ -283,6 +283,128 @@ def measure_image(
     return result
 
 
+#: the centreline may be extended along its tip's tangent by at most this share of the finger's width to reach the
+#: last joint (the stretch before the end face, which the profiles cannot measure)
+TIP_REACH_SHARE = 0.5
+
+
+def measure_outline(
+    image: np.ndarray,
+    geometry: Geometry,
+    frame: Frame,
+    base_px: tuple[float, float],
+    appearance: Any,
+    toward_deg: float | None = None,
+    source=None,
+    lens: Lens | None = None,
+) -> Measurement:
+    """A finger without marks measured by its outline (:func:`dak.vision.centreline.centreline`): its joints A0..AN
+    are the points of its edge on the inside of the bend (the strain-limiting layer, which keeps its length and on
+    which beads would sit) at the links' arc lengths from the base, in the bending plane, and its angles are then
+    read from them as from markers (the chord A_{i-1} -> A_i). The centreline lengthens as the finger bends (by
+    half its thickness times the angle turned), so its arc lengths are not the links'.
+
+    The plane map is the checkerboard's or the reference dots' (``FRAME.json``); a ``markers`` reference needs the
+    beads R and A0, which a finger without marks has not. The arc lengths are measured in the plane, so a camera
+    out of square costs nothing but the map's own error. The last joint may lie up to :data:`TIP_REACH_SHARE` of the
+    finger's width beyond the centreline's end, along its tangent (the end face is not measured); farther, the
+    photograph is refused.
+
+    Raises
+    ------
+    DataError
+        Naming ``source``: no finger at the base, a ``markers`` reference, no board or dots, or a centreline
+        shorter than the links.
+    """
+    from dak.vision.centreline import centreline
+
+    if frame.reference.kind == "markers":
+        raise DataError(
+            'a finger measured by its outline needs a checkerboard or reference dots ("kind": "checkerboard" or '
+            '"points" in FRAME.json): R and A0 are beads, which it has not',
+            source,
+        )
+    if lens is not None:
+        lens.check_size(image.shape, source)
+    try:
+        line = centreline(image, appearance, base_px, toward_deg)
+    except UsageError as exc:
+        raise DataError(str(exc), source) from None
+    maps = reference_maps(image, frame, lens, [], source, geometry)
+    # a PneuNet bends towards its strain-limiting layer, which keeps its length and carries the beads: the joints
+    # lie on the edge on the inside of the bend (the left as seen, counter-clockwise; the right when mirrored)
+    edge = line.edge_px(-1 if frame.mirror else 1)
+    base = edge[:1]
+    plane = min(maps, key=lambda m: float(np.hypot(*(m.to_mm(base)[0] - np.asarray(geometry.base_mm, dtype=float)))))
+    # the edge's last half width, where the profiles run onto the end face, is not used: the chain goes on straight
+    width_px = float(np.median(line.width_px))
+    short = int(round(0.5 * width_px))
+    if len(edge) - short >= 4:
+        edge = edge[: len(edge) - short]
+    points = plane.to_mm(edge)
+    width_mm = width_px / plane.scale_px_per_mm(points[0])
+    joints = links_along(points, geometry.lengths_array(), (TIP_REACH_SHARE + 0.5) * width_mm, source)
+    chain_px = [Detection(float(u), float(v), float("nan"), 1.0) for u, v in plane.to_pixels(joints)]
+    residual = np.linalg.norm(np.diff(joints, axis=0), axis=1) - geometry.lengths_array()
+    result = Measurement(joints, chain_px, None, plane, residual, 0, False)
+    if result.angles_deg[-1] < -MIRROR_TOLERANCE_DEG:
+        raise DataError(_mirror_line(frame), source)
+    return result
+
+
+def links_along(points_mm: np.ndarray, lengths_mm: np.ndarray, reach_mm: float, source=None) -> np.ndarray:
+    """The joints A0..AN of a chain of rigid links laid along a curve: A0 is the curve's first point and each A_i the
+    first point of the curve beyond A_{i-1} at the chord length L_i from it (the links are straight, so their
+    joints sit on the curve with chords of the links' lengths, whatever the curve's arc length between them).
+
+    Parameters
+    ----------
+    points_mm
+        ``(n, 2)``, the curve from the base to the tip, in steps shorter than any link.
+    lengths_mm
+        The links' lengths L_1..L_N.
+    reach_mm
+        How far beyond the curve's end, along its last direction, the last joint may lie.
+
+    Raises
+    ------
+    DataError
+        Naming ``source`` when the chain is longer than the curve by more than ``reach_mm``.
+    """
+    points = np.asarray(points_mm, dtype=float)
+    joints = [points[0]]
+    k = 0  # the curve's segment the last joint lies on
+    for i, length in enumerate(np.asarray(lengths_mm, dtype=float)):
+        start = joints[-1]
+        far = np.hypot(*(points[k + 1 :] - start).T) >= length
+        if far.any():
+            j = (
+                k + 1 + int(np.argmax(far))
+            )  # the first point at least a link away; the joint lies on the segment before it
+            a, b = points[j - 1], points[j]
+            d = b - a
+            # |a + t d - start| = length, the root in [0, 1]
+            qa, qb, qc = float(d @ d), 2.0 * float(d @ (a - start)), float((a - start) @ (a - start)) - length**2
+            t = (-qb + np.sqrt(max(qb * qb - 4 * qa * qc, 0.0))) / (2 * qa) if qa > 0 else 0.0
+            joints.append(a + min(max(t, 0.0), 1.0) * d)
+            k = j - 1
+            continue
+        end = points[-1] - points[max(len(points) - 6, 0)]
+        direction = end / max(float(np.hypot(*end)), 1e-9)
+        # along the tip's direction from the curve's end: |e + x u - start| = length
+        e = points[-1] - start
+        x = -float(e @ direction) + np.sqrt(max(float(e @ direction) ** 2 - float(e @ e) + length**2, 0.0))
+        if x > reach_mm or i < len(lengths_mm) - 1:
+            short = float(sum(lengths_mm[i:])) - float(np.hypot(*e))
+            raise DataError(
+                f"the finger's line ends {short:.1f} mm short of joint A{len(lengths_mm)} (links of "
+                f"{float(np.sum(lengths_mm)):g} mm): check --base, --toward and the finger's look, or the geometry",
+                source,
+            )
+        joints.append(points[-1] + x * direction)
+    return np.array(joints)
+
+
 def _look(appearance) -> str:
     if isinstance(appearance, str):
         return appearance
@@ -397,6 +519,7 @@ def measure_images(
     lens: Lens | None = None,
     points: dict | None = None,
     overlays: bool = False,
+    outline: tuple | None = None,
 ) -> MeasuredPhotographs:
     """Measure every photograph of a :func:`dak.io.inputs.load_images_table` table, one at a time.
 
@@ -405,6 +528,9 @@ def measure_images(
     points
         Clicked centres by photograph path (from :func:`dak.vision.clicked.load_clicked_points`), in place
         of detection; a photograph missing from it is detected.
+    outline
+        ``(base_px, appearance, toward_deg)``: a finger without marks, measured by its centreline
+        (:func:`measure_outline`), in place of markers.
     overlays
         Also draw each photograph's overlay (kept as PNG bytes, so that nothing is written before every
         photograph is measured).
@@ -418,7 +544,11 @@ def measure_images(
     for row in images.itertuples(index=False):
         image = read_image(row.image)
         clicked = None if points is None else points.get(str(row.image))
-        result = measure_image(image, geometry, frame, row.image, scale, link_tolerance_mm, lens, clicked)
+        if outline is not None:
+            base, look, toward = outline
+            result = measure_outline(image, geometry, frame, base, look, toward, row.image, lens)
+        else:
+            result = measure_image(image, geometry, frame, row.image, scale, link_tolerance_mm, lens, clicked)
         shots.append((result, row))
         if overlays:
             title = f"{Path(row.image).name}: {row.pressure_bar:g} bar, f = {result.scale_px_per_mm:.3f} px/mm"

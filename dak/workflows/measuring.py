@@ -321,7 +321,7 @@ def sweep_files(
     if every_bar is not None and not (math.isfinite(every_bar) and every_bar > 0):
         raise UsageError(f"--every-bar must be a positive pressure step in bar, not {every_bar:g}")
     geometry = load_geometry(geometry_path)
-    frame = _with_shape(load_frame(frame_path), shape)
+    frame = _with_shape(load_frame(frame_path), shape, frame_path)
     lens = load_lens(camera_path) if camera_path is not None else None
     log = load_pressure_log(log_path)
     info = video_info(video_path)
@@ -340,6 +340,16 @@ def sweep_files(
     return measured
 
 
+@dataclass(frozen=True)
+class OutlineOptions:
+    """``dak measure --markers outline``: where the finger leaves its clamp (``--base U,V``), the direction it leaves
+    in (``--toward``, degrees) and its look (``--appearance``; None: ``FRAME.json``'s marker appearance)."""
+
+    base: str | tuple[float, float]
+    toward_deg: float | None = None
+    appearance: str | None = None
+
+
 def measure_files(
     images_path: Path,
     geometry_path: Path,
@@ -349,8 +359,11 @@ def measure_files(
     link_tolerance_mm: float | None = LINK_TOLERANCE_MM,
     overlays: bool = False,
     shape: str | None = None,
+    outline: OutlineOptions | None = None,
 ) -> Any:
     """``dak measure``: every input checked, then every photograph measured (:func:`dak.vision.measure.measure_images`).
+
+    ``outline``: a finger without marks, measured by its centreline (:func:`dak.vision.measure.measure_outline`).
 
     Returns
     -------
@@ -359,24 +372,58 @@ def measure_files(
     """
     from dak.io.inputs import load_geometry, load_images_table
     from dak.vision.clicked import load_clicked_points
+    from dak.vision.colour import parse_appearance
     from dak.vision.frame import load_frame, load_lens
     from dak.vision.measure import measure_images
 
     geometry = load_geometry(geometry_path)
-    frame = _with_shape(load_frame(frame_path), shape)
+    frame = load_frame(frame_path)
+    if outline is None:
+        frame = _with_shape(frame, shape, frame_path)
+    elif shape is not None:
+        raise UsageError("--shape is the markers' outline; a finger measured by its outline has no markers")
     lens = load_lens(camera_path) if camera_path is not None else None
     table = load_images_table(images_path)
     points = load_clicked_points(points_path, table) if points_path is not None else None
+    if outline is not None:
+        if points is not None:
+            raise UsageError("--points and --markers outline are two ways to measure: give one")
+        from dak.workflows.outlining import parse_base
+
+        base = parse_base(outline.base)
+        if outline.appearance is None and not frame.has_markers:
+            raise UsageError(f"--markers outline needs --appearance: {frame_path} describes no markers' look")
+        look = outline.appearance if outline.appearance is not None else frame.appearance
+        if outline.appearance is not None:
+            try:
+                parse_appearance(outline.appearance)
+            except UsageError as exc:
+                raise UsageError(f"--appearance: {exc}") from None
+        outline_of = (base, look, outline.toward_deg)
+    else:
+        outline_of = None
     measured = measure_images(
-        table, geometry, frame, lens=lens, points=points, link_tolerance_mm=link_tolerance_mm, overlays=overlays
-    )
+        table, geometry, frame, lens=lens, points=points, link_tolerance_mm=link_tolerance_mm, overlays=overlays,
+        outline=outline_of,
+    )  # fmt: skip
     return as_written(measured, table.attrs["has_trial"])
 
 
-def _with_shape(frame: Any, shape: str | None) -> Any:
-    """The frame file's marks, with ``--shape`` in place of its ``marker.shape`` when given."""
+def _with_shape(frame: Any, shape: str | None, frame_path: Path | None = None) -> Any:
+    """The frame file's marks, with ``--shape`` in place of its ``marker.shape`` when given.
+
+    Raises
+    ------
+    UsageError
+        Naming ``frame_path`` when it describes no markers (a finger without marks).
+    """
     import dataclasses
 
+    if not frame.has_markers:
+        raise UsageError(
+            f"{frame_path}: no 'marker' object, so no markers to find; a finger without marks is measured with "
+            "--markers outline --base U,V"
+        )
     return frame if shape is None else dataclasses.replace(frame, shape=_shape(shape))
 
 
@@ -466,6 +513,7 @@ def measure_to_files(
     every_bar: float | None = None,
     max_skipped: str | float = MAX_SKIPPED,
     shape: str | None = None,
+    outline: OutlineOptions | None = None,
 ) -> Any:
     """``dak measure``: :func:`measure_files` (photographs) or :func:`sweep_files` (a video and its pressure
     log), then every table asked for and the overlays.
@@ -483,7 +531,7 @@ def measure_to_files(
     if is_video(images_path):
         if pressure_log is None:
             raise UsageError(f"a video needs its pressure log: --pressure-log LOG.csv ({images_path})")
-        for option, given in (("--points", points_path), ("--overlay", overlay_dir)):
+        for option, given in (("--points", points_path), ("--overlay", overlay_dir), ("--markers outline", outline)):
             if given is not None:
                 raise UsageError(f"{option} applies to photographs, not to a video")
         measured = sweep_files(
@@ -500,7 +548,7 @@ def measure_to_files(
                 raise UsageError(f"{option} applies to a video sweep, not to IMAGES.csv")
         measured = measure_files(
             images_path, geometry_path, frame_path, camera_path, points_path, link_tolerance_mm,
-            overlay_dir is not None, shape,
+            overlay_dir is not None, shape, outline,
         )  # fmt: skip
     for path, table in (
         (output, measured.markers),

@@ -17,7 +17,7 @@ from dak.io.config import DATA_DIR
 
 def test_raw_files_match_their_checksums():
     lines = (DATA_DIR / "SHA256SUMS").read_text().splitlines()
-    assert len(lines) == 53  # the paper's files and the examples (three photographs for dak outline added)
+    assert len(lines) == 61  # the paper's files and the examples (outline/: nine photographs, IMAGES.csv, FRAME.json)
     for line in lines:
         digest, name = line.split()
         assert hashlib.sha256((DATA_DIR / name).read_bytes()).hexdigest() == digest, name

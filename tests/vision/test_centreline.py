@@ -138,14 +138,13 @@ def test_the_committed_outline_examples_are_drawn_again_and_each_is_measured_who
     from dak.io.config import DATA_DIR
 
     make_outline_examples(tmp_path)
-    for kpa in OUTLINE_KPA:
-        name = f"finger_{kpa}kPa.jpg"
+    for name in [f"finger_{kpa}kPa.jpg" for kpa in OUTLINE_KPA] + ["IMAGES.csv", "FRAME.json"]:
         assert (tmp_path / name).read_bytes() == (DATA_DIR / "examples" / "outline" / name).read_bytes()
     u, v = outline_base_px()
-    assert (round(u), round(v)) == (112, 349)  # as the docs print it
+    assert (round(u), round(v)) == (138, 293)  # as the docs print it
     out = tmp_path / "centreline.csv"
     photos = sorted((DATA_DIR / "examples" / "outline").glob("*.jpg"))
-    result = run("outline", *photos, "--appearance", "bright", "--base", "112,349", "-o", out)
+    result = run("outline", *photos, "--appearance", "bright", "--base", "138,293", "-o", out)
     assert result.returncode == 0, result.stderr
     lengths = pd.read_csv(out).groupby("image")["s_px"].max()
-    assert (lengths > 400).all(), lengths
+    assert (lengths > 0.9 * 52.0 * 7.0).all(), lengths  # the links, 52 mm at 7 px/mm, less the end face
