@@ -111,3 +111,14 @@ def shape_table(model: DAKModel, pressure_bar: ArrayLike, extrapolate: bool = Fa
             "q_deg": np.hstack([no_angle, q]).ravel(),
         }
     )
+
+
+def write_pictures(folder: Path | None, pictures: list[tuple[str, bytes]]) -> None:
+    """Write each ``(file name, bytes)`` into ``folder`` (made if missing), each file atomically; nothing for ``None``."""
+    if folder is None:
+        return
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    for name, data in pictures:
+        with atomic_write(folder / name, "wb") as stream:
+            stream.write(data)

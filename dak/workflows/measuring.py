@@ -462,19 +462,6 @@ def calibrate_files(
     return calibrate_lens([Path(p) for p in paths], corners, square_mm, fix_principal_point, fix_aspect_ratio)
 
 
-def write_pictures(folder: Path | None, pictures: list[tuple[str, bytes]]) -> None:
-    """Write each ``(file name, bytes)`` into ``folder`` (made if missing), each file atomically; nothing for ``None``."""
-    from dak.core._files import atomic_write
-
-    if folder is None:
-        return
-    folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    for name, data in pictures:
-        with atomic_write(folder / name, "wb") as stream:
-            stream.write(data)
-
-
 def detect_to_files(
     paths: list[Path],
     appearance: str,
@@ -491,6 +478,8 @@ def detect_to_files(
     writable_folder(output)
     found = detect_files(paths, appearance, diameter_px, overlay_dir is not None, shape, count)
     write_csv(found.table, output)
+    from dak.io.outputs import write_pictures
+
     write_pictures(overlay_dir, found.overlays)
     return found
 
@@ -558,6 +547,8 @@ def measure_to_files(
     ):
         if path is not None:
             write_csv(table, path)
+    from dak.io.outputs import write_pictures
+
     write_pictures(overlay_dir, getattr(measured, "overlays", []))
     return measured
 

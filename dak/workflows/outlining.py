@@ -132,8 +132,7 @@ def outline_to_files(
 ) -> Outlined:
     """``dak outline``: :func:`outline_files`, then ``CENTRELINE.csv`` and the overlays (nothing before)."""
     from dak.core._files import writable_folder
-    from dak.io.outputs import write_csv
-    from dak.workflows.measuring import write_pictures
+    from dak.io.outputs import write_csv, write_pictures
 
     writable_folder(output)
     found = outline_files(paths, appearance, base_px, toward_deg, overlay_dir is not None)

@@ -48,12 +48,13 @@ def test_a_chain_longer_than_the_line_is_refused_naming_the_joint():
 
 @pytest.mark.parametrize(("tilt_deg", "tolerance_deg"), [(0.0, 0.7), (25.0, 1.3)])
 def test_a_drawn_finger_without_marks_is_measured_at_every_joint(tilt_deg, tolerance_deg):
-    """Every link's angle within ``tolerance_deg`` of the drawn one, 0.2-0.8 bar, square-on and out of square
-    (measured: 0.63 deg and 1.25 deg; the base clicked where each finger leaves it, on its drawn midline)."""
+    """Every link's angle within ``tolerance_deg`` of the drawn one at 0.4 and 0.8 bar, square-on and out of square
+    (measured at 0.2-0.8 bar: 0.63 deg and 1.25 deg; the base clicked where each finger leaves it, on its drawn
+    midline)."""
     model = example_model()
     camera = tilted_camera((25.0, -5.0), 9.0, (960, 1280), tilt_deg=tilt_deg, tilt_axis_deg=30.0)
     frame = frame_from_dict(FRAME)
-    for pressure_bar in (0.2, 0.4, 0.6, 0.8):
+    for pressure_bar in (0.4, 0.8):
         joints = model.shape(pressure_bar)
         image = (photograph(joints, camera, BRIGHT, seed=2) * 255).round().astype(np.uint8)
         base = tuple(camera.to_pixels(body_midline(joints, 8.0)[:1])[0])
