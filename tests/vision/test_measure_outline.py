@@ -88,21 +88,29 @@ def test_the_example_photographs_go_through_dak_measure_and_dak_fit(tmp_path):
     assert len(json.loads((tmp_path / "model.json").read_text())["angles"]) == 5
 
 
-def _photos(tmp_path, frame: dict) -> tuple:
+@pytest.fixture(scope="module")
+def small_photo(tmp_path_factory):
+    """One small photograph of the drawn finger at 0.4 bar, its geometry, and its base as --base takes it."""
     from PIL import Image
 
+    folder = tmp_path_factory.mktemp("small")
     model = example_model()
-    camera = tilted_camera((25.0, -5.0), 9.0, (960, 1280))
+    camera = tilted_camera((25.0, -5.0), 4.5, (480, 640))
     image = photograph(model.shape(0.4), camera, BRIGHT, seed=1)
-    Image.fromarray((image * 255).round().astype(np.uint8)).save(tmp_path / "f.png")
-    (tmp_path / "IMAGES.csv").write_text("image,pressure_bar\nf.png,0.4\n")
-    (tmp_path / "FRAME.json").write_text(json.dumps(frame))
-    (tmp_path / "geometry.json").write_text(json.dumps(model.geometry.to_dict()))
+    Image.fromarray((image * 255).round().astype(np.uint8)).save(folder / "f.png")
+    (folder / "geometry.json").write_text(json.dumps(model.geometry.to_dict()))
     base = camera.to_pixels(body_midline(model.shape(0.4), 8.0)[:1])[0]
+    return folder, f"{base[0]:.1f},{base[1]:.1f}"
+
+
+def _photos(tmp_path, frame: dict, small_photo) -> tuple:
+    folder, base = small_photo
+    (tmp_path / "IMAGES.csv").write_text(f"image,pressure_bar\n{(folder / 'f.png').as_posix()},0.4\n")
+    (tmp_path / "FRAME.json").write_text(json.dumps(frame))
     return (
-        "measure", tmp_path / "IMAGES.csv", "--geometry", tmp_path / "geometry.json", "--frame", tmp_path / "FRAME.json",
+        "measure", tmp_path / "IMAGES.csv", "--geometry", folder / "geometry.json", "--frame", tmp_path / "FRAME.json",
         "-o", tmp_path / "markers.csv",
-    ), f"{base[0]:.1f},{base[1]:.1f}"  # fmt: skip
+    ), base  # fmt: skip
 
 
 @pytest.mark.parametrize(
@@ -120,8 +128,10 @@ def _photos(tmp_path, frame: dict) -> tuple:
         (FRAME, ["--markers", "outline", "--base", "5,5", "--appearance", "bright"], "no region of that look"),
     ],
 )
-def test_what_a_finger_without_marks_cannot_be_measured_with_is_refused_in_one_line(tmp_path, frame, extra, message):
-    command, base = _photos(tmp_path, frame)
+def test_what_a_finger_without_marks_cannot_be_measured_with_is_refused_in_one_line(
+    tmp_path, frame, extra, message, small_photo
+):
+    command, base = _photos(tmp_path, frame, small_photo)
     result = run(*command, *[base if e == "BASE" else e for e in extra])
     assert result.returncode != 0
     assert message in result.stderr and "Traceback" not in result.stderr, result.stderr
