@@ -245,10 +245,11 @@ def _parser() -> argparse.ArgumentParser:
     )
     measure.add_argument(
         "--markers",
-        choices=["beads", "outline"],
+        choices=["beads", "outline", "tags"],
         default="beads",
         help="beads (default): the marks FRAME.json describes; outline: a finger without marks, by its centreline "
-        "(dak outline), its joints at the links' arc lengths; needs --base and a checkerboard or dots reference",
+        "(dak outline), a joint every link's length along its edge; needs --base and a checkerboard, dots or tag "
+        "reference; tags: every printed tag but the reference tag, its position and angle (-o TAGS.csv)",
     )
     measure.add_argument("--base", metavar="U,V", help="with --markers outline: where the finger leaves its clamp")
     measure.add_argument(
@@ -445,8 +446,24 @@ def _outline_options(args: argparse.Namespace):
     return OutlineOptions(args.base, args.toward, args.appearance)
 
 
+def _measure_tags(args: argparse.Namespace) -> int:
+    from dak.workflows.measuring import tags_to_file
+
+    for option in ("angles_out", "detections", "quality", "overlay", "points", "pressure_log", "base", "shape"):
+        if getattr(args, option, None) is not None:
+            raise UsageError(
+                f"--{option.replace('_', '-')} does not apply to --markers tags, which writes the tags' table alone"
+            )
+    table = tags_to_file(args.images, args.frame, args.output, args.camera)
+    _say("measure", f"{table['image'].nunique()} photographs, {len(table)} tags, wrote {args.output}")
+    return 0
+
+
 def _measure(args: argparse.Namespace) -> int:
     from dak.workflows.measuring import measure_to_files
+
+    if args.markers == "tags":
+        return _measure_tags(args)
 
     measured = measure_to_files(
         args.images, args.geometry, args.frame, args.output,

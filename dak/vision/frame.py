@@ -4,7 +4,7 @@
 
     {"reference": {...}, "marker": {"diameter_mm": 2.0, "appearance": "220,40,40"}, "mirror": false}
 
-with one of three references, the ones labs use:
+with one of four references, the ones labs use:
 
 - ``{"kind": "markers", "reference_mm": [x, y]}``: a marker R on the fixed base, whose coordinates
   are known; R and A0 fix a similarity (scale, rotation, translation), as the paper does (Figure 9d).
@@ -17,6 +17,10 @@ with one of three references, the ones labs use:
 - ``{"kind": "points", "points_mm": [[x, y], ...], "appearance": "dark", "diameter_mm": d}``: four or
   more reference dots at known places (printed on the sheet under the finger, say), which give a
   homography too. They must differ from the markers in appearance, or in size by half as much again.
+- ``{"kind": "tag", "id": 1, "side_mm": s, "centre_mm": [x, y], "angle_deg": 0, "dictionary": "auto"}``: a
+  printed tag (ArUco or AprilTag, :mod:`dak.vision.tags`) of side ``s`` on the fixed base, its centre at
+  ``centre_mm`` and its top edge, left to right as printed, along ``angle_deg`` (counter-clockwise from the actuator's
+  x axis; 0 by default). Its side gives the scale and its edges the orientation: a similarity, as R and A0 give.
 
 A finger without marks (``dak measure --markers outline``) needs no ``marker``, only a checkerboard or dots.
 
@@ -37,7 +41,7 @@ from dak.core.exceptions import DataError
 from dak.vision.detection import parse_appearance
 
 FRAME_KEYS = ("reference", "reference_mm", "marker", "mirror", "notes")
-KINDS = ("markers", "checkerboard", "points")
+KINDS = ("markers", "checkerboard", "points", "tag")
 
 
 @dataclass(frozen=True)
@@ -52,6 +56,11 @@ class Reference:
     points_mm: tuple[tuple[float, float], ...] = ()  # points
     appearance: str | tuple[float, float, float] = "dark"
     diameter_mm: float | None = None
+    tag_id: int | None = None  # tag: which tag, its side, its centre and its top edge's direction
+    side_mm: float | None = None
+    centre_mm: tuple[float, float] | None = None
+    angle_deg: float = 0.0
+    dictionary: str = "auto"
 
 
 @dataclass(frozen=True)
@@ -117,7 +126,7 @@ def _appearance(value: Any, name: str, source):
 
 def _reference(raw: Any, source) -> Reference:
     if not isinstance(raw, dict):
-        raise DataError("'reference' must be an object with a 'kind' (markers, checkerboard or points)", source)
+        raise DataError("'reference' must be an object with a 'kind' (markers, checkerboard, points or tag)", source)
     kind = raw.get("kind")
     if kind not in KINDS:
         raise DataError(f"'reference.kind' must be one of {', '.join(KINDS)}, not {kind!r}", source)
@@ -125,6 +134,7 @@ def _reference(raw: Any, source) -> Reference:
         "markers": ("kind", "reference_mm"),
         "checkerboard": ("kind", "inner_corners", "square_mm", "corner_mm"),
         "points": ("kind", "points_mm", "appearance", "diameter_mm"),
+        "tag": ("kind", "id", "side_mm", "centre_mm", "angle_deg", "dictionary"),
     }[kind]
     unknown = [k for k in raw if k not in allowed]
     if unknown:
@@ -151,6 +161,8 @@ def _reference(raw: Any, source) -> Reference:
             square_mm=float(square),
             corner_mm=_pair(raw.get("corner_mm"), "reference.corner_mm", source),
         )
+    if kind == "tag":
+        return _tag_reference(raw, source)
     points = raw.get("points_mm")
     if not isinstance(points, list):
         raise DataError("'reference.points_mm' must be a list of [x, y] points", source)
@@ -162,6 +174,34 @@ def _reference(raw: Any, source) -> Reference:
         raise DataError(f"'reference.diameter_mm' must be a positive number, not {d!r}", source)
     look = _appearance(raw.get("appearance", "dark"), "reference.appearance", source)
     return Reference("points", points_mm=pts, appearance=look, diameter_mm=float(d))
+
+
+def _tag_reference(raw: dict, source) -> Reference:
+    from dak.vision.tags import dictionary_names
+
+    tag_id = raw.get("id")
+    if not (isinstance(tag_id, int) and not isinstance(tag_id, bool) and tag_id >= 0):
+        raise DataError(f"'reference.id' must be the tag's id, a whole number of 0 or more, not {tag_id!r}", source)
+    side = raw.get("side_mm")
+    if not (is_json_number(side) and side > 0):
+        raise DataError(f"'reference.side_mm' must be the tag's printed side, a positive number, not {side!r}", source)
+    angle = raw.get("angle_deg", 0.0)
+    if not is_json_number(angle):
+        raise DataError(f"'reference.angle_deg' must be a number of degrees, not {angle!r}", source)
+    dictionary = raw.get("dictionary", "auto")
+    if not (isinstance(dictionary, str) and (dictionary == "auto" or dictionary.upper() in dictionary_names())):
+        raise DataError(
+            f"'reference.dictionary' must be \"auto\" or one of {', '.join(dictionary_names())}, not {dictionary!r}",
+            source,
+        )
+    return Reference(
+        "tag",
+        centre_mm=_pair(raw.get("centre_mm"), "reference.centre_mm", source),
+        tag_id=tag_id,
+        side_mm=float(side),
+        angle_deg=float(angle),
+        dictionary=dictionary if dictionary == "auto" else dictionary.upper(),
+    )
 
 
 def frame_from_dict(raw: Any, source: str | Path | None = None) -> Frame:

@@ -320,8 +320,8 @@ def measure_outline(
 
     if frame.reference.kind == "markers":
         raise DataError(
-            'a finger measured by its outline needs a checkerboard or reference dots ("kind": "checkerboard" or '
-            '"points" in FRAME.json): R and A0 are beads, which it has not',
+            'a finger measured by its outline needs a checkerboard, reference dots or a tag ("kind": "checkerboard", '
+            '"points" or "tag" in FRAME.json): R and A0 are beads, which it has not',
             source,
         )
     if lens is not None:
@@ -413,17 +413,43 @@ def _look(appearance) -> str:
     return ",".join(str(round(v * 255)) for v in appearance)
 
 
-def reference_maps(
-    image, frame: Frame, lens: Lens | None, markers: list[Detection], source, geometry: Geometry
-) -> list[PlaneMap]:
-    """The candidate maps from the picture to the bending plane given by a checkerboard or reference dots.
+def _tag_plane(image, frame: Frame, lens: Lens | None, source) -> PlaneMap:
+    """The map a reference tag gives (:func:`dak.vision.plane.tag_map`).
 
     Raises
     ------
     DataError
-        Naming ``source`` when the board or the dots are not found, or no homography fits the dots.
+        Naming ``source`` when the tag is not found, or is found twice.
+    """
+    from dak.vision.plane import tag_map
+    from dak.vision.tags import detect_tags
+
+    ref = frame.reference
+    tags = detect_tags(image, ref.dictionary)
+    same = [t for t in tags if t.id == ref.tag_id]
+    if len(same) != 1:
+        seen = ", ".join(str(t.id) for t in tags) or "none"
+        raise DataError(
+            f"{'no' if not same else len(same)} reference tag{'s' if len(same) > 1 else ''} of id {ref.tag_id} "
+            f"found ({ref.dictionary}; ids seen: {seen}): the reference tag must be in the picture once, whole",
+            source,
+        )
+    return tag_map(same[0].corners_px, ref.side_mm, ref.centre_mm, ref.angle_deg, frame.mirror, lens)
+
+
+def reference_maps(
+    image, frame: Frame, lens: Lens | None, markers: list[Detection], source, geometry: Geometry
+) -> list[PlaneMap]:
+    """The candidate maps from the picture to the bending plane given by a checkerboard, reference dots or a tag.
+
+    Raises
+    ------
+    DataError
+        Naming ``source`` when the board, the dots or the tag are not found, or no homography fits the dots.
     """
     ref = frame.reference
+    if ref.kind == "tag":
+        return [_tag_plane(image, frame, lens, source)]
     if ref.kind == "checkerboard":
         corners = find_board(image, ref.inner_corners)
         if corners is None:
@@ -555,6 +581,55 @@ def measure_images(
             pictures.append((f"{Path(row.image).stem}_overlay.png", overlay_png(image, result, title)))
         del image
     return photograph_tables(shots, geometry, frame, pictures)
+
+
+#: the columns of ``dak measure --markers tags``'s table, after the photograph's ``pressure_bar`` and ``trial``
+TAG_TABLE_COLUMNS = ["id", "x_mm", "y_mm", "angle_deg"]
+
+
+def measure_tags(image: np.ndarray, frame: Frame, lens: Lens | None = None, source=None) -> list[dict]:
+    """Every printed tag but the reference, in the actuator frame: a tag on the tip gives the tip's position and its
+    angle (the other tags' too: a pin on each half of a two-sided actuator).
+
+    The plane is the reference tag's (``FRAME.json``'s ``"kind": "tag"``, :func:`dak.vision.plane.tag_map`). Each
+    other tag's row holds its ``id``, its centre ``x_mm, y_mm`` and ``angle_deg``, the direction of its top edge (left
+    to right as printed) counter-clockwise from the actuator's x axis. The angle the tip turned is its ``angle_deg``
+    less the same at rest, where the tag was stuck on at whatever angle.
+
+    Raises
+    ------
+    DataError
+        Naming ``source``: a reference other than a tag, the reference tag missing or found twice.
+    """
+    from dak.vision.tags import detect_tags
+
+    if frame.reference.kind != "tag":
+        raise DataError(
+            'dak measure --markers tags needs a reference tag ("kind": "tag" in FRAME.json): the tags\' angles are '
+            "measured against it",
+            source,
+        )
+    if lens is not None:
+        lens.check_size(image.shape, source)
+    plane = _tag_plane(image, frame, lens, source)
+    ref = frame.reference
+    rows = []
+    for tag in detect_tags(image, ref.dictionary):
+        if tag.id == ref.tag_id:
+            continue
+        c = tag.corners_px
+        along = 0.5 * ((c[1] - c[0]) + (c[2] - c[3]))
+        centre, ahead = plane.to_mm(np.array([[tag.u_px, tag.v_px], [tag.u_px + along[0], tag.v_px + along[1]]]))
+        step = ahead - centre
+        rows.append(
+            {
+                "id": tag.id,
+                "x_mm": float(centre[0]),
+                "y_mm": float(centre[1]),
+                "angle_deg": float(np.degrees(np.arctan2(step[1], step[0]))),
+            }
+        )
+    return rows
 
 
 def named_markers(result: Measurement) -> list[dict]:

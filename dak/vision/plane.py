@@ -125,6 +125,28 @@ def similarity(r_px: np.ndarray, a0_px: np.ndarray, r_mm, a0_mm, mirror: bool, l
     return PlaneMap(h, lens, "similarity", float("nan"), not mirror)
 
 
+def tag_map(corners_px: np.ndarray, side_mm: float, centre_mm, angle_deg: float, mirror: bool, lens=None) -> PlaneMap:
+    """The similarity a printed tag of known side gives (``FRAME.json``'s ``"kind": "tag"``): its centre (the mean of
+    its corners) at ``centre_mm``, its top edge (corner 0 to corner 1 as printed, averaged with the bottom edge) along
+    ``angle_deg`` in the actuator frame, and its mean side ``side_mm`` long.
+
+    ``corners_px`` is ``(4, 2)``: top-left, top-right, bottom-right, bottom-left as printed
+    (:attr:`dak.vision.tags.Tag.corners_px`).
+    """
+    c = np.asarray(corners_px, dtype=float)
+    if lens is not None:
+        c = lens.undistort(c)
+    centre = c.mean(axis=0)
+    along = 0.5 * ((c[1] - c[0]) + (c[2] - c[3]))  # the tag's x axis, as seen
+    down = 0.5 * ((c[3] - c[0]) + (c[2] - c[1]))  # its y axis, printed downwards
+    side_px = 0.5 * (float(np.hypot(*along)) + float(np.hypot(*down)))
+    x_axis = along / max(float(np.hypot(*along)), 1e-12) * side_px
+    theta = np.radians(angle_deg)
+    end_mm = np.asarray(centre_mm, dtype=float) + side_mm * np.array([np.cos(theta), np.sin(theta)])
+    plane = similarity(centre, centre + x_axis, centre_mm, end_mm, mirror)
+    return PlaneMap(plane.homography, lens, "similarity", float("nan"), plane.right_handed)
+
+
 def _grey_uint8(image: np.ndarray) -> np.ndarray:
     """The 8-bit grey image OpenCV's board finders take: float in 0..1 (or 0..255), 8 or 16 bits, grey or RGB
     (:func:`skimage.util.img_as_float32`, then BT.601 luma by :func:`cv2.cvtColor`, then rounded to 8 bits)."""

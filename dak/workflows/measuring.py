@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from dak.core.exceptions import UsageError
+from dak.core.exceptions import DataError, UsageError
 
 #: ``--link-tolerance-mm``'s default: a photograph whose measured link lengths differ from the geometry by more (mm)
 #: is refused as a misplaced marker. The app's page 3 measures with the same.
@@ -137,8 +137,6 @@ def detect_files(
     for path in paths:
         image = read_image(path)
         if not isinstance(look, str) and image.ndim != 3:
-            from dak.core.exceptions import DataError
-
             raise DataError("a coloured marker needs a colour photograph (this one is grey)", path)
         found = detect_marks(image, look, diameter_px, shape, count=count)
         if count is not None and len(found) < count:
@@ -551,6 +549,45 @@ def measure_to_files(
 
     write_pictures(overlay_dir, getattr(measured, "overlays", []))
     return measured
+
+
+def tags_to_file(images_path: Path, frame_path: Path, output: Path, camera_path: Path | None = None) -> Any:
+    """``dak measure --markers tags``: every photograph's tags but the reference, in the actuator frame
+    (:func:`dak.vision.measure.measure_tags`), one row a tag: ``pressure_bar[, trial], image, id, x_mm, y_mm,
+    angle_deg``. Nothing is written until every photograph is measured.
+
+    Raises
+    ------
+    DataError
+        Naming the first photograph that cannot be read, has no reference tag, or no other tag.
+    """
+    import pandas as pd
+
+    from dak.core._files import writable_folder
+    from dak.io.inputs import load_images_table
+    from dak.io.outputs import write_csv
+    from dak.vision.frame import load_frame, load_lens
+    from dak.vision.images import read_image
+    from dak.vision.measure import TAG_TABLE_COLUMNS, measure_tags
+
+    writable_folder(output)
+    frame = load_frame(frame_path)
+    lens = load_lens(camera_path) if camera_path is not None else None
+    table = load_images_table(images_path)
+    rows = []
+    for row in table.itertuples(index=False):
+        found = measure_tags(read_image(row.image), frame, lens, row.image)
+        if not found:
+            raise DataError(f"no tag but the reference (id {frame.reference.tag_id}) found", row.image)
+        rows += [
+            {"pressure_bar": row.pressure_bar, "trial": row.trial, "image": Path(row.image).name, **t} for t in found
+        ]
+    columns = ["pressure_bar", "trial", "image", *TAG_TABLE_COLUMNS]
+    out = pd.DataFrame(rows, columns=columns)
+    if not table.attrs["has_trial"]:
+        out = out.drop(columns="trial")
+    write_csv(out, output)
+    return out
 
 
 def calibrate_to_file(

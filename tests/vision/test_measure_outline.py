@@ -123,7 +123,7 @@ def _photos(tmp_path, frame: dict, small_photo) -> tuple:
         (
             {"reference": {"kind": "markers", "reference_mm": [0, -10]}, "marker": {"diameter_mm": 2}},
             ["--markers", "outline", "--base", "BASE", "--appearance", "bright"],
-            "needs a checkerboard or reference dots",
+            "needs a checkerboard, reference dots or a tag",
         ),
         (FRAME, ["--markers", "outline", "--base", "5,5", "--appearance", "bright"], "no region of that look"),
     ],
