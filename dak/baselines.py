@@ -23,7 +23,7 @@ import pandas as pd
 from numpy.typing import ArrayLike
 from statsmodels.regression.linear_model import OLS
 
-from dak.core import _kernel
+from dak.core import kernel
 from dak.core.geometry import Geometry
 from dak.core.model import DAKModel
 from dak.stats.metrics import joint_error_summary, validation_summary, validation_table
@@ -112,7 +112,7 @@ class ArcModel:
 def _no_intercept(coefficients: tuple[float, ...], p: ArrayLike) -> np.ndarray:
     """``sum_k c_k P**k`` for k = 1..K: the kernel's polynomial (Eq. 4/5 form) with ``b0 = 0``."""
     coef = np.array([[0.0, *coefficients]])
-    return _kernel.polyval(coef, np.asarray(p, dtype=float))[..., 0]
+    return kernel.polyval(coef, np.asarray(p, dtype=float))[..., 0]
 
 
 def _tip_rows(angles: pd.DataFrame) -> pd.DataFrame:
@@ -184,7 +184,7 @@ class EulerSpiralModel:
         theta = np.deg2rad(self.tangent_angle(pressure_bar, s.ravel())).reshape(np.shape(pressure_bar) + s.shape)
         w = weights[None, :] * lengths[:, None] / 2
         steps = np.stack([(np.cos(theta) * w).sum(-1), (np.sin(theta) * w).sum(-1)], axis=-1)
-        return _kernel.place(steps, self.geometry.base_mm)
+        return kernel.place(steps, self.geometry.base_mm)
 
 
 def fit_euler_spiral(angles: pd.DataFrame, geometry: Geometry, order: int = 2) -> EulerSpiralModel:

@@ -2,7 +2,7 @@
 
 :func:`export_c` writes a header that includes only ``<math.h>`` and ``<stdint.h>``: no
 allocation, no stdio, no recursion, no state beyond constants. It evaluates the same formulas
-as the model's private kernel (``dak.core._kernel``) in the same order (Horner's scheme on the padded coefficients, Eq. 6
+as the model's kernel (``dak.core.kernel``) in the same order (Horner's scheme on the padded coefficients, Eq. 6
 summed link by link), so in double precision it agrees with ``model.shape`` to rounding. The
 real type is ``DAK_REAL`` (``double``; ``float`` when defined first, for microcontrollers
 without a double-precision FPU).

@@ -107,7 +107,7 @@ def test_submodules_load_lazily_from_their_subpackage():
 
 
 def _modules() -> list[str]:
-    """Every module of the package as a dotted name, e.g. ``dak.core._kernel``."""
+    """Every module of the package as a dotted name, e.g. ``dak.core._format``."""
     names = []
     for path in sorted((ROOT / "dak").rglob("*.py")):
         parts = path.relative_to(ROOT).with_suffix("").parts

@@ -16,19 +16,26 @@ ORDERS = [("2 (the paper's M2)", "2"), ("1 (M1)", "1"), ("3", "3"), ("auto (F-te
 
 def coefficient_html(table) -> str:
     """Table 3 of one fitted model (:meth:`dak.workflows.fitting.Fitted.coefficient_tables`) as HTML, 6 significant
-    digits."""
+    digits (a :class:`pandas.io.formats.style.Styler`; each coefficient's cell has the class ``dak-b<k>``)."""
+    import pandas as pd
+
     powers = [c for c in table.columns if c[0] == "b" and c[1:].isdigit()]
-    head = "".join(f"<th>{c}</th>" for c in powers)
-    rows = [
-        f"<tr><th>φ{row['angle'][3:]}</th>"
-        + "".join(f"<td class='dak-{c}'>{row[c]:.6g}</td>" for c in powers)
-        + f"<td>{row['adj_r2']:.4f}</td><td>{row['S']:.4g}</td></tr>"
-        for _, row in table.iterrows()
-    ]
-    return (
-        f"<table class='dak-coefficient-table'><thead><tr><th>angle</th>{head}<th>adj. R²</th><th>S (deg)</th></tr>"
-        f"</thead><tbody>{''.join(rows)}</tbody></table>"
+    shown = pd.DataFrame(
+        {
+            **{c: table[c].to_numpy() for c in powers},
+            "adj. R²": table["adj_r2"].to_numpy(),
+            "S (deg)": table["S"].to_numpy(),
+        },
+        index=pd.Index([f"φ{a[3:]}" for a in table["angle"]], name="angle"),
     )
+    classes = pd.DataFrame(
+        [[f"dak-{c}" if c in powers else "" for c in shown.columns]] * len(shown),
+        index=shown.index,
+        columns=shown.columns,
+    )
+    styler = shown.style.format({**{c: "{:.6g}" for c in powers}, "adj. R²": "{:.4f}", "S (deg)": "{:.4g}"})
+    styler = styler.set_td_classes(classes).set_table_attributes("class='dak-coefficient-table'")
+    return styler.set_uuid("coefficients").to_html()
 
 
 class FitPage:

@@ -300,15 +300,7 @@ class MeasurePage:
         else:
             how = "clicked points" if shot.clicked else "detected"
             self.status.value = f"{html.escape(shot.name)} at {shot.pressure_bar:g} bar: every marker named ({how})."
-        rows = "".join(
-            f"<tr><th>{html.escape(n)}</th><td class='dak-u'>{u:.2f}</td><td class='dak-v'>{v:.2f}</td></tr>"
-            for n, (u, v) in zip(shot.marker_names if shot.result is not None else [], shot.centres_px)
-        )
-        self.centres.value = (
-            f"<table class='dak-centres-table'><tr><th>marker</th><th>u_px</th><th>v_px</th></tr>{rows}</table>"
-            if rows
-            else ""
-        )
+        self.centres.value = centres_html(shot.marker_names if shot.result is not None else [], shot.centres_px)
 
     def _on_click(self, event: dict) -> None:
         shot = self.shots.get(self.choice.value)
@@ -379,3 +371,13 @@ class MeasurePage:
 def measure_page():
     """Page 3's widget (:class:`MeasurePage`)."""
     return MeasurePage().widget
+
+
+def centres_html(names: list[str], centres_px) -> str:
+    """The markers' centres as an HTML table (``marker, u_px, v_px``, two decimals), or nothing for none."""
+    import pandas as pd
+
+    if not len(names):
+        return ""
+    table = pd.DataFrame(list(centres_px)[: len(names)], columns=["u_px", "v_px"], index=pd.Index(names, name="marker"))
+    return table.to_html(float_format="{:.2f}".format, classes="dak-centres-table", border=0)

@@ -20,7 +20,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike
 
-from dak.core import _kernel
+from dak.core import kernel
 from dak.core.exceptions import UsageError
 
 Convention = Literal["tables", "printed"]
@@ -39,7 +39,7 @@ def relative_angles(phi_deg: ArrayLike) -> np.ndarray:
     numpy.ndarray
         Relative angles ``q_1 .. q_N`` in degrees, same shape.
     """
-    return _kernel.relative(np.asarray(phi_deg, dtype=float))
+    return kernel.relative(np.asarray(phi_deg, dtype=float))
 
 
 def joint_positions(
@@ -75,7 +75,7 @@ def joint_positions(
         phi = np.concatenate([np.zeros(phi.shape[:-1] + (1,)), phi[..., :-1]], axis=-1)
     elif convention != "tables":
         raise UsageError(f"convention must be 'tables' or 'printed', not {convention!r}")
-    return _kernel.chain(phi, lengths, base_mm)
+    return kernel.chain(phi, lengths, base_mm)
 
 
 def base_from_joints(
@@ -116,4 +116,4 @@ def joint_jacobian(phi_deg: ArrayLike, lengths_mm: ArrayLike) -> np.ndarray:
     lengths_mm
         Link lengths, shape ``(N,)``.
     """
-    return _kernel.chain_jacobian(np.asarray(phi_deg, dtype=float), np.asarray(lengths_mm, dtype=float))
+    return kernel.chain_jacobian(np.asarray(phi_deg, dtype=float), np.asarray(lengths_mm, dtype=float))

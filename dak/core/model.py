@@ -2,7 +2,7 @@
 
 Numpy only at import time (pandas is imported lazily for the coefficient
 table), so a model can be evaluated inside a control loop. The formulas live in
-the private ``dak.core._kernel``; this class validates pressures and holds the fit.
+``dak.core.kernel``; this class validates pressures and holds the fit.
 """
 
 from __future__ import annotations
@@ -14,9 +14,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from dak.core._kernel import Kernel, relative
 from dak.core.exceptions import ExtrapolationWarning, UsageError
 from dak.core.geometry import Geometry
+from dak.core.kernel import Kernel, relative
 
 
 class DAKModel:

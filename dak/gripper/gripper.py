@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike
 
-from dak.core import _kernel
+from dak.core import kernel
 from dak.core.exceptions import OpeningError, UsageError
 from dak.core.model import DAKModel
 from dak.gripper import planning, uncertainty
@@ -167,7 +167,7 @@ class Gripper:
     def width_from_angles(self, phi_deg: np.ndarray, kind: Kind) -> float:
         """The opening for one set of absolute angles ``phi_deg`` (deg), as :meth:`opening` gives it for a pressure."""
         phi = np.deg2rad(phi_deg)
-        joints = _kernel.chain(phi, self.model.kernel.lengths, (0.0, 0.0))
+        joints = kernel.chain(phi, self.model.kernel.lengths, (0.0, 0.0))
         seg = pad_segments(np.stack([joints[:-1], joints[1:]], axis=-2), phi, self.pad_thickness_mm)
         world = self._place(seg)
         if kind == "tip":

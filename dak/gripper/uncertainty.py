@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from dak.core import _kernel
+from dak.core import kernel
 from dak.core.exceptions import OpeningError, UsageError
 from dak.gripper.inverse import monotone_order
 from dak.gripper.mount import pad_tip
@@ -31,7 +31,7 @@ def tip_gap_angle_gradient(gripper: GripperLike, pressure_bar: np.ndarray) -> tu
     joints = gripper.model.shape(pressure_bar)
     u, v = (joints[:, -1] - joints[:, 0]).T  # the tip from A0, in the finger frame (Eq. 6)
     u, v, du[:, -1], dv[:, -1] = pad_tip(
-        u, v, du[:, -1], dv[:, -1], c[:, -1], s[:, -1], _kernel.DEG, gripper.pad_thickness_mm
+        u, v, du[:, -1], dv[:, -1], c[:, -1], s[:, -1], kernel.DEG, gripper.pad_thickness_mm
     )
     r00, r01, r10, r11 = gripper.gap_constants[0]
     gx, gy = gripper.gap_vector(u, v)

@@ -33,7 +33,7 @@ import pandas as pd
 from numpy.typing import ArrayLike
 from scipy import optimize, stats
 
-from dak.core import _kernel
+from dak.core import kernel
 from dak.core.exceptions import UsageError
 from dak.core.model import DAKModel
 from dak.stats.levels import alpha_of
@@ -47,7 +47,7 @@ FORMS = {"isotropic": 1, "arc_length": 1, "anisotropic": 2}
 
 
 @dataclass(frozen=True)
-class ShapeError:
+class ShapeErrorTerm:
     """The error term of the calibrated shape model, added to every joint's angle-fit covariance.
 
     Attributes
@@ -149,7 +149,7 @@ def _residual_rows(model: DAKModel, validation: pd.DataFrame):
     return tuple(np.concatenate(parts) for parts in (residuals, covariances, s_rel, phi))
 
 
-def fit_shape_error(model: DAKModel, validation: pd.DataFrame, form: str = "isotropic") -> ShapeError:
+def fit_shape_error(model: DAKModel, validation: pd.DataFrame, form: str = "isotropic") -> ShapeErrorTerm:
     """Maximum-likelihood error term of ``Cov(A_i) = J Cov(phi) J^T + E_i`` from measured markers.
 
     Parameters
@@ -168,11 +168,12 @@ def fit_shape_error(model: DAKModel, validation: pd.DataFrame, form: str = "isot
 
     def nll(log_variances: np.ndarray) -> float:
         S = C + _error_covariance(form, np.exp(np.atleast_1d(log_variances)), s_rel, phi)
-        return float(0.5 * (np.einsum("ia,iab,ib->", r, np.linalg.inv(S), r) + np.log(np.linalg.det(S)).sum()))
+        _, logdet = np.linalg.slogdet(S)
+        return float(0.5 * (np.einsum("ia,ia->", r, np.linalg.solve(S, r[..., None])[..., 0]) + logdet.sum()))
 
     start = np.full(FORMS[form], np.log(max(np.mean(r**2), 1e-12)))
     result = optimize.minimize(nll, start, method="Nelder-Mead", options={"xatol": 1e-10, "fatol": 1e-12})
-    return ShapeError(form, tuple(float(v) for v in np.exp(result.x)), int(len(r)))
+    return ShapeErrorTerm(form, tuple(float(v) for v in np.exp(result.x)), int(len(r)))
 
 
 class CalibratedModel(DAKModel):
@@ -184,7 +185,7 @@ class CalibratedModel(DAKModel):
     do not say which branch they were measured on, so the other branch is not calibrated with them.
     """
 
-    def __init__(self, model: DAKModel, shape_error: ShapeError) -> None:
+    def __init__(self, model: DAKModel, shape_error: ShapeErrorTerm) -> None:
         if model.fits is None:
             raise UsageError("calibration needs the angle fits' uncertainty: fit the model, do not load it")
         super().__init__(
@@ -359,7 +360,7 @@ def angle_cv(angles: pd.DataFrame, orders: Sequence[int] = (1, 2, 3)) -> pd.Data
             for held in np.unique(p):
                 keep = p != held
                 result = fit_polynomial(p[keep], phi[keep], k)
-                predicted = _kernel.polyval(result.params.to_numpy()[None, :], p[~keep])[:, 0]
+                predicted = kernel.polyval(result.params.to_numpy()[None, :], p[~keep])[:, 0]
                 errors.extend(phi[~keep] - predicted)
             press = float(np.sum(fit_polynomial(p, phi, k).get_influence().resid_press ** 2))
             rows.append(

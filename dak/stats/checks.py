@@ -6,6 +6,7 @@ import numpy as np
 import pandas as pd
 
 from dak.io.inputs import angles_wide
+from dak.stats.regression import powers
 
 #: an absolute angle may fall short of the one before it by this much (deg) before the data look relative: the
 #: noise of two measured angles, and a last chamber that hardly bends
@@ -129,7 +130,7 @@ def outlier_hints(angles: pd.DataFrame, orders: dict[int, int] | None = None) ->
         order = (orders or {}).get(int(chamber), 2)
         if len(group) < order + 4:  # too few rows to tell an outlier from the curve
             continue
-        exog = pd.DataFrame(np.vander(group["pressure_bar"].to_numpy(), order + 1, increasing=True), index=group.index)
+        exog = pd.DataFrame(powers(group["pressure_bar"].to_numpy(), order), index=group.index)
         fit = sm.OLS(group["phi_deg"], exog).fit()
         test = fit.outlier_test(method="bonf", alpha=OUTLIER_ALPHA)
         for index, row in test[test["bonf(p)"] < OUTLIER_ALPHA].iterrows():

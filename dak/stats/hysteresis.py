@@ -24,6 +24,7 @@ from dak.core.exceptions import DataError, UsageError
 from dak.core.geometry import Geometry
 from dak.core.model import DAKModel
 from dak.stats.levels import alpha_of
+from dak.stats.regression import powers
 from dak.stats.trials import MIN_TRIALS, choose_order_mixed, fit_mixed, mixed_order_statistics, n_trials, trial_sd
 
 #: the branches a model keeps, the default (used when none is asked for) first
@@ -94,8 +95,8 @@ def fit_branches(angles: pd.DataFrame, geometry: Geometry, order: int | None = 2
 
 
 def _joint_design(p: np.ndarray, deflate: np.ndarray, order: int) -> np.ndarray:
-    powers = np.column_stack([p**k for k in range(order + 1)])
-    return np.hstack([powers, powers * deflate[:, None]])
+    both = powers(p, order)
+    return np.hstack([both, both * deflate[:, None]])
 
 
 def _fit_joint(y: np.ndarray, X: np.ndarray, trials: np.ndarray):
@@ -146,7 +147,7 @@ def gap_curves(angles: pd.DataFrame, model: DAKModel, confidence: float = 0.95, 
             _joint_design(sub["pressure_bar"].to_numpy(), deflate, k),
             sub["trial"].to_numpy(),
         )
-        L = np.hstack([np.zeros((len(grid), k + 1)), np.column_stack([grid**i for i in range(k + 1)])])
+        L = np.hstack([np.zeros((len(grid), k + 1)), powers(grid, k)])
         test = result.t_test(L)
         ci = np.asarray(test.conf_int(alpha=alpha))
         frames.append(
@@ -220,14 +221,14 @@ def _tip_curve(
     result, errors = _fit_joint(y, X, trials)
     m = order + 1
     dx, dy = result.params[m : 2 * m], result.params[3 * m : 4 * m]
-    powers = np.column_stack([grid**i for i in range(m)])
-    gx, gy = powers @ dx, powers @ dy
+    at = powers(grid, order)
+    gx, gy = at @ dx, at @ dy
     gap = np.hypot(gx, gy)
     # the delta method for |g|: its gradient in the gap's coefficients is (gx, gy) / |g| times the powers
     safe = np.where(gap > 0, gap, 1.0)
     L = np.zeros((len(grid), 4 * m))
-    L[:, m : 2 * m] = (gx / safe)[:, None] * powers
-    L[:, 3 * m : 4 * m] = (gy / safe)[:, None] * powers
+    L[:, m : 2 * m] = (gx / safe)[:, None] * at
+    L[:, 3 * m : 4 * m] = (gy / safe)[:, None] * at
     test = result.t_test(L)
     half = np.asarray(test.conf_int(alpha=alpha))[:, 1] - np.asarray(test.effect).ravel()
     return pd.DataFrame(

@@ -22,10 +22,15 @@ from dak.stats.levels import alpha_of
 MODEL_ORDERS: dict[str, int] = {"M1": 1, "M2": 2}
 
 
+def powers(pressure_bar: ArrayLike, order: int) -> np.ndarray:
+    """``(n, order + 1)``: ``P**0 .. P**order`` (:func:`numpy.polynomial.polynomial.polyvander`), the regressors of
+    Eq. 4/5, the one place every fit and every contrast builds them."""
+    return np.polynomial.polynomial.polyvander(np.asarray(pressure_bar, dtype=float).ravel(), order)
+
+
 def design_matrix(pressure_bar: ArrayLike, order: int) -> pd.DataFrame:
-    """Columns ``b0 .. b{order}`` holding ``P**0 .. P**order`` (the regressors of Eq. 4/5)."""
-    p = np.asarray(pressure_bar, dtype=float).ravel()
-    return pd.DataFrame({f"b{k}": p**k for k in range(order + 1)})
+    """Columns ``b0 .. b{order}`` holding ``P**0 .. P**order`` (:func:`powers`, as a table)."""
+    return pd.DataFrame(powers(pressure_bar, order), columns=[f"b{k}" for k in range(order + 1)])
 
 
 def fit_polynomial(pressure_bar: ArrayLike, phi_deg: ArrayLike, order: int) -> RegressionResultsWrapper:

@@ -30,7 +30,7 @@ import pandas as pd
 from numpy.typing import ArrayLike
 from scipy import stats
 
-from dak.core import _kernel
+from dak.core import kernel
 from dak.core.exceptions import UsageError
 from dak.core.kinematics import joint_jacobian
 from dak.core.model import DAKModel
@@ -194,7 +194,7 @@ def monte_carlo(
     if correlation not in ("independent", "correlated"):
         raise UsageError(f"correlation must be 'independent' or 'correlated', not {correlation!r}")
     phi = model.angles(pressure_bar) + z * sd
-    samples = _kernel.chain(np.deg2rad(phi), model.kernel.lengths, model.kernel.base)
+    samples = kernel.chain(np.deg2rad(phi), model.kernel.lengths, model.kernel.base)
     joints = samples[:, 1:, :]
     mean = joints.mean(axis=0)
     centred = joints - mean
@@ -212,16 +212,12 @@ def inside_ellipse(
     ellipse: a point off the segment by more than ``null_tolerance_mm`` is outside.
     """
     d = np.asarray(point, float) - np.asarray(mean, float)
-    out = np.empty(len(d), dtype=bool)
-    for i, (di, ci) in enumerate(zip(d, np.asarray(cov, float))):
-        values, vectors = np.linalg.eigh(ci)
-        keep = values > 1e-12 * max(values.max(), 1e-300)
-        along = vectors.T @ di
-        if np.any(np.abs(along[~keep]) > null_tolerance_mm):
-            out[i] = False
-            continue
-        out[i] = float(np.sum(along[keep] ** 2 / values[keep])) <= level_chi2
-    return out
+    values, vectors = np.linalg.eigh(np.asarray(cov, float))  # stacked: (n, 2) and (n, 2, 2)
+    keep = values > 1e-12 * np.maximum(values.max(axis=1, keepdims=True), 1e-300)
+    along = np.einsum("nab,na->nb", vectors, d)  # each point in its covariance's axes
+    off_null = np.any(~keep & (np.abs(along) > null_tolerance_mm), axis=1)
+    inside = np.sum(np.where(keep, along**2 / np.where(keep, values, 1.0), 0.0), axis=1) <= level_chi2
+    return inside & ~off_null
 
 
 def position_uncertainty(

@@ -81,9 +81,9 @@ def check_forward_kinematics(forward_kinematics: Any) -> Check:
 
 def _kernel_chain(phi_deg: np.ndarray, lengths: np.ndarray, base: np.ndarray) -> np.ndarray:
     """Eq. 6 with the angles' degrees taken as radians (the mistake)."""
-    from dak.core import _kernel
+    from dak.core import kernel
 
-    return _kernel.chain(np.asarray(phi_deg, dtype=float), lengths, base)
+    return kernel.chain(np.asarray(phi_deg, dtype=float), lengths, base)
 
 
 def check_relative_angles(q: Any, pressure_bar: float = 0.9) -> Check:

@@ -11,7 +11,7 @@ from dak.core.exceptions import OpeningError
 from dak.stats.calibration import (
     FORMS,
     CalibratedModel,
-    ShapeError,
+    ShapeErrorTerm,
     angle_cv,
     angle_fit_region,
     binomial_band,
@@ -146,7 +146,7 @@ def test_safe_pressure_is_monotone_in_the_confidence(calibrated_gripper):
 def test_safe_pressure_equals_the_point_estimate_without_error():
     angles = make_angles(default_coefficients(3) / 2, noise_sd_deg=0.0, seed=0)  # no noise: the fits are exact
     exact = dak.fit(angles, geometry=make_geometry(3, 15.0))
-    gripper = dak.Gripper(CalibratedModel(exact, ShapeError("isotropic", (0.0,), 0)), base_gap_mm=100.0)
+    gripper = dak.Gripper(CalibratedModel(exact, ShapeErrorTerm("isotropic", (0.0,), 0)), base_gap_mm=100.0)
     for w in np.linspace(*gripper.reachable_range_mm(), 7)[1:-1]:
         point = gripper.pressure_for_opening(float(w))
         assert abs(gripper.pressure_for_opening(float(w), confidence=0.95) - point) < 1e-9

@@ -55,16 +55,20 @@ def horner_with_slope(coefs_high_first, x):
 
 # -- vectorised path ---------------------------------------------------------------------------
 def polyval(coef: np.ndarray, pressure_bar: np.ndarray) -> np.ndarray:
-    """Eq. 4/5: ``phi_j(P) = sum_k coef[j, k] P**k``, shape ``(..., N)`` for ``P`` of shape ``(...)``."""
+    """Eq. 4/5: ``phi_j(P) = sum_k coef[j, k] P**k``, shape ``(..., N)`` for ``P`` of shape ``(...)``
+    (:func:`numpy.polynomial.polynomial.polyval`, Horner's scheme as :func:`horner`'s, step for step)."""
     p = np.asarray(pressure_bar, dtype=float)
-    return np.stack([horner(row[::-1], p) + np.zeros_like(p) for row in coef], axis=-1)
+    return np.moveaxis(np.polynomial.polynomial.polyval(p, np.asarray(coef, dtype=float).T), 0, -1)
 
 
 def polyval_with_slope(coef: np.ndarray, pressure_flat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Angles and their pressure derivatives ``d phi_j / d P``, both ``(M, N)`` for ``M`` pressures."""
-    pairs = [horner_with_slope(row[::-1], pressure_flat) for row in coef]
-    zero = np.zeros(pressure_flat.size)
-    return np.stack([v + zero for v, _ in pairs], axis=1), np.stack([d + zero for _, d in pairs], axis=1)
+    """Angles and their pressure derivatives ``d phi_j / d P``, both ``(M, N)`` for ``M`` pressures
+    (:func:`numpy.polynomial.polynomial.polyval` of the coefficients and of their :func:`~numpy.polynomial.polynomial.polyder`)."""
+    c = np.asarray(coef, dtype=float).T
+    p = np.asarray(pressure_flat, dtype=float)
+    values = np.polynomial.polynomial.polyval(p, c).T
+    slopes = np.polynomial.polynomial.polyval(p, np.polynomial.polynomial.polyder(c)).T if len(c) > 1 else 0 * values
+    return values, slopes
 
 
 def relative(phi_deg: np.ndarray) -> np.ndarray:
