@@ -16,6 +16,7 @@ Joints of the arc models are the points of the curve at arc lengths ``s_i = l1 +
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -325,3 +326,24 @@ def overall_comparison(comparison: pd.DataFrame) -> pd.DataFrame:
         )
         .sort_values("mean_euclid_mm")
     )
+
+
+def comparison_lines(
+    comparison: pd.DataFrame, overall: pd.DataFrame, pressure_text: Callable[[float], str] = "{:g} bar".format
+) -> list[str]:
+    """What notebook 06 says of :func:`compare_on_validation` and :func:`overall_comparison`: each model's errors,
+    the best model at each pressure (``pressure_text`` writes it, in the report's unit), and how many times DAK
+    M2's mean joint error the E-B arc's is."""
+    lines = [
+        f"{name:13s} {int(row.n_params):2d} parameters: mean joint error {row.mean_euclid_mm:5.2f} mm, "
+        f"worst joint {row.worst_joint_mm:5.2f} mm, mean tip error {row.mean_tip_error_mm:5.2f} mm"
+        for name, row in overall.iterrows()
+    ]
+    lines += ["", "best model at each pressure (mean joint error):"]
+    per_p = comparison.pivot(index="pressure_bar", columns="model", values="mean_euclid_mm")
+    lines += [
+        f"  {pressure_text(p)}: {row.idxmin()} ({row.min():.2f} mm); DAK M2 {row['dak_m2']:.2f} mm, E-B arc {row['eb_cc']:.2f} mm"
+        for p, row in per_p.iterrows()
+    ]
+    ratio = overall.loc["eb_cc", "mean_euclid_mm"] / overall.loc["dak_m2", "mean_euclid_mm"]
+    return [*lines, "", f"the E-B arc's mean joint error is {ratio:.1f} times DAK M2's"]

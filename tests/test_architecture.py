@@ -168,3 +168,46 @@ def test_subpackages_are_the_folders_and_modules_of_the_package():
     on_disk = {p.stem for p in PACKAGE.glob("*.py") if not p.stem.startswith("_")}
     on_disk |= {p.parent.name for p in PACKAGE.glob("*/__init__.py") if not p.parent.name.startswith("_")}
     assert sorted(dak.SUBPACKAGES) == sorted(on_disk)
+
+
+def _report_notebook_cells() -> dict[str, list[str]]:
+    """The code cells of the report's notebooks (``notebooks/*.ipynb``; the teaching notebooks' exercises are to
+    write functions, and the app's pages only call one)."""
+    import json
+
+    return {
+        path.name: ["".join(c["source"]) for c in json.loads(path.read_text())["cells"] if c["cell_type"] == "code"]
+        for path in sorted((ROOT / "notebooks").glob("*.ipynb"))
+    }
+
+
+def _statements(tree: ast.AST) -> int:
+    """How much a cell does: its statements, nested ones too (a sentence printed, or a text shown, is one)."""
+    return sum(isinstance(node, ast.stmt) for node in ast.walk(tree))
+
+
+def test_the_report_notebooks_narrate_and_the_library_computes():
+    """A notebook loads, calls, shows and says: it defines no function or class, imports only public names of dak,
+    and its longest cell, in statements, is the one that imports (the computation lives in tested functions)."""
+    problems = []
+    for name, cells in _report_notebook_cells().items():
+        longest_import = longest_other = 0
+        for src in cells:
+            if src.startswith("# Parameters"):  # papermill's parameters cell: the report's inputs, None by default
+                continue
+            tree = ast.parse(src)
+            for node in ast.walk(tree):
+                if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef, ast.Lambda)):
+                    problems.append(f"{name}: defines {getattr(node, 'name', 'a lambda')}")
+                if isinstance(node, ast.ImportFrom) and (node.module or "").split(".")[0] == "dak":
+                    private = [a.name for a in node.names if a.name.startswith("_")]
+                    if private or any(part.startswith("_") for part in node.module.split(".")):
+                        problems.append(f"{name}: imports a private name from {node.module}")
+            lines = _statements(tree)
+            if any(isinstance(n, (ast.Import, ast.ImportFrom)) for n in tree.body):
+                longest_import = max(longest_import, lines)
+            else:
+                longest_other = max(longest_other, lines)
+        if longest_other > longest_import:
+            problems.append(f"{name}: a cell of {longest_other} statements, more than its imports' ({longest_import})")
+    assert not problems, problems

@@ -40,6 +40,15 @@ PHOTOS = (
     (56, "styrofoam", 16.0, 250.0, 3.0, True, "2026 03 02", ()),
     (80, "plain", 6.0, 0.0, -10.0, False, "2026 03 02", (3,)),
 )
+
+
+def hidden_beads() -> set[tuple[float, int]]:
+    """``(pressure_bar, joint)`` of the beads that the strip's edge partly hides in ``photos/`` (:data:`PHOTOS`)."""
+    from dak.io.inputs import pressures_to_bar
+
+    return {(float(pressures_to_bar([str(kpa)], "kPa")[0]), j) for kpa, *_, beads in PHOTOS for j in beads if j > 0}
+
+
 #: per lens photograph: pressure (kPa), tilt, tilt axis, roll
 LENS_PHOTOS = ((24, 10.0, 60.0, 0.0), (48, 8.0, 200.0, 5.0), (72, 12.0, 300.0, -4.0))
 #: per board view: tilt, tilt axis, roll, board centre offset (mm), scale (px/mm)

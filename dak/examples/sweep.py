@@ -90,6 +90,13 @@ def branch_coefficients() -> dict[str, np.ndarray]:
     return {"inflate": inflate, "deflate": deflate}
 
 
+def drawn_hysteresis() -> tuple[np.ndarray, np.ndarray]:
+    """Each angle's drawn hysteresis: its largest gap ``c_j P_max / 4`` (deg, at ``P_max / 2``) and its loop's area
+    ``c_j P_max^2 / 6`` (deg bar), the gap ``c_j P (1 - P / P_max)`` at its largest and integrated over 0..P_max."""
+    c = np.array(HYSTERESIS_DEG_PER_BAR)
+    return c * P_MAX_BAR / 4, c * P_MAX_BAR**2 / 6
+
+
 def cycle_offsets(seed: int = 11) -> np.ndarray:
     """``(N_CYCLES, N)``: each cycle's offset of every angle (deg)."""
     n = len(EXAMPLE_COEFFICIENTS)

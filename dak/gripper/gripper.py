@@ -463,6 +463,18 @@ class ReportGripper:
     gripper: Gripper | None  #: None: the report shows no gripper
     lines: tuple[str, ...]  #: what the report says about the choice, one sentence a line
 
+    def summary(self) -> list[str]:
+        """:attr:`lines`, then the gripper's base gap and the fingertip and narrowest gaps it reaches (mm)."""
+        if self.gripper is None:
+            return list(self.lines)
+        g = self.gripper
+        return [
+            *self.lines,
+            f"base gap: {g.base_gap_mm} mm",
+            f"fingertip gap reachable: {[round(v, 2) for v in g.reachable_range_mm('tip')]} mm",
+            f"narrowest gap reachable: {[round(v, 2) for v in g.reachable_range_mm('narrowest')]} mm",
+        ]
+
 
 def report_gripper(model: DAKModel, base_gap_mm: float | None = None) -> ReportGripper:
     """The two-finger gripper every page of a report shows, or none, and the sentences that say why.

@@ -97,6 +97,14 @@ def base_from_printed_estimates(model: DAKModel, validation: pd.DataFrame) -> pd
     )
 
 
+def base_sentence(bases: pd.DataFrame) -> str:
+    """What notebook 01 says of :func:`base_from_printed_estimates`: A0 from the paper's estimates and the scatter
+    of the joints about it (µm)."""
+    row = bases.loc["from the paper's estimates"]
+    scatter_um = 1000 * row[["residual_sd_x_mm", "residual_sd_y_mm"]].max()
+    return f"A0 from the estimates: ({row['A0_x_mm']:.2f}, {row['A0_y_mm']:.2f}) mm, scatter {scatter_um:.1f} µm"
+
+
 def summary_transcription_check() -> pd.DataFrame:
     """Each printed MRE/MAE row of Tables 4-7 beside the mean of its own printed RE/AE columns."""
     printed = load_paper_reported("tables4_7_summary")

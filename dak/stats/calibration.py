@@ -340,6 +340,13 @@ def binomial_band(n: int, nominal: float, confidence: float = 0.95) -> tuple[flo
     return float(lower), float(upper)
 
 
+def with_binomial_band(coverage: pd.DataFrame, n: int, confidence: float = 0.95) -> pd.DataFrame:
+    """:func:`shape_coverage`'s table with ``binomial_band``: the counts of ``n`` markers a correct region covers with
+    probability ``confidence`` (:func:`binomial_band`), as ``"lo-hi of n"``."""
+    bands = (binomial_band(n, q, confidence) for q in coverage["nominal"])
+    return coverage.assign(binomial_band=[f"{lo * n:.0f}-{hi * n:.0f} of {n}" for lo, hi in bands])
+
+
 def angle_cv(angles: pd.DataFrame, orders: Sequence[int] = (1, 2, 3)) -> pd.DataFrame:
     """Leave-one-pressure-out prediction error of each polynomial order, beside PRESS.
 

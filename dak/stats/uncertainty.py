@@ -293,6 +293,17 @@ def method_agreement(uncertainty: pd.DataFrame, floor_mm: float = 0.05) -> pd.Da
     return pd.DataFrame(out)[["x_mm", "y_mm", "x", "y"]]
 
 
+def agreement_text(agreement: pd.DataFrame, floor_mm: float = 0.05) -> str:
+    """One sentence of :func:`method_agreement`'s table: the largest difference of the two methods' SDs in mm, and
+    the largest relative one only where an SD is ``floor_mm`` or more (a relative difference near zero says
+    nothing)."""
+    worst_mm, relative = agreement[["x_mm", "y_mm"]].to_numpy().max(), agreement[["x", "y"]].to_numpy()
+    text = f"the two methods' SDs differ by {worst_mm:.3f} mm at most"
+    if np.isfinite(relative).any():
+        text += f", {100 * np.nanmax(relative):.1f}% at most where the SD is {floor_mm:g} mm or more"
+    return text
+
+
 def coverage_counts(uncertainty: pd.DataFrame, method: str = "delta") -> pd.DataFrame:
     """How many measured markers fall inside their 95 % region, per correlation and pressure (with the total ``of``).
 

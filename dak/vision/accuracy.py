@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -10,15 +11,54 @@ from dak.core.geometry import Geometry
 from dak.vision.frame import Frame, Lens
 
 
+def marker_errors(measured: Any, truth: Any) -> Any:
+    """Each measured marker beside the truth it was drawn from (``x_mm_true, y_mm_true``), with its distance from it,
+    ``error_mm``; both tables ``pressure_bar, joint, x_mm, y_mm``, one row each per marker."""
+    both = measured.merge(truth, on=["pressure_bar", "joint"], suffixes=("", "_true"), validate="1:1")
+    both["error_mm"] = np.hypot(both["x_mm"] - both["x_mm_true"], both["y_mm"] - both["y_mm_true"])
+    return both
+
+
 def errors_against_truth(measured: Any, truth: Any) -> Any:
     """Per pressure: mean and largest distance (mm) of measured markers from the truth they were drawn from."""
     import pandas as pd
 
-    both = measured.merge(truth, on=["pressure_bar", "joint"], suffixes=("", "_true"), validate="1:1")
-    both["error_mm"] = np.hypot(both["x_mm"] - both["x_mm_true"], both["y_mm"] - both["y_mm_true"])
+    both = marker_errors(measured, truth)
     return pd.DataFrame(
         both.groupby("pressure_bar")["error_mm"].agg(mean_error_mm="mean", max_error_mm="max")
     ).reset_index()
+
+
+def errors_by_bead(runs: Mapping[tuple[str, str], Any], truth: Any, hidden: set[tuple[float, int]]) -> Any:
+    """The errors of several measurements of the same photographs, whole beads apart from partly hidden ones.
+
+    Parameters
+    ----------
+    runs
+        ``{(reference, centres): markers}``: each measurement's markers (``pressure_bar, joint, x_mm, y_mm``).
+    truth
+        The markers drawn.
+    hidden
+        ``(pressure_bar, joint)`` of the beads partly hidden (:func:`dak.examples.photographs.hidden_beads`).
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``reference, centres, bead, markers, mean_error_mm, max_error_mm``, ``bead`` being ``partly hidden`` or
+        ``whole``.
+    """
+    import pandas as pd
+
+    rows = []
+    for (reference, centres), markers in runs.items():
+        both = marker_errors(markers, truth)
+        bead = ["partly hidden" if (p, j) in hidden else "whole" for p, j in zip(both["pressure_bar"], both["joint"])]
+        for kind, group in both.groupby(pd.Series(bead, index=both.index, name="bead")):
+            rows.append(
+                {"reference": reference, "centres": centres, "bead": kind, "markers": len(group),
+                 "mean_error_mm": group["error_mm"].mean(), "max_error_mm": group["error_mm"].max()}
+            )  # fmt: skip
+    return pd.DataFrame(rows)
 
 
 def error_budget(

@@ -60,3 +60,15 @@ def test_summary_reproduced(model_m2, validation):
         tol = table.assign(t=relative_error_tolerance(table[meas])).groupby("pressure_bar")["t"].mean()
         diff = (summary[f"MRE_{axis}"] - printed[f"MRE_{axis}"]).abs()
         assert (diff <= tol).all(), axis
+
+
+def test_the_printed_estimates_fix_a0_within_their_printing():
+    """A0 by least squares from Tables 4-7's estimates is the geometry's to within their 0.01 mm printing (the one
+    constant the paper omits, :func:`dak.paper.evidence.base_from_printed_estimates`)."""
+    from dak.paper import evidence
+
+    model = dak.fit_models(dak.load_angles(), dak.load_geometry())["M2"]
+    bases = evidence.base_from_printed_estimates(model, dak.load_validation())
+    row = bases.loc["from the paper's estimates"]
+    assert np.allclose(row[["A0_x_mm", "A0_y_mm"]].to_numpy(float), model.geometry.base_mm, atol=0.01), row
+    assert evidence.base_sentence(bases).startswith("A0 from the estimates: (")
