@@ -52,8 +52,17 @@ def pressures_to_bar(texts: list[str], unit: str) -> np.ndarray:
     return np.array([float(_exact(str(t), float(t)) * factor) for t in texts], dtype=float)
 
 
-def _read_raw(path: Path | NamedBytes) -> pd.DataFrame:
-    """Read a CSV as strings, so that every cell can be checked and located."""
+def read_cells(path: Path | NamedBytes) -> pd.DataFrame:
+    """A CSV file's cells as strings, so that every cell can be checked and located (the loaders' first step).
+
+    A byte-order mark is skipped; a file of semicolons with decimal commas, or of tabs, is read as such and says so
+    in ``attrs["read_as"]``.
+
+    Raises
+    ------
+    DataError
+        Naming ``path``: unreadable, not UTF-8, empty, or a row with more or fewer fields than the header.
+    """
     try:
         text = path.read_text(
             encoding="utf-8-sig"
@@ -120,22 +129,41 @@ def _column_name(name: object) -> str:
     return text.lower() if text.lower() in PRESSURE_COLUMNS else text
 
 
-def _numeric(frame: pd.DataFrame, column: str, path: Path | None, integer: bool = False) -> np.ndarray:
-    """Convert one string column to numbers, failing on the first bad cell."""
+def numeric_cells(frame: pd.DataFrame, column: str, path: Path | None, integer: bool = False) -> np.ndarray:
+    """One column of :func:`read_cells`'s strings as numbers (whole numbers with ``integer``).
+
+    Raises
+    ------
+    DataError
+        Naming ``path``, the first bad cell's row (1-based) and ``column``: a cell empty or NaN, not a finite
+        number, or not whole.
+    """
     raw = frame[column].astype(str).str.strip()
     values = pd.to_numeric(raw, errors="coerce").to_numpy(dtype=float)
-    for i, (text, value) in enumerate(zip(raw, values), start=1):
-        if text == "" or text.lower() in ("nan", "na", "null", "none"):
-            raise DataError("missing value (empty or NaN)", path, i, column)
-        if not np.isfinite(value):
-            raise DataError(f"{text!r} is not a finite number", path, i, column)
-        if integer and value != round(value):
-            raise DataError(f"{text!r} is not a whole number", path, i, column)
+    missing = ((raw == "") | raw.str.lower().isin(("nan", "na", "null", "none"))).to_numpy()
+    infinite = ~missing & ~np.isfinite(values)
+    fractional = ~missing & ~infinite & integer & (values != np.round(np.nan_to_num(values)))
+    bad = np.flatnonzero(missing | infinite | fractional)
+    if len(bad):
+        i = int(bad[0])
+        text = raw.iloc[i]
+        what = (
+            "missing value (empty or NaN)" if missing[i]
+            else f"{text!r} is not a finite number" if infinite[i]
+            else f"{text!r} is not a whole number"
+        )  # fmt: skip
+        raise DataError(what, path, i + 1, column)
     return values
 
 
-def _pressure_column(frame: pd.DataFrame, path: Path | None) -> str:
-    """The one pressure column of a table (``pressure_bar``, ``pressure_kpa`` or ``pressure_psi``)."""
+def pressure_column(frame: pd.DataFrame, path: Path | None) -> str:
+    """The one pressure column of a table: ``pressure_<unit>`` in any unit of :data:`PRESSURE_COLUMNS`.
+
+    Raises
+    ------
+    DataError
+        Naming ``path``: no pressure column, one in a unit dak does not know (naming those it knows), or two.
+    """
     found = [c for c in frame.columns if c in PRESSURE_COLUMNS]
     if not found:
         known = ", ".join(PRESSURE_COLUMNS)
@@ -154,9 +182,16 @@ def _pressure_column(frame: pd.DataFrame, path: Path | None) -> str:
     return found[0]
 
 
-def _pressures_bar(frame: pd.DataFrame, column: str, path: Path | None) -> np.ndarray:
-    """The pressure column in bar: each cell's decimal text converted exactly, then rounded once."""
-    values = _numeric(frame, column, path)
+def pressures_bar_of(frame: pd.DataFrame, column: str, path: Path | None) -> np.ndarray:
+    """The pressure ``column`` of :func:`read_cells`'s strings in bar: each cell's decimal text converted exactly,
+    then rounded once.
+
+    Raises
+    ------
+    DataError
+        As :func:`numeric_cells`.
+    """
+    values = numeric_cells(frame, column, path)
     factor = PRESSURE_UNITS[PRESSURE_COLUMNS[column]]
     if factor == 1:
         return values
@@ -234,7 +269,7 @@ def angles_from_frame(frame: pd.DataFrame, path: Path | None = None, n_chambers:
     read_as = frame.attrs.get("read_as")
     frame = frame.astype(str)
     columns = list(frame.columns)
-    pcol = _pressure_column(frame, path)
+    pcol = pressure_column(frame, path)
     wide = [c for c in columns if _WIDE_COLUMN.match(c)]
     if "phi_deg" in columns or "chamber" in columns:
         for col in LONG_COLUMNS[1:]:
@@ -247,9 +282,9 @@ def angles_from_frame(frame: pd.DataFrame, path: Path | None = None, n_chambers:
                 f"unknown column '{unknown[0]}' (long form allows {pcol}, chamber, phi_deg, {', '.join(optional)})",
                 path,
             )
-        pressure = _pressures_bar(frame, pcol, path)
-        chamber = _numeric(frame, "chamber", path, integer=True).astype(int)
-        phi = _numeric(frame, "phi_deg", path)
+        pressure = pressures_bar_of(frame, pcol, path)
+        chamber = numeric_cells(frame, "chamber", path, integer=True).astype(int)
+        phi = numeric_cells(frame, "phi_deg", path)
         trial = _labels(frame, "trial", path) if "trial" in columns else np.full(len(frame), "1", dtype=object)
         for i, c in enumerate(chamber, start=1):
             if c < 1:
@@ -264,9 +299,9 @@ def angles_from_frame(frame: pd.DataFrame, path: Path | None = None, n_chambers:
                     raise DataError(f"branch {b!r} is not one of {', '.join(BRANCH_VALUES)}", path, i, "branch")
             long["branch"] = branch
         if "time_s" in columns:  # a sweep: rows are told apart by their time, and one pressure may recur
-            long["time_s"] = _numeric(frame, "time_s", path)
+            long["time_s"] = numeric_cells(frame, "time_s", path)
         if "frame" in columns:
-            long["frame"] = _numeric(frame, "frame", path, integer=True).astype(int)
+            long["frame"] = numeric_cells(frame, "frame", path, integer=True).astype(int)
         if "time_s" in columns:
             keys = long[["chamber", "trial", "time_s"]]
             dup = keys.duplicated().to_numpy()
@@ -291,9 +326,9 @@ def angles_from_frame(frame: pd.DataFrame, path: Path | None = None, n_chambers:
             missing = sorted(set(range(1, max(numbers) + 1)) - set(numbers))
             what = f"phi{missing[0]}_deg" if missing else "phi1_deg"
             raise DataError(f"missing column '{what}' (angle columns must be phi1_deg .. phiN_deg)", path)
-        pressure = _pressures_bar(frame, pcol, path)
+        pressure = pressures_bar_of(frame, pcol, path)
         _check_pressures(pressure, path, column=pcol, frame=frame, repeats=True)  # replicates are data
-        angles = pd.DataFrame({j: _numeric(frame, f"phi{j}_deg", path) for j in numbers})  # each cell checked
+        angles = pd.DataFrame({j: numeric_cells(frame, f"phi{j}_deg", path) for j in numbers})  # each cell checked
         angles.insert(0, "pressure_bar", pressure)
         long = angles.melt(id_vars="pressure_bar", var_name="chamber", value_name="phi_deg")  # chamber by chamber
         long["trial"] = "1"
@@ -385,7 +420,7 @@ def load_angles(path: FileLike | None = None, n_chambers: int | None = None) -> 
         Naming the file, row and column of the first problem found.
     """
     path = as_file(path) if path is not None else ANGLES_CSV
-    return angles_from_frame(_read_raw(path), path, n_chambers)
+    return angles_from_frame(read_cells(path), path, n_chambers)
 
 
 def angles_wide(angles: pd.DataFrame) -> pd.DataFrame:
@@ -413,8 +448,8 @@ def load_validation(path: FileLike | None = None, n_chambers: int | None = None)
         Sorted by pressure and joint.
     """
     path = as_file(path) if path is not None else VALIDATION_CSV
-    frame = _read_raw(path)
-    pcol = _pressure_column(frame, path)
+    frame = read_cells(path)
+    pcol = pressure_column(frame, path)
     optional = [c for c in ("trial", *SWEEP_COLUMNS) if c in frame.columns]
     allowed = (pcol, *VALIDATION_COLUMNS[1:], *optional)
     for col in allowed:
@@ -423,10 +458,10 @@ def load_validation(path: FileLike | None = None, n_chambers: int | None = None)
     unknown = [c for c in frame.columns if c not in allowed]
     if unknown:
         raise DataError(f"unknown column '{unknown[0]}' (allowed: {', '.join(allowed)})", path)
-    pressure = _pressures_bar(frame, pcol, path)
-    joint = _numeric(frame, "joint", path, integer=True).astype(int)
-    x = _numeric(frame, "x_mm", path)
-    y = _numeric(frame, "y_mm", path)
+    pressure = pressures_bar_of(frame, pcol, path)
+    joint = numeric_cells(frame, "joint", path, integer=True).astype(int)
+    x = numeric_cells(frame, "x_mm", path)
+    y = numeric_cells(frame, "y_mm", path)
     for i, (p, j) in enumerate(zip(pressure, joint), start=1):
         if p < 0:
             raise DataError(f"negative pressure {_in_file_unit(frame, pcol, i)}", path, i, pcol)
@@ -434,7 +469,7 @@ def load_validation(path: FileLike | None = None, n_chambers: int | None = None)
             top = f"1..{n_chambers}" if n_chambers is not None else ">= 1"
             raise DataError(f"joint {j} out of range (must be {top})", path, i, "joint")
     trial = _labels(frame, "trial", path) if "trial" in frame.columns else None
-    time_s = _numeric(frame, "time_s", path) if "time_s" in frame.columns else None
+    time_s = numeric_cells(frame, "time_s", path) if "time_s" in frame.columns else None
     keys = {"p": pressure if time_s is None else time_s, "j": joint, **({"t": trial} if trial is not None else {})}
     dup = pd.DataFrame(keys).duplicated().to_numpy()
     if dup.any():
@@ -476,15 +511,15 @@ def load_images_table(path: str | Path) -> pd.DataFrame:
         ``attrs["has_trial"]`` says whether the file gave trials.
     """
     path = Path(path)
-    frame = _read_raw(path)
+    frame = read_cells(path)
     if "image" not in frame.columns:
         raise DataError(f"missing column 'image' (found: {', '.join(frame.columns)})", path)
-    pcol = _pressure_column(frame, path)
+    pcol = pressure_column(frame, path)
     unknown = [c for c in frame.columns if c not in ("image", pcol, "trial")]
     if unknown:
         raise DataError(f"unknown column '{unknown[0]}' (allowed: image, {pcol}, trial)", path)
     images = _labels(frame, "image", path)
-    pressure = _pressures_bar(frame, pcol, path)
+    pressure = pressures_bar_of(frame, pcol, path)
     trial = _labels(frame, "trial", path) if "trial" in frame.columns else np.full(len(frame), "1", dtype=object)
     _check_pressures(pressure, path, pd.DataFrame({"trial": trial}), pcol, frame)
     table = pd.DataFrame(

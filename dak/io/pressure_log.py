@@ -20,7 +20,7 @@ import pandas as pd
 
 from dak.core._files import FileLike, as_file
 from dak.core.exceptions import DataError
-from dak.io.inputs import _numeric, _pressure_column, _pressures_bar, _read_raw
+from dak.io.inputs import numeric_cells, pressure_column, pressures_bar_of, read_cells
 from dak.io.units import PRESSURE_COLUMNS
 
 #: the window (s) over which dP/dt is fitted to tell a frame's branch
@@ -128,15 +128,15 @@ def load_pressure_log(path: FileLike) -> PressureLog:
         negative pressure, or a time that does not increase.
     """
     path = as_file(path)
-    frame = _read_raw(path)
+    frame = read_cells(path)
     if "time_s" not in frame.columns:
         raise DataError(f"missing column 'time_s' (found: {', '.join(frame.columns)})", path)
-    column = _pressure_column(frame, path)
+    column = pressure_column(frame, path)
     extra = [c for c in frame.columns if c not in ("time_s", column)]
     if extra:
         raise DataError(f"unknown column '{extra[0]}' (a log has time_s and {column})", path)
-    time_s = _numeric(frame, "time_s", path)
-    pressure = _pressures_bar(frame, column, path)
+    time_s = numeric_cells(frame, "time_s", path)
+    pressure = pressures_bar_of(frame, column, path)
     for i in range(1, len(time_s)):
         if not time_s[i] > time_s[i - 1]:
             raise DataError(
