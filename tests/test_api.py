@@ -222,9 +222,14 @@ def test_one_name_for_each_quantity_in_every_public_signature():
 def test_the_two_pressures_for_an_opening_take_the_same_arguments_in_the_same_order(model_m2):
     head = list(inspect.signature(dak.Gripper.pressure_for_opening).parameters)
     assert list(inspect.signature(dak.Gripper.pressure_for_safe_opening).parameters) == head
+    from scipy.stats import norm
+
     gripper = dak.Gripper(model_m2)
-    assert gripper.pressure_for_safe_opening(40.0, "tip", 0.9) == gripper.pressure_for_opening(40.0, "tip", 0.9)
-    assert gripper.pressure_for_safe_opening(40.0, confidence=0.9) < gripper.pressure_for_opening(40.0)
+    p_safe = gripper.pressure_for_opening(40.0, "tip", 0.9)
+    # by its definition: there the one-sided 90 % lower bound of the tip gap is the width asked for
+    width, sd = gripper.opening_sd(p_safe, "tip")
+    assert abs(float(width - norm.ppf(0.9) * sd) - 40.0) < 1e-6
+    assert p_safe < gripper.pressure_for_opening(40.0)  # room left for the model's error
 
 
 def test_one_return_type_for_each_kind_of_result(model_m2):

@@ -47,13 +47,21 @@ def test_every_public_name_and_every_subpackage_has_a_page(site):
 
 @pytest.mark.xdist_group("report")
 def test_the_cli_page_is_what_help_prints(site):
+    import html
+    import re
+
+    from cli_run import run
+
     from dak.cli import _parser
 
-    page = (site / "cli.html").read_text()
-    for command in ("fit", "shape", "detect", "measure", "calibrate-camera", "export", "report"):
+    page = html.unescape((site / "cli.html").read_text())
+    commands = sorted(_parser()._subparsers._group_actions[0].choices)  # every command the program has
+    assert {"fit", "shape", "detect", "measure", "outline", "calibrate-camera", "export", "report"} <= set(commands)
+    for command in commands:
         assert f'id="dak-{command}"' in page, command
-    assert "--inner-corners" in page and "--pressure-kpa" in page
-    assert _parser().prog == "dak"
+        printed = run(command, "--help").stdout  # what a user's terminal shows
+        for option in sorted(set(re.findall(r"(?<![\w-])--[a-z][a-z0-9-]*", printed))):
+            assert option in page, (command, option)
 
 
 @pytest.mark.xdist_group("report")

@@ -296,10 +296,20 @@ def test_scalar_shape_matches_array_shape(model_m2):
         np.testing.assert_allclose(model_m2.shape(float(p)), model_m2.shape(np.array([p]))[0], rtol=0, atol=1e-12)
 
 
-def test_array_shape_is_eq6_exactly(model_m2):
+def test_array_shape_is_eq6(model_m2):
+    """Eq. 6 written out here, link by link, in plain Python: A_i = A_{i-1} + l_i (cos phi_i, sin phi_i)."""
+    import math
+
     p = np.random.default_rng(3).uniform(0, 1.2, (5, 11))
-    expected = dak.joint_positions(model_m2.angles(p), model_m2.geometry.lengths_array(), model_m2.geometry.base_mm)
-    assert np.array_equal(model_m2.shape(p), expected)
+    shapes = model_m2.shape(p)
+    lengths, base = model_m2.geometry.lengths_array(), model_m2.geometry.base_mm
+    for index in np.ndindex(p.shape):
+        x, y = base
+        expected = [(x, y)]
+        for length, phi in zip(lengths, model_m2.angles(float(p[index]))):
+            x, y = x + length * math.cos(math.radians(phi)), y + length * math.sin(math.radians(phi))
+            expected.append((x, y))
+        np.testing.assert_allclose(shapes[index], expected, rtol=0, atol=1e-12)
 
 
 def test_scalar_shape_checks_the_range(model_m2):

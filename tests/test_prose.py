@@ -248,16 +248,59 @@ def quoted(built_report):
     return facts(built_report / "tables")
 
 
+#: a fact's anchor, a word of the phrase next to it, must lie within this many characters of it in the text
+ANCHOR_REACH = 100
+
+
+def _stale(text: str, template: str, quoted: dict[str, str]) -> list[str]:
+    """The facts of ``template`` that ``text`` does not state: each fact's value must appear within
+    :data:`ANCHOR_REACH` characters of its anchor, the nearest word of four letters or more before it in the
+    phrase (after it, for a fact that opens the phrase; none for a phrase that is one fact). The rest of the
+    phrase may be reworded freely."""
+    import re
+    import string
+
+    pieces = list(string.Formatter().parse(template))
+    stale = []
+    for k, (_, field, _, _) in enumerate(pieces):
+        if field is None:
+            continue
+        value = " ".join(quoted[field].split())
+        before = re.findall(r"[A-Za-z]{4,}", pieces[k][0])
+        after = re.findall(r"[A-Za-z]{4,}", pieces[k + 1][0]) if k + 1 < len(pieces) else []
+        anchor, side = (before[-1], -1) if before else ((after[0], 1) if after else (None, 0))
+        found = False
+        for at in (m.start() for m in re.finditer(re.escape(value), text)):
+            if anchor is None:
+                found = True
+            elif side < 0:
+                found = anchor in text[max(0, at - ANCHOR_REACH) : at]
+            else:
+                found = anchor in text[at + len(value) : at + len(value) + ANCHOR_REACH]
+            if found:
+                break
+        if not found:
+            stale.append(f"{field} = {value!r}" + (f" near {anchor!r}" if anchor else ""))
+    return stale
+
+
 @pytest.mark.xdist_group("report")
 @pytest.mark.parametrize("source", list(QUOTES))
 def test_every_quoted_result_matches_the_tables(source, quoted):
+    """Every number a sentence quotes is the tables' (each beside a word of its phrase, so that the sentence may be
+    reworded but not its number)."""
     text = " ".join(_text(source).split())  # line breaks and indentation are layout, not content
-    stale = []
-    for template in QUOTES[source]:
-        phrase = " ".join(template.format(**quoted).split())
-        if phrase not in text:
-            stale.append(phrase)
+    stale = [line for template in QUOTES[source] for line in _stale(text, template, quoted)]
     assert not stale, f"{source} no longer says what the tables say:\n" + "\n".join(stale)
+
+
+def test_a_stale_number_is_caught_and_a_reworded_sentence_is_not():
+    facts_ = {"n": "12 of 13"}
+    template = "Table 3 is reproduced ({n} cells within one unit)"
+    assert _stale("Table 3 is reproduced (12 of 13 cells within one unit)", template, facts_) == []
+    assert _stale("As Table 3 shows, the fit is reproduced: 12 of 13 cells agree", template, facts_) == []
+    assert _stale("Table 3 is reproduced (11 of 13 cells within one unit)", template, facts_) != []
+    assert _stale("12 of 13 apples. " + "x" * 200 + " reproduced", template, facts_) != []
 
 
 @pytest.mark.xdist_group("report")
