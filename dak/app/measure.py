@@ -19,7 +19,6 @@ from __future__ import annotations
 import base64
 import dataclasses
 import html
-import io
 import shutil
 import tempfile
 import weakref
@@ -62,32 +61,15 @@ class ShownShot:
 
 
 def draw(image: np.ndarray, shot: ShownShot) -> tuple[bytes, float]:
-    """The photograph at most :data:`SHOWN_WIDTH_PX` wide with each marker circled and named, as PNG; and the scale."""
-    from PIL import Image, ImageDraw
+    """The photograph at most :data:`SHOWN_WIDTH_PX` wide with each marker circled and named, as PNG; and the scale
+    (:func:`dak.vision.overlay.marks_png`: a picture whose pixels are the photograph's, so that a click lands on
+    one)."""
+    from dak.vision.overlay import marks_png
 
-    rgb = np.clip(np.asarray(image, dtype=np.float32), 0, 1)
-    if rgb.ndim == 2:
-        rgb = np.repeat(rgb[..., None], 3, axis=2)
-    picture = Image.fromarray((rgb * 255 + 0.5).astype(np.uint8))
-    scale = max(1.0, picture.width / SHOWN_WIDTH_PX)
-    if scale > 1:
-        picture = picture.resize(
-            (round(picture.width / scale), round(picture.height / scale)), Image.Resampling.LANCZOS
-        )
-    pen = ImageDraw.Draw(picture)
-    colour = CLICKED_COLOUR if shot.clicked else NAMED_COLOUR
     if shot.result is not None:
-        for name, (u, v) in zip(shot.marker_names, shot.centres_px):
-            x, y = (u + 0.5) / scale - 0.5, (v + 0.5) / scale - 0.5
-            pen.ellipse((x - 7, y - 7, x + 7, y + 7), outline=colour, width=2)
-            pen.text((x + 9, y - 16), name, fill=colour)
-    elif shot.centres_px is not None:
-        for u, v in shot.centres_px:
-            x, y = (u + 0.5) / scale - 0.5, (v + 0.5) / scale - 0.5
-            pen.ellipse((x - 6, y - 6, x + 6, y + 6), outline=(200, 0, 0), width=2)
-    buffer = io.BytesIO()
-    picture.save(buffer, format="PNG")
-    return buffer.getvalue(), scale
+        colour = CLICKED_COLOUR if shot.clicked else NAMED_COLOUR
+        return marks_png(image, shot.centres_px, shot.marker_names, colour, SHOWN_WIDTH_PX)
+    return marks_png(image, shot.centres_px if shot.centres_px is not None else [], None, (200, 0, 0), SHOWN_WIDTH_PX)
 
 
 class MeasurePage:

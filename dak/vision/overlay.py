@@ -136,6 +136,40 @@ def overlay_png(image: np.ndarray, result: Measurement, title: str = "", max_sid
     return _png(fig, ax, title or f"f = {result.scale_px_per_mm:.3f} px/mm")
 
 
+def marks_png(
+    image: np.ndarray,
+    centres_px,
+    names: list[str] | None = None,
+    colour: tuple[int, int, int] = (230, 159, 0),
+    max_width_px: int = 960,
+) -> tuple[bytes, float]:
+    """The photograph itself, at most ``max_width_px`` wide, each mark circled (and named, with ``names``), as PNG;
+    and the scale it was shrunk by. Unlike :func:`overlay_png`'s figure, its pixels are the photograph's (divided by
+    the scale), so that a click on it names a pixel of the photograph: the app's page 3 draws its photographs so.
+    """
+    from PIL import Image, ImageDraw
+
+    rgb = np.clip(np.asarray(image, dtype=np.float32), 0, 1)
+    if rgb.ndim == 2:
+        rgb = np.repeat(rgb[..., None], 3, axis=2)
+    picture = Image.fromarray((rgb * 255 + 0.5).astype(np.uint8))
+    scale = max(1.0, picture.width / max_width_px)
+    if scale > 1:
+        picture = picture.resize(
+            (round(picture.width / scale), round(picture.height / scale)), Image.Resampling.LANCZOS
+        )
+    pen = ImageDraw.Draw(picture)
+    radius = 7 if names is not None else 6
+    for k, (u, v) in enumerate(centres_px):
+        x, y = (u + 0.5) / scale - 0.5, (v + 0.5) / scale - 0.5
+        pen.ellipse((x - radius, y - radius, x + radius, y + radius), outline=colour, width=2)
+        if names is not None:
+            pen.text((x + 9, y - 16), names[k], fill=colour)
+    buffer = io.BytesIO()
+    picture.save(buffer, format="PNG")
+    return buffer.getvalue(), scale
+
+
 def overlay(image: np.ndarray, result: Measurement, path: str | Path, title: str = "", max_side_px: int = 1600) -> Path:
     """Write :func:`overlay_png` to ``path`` (atomically), the photograph shown at most ``max_side_px`` across."""
     from dak.core._files import atomic_write
