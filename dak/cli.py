@@ -475,7 +475,9 @@ def _measure(args: argparse.Namespace) -> int:
     written = [str(p) for p in (args.output, args.angles_out, args.detections, args.quality) if p is not None]
     if args.overlay is not None and getattr(measured, "overlays", None):
         written.append(f"{len(measured.overlays)} overlays in {args.overlay}")
-    if hasattr(measured, "shots"):
+    from dak.workflows.measuring import MeasuredPhotographs
+
+    if isinstance(measured, MeasuredPhotographs):
         _say("measure", f"{len(measured.shots)} photographs, wrote {', '.join(written)}")
     else:
         kept = int(measured.quality["status"].eq("measured").sum())

@@ -62,14 +62,10 @@ class ShownShot:
 
 def draw(image: np.ndarray, shot: ShownShot) -> tuple[bytes, float]:
     """The photograph at most :data:`SHOWN_WIDTH_PX` wide with each marker circled and named, as PNG; and the scale
-    (:func:`dak.vision.overlay.marks_png`: a picture whose pixels are the photograph's, so that a click lands on
-    one)."""
-    from dak.vision.overlay import marks_png
+    (:func:`dak.workflows.photographs.shot_picture`)."""
+    from dak.workflows.photographs import shot_picture
 
-    if shot.result is not None:
-        colour = CLICKED_COLOUR if shot.clicked else NAMED_COLOUR
-        return marks_png(image, shot.centres_px, shot.marker_names, colour, SHOWN_WIDTH_PX)
-    return marks_png(image, shot.centres_px if shot.centres_px is not None else [], None, (200, 0, 0), SHOWN_WIDTH_PX)
+    return shot_picture(image, shot.shot, SHOWN_WIDTH_PX, NAMED_COLOUR, CLICKED_COLOUR)
 
 
 class MeasurePage:

@@ -20,10 +20,24 @@ used, see :mod:`dak.core.kinematics`).
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
 DEG = math.pi / 180.0
+
+
+class TipArrays(NamedTuple):
+    """The tip relative to A0 and its pressure derivative at ``M`` pressures (:meth:`Kernel.tip_array`), each
+    ``(M,)``; a tuple too, in this order."""
+
+    u: np.ndarray  #: A_N - A_0 along x (mm)
+    v: np.ndarray  #: and along y (mm)
+    du: np.ndarray  #: d u / dP (mm/bar)
+    dv: np.ndarray  #: d v / dP (mm/bar)
+    cos_last: np.ndarray  #: the last link's angle: its cosine,
+    sin_last: np.ndarray  #: its sine
+    dphi_last: np.ndarray  #: and its pressure derivative (rad/bar)
 
 
 # -- Horner's scheme, written once for floats and arrays -----------------------------------------
@@ -157,15 +171,8 @@ class Kernel:
         # (N + 1, 2, M) -> (..., N + 1, 2): a view, no copy
         return np.moveaxis(out, -1, 0).reshape(np.shape(pressure_bar) + (n + 1, 2))
 
-    def tip_array(self, pressure_flat: np.ndarray):
-        """Tip relative to A0 and its pressure derivative, for ``M`` pressures.
-
-        Returns
-        -------
-        u, v, du, dv, cos_last, sin_last, dphi_last : numpy.ndarray
-            Each ``(M,)``: the tip ``(u, v)`` = A_N - A_0 (mm), ``d(u, v)/dP`` (mm/bar), and the
-            cosine, sine and derivative (rad/bar) of the last link's angle.
-        """
+    def tip_array(self, pressure_flat: np.ndarray) -> TipArrays:
+        """Tip relative to A0 and its pressure derivative, for ``M`` pressures (:class:`TipArrays`)."""
         phi, dphi = polyval_with_slope(self.coef, pressure_flat)
         phi *= DEG
         dphi *= DEG
@@ -175,7 +182,7 @@ class Kernel:
         v = (L * s).sum(axis=1)
         du = -(L * s * dphi).sum(axis=1)
         dv = (L * c * dphi).sum(axis=1)
-        return u, v, du, dv, c[:, -1], s[:, -1], dphi[:, -1]
+        return TipArrays(u, v, du, dv, c[:, -1], s[:, -1], dphi[:, -1])
 
     # -- scalar --------------------------------------------------------------------------------
     def shape_scalar(self, pressure_bar: float) -> np.ndarray:

@@ -23,7 +23,7 @@ offset, say) moved every angle at once. Both are reported.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Literal
+from typing import Literal, NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -147,21 +147,38 @@ def _angle_covariance(sd: np.ndarray, correlation: Correlation) -> np.ndarray:
     raise UsageError(f"correlation must be 'independent' or 'correlated', not {correlation!r}")
 
 
-def delta_method(model: DAKModel, pressure_bar: float, correlation: Correlation = "independent"):
+class JointDistribution(NamedTuple):
+    """Where the joints A1..AN lie at one pressure: their means and 2x2 covariances, and for Monte Carlo the draws.
+
+    A tuple too, so that ``mean, cov = delta_method(...)`` unpacks as before.
+    """
+
+    mean: np.ndarray  #: ``(N, 2)``, mm
+    cov: np.ndarray  #: ``(N, 2, 2)``, mm^2
+
+
+class SampledJoints(NamedTuple):
+    """:class:`JointDistribution` with the draws it was estimated from (``mean, cov, samples = monte_carlo(...)``)."""
+
+    mean: np.ndarray  #: ``(N, 2)``, mm
+    cov: np.ndarray  #: ``(N, 2, 2)``, mm^2
+    samples: np.ndarray  #: ``(n_samples, N, 2)``, the simulated joints A1..AN (A0 is the fixed base)
+
+
+def delta_method(model: DAKModel, pressure_bar: float, correlation: Correlation = "independent") -> JointDistribution:
     """First-order propagation: mean joints and their 2x2 covariances.
 
     Returns
     -------
-    mean : ndarray (N, 2)
-        Joints A1..AN at the fitted angles (mm).
-    cov : ndarray (N, 2, 2)
+    JointDistribution
+        ``mean`` ``(N, 2)``: the joints A1..AN at the fitted angles (mm); ``cov`` ``(N, 2, 2)``:
         ``J_i Cov(phi) J_i^T`` per joint (mm^2).
     """
     sd = angle_prediction_sd(model, pressure_bar)
     J = joint_jacobian(model.angles(pressure_bar), model.geometry.lengths_mm)  # Eq. 6, d A_i / d phi_k
     C = _angle_covariance(sd, correlation)
     cov = np.einsum("iak,kl,ibl->iab", J, C, J)
-    return model.shape(pressure_bar)[1:], cov
+    return JointDistribution(model.shape(pressure_bar)[1:], cov)
 
 
 def monte_carlo(
@@ -170,16 +187,14 @@ def monte_carlo(
     correlation: Correlation = "independent",
     n_samples: int = DEFAULT_SAMPLES,
     seed: int = DEFAULT_SEED,
-):
+) -> SampledJoints:
     """Monte Carlo propagation: draw angles, push each draw through Eq. 6.
 
     Returns
     -------
-    mean : ndarray (N, 2)
-    cov : ndarray (N, 2, 2)
-    samples : ndarray (n_samples, N, 2)
-        The simulated joints A1..AN, as ``mean`` and ``cov`` and :func:`delta_method` give them (A0 is the
-        fixed base).
+    SampledJoints
+        ``mean`` ``(N, 2)`` and ``cov`` ``(N, 2, 2)`` as :func:`delta_method` gives them, and ``samples``
+        ``(n_samples, N, 2)``, the simulated joints A1..AN (A0 is the fixed base).
     """
     if n_samples < 2:
         raise UsageError("n_samples must be at least 2")
@@ -199,7 +214,7 @@ def monte_carlo(
     mean = joints.mean(axis=0)
     centred = joints - mean
     cov = np.einsum("sia,sib->iab", centred, centred) / (n_samples - 1)
-    return mean, cov, joints
+    return SampledJoints(mean, cov, joints)
 
 
 def inside_ellipse(

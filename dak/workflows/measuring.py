@@ -11,9 +11,17 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from dak.core.exceptions import DataError, UsageError
+from dak.vision.measure import MeasuredPhotographs  # what dak measure gives for photographs (a video: MeasuredSweep)
+
+if TYPE_CHECKING:  # the other result types, for the signatures only: their modules load when a command runs
+    import pandas as pd
+
+    from dak.vision.frame import Frame
+    from dak.vision.plane import LensCalibration
+    from dak.vision.sweep import MeasuredSweep
 
 #: ``--link-tolerance-mm``'s default: a photograph whose measured link lengths differ from the geometry by more (mm)
 #: is refused as a misplaced marker. The app's page 3 measures with the same.
@@ -226,7 +234,7 @@ def detect_video(
     shape: str = "round",
     last_frame: list | None = None,
     count: int | None = None,
-) -> Any:
+) -> pd.DataFrame:
     """The markers of every frame of a video, followed from frame to frame: ``frame, time_s, u_px, v_px, radius_px,
     score`` (``time_s`` is the frame's time from the first frame's: ``frame / fps`` at a constant frame rate).
 
@@ -284,7 +292,7 @@ def sweep_files(
     max_skipped: str | float = MAX_SKIPPED,
     link_tolerance_mm: float | None = LINK_TOLERANCE_MM,
     shape: str | None = None,
-) -> Any:
+) -> MeasuredSweep:
     """``dak measure SWEEP.mp4 --pressure-log LOG.csv``: every input checked, then every frame measured.
 
     Frame k is at its time in the video plus ``offset_s`` on the log's clock (``k / fps + offset_s`` at a
@@ -358,7 +366,7 @@ def measure_files(
     overlays: bool = False,
     shape: str | None = None,
     outline: OutlineOptions | None = None,
-) -> Any:
+) -> MeasuredPhotographs:
     """``dak measure``: every input checked, then every photograph measured (:func:`dak.vision.measure.measure_images`).
 
     ``outline``: a finger without marks, measured by its centreline (:func:`dak.vision.measure.measure_outline`).
@@ -407,7 +415,7 @@ def measure_files(
     return as_written(measured, table.attrs["has_trial"])
 
 
-def _with_shape(frame: Any, shape: str | None, frame_path: Path | None = None) -> Any:
+def _with_shape(frame: Frame, shape: str | None, frame_path: Path | None = None) -> Frame:
     """The frame file's marks, with ``--shape`` in place of its ``marker.shape`` when given.
 
     Raises
@@ -425,9 +433,8 @@ def _with_shape(frame: Any, shape: str | None, frame_path: Path | None = None) -
     return frame if shape is None else dataclasses.replace(frame, shape=_shape(shape))
 
 
-def as_written(measured: Any, has_trial: bool) -> Any:
+def as_written(measured: MeasuredPhotographs, has_trial: bool) -> MeasuredPhotographs:
     """The tables as ``dak measure`` writes them: without the ``trial`` column when the images table gave none."""
-    from dak.vision.measure import MeasuredPhotographs
 
     if has_trial:
         return measured
@@ -447,7 +454,7 @@ def calibrate_files(
     square_mm: float,
     fix_principal_point: bool = False,
     fix_aspect_ratio: bool = False,
-) -> Any:
+) -> LensCalibration:
     """``dak calibrate-camera``: the lens from board photographs (:class:`dak.vision.plane.LensCalibration`: the
     lens, the views used with each one's RMS reprojection error in px, the views skipped with why, the intrinsics'
     standard deviations and the share of the frame the boards covered). The two flags hold the principal point at
@@ -501,7 +508,7 @@ def measure_to_files(
     max_skipped: str | float = MAX_SKIPPED,
     shape: str | None = None,
     outline: OutlineOptions | None = None,
-) -> Any:
+) -> MeasuredPhotographs | MeasuredSweep:
     """``dak measure``: :func:`measure_files` (photographs) or :func:`sweep_files` (a video and its pressure
     log), then every table asked for and the overlays.
 
@@ -551,7 +558,7 @@ def measure_to_files(
     return measured
 
 
-def tags_to_file(images_path: Path, frame_path: Path, output: Path, camera_path: Path | None = None) -> Any:
+def tags_to_file(images_path: Path, frame_path: Path, output: Path, camera_path: Path | None = None) -> pd.DataFrame:
     """``dak measure --markers tags``: every photograph's tags but the reference, in the actuator frame
     (:func:`dak.vision.measure.measure_tags`), one row a tag: ``pressure_bar[, trial], image, id, x_mm, y_mm,
     angle_deg``. Nothing is written until every photograph is measured.
@@ -597,7 +604,7 @@ def calibrate_to_file(
     output: Path,
     fix_principal_point: bool = False,
     fix_aspect_ratio: bool = False,
-) -> Any:
+) -> LensCalibration:
     """``dak calibrate-camera``: :func:`calibrate_files`, then ``CAMERA.json`` with the board, the views used, each
     with its RMS, the intrinsics' standard deviations (``std``), the share of the frame the boards covered and what
     was held fixed (the views skipped are not in the file: the command line names them)."""

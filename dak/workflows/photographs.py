@@ -51,6 +51,24 @@ class Shot:
     marker_names: list[str] = field(default_factory=list)
 
 
+def shot_picture(
+    image: np.ndarray,
+    shot: Shot,
+    max_width_px: int = 960,
+    named_rgb: tuple[int, int, int] = (230, 159, 0),
+    clicked_rgb: tuple[int, int, int] = (0, 114, 178),
+) -> tuple[bytes, float]:
+    """The photograph with its markers circled and named (``clicked_rgb`` when measured from clicked points), or the
+    marks found circled in red when it could not be measured; as PNG at most ``max_width_px`` wide, and the scale
+    (:func:`dak.vision.overlay.marks_png`: the photograph's own pixels, so that a click names one)."""
+    from dak.vision.overlay import marks_png
+
+    if shot.result is not None:
+        colour = clicked_rgb if shot.clicked else named_rgb
+        return marks_png(image, shot.centres_px, shot.marker_names, colour, max_width_px)
+    return marks_png(image, shot.centres_px if shot.centres_px is not None else [], None, (200, 0, 0), max_width_px)
+
+
 class PhotographSession:
     """Every input of ``dak measure`` checked once; then photographs measured one at a time.
 

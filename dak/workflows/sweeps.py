@@ -82,15 +82,15 @@ def tip_accuracy(
     model: DAKModel,
     drawn: Mapping[str, Any],
     geometry: Geometry,
-    pressures_bar: Sequence[float] = (0.3, 0.6, 0.9),
+    pressure_bar: Sequence[float] = (0.3, 0.6, 0.9),
     drawn_range_bar: tuple[float, float] = (0.0, 1.0),
 ) -> pd.DataFrame:
     """The fitted tip against the drawn one: ``branch, pressure_bar, tip_error_mm``, for each branch of ``model``
-    and each pressure; ``drawn`` holds each branch's drawn coefficients (``(N, K + 1)``, as ``truth.json``)."""
+    and each pressure of ``pressure_bar``; ``drawn`` holds each branch's drawn coefficients (``(N, K + 1)``, as ``truth.json``)."""
     rows = []
     for b in model.branches:
         truth = DAKModel(np.array(drawn[b]), geometry, drawn_range_bar)
-        for p in pressures_bar:
+        for p in pressure_bar:
             error = float(np.linalg.norm(model.shape(p, branch=b)[-1] - truth.shape(p)[-1]))
             rows.append({"branch": b, "pressure_bar": p, "tip_error_mm": error})
     return pd.DataFrame(rows)
