@@ -52,7 +52,7 @@ LAZY = {
     "fit": "dak.stats.fitting",
     "fit_models": "dak.stats.regression",
     "coefficient_table": "dak.stats.regression",
-    "calibrate": "dak.stats.calibration",
+    "with_shape_error": "dak.stats.calibration",
     "validation_table": "dak.stats.metrics",
     "validation_summary": "dak.stats.metrics",
     "load_paper_reported": "dak.paper.printed",

@@ -250,7 +250,7 @@ def test_a_calibrated_branch_stays_that_branch():
 
     sweep = dak.fit(sweep_angles(), dak.load_geometry(ROOT / "data" / "examples" / "geometry.json"), 2)
     markers = _sweep_markers(sweep)
-    deflate = dak.calibrate(sweep.branch_model("deflate"), markers)
+    deflate = dak.with_shape_error(sweep.branch_model("deflate"), markers)
     assert deflate.branch == "deflate" and deflate.branches == ("deflate",)  # the branch it was calibrated on
     np.testing.assert_array_equal(deflate.shape(0.5), sweep.shape(0.5, branch="deflate"))
 

@@ -245,7 +245,7 @@ def test_opening_band_is_the_spread_of_the_gap_under_the_angle_errors(gripper, a
 
 
 def test_calibrated_band_adds_the_shape_error_moving_both_fingertips_alike(model_m2, angles, geometry, validation):
-    calibrated = dak.calibrate(model_m2, validation)
+    calibrated = dak.with_shape_error(model_m2, validation)
     tau = calibrated.shape_error.sd_mm
     assert tau > 0.5  # large enough that forgetting the term would show
     p = 0.6

@@ -330,7 +330,7 @@ class Gripper:
         """Opening (mm) and its predictive standard deviation (mm) at ``pressure_bar``.
 
         The angle fits' prediction uncertainty (independent angles, :func:`dak.stats.uncertainty.angle_prediction_sd`)
-        carried to the opening to first order; for a calibrated model (:class:`dak.stats.calibration.CalibratedModel`)
+        carried to the opening to first order; for a calibrated model (:class:`dak.stats.calibration.ShapeErrorModel`)
         plus its shape error term at the fingertip. Both fingers follow the same model, so a model error moves them
         alike: the error term is taken as fully correlated between the fingers (mirrored), the cautious choice.
 
@@ -344,7 +344,7 @@ class Gripper:
         """Opening with a ``confidence`` band: ``width, width - z sd, width + z sd`` of :meth:`opening_sd`, as an
         :class:`~dak.gripper.surfaces.OpeningBand`.
 
-        With a calibrated model (``dak.calibrate(model, markers)``) the band includes the shape error term
+        With a calibrated model (``dak.with_shape_error(model, markers)``) the band includes the shape error term
         estimated from measured markers and so covers the measurements; with a plain fitted model it covers
         the angle-fit uncertainty only, which notebook 05 shows to be far too narrow.
         """

@@ -176,7 +176,7 @@ def fit_shape_error(model: DAKModel, validation: pd.DataFrame, form: str = "isot
     return ShapeErrorTerm(form, tuple(float(v) for v in np.exp(result.x)), int(len(r)))
 
 
-class CalibratedModel(DAKModel):
+class ShapeErrorModel(DAKModel):
     """A :class:`DAKModel` whose shape uncertainty includes the error term estimated from markers.
 
     It evaluates angles and shapes exactly as the model it wraps, and adds :meth:`shape_region`.
@@ -213,9 +213,9 @@ class CalibratedModel(DAKModel):
         )
 
 
-def calibrate(model: DAKModel, validation: pd.DataFrame, form: str = "isotropic") -> CalibratedModel:
+def with_shape_error(model: DAKModel, validation: pd.DataFrame, form: str = "isotropic") -> ShapeErrorModel:
     """The model with its shape error term estimated from ``validation`` (:func:`fit_shape_error`)."""
-    return CalibratedModel(model, fit_shape_error(model, validation, form))
+    return ShapeErrorModel(model, fit_shape_error(model, validation, form))
 
 
 def angle_fit_region(model: DAKModel, pressure_bar: float, confidence: float = 0.95) -> ShapeRegion:
@@ -226,11 +226,11 @@ def angle_fit_region(model: DAKModel, pressure_bar: float, confidence: float = 0
 
 def leave_one_pressure_out(
     model: DAKModel, validation: pd.DataFrame, form: str = "isotropic"
-) -> dict[float, CalibratedModel]:
+) -> dict[float, ShapeErrorModel]:
     """For each validation pressure, the model calibrated on the markers of the other pressures only."""
     out = {}
     for p in np.sort(validation["pressure_bar"].unique()):
-        out[float(p)] = calibrate(model, validation[validation["pressure_bar"] != p], form)
+        out[float(p)] = with_shape_error(model, validation[validation["pressure_bar"] != p], form)
     return out
 
 
@@ -315,7 +315,7 @@ def shape_coverage(
         (``reports/tables/shape_coverage.csv``).
     """
     held_out = leave_one_pressure_out(model, validation)
-    everything = calibrate(model, validation)
+    everything = with_shape_error(model, validation)
     regions = {
         ("angle_fit", "leave-one-pressure-out"): lambda p, confidence: angle_fit_region(model, p, confidence),
         ("calibrated", "leave-one-pressure-out"): lambda p, confidence: held_out[p].shape_region(p, confidence),

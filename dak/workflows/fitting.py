@@ -74,7 +74,7 @@ def check_markers(model: DAKModel, markers_path: FileLike) -> Checked:
     """Read measured markers (``markers.csv``, a path or :class:`~dak.core.NamedBytes`) and check ``model`` on them.
 
     A model without branches is compared with them and calibrated on them
-    (:func:`dak.stats.calibration.calibrate`), so that its shape regions cover the markers, as in notebook
+    (:func:`dak.stats.calibration.with_shape_error`), so that its shape regions cover the markers, as in notebook
     08. A model with branches is not: which branch a photograph was on is not in a markers file, so
     only ``validation`` is given (the rest is ``None``).
 
@@ -84,14 +84,14 @@ def check_markers(model: DAKModel, markers_path: FileLike) -> Checked:
         For a malformed markers file, naming it (and the row and column).
     """
     from dak.io.inputs import load_validation
-    from dak.stats.calibration import calibrate
+    from dak.stats.calibration import with_shape_error
     from dak.stats.metrics import validation_summary, validation_table
 
     validation = load_validation(as_file(markers_path), n_chambers=model.n_chambers)
     if model.branches:
         return Checked(validation, None, None, None)
     table = validation_table(model, validation)
-    return Checked(validation, table, validation_summary(table), calibrate(model, validation))
+    return Checked(validation, table, validation_summary(table), with_shape_error(model, validation))
 
 
 def parse_order(order: str | int) -> int | None:

@@ -10,15 +10,15 @@ import dak
 from dak.core.exceptions import OpeningError
 from dak.stats.calibration import (
     FORMS,
-    CalibratedModel,
+    ShapeErrorModel,
     ShapeErrorTerm,
     angle_cv,
     angle_fit_region,
     binomial_band,
-    calibrate,
     compare_error_forms,
     fit_shape_error,
     shape_coverage,
+    with_shape_error,
 )
 from dak.stats.uncertainty import delta_method, inside_ellipse
 from dak.synthetic import default_coefficients, make_angles, make_geometry
@@ -83,7 +83,7 @@ def test_on_markers_of_a_known_error_model_the_calibrated_regions_reach_nominal_
     """
     train = _synthetic_markers(model_m2, np.round(np.linspace(0.0, 1.2, 150), 6), 0.9, seed=1)
     test = _synthetic_markers(model_m2, np.round(np.linspace(0.002, 1.198, 200), 6), 0.9, seed=2)
-    calibrated = calibrate(model_m2, train)
+    calibrated = with_shape_error(model_m2, train)
     assert calibrated.shape_error.sd_mm == pytest.approx(0.9, rel=0.03)
     for level in (0.5, 0.8, 0.9, 0.95):
         inside = fit_inside = 0
@@ -107,13 +107,13 @@ def test_error_forms_and_their_fits(model_m2, validation):
     with pytest.raises(ValueError, match="form must be one of"):
         fit_shape_error(model_m2, validation, "spherical")
     with pytest.raises(ValueError, match="fit the model"):
-        CalibratedModel(dak.DAKModel(model_m2.coefficient_array, model_m2.geometry, (0.0, 1.2)), aniso)
+        ShapeErrorModel(dak.DAKModel(model_m2.coefficient_array, model_m2.geometry, (0.0, 1.2)), aniso)
 
 
 # -- the gripper on a calibrated model -----------------------------------------------------------------
 @pytest.fixture(scope="module")
 def calibrated_gripper(model_m2, validation):
-    return dak.Gripper(calibrate(model_m2, validation))
+    return dak.Gripper(with_shape_error(model_m2, validation))
 
 
 def test_the_calibrated_band_adds_the_error_term_at_the_tips(calibrated_gripper, model_m2):
@@ -146,7 +146,7 @@ def test_safe_pressure_is_monotone_in_the_confidence(calibrated_gripper):
 def test_safe_pressure_equals_the_point_estimate_without_error():
     angles = make_angles(default_coefficients(3) / 2, noise_sd_deg=0.0, seed=0)  # no noise: the fits are exact
     exact = dak.fit(angles, geometry=make_geometry(3, 15.0))
-    gripper = dak.Gripper(CalibratedModel(exact, ShapeErrorTerm("isotropic", (0.0,), 0)), base_gap_mm=100.0)
+    gripper = dak.Gripper(ShapeErrorModel(exact, ShapeErrorTerm("isotropic", (0.0,), 0)), base_gap_mm=100.0)
     for w in np.linspace(*gripper.reachable_range_mm(), 7)[1:-1]:
         point = gripper.pressure_for_opening(float(w))
         assert abs(gripper.pressure_for_opening(float(w), confidence=0.95) - point) < 1e-9
