@@ -25,7 +25,7 @@ def main(out: str) -> int:
     if cc is None:
         print("c_speed: no C compiler (apt-get install gcc); the C benchmark is skipped", file=sys.stderr)
         return 0
-    model = dak.fit(dak.load_angles(), dak.load_geometry())
+    model = dak.fit(dak.paper.angles(), dak.paper.geometry())
     results = {}
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)

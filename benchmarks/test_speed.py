@@ -19,7 +19,7 @@ from dak.io.config import ROOT
 
 @pytest.fixture(scope="module")
 def model():
-    return dak.fit(dak.load_angles(), dak.load_geometry())
+    return dak.fit(dak.paper.angles(), dak.paper.geometry())
 
 
 @pytest.fixture(scope="module")

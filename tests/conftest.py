@@ -19,17 +19,17 @@ import dak
 
 @pytest.fixture(scope="session")
 def geometry():
-    return dak.load_geometry()
+    return dak.paper.geometry()
 
 
 @pytest.fixture(scope="session")
 def angles():
-    return dak.load_angles()
+    return dak.paper.angles()
 
 
 @pytest.fixture(scope="session")
 def validation():
-    return dak.load_validation()
+    return dak.paper.validation()
 
 
 @pytest.fixture(scope="session")

@@ -84,7 +84,7 @@ def test_fitting_functions_take_angles_then_geometry():
 
 def test_an_order_where_the_geometry_goes_is_a_clear_error():
     with pytest.raises(TypeError, match=r"fit\(angles, geometry, order\)"):
-        dak.fit(dak.load_angles(), 2)
+        dak.fit(dak.paper.angles(), 2)
 
 
 def test_pressure_for_opening_gives_a_float_for_one_width_and_an_array_for_many(model_m2):

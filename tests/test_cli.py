@@ -382,7 +382,7 @@ def test_order_zero_is_refused(tmp_path):
     assert result.returncode == 2 and "order 0 is a constant angle, not a model of bending" in result.stderr
     assert not out.exists()
     with pytest.raises(ValueError, match="order must be at least 1"):
-        dak.fit(dak.load_angles(), dak.load_geometry(), order=0)
+        dak.fit(dak.paper.angles(), dak.paper.geometry(), order=0)
 
 
 def test_an_output_folder_that_does_not_exist_is_a_bad_argument(tmp_path):

@@ -60,6 +60,6 @@ def test_the_baselines_comparison_names_the_best_model_at_each_pressure():
 
 
 def test_the_report_gripper_says_where_its_fingers_are_and_what_they_reach():
-    model = dak.fit_models(dak.load_angles(), dak.load_geometry())["M2"]
+    model = dak.fit_models(dak.paper.angles(), dak.paper.geometry())["M2"]
     lines = report_gripper(model, 100.0).summary()
     assert lines[0] == "base gap: 100.0 mm" and lines[1].startswith("fingertip gap reachable: [")

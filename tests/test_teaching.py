@@ -39,7 +39,7 @@ def _fails_with(check, *words):
 
 @pytest.fixture(scope="module")
 def phi7():
-    angles = dak.load_angles()
+    angles = dak.paper.angles()
     tip = angles[angles["chamber"] == 7]
     return tip["pressure_bar"].to_numpy(), tip["phi_deg"].to_numpy()
 
@@ -201,13 +201,13 @@ def test_marker_error_right_and_its_mistakes():
     from dak.baselines import fit_constant_curvature
 
     errors = teaching.marker_errors_mm(
-        fit_constant_curvature(dak.load_angles(), dak.load_geometry()), dak.load_validation()
+        fit_constant_curvature(dak.paper.angles(), dak.paper.geometry()), dak.paper.validation()
     )
     assert len(errors) == 28
     assert teaching.check_marker_error(errors.mean()).passed
     _fails_with(teaching.check_marker_error(np.sqrt((errors**2).mean())), "root-mean-square")
     dak_mean = teaching.marker_errors_mm(
-        dak.fit(dak.load_angles(), geometry=dak.load_geometry()), dak.load_validation()
+        dak.fit(dak.paper.angles(), geometry=dak.paper.geometry()), dak.paper.validation()
     ).mean()
     _fails_with(teaching.check_marker_error(dak_mean), "DAK's error")
     assert errors.mean() > 3 * dak_mean  # what the exercise shows

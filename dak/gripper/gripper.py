@@ -54,7 +54,7 @@ class Gripper:
     Examples
     --------
     >>> import dak
-    >>> gripper = dak.Gripper(dak.fit(dak.load_angles(), dak.load_geometry()))
+    >>> gripper = dak.Gripper(dak.fit(dak.paper.angles(), dak.paper.geometry()))
     >>> round(gripper.opening(0.6).tip_gap_mm.item(), 1)
     24.4
     """

@@ -6,7 +6,7 @@ so nothing depends on the current working directory (cookiecutter-data-science's
 
 In a git checkout the paper's files are read from ``data/``. An installed wheel has no checkout:
 the wheel carries ``data/`` as the package ``dak._data`` (see ``pyproject.toml``), found with
-:mod:`importlib.resources`, so ``dak.load_angles()`` works wherever ``dak`` is installed. What only a
+:mod:`importlib.resources`, so ``dak.paper.angles()`` works wherever ``dak`` is installed. What only a
 checkout has, the notebook sequence and the app's pages, is asked for by :func:`missing_checkout`.
 """
 

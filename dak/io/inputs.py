@@ -24,7 +24,6 @@ import pandas as pd
 from dak.core._files import FileLike, NamedBytes, as_file, read_json
 from dak.core.exceptions import DataError
 from dak.core.geometry import Geometry, geometry_from_dict
-from dak.io.config import ANGLES_CSV, GEOMETRY_JSON, VALIDATION_CSV
 from dak.io.units import PRESSURE_COLUMNS, PRESSURE_UNITS, UNIT_NAMES, unit_key
 
 _WIDE_COLUMN = re.compile(r"^phi(\d+)_deg$")
@@ -398,8 +397,8 @@ def _labels(frame: pd.DataFrame, column: str, path: Path | None) -> np.ndarray:
     return raw.to_numpy(dtype=object)
 
 
-def load_angles(path: FileLike | None = None, n_chambers: int | None = None) -> pd.DataFrame:
-    """Load measured absolute angles phi_j(P); the paper's Table 2 by default.
+def load_angles(path: FileLike, n_chambers: int | None = None) -> pd.DataFrame:
+    """Load measured absolute angles phi_j(P) (the paper's Table 2: :func:`dak.paper.data.angles`).
 
     Parameters
     ----------
@@ -419,7 +418,7 @@ def load_angles(path: FileLike | None = None, n_chambers: int | None = None) -> 
     DataError
         Naming the file, row and column of the first problem found.
     """
-    path = as_file(path) if path is not None else ANGLES_CSV
+    path = as_file(path)
     return angles_from_frame(read_cells(path), path, n_chambers)
 
 
@@ -430,8 +429,8 @@ def angles_wide(angles: pd.DataFrame) -> pd.DataFrame:
     return wide.reset_index()
 
 
-def load_validation(path: FileLike | None = None, n_chambers: int | None = None) -> pd.DataFrame:
-    """Load image-measured marker positions A1..AN (Tables 4-7 by default).
+def load_validation(path: FileLike, n_chambers: int | None = None) -> pd.DataFrame:
+    """Load image-measured marker positions A1..AN (the paper's Tables 4-7: :func:`dak.paper.data.validation`).
 
     Parameters
     ----------
@@ -447,7 +446,7 @@ def load_validation(path: FileLike | None = None, n_chambers: int | None = None)
     pandas.DataFrame
         Sorted by pressure and joint.
     """
-    path = as_file(path) if path is not None else VALIDATION_CSV
+    path = as_file(path)
     frame = read_cells(path)
     pcol = pressure_column(frame, path)
     optional = [c for c in ("trial", *SWEEP_COLUMNS) if c in frame.columns]
@@ -553,8 +552,8 @@ def angles_for_geometry(
     return angles
 
 
-def load_geometry(path: FileLike | None = None) -> Geometry:
-    """Read a geometry JSON file; the paper's finger (``data/geometry.json``) by default.
+def load_geometry(path: FileLike) -> Geometry:
+    """Read a geometry JSON file (the paper's finger: :func:`dak.paper.data.geometry`).
 
     Parameters
     ----------
@@ -570,5 +569,5 @@ def load_geometry(path: FileLike | None = None) -> Geometry:
     DataError
         On a missing file, invalid JSON, or an invalid value (see :func:`dak.core.geometry.geometry_from_dict`).
     """
-    path = as_file(path) if path is not None else GEOMETRY_JSON
+    path = as_file(path)
     return geometry_from_dict(read_json(path, "geometry"), path)

@@ -36,7 +36,7 @@ def fit(angles: pd.DataFrame, geometry: Geometry, order: int | Sequence[int] | s
         is an observation, so repeated trials are all fitted; with a ``branch`` column each branch is fitted on its
         own rows and ``hold`` is left out.
     geometry
-        The mechanism's geometry (:func:`dak.load_geometry`; ``dak.load_geometry()`` is the paper's finger).
+        The mechanism's geometry (:func:`dak.load_geometry`; ``dak.paper.geometry()`` is the paper's finger).
     order
         Polynomial order of every angle (2 = the paper's M2, Eq. 5; 1 = M1, Eq. 4), one order per angle, or
         ``"auto"``: each angle's order chosen by nested F-tests (for a sweep's branches with three or more trials,

@@ -31,7 +31,7 @@ def joints_at_markers(model: Any, validation: pd.DataFrame) -> np.ndarray:
 def marker_errors_mm(model: Any, validation: pd.DataFrame) -> np.ndarray:
     """Euclidean distance (mm) of each measured marker from the model's joint at its pressure, row by row.
 
-    ``validation`` is a markers table (:func:`dak.load_validation`; ``dak.load_validation()`` is the paper's,
+    ``validation`` is a markers table (:func:`dak.load_validation`; ``dak.paper.validation()`` is the paper's,
     Tables 4-7); ``model`` is a :class:`DAKModel` or any model with ``shape(pressure_bar)`` (the baselines).
     """
     return np.linalg.norm(joints_at_markers(model, validation) - validation[["x_mm", "y_mm"]].to_numpy(), axis=1)

@@ -84,7 +84,7 @@ def fit_curves(angles: pd.DataFrame, geometry: Geometry, order: int | Sequence[i
         Long table from :func:`dak.load_angles` (``pressure_bar, chamber, phi_deg[, trial]``).
         Every row is an observation, so repeated trials are all fitted.
     geometry
-        The mechanism's geometry (:func:`dak.load_geometry`; ``dak.load_geometry()`` is the paper's finger).
+        The mechanism's geometry (:func:`dak.load_geometry`; ``dak.paper.geometry()`` is the paper's finger).
     order
         Polynomial order for all angles (2 = the paper's M2, Eq. 5; 1 = M1, Eq. 4),
         or one order per angle.

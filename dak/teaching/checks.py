@@ -108,19 +108,20 @@ def _first_mistake(answer: Any, mistakes: Sequence[tuple[str, Callable[[], Any]]
 
 
 def _angles(angles: pd.DataFrame | None) -> pd.DataFrame:
-    from dak.io.inputs import load_angles
+    from dak.paper.data import angles as paper_angles
 
-    return load_angles() if angles is None else angles
+    return paper_angles() if angles is None else angles
 
 
 @functools.lru_cache(maxsize=8)
 def _paper_model(order: int = 2, rest_point: bool = True) -> Any:
     """The package's fit of the paper's angles (M2 by default), made once for every check that needs it."""
-    from dak.io.inputs import load_angles, load_geometry
+    from dak.paper.data import angles as paper_angles
+    from dak.paper.data import geometry as paper_geometry
     from dak.stats.regression import fit_curves
 
-    angles = load_angles()
-    return fit_curves(angles if rest_point else angles[angles["pressure_bar"] != 0], load_geometry(), order)
+    angles = paper_angles()
+    return fit_curves(angles if rest_point else angles[angles["pressure_bar"] != 0], paper_geometry(), order)
 
 
 def _check_number(

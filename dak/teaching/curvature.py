@@ -15,9 +15,9 @@ from dak.teaching.checks import Check, _angles, _close, _first_mistake, _paper_m
 
 def _cc_model():
     from dak.baselines import fit_constant_curvature
-    from dak.io.inputs import load_geometry
+    from dak.paper.data import geometry
 
-    return fit_constant_curvature(_angles(None), load_geometry())
+    return fit_constant_curvature(_angles(None), geometry())
 
 
 def check_eq2_coefficients(D: Any, C: Any) -> Check:
@@ -111,12 +111,12 @@ def check_arc(arc_joints: Any) -> Check:
 
 def check_marker_error(mean_error_mm: Any) -> Check:
     """Task 3c: the mean Euclidean distance between the constant-curvature joints and the 28 markers."""
-    from dak.io.inputs import load_validation
+    from dak.paper.data import validation
 
     task = "mean marker error of constant curvature"
     if _unanswered(mean_error_mm):
         return _wrong(task, "not answered yet", "replace the ... with the mean distance in mm")
-    markers = load_validation()
+    markers = validation()
     errors = marker_errors_mm(_cc_model(), markers)
     ref = float(errors.mean())
     dak_error = float(marker_errors_mm(_paper_model(), markers).mean())
@@ -155,14 +155,14 @@ WHY_CHOICES = {
 
 def check_why_constant_curvature_fails(answer: Any, pressure_bar: float = 0.9) -> Check:
     """Task 3d: why does constant curvature fail on this finger? One of :data:`WHY_CHOICES`' letters."""
-    from dak.io.inputs import load_geometry
+    from dak.paper.data import geometry as paper_geometry
 
     task = "why constant curvature fails"
     if _unanswered(answer):
         return _wrong(
             task, "not answered yet", "answer one letter: " + "; ".join(f"{k}: {v}" for k, v in WHY_CHOICES.items())
         )
-    geometry = load_geometry()
+    geometry = paper_geometry()
     model = _paper_model()
     q = model.relative_angles(pressure_bar)
     per_mm = q / geometry.lengths_array()  # a constant curvature would bend every millimetre alike

@@ -14,9 +14,9 @@ from dak.teaching.checks import Check, _close, _first_mistake, _paper_model, _ri
 
 def _fk_cases() -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
     """Angles, lengths and bases to try a student's forward kinematics on: the paper's finger and a random one."""
-    from dak.io.inputs import load_geometry
+    from dak.paper.data import geometry as paper_geometry
 
-    geometry = load_geometry()
+    geometry = paper_geometry()
     model = _paper_model()
     lengths, base = geometry.lengths_array(), np.asarray(geometry.base_mm, dtype=float)
     cases = [(model.angles(p), lengths, base) for p in (0.3, 0.9, 1.2)]

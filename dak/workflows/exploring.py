@@ -11,16 +11,14 @@ from typing import Any
 def paper_explorer() -> Any:
     """The explorer of notebook 08 on the paper's data: M2 (order 2) fitted on Table 2, calibrated on Tables 4-7
     (:func:`dak.stats.calibration.with_shape_error`), with the constant-curvature baseline and a two-finger gripper."""
+    from dak import paper
     from dak.baselines import fit_constant_curvature
     from dak.gripper import Gripper
-    from dak.io.inputs import load_angles, load_geometry, load_validation
     from dak.stats.calibration import with_shape_error
     from dak.stats.regression import fit_curves
     from dak.viz.explorer import Explorer
 
-    geometry = load_geometry()
-    angles = load_angles(n_chambers=geometry.n_chambers)
-    validation = load_validation(n_chambers=geometry.n_chambers)
+    geometry, angles, validation = paper.geometry(), paper.angles(), paper.validation()
     model = with_shape_error(fit_curves(angles, order=2, geometry=geometry), validation)
     return Explorer(model, validation, fit_constant_curvature(angles, geometry), Gripper(model))
 

@@ -307,3 +307,15 @@ def test_a_sweeps_markers_keep_their_unit_and_refuse_a_branch_that_is_not_one(tm
     (tmp_path / "bad.csv").write_text(csv.replace("inflate,0\n10,2", "sideways,0\n10,2"))
     with pytest.raises(DataError, match=r"row 1 \(line 2\), column 'branch': branch 'sideways' is not one of"):
         dak.load_validation(tmp_path / "bad.csv")
+
+
+def test_the_papers_data_load_by_name_and_a_loader_needs_a_file():
+    """``dak.paper.angles()`` (and ``.geometry()``, ``.validation()``) are the one place the paper's files are read
+    without naming one; a loader called with no file is a mistake, not a quiet switch to the paper's finger."""
+    from dak.io.config import ANGLES_CSV
+
+    assert dak.paper.angles().equals(dak.load_angles(ANGLES_CSV))
+    assert dak.paper.geometry().n_chambers == 7 and len(dak.paper.validation()) == 28
+    for loader in (dak.load_angles, dak.load_geometry, dak.load_validation):
+        with pytest.raises(TypeError):
+            loader()

@@ -67,8 +67,8 @@ def test_the_printed_estimates_fix_a0_within_their_printing():
     constant the paper omits, :func:`dak.paper.evidence.base_from_printed_estimates`)."""
     from dak.paper import evidence
 
-    model = dak.fit_models(dak.load_angles(), dak.load_geometry())["M2"]
-    bases = evidence.base_from_printed_estimates(model, dak.load_validation())
+    model = dak.fit_models(dak.paper.angles(), dak.paper.geometry())["M2"]
+    bases = evidence.base_from_printed_estimates(model, dak.paper.validation())
     row = bases.loc["from the paper's estimates"]
     assert np.allclose(row[["A0_x_mm", "A0_y_mm"]].to_numpy(float), model.geometry.base_mm, atol=0.01), row
     assert evidence.base_sentence(bases).startswith("A0 from the estimates: (")

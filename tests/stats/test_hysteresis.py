@@ -65,7 +65,7 @@ def test_the_model_without_a_branch_is_the_inflation_branch_and_an_unknown_one_i
     assert not np.allclose(model.shape(0.4), model.shape(0.4, branch="deflate"))
     with pytest.raises(UsageError, match="has no branch 'down' \\(it has inflate, deflate\\)"):
         model.shape(0.4, branch="down")
-    single = dak.fit(dak.load_angles(), dak.load_geometry())
+    single = dak.fit(dak.paper.angles(), dak.paper.geometry())
     with pytest.raises(UsageError, match="one curve per angle"):
         single.shape(0.4, branch="deflate")
 
@@ -78,7 +78,7 @@ def test_the_model_file_keeps_both_branches_and_version_1_files_still_load(model
     for name in model.branches:
         for p in (0.1, 0.5, 0.95):
             np.testing.assert_array_equal(loaded.shape(p, branch=name), model.shape(p, branch=name))
-    old = model_to_dict(dak.fit(dak.load_angles(), dak.load_geometry()))
+    old = model_to_dict(dak.fit(dak.paper.angles(), dak.paper.geometry()))
     old["schema_version"] = 1  # a file written by an older dak: no branches
     assert model_from_dict(old).branches == ()
     old["schema_version"] = 3

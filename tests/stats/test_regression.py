@@ -85,7 +85,7 @@ def test_prediction_rejects_nan(model_m2):
 
 
 def test_fit_per_angle_orders(angles):
-    model = dak.fit(angles, dak.load_geometry(), order=[1, 2, 2, 2, 2, 2, 3])
+    model = dak.fit(angles, dak.paper.geometry(), order=[1, 2, 2, 2, 2, 2, 3])
     assert model.orders == (1, 2, 2, 2, 2, 2, 3)
     assert model.coefficient_array.shape == (7, 4)
     assert model.coefficient_array[0, 2:].tolist() == [0.0, 0.0]

@@ -97,4 +97,4 @@ def test_lack_of_fit_is_the_textbook_pure_error_test_and_finds_a_missing_term():
             assert row["ss_pure_error"] == pytest.approx(ss_pe) and row["f_stat"] == pytest.approx(f)
             assert row["p_value"] == pytest.approx(sp_stats.f.sf(f, df_lof, df_pe))
             assert (row["p_value"] < 0.01) if too_low else (row["p_value"] > 0.01)
-    assert lack_of_fit(dak.fit(dak.load_angles(), dak.load_geometry())).empty  # Table 2's means: no replicates
+    assert lack_of_fit(dak.fit(dak.paper.angles(), dak.paper.geometry())).empty  # Table 2's means: no replicates
