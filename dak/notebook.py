@@ -20,7 +20,7 @@ import pandas as pd
 
 from dak.core.geometry import Geometry
 from dak.core.model import DAKModel
-from dak.io.outputs import output_dirs, write_table
+from dak.io.outputs import make_report_dirs, write_table
 from dak.stats.regression import fit_models
 from dak.viz.style import savefig, set_pressure_unit, use_style
 from dak.workflows.inputs import load_inputs, load_report_model
@@ -202,7 +202,7 @@ def setup(
     """
     inputs = load_inputs(angles_path, geometry_path, validation_path)
     chosen = load_report_model(model_path, inputs, angles_path) if model_path is not None else None
-    output_dirs(reports_dir)
+    make_report_dirs(reports_dir)
     pd.set_option("display.precision", 4)
     use_style()
     unit = str(inputs.angles.attrs.get("pressure_unit", "bar")).lower()

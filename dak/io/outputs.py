@@ -21,13 +21,14 @@ SUPPLEMENT_DIR = "supplement"
 THUMBS_DIR = "thumbs"
 
 
-def output_dirs(reports_dir: str | Path | None = None) -> dict[str, Path]:
-    """Return (and create) the ``tables``, ``figures`` and ``html`` folders of a report.
+def make_report_dirs(reports_dir: str | Path | None = None) -> dict[str, Path]:
+    """Make the ``tables``, ``figures`` and ``html`` folders of a report (where missing), and return them.
 
     Parameters
     ----------
     reports_dir
-        Root of the report; the project's ``reports/`` when ``None``.
+        Root of the report; when ``None``, :data:`dak.io.config.REPORTS_DIR`: the checkout's ``reports/``, or in
+        an installed package the ``reports/`` of the current folder, as ``dak report`` writes without ``--out``.
 
     Returns
     -------
@@ -48,7 +49,7 @@ def write_table(frame: pd.DataFrame, name: str, reports_dir: str | Path | None =
     Floats are written at the precision of their quantity (:mod:`dak.io.precision`), no index,
     Unix line endings; the file appears only once it is complete.
     """
-    return write_csv(frame, output_dirs(reports_dir)["tables"] / f"{name}.csv")
+    return write_csv(frame, make_report_dirs(reports_dir)["tables"] / f"{name}.csv")
 
 
 def csv_text(frame: pd.DataFrame) -> str:

@@ -11,7 +11,7 @@ from typing import Any
 
 from dak.core.exceptions import ReportError
 from dak.io.config import NOTEBOOKS_DIR, REPORTS_DIR
-from dak.io.outputs import SUPPLEMENT_DIR, THUMBS_DIR, output_dirs, write_text
+from dak.io.outputs import SUPPLEMENT_DIR, THUMBS_DIR, make_report_dirs, write_text
 from dak.report.html import install_mathjax, render_html, select_cells, title_of
 from dak.report.kernels import execute_notebook
 from dak.report.manifest import write_manifest, written_since
@@ -137,7 +137,7 @@ def build_report(
     started = time.time() - 2.0  # file times come from a coarser clock than time.time(); none is 2 s behind
     params = dict(parameters or {})
     out_dir = Path(out_dir).resolve()
-    dirs = output_dirs(out_dir)
+    dirs = make_report_dirs(out_dir)
     if out_dir != REPORTS_DIR.resolve():  # the default needs no injection, so no local path enters the HTML
         params["reports_dir"] = str(out_dir)
     keep = {"paper"} if paper else set()

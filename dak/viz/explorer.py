@@ -26,7 +26,7 @@ from matplotlib.figure import Figure
 
 from dak.core._files import atomic_path
 from dak.core.model import DAKModel
-from dak.io.outputs import output_dirs
+from dak.io.outputs import make_report_dirs
 from dak.viz.figures import model_label
 from dak.viz.style import (
     COLUMN_WIDTH_IN,
@@ -323,7 +323,7 @@ def bending_animation(
         return [line, title, *trail]
 
     anim = FuncAnimation(fig, draw, frames=len(pressures), blit=False)
-    target = output_dirs(reports_dir)["figures"] / f"{name}.gif"
+    target = make_report_dirs(reports_dir)["figures"] / f"{name}.gif"
     try:
         with atomic_path(target) as tmp:
             anim.save(tmp, writer=PillowWriter(fps=fps), dpi=100)

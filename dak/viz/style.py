@@ -19,7 +19,7 @@ from matplotlib.patches import Ellipse
 from scipy import stats
 
 from dak.core._files import atomic_path
-from dak.io.outputs import output_dirs
+from dak.io.outputs import make_report_dirs
 from dak.io.units import UNIT_NAMES, bar_per_unit, from_bar
 
 STYLE_FILE = Path(__file__).with_name("dak.mplstyle")
@@ -62,7 +62,7 @@ def savefig(fig, name: str, reports_dir: str | Path | None = None, formats: Iter
     list of Path
         The files written.
     """
-    folder = output_dirs(reports_dir)["figures"]
+    folder = make_report_dirs(reports_dir)["figures"]
     written = []
     for fmt in formats:
         target = folder / f"{name}.{fmt}"
