@@ -189,66 +189,10 @@ def _curve_part(model: DAKModel, P: str, M: str, R: str) -> str:
     n, width = model.n_chambers, model.coefficient_array.shape[1]
     low, high = model.pressure_range_bar
     rows = ",\n    ".join(_array(model.coefficient_array[j, ::-1]) for j in range(n))
-    return f"""#define {M}_N_LINKS {n}
-#define {M}_ORDER {width - 1}
-#define {M}_P_MIN_BAR {_c(low)}
-#define {M}_P_MAX_BAR {_c(high)}
-
-/* coefficients b_Kj .. b_0j of each angle (highest power first, for Horner's scheme), deg and bar */
-static const {R}_REAL {P}_coef_[{M}_N_LINKS][{M}_ORDER + 1] = {{
-    {rows}}};
-static const {R}_REAL {P}_length_mm_[{M}_N_LINKS] = {_array(model.kernel.lengths)};
-static const {R}_REAL {P}_base_mm_[2] = {_array(model.kernel.base)};
-static const {R}_REAL {P}_deg_ = ({R}_REAL)0.017453292519943295; /* pi / 180 */
-
-static inline int {P}_status_({R}_REAL pressure_bar)
-{{
-    if (isnan(pressure_bar)) return -1;
-    return (pressure_bar < ({R}_REAL){M}_P_MIN_BAR || pressure_bar > ({R}_REAL){M}_P_MAX_BAR) ? 1 : 0;
-}}
-
-/* Eq. 4/5: absolute angles phi_1..phi_N (deg) */
-static inline int {P}_angles({R}_REAL pressure_bar, {R}_REAL phi_deg[{M}_N_LINKS])
-{{
-    int status = {P}_status_(pressure_bar);
-    if (status < 0) return status;
-    for (int j = 0; j < {M}_N_LINKS; ++j) {{
-        {R}_REAL phi = 0;
-        for (int k = 0; k <= {M}_ORDER; ++k) phi = phi * pressure_bar + {P}_coef_[j][k];
-        phi_deg[j] = phi;
-    }}
-    return status;
-}}
-
-/* Eq. 7: relative angles q_i = phi_i - phi_(i-1), phi_0 = 0 (deg) */
-static inline int {P}_relative_angles({R}_REAL pressure_bar, {R}_REAL q_deg[{M}_N_LINKS])
-{{
-    {R}_REAL phi[{M}_N_LINKS];
-    int status = {P}_angles(pressure_bar, phi);
-    if (status < 0) return status;
-    q_deg[0] = phi[0];
-    for (int j = 1; j < {M}_N_LINKS; ++j) q_deg[j] = phi[j] - phi[j - 1];
-    return status;
-}}
-
-/* Eq. 6: joints A_0..A_N (mm) */
-static inline int {P}_shape({R}_REAL pressure_bar, {R}_REAL x_mm[{M}_N_LINKS + 1], {R}_REAL y_mm[{M}_N_LINKS + 1])
-{{
-    {R}_REAL phi[{M}_N_LINKS], sx = 0, sy = 0;
-    int status = {P}_angles(pressure_bar, phi);
-    if (status < 0) return status;
-    x_mm[0] = {P}_base_mm_[0];
-    y_mm[0] = {P}_base_mm_[1];
-    for (int j = 0; j < {M}_N_LINKS; ++j) {{
-        {R}_REAL r = phi[j] * {P}_deg_;
-        sx += {P}_length_mm_[j] * {R}_COS_(r);
-        sy += {P}_length_mm_[j] * {R}_SIN_(r);
-        x_mm[j + 1] = {P}_base_mm_[0] + sx;
-        y_mm[j + 1] = {P}_base_mm_[1] + sy;
-    }}
-    return status;
-}}
-"""
+    return _template("curves.h").substitute(
+        M=M, P=P, R=R, n_links=n, order=width - 1, p_min=_c(low), p_max=_c(high), rows=rows,
+        lengths=_array(model.kernel.lengths), base=_array(model.kernel.base),
+    )  # fmt: skip
 
 
 #: the public functions of a header with branches, each dispatching on its branch argument
@@ -312,6 +256,15 @@ static inline int {P}_{name}({signature.format(R=M, M=M)})
     return "\n".join(lines) + "\n"
 
 
+def _template(name: str):
+    """A part of the header, ``dak/templates/c/<name>``, as a :class:`string.Template` (``${M}``: the macros'
+    prefix, ``${P}`` the functions', ``${R}`` the real type's): C written as C, not inside Python strings."""
+    from importlib import resources
+    from string import Template
+
+    return Template((resources.files("dak") / "templates" / "c" / name).read_text(encoding="utf-8"))
+
+
 def _gripper_part(model: DAKModel, base_gap_mm: float, pad_thickness_mm: float, P: str, M: str, R: str) -> str:
     """The opening of two opposed fingers and its inverse, with the constants of :class:`dak.gripper.Gripper`."""
     if not base_gap_mm > 0:
@@ -324,100 +277,9 @@ def _gripper_part(model: DAKModel, base_gap_mm: float, pad_thickness_mm: float, 
     w_sorted, p_sorted, dpdw = gripper.inverse_table("tip")  # the inverse the Python path starts from
     pick = np.unique(np.round(np.linspace(0, len(w_sorted) - 1, INVERSE_TABLE_SIZE)).astype(int))
     dR, dB = gripper.gap_constants  # the same constants as the Python scalar path
-    return f"""
-/* ---- the gripper: two opposed fingers, bases {base_gap_mm:g} mm apart, pads {pad_thickness_mm:g} mm (dak.Gripper) ---- */
-#define {M}_GRIPPER_BASE_GAP_MM {_c(base_gap_mm)}
-#define {M}_PAD_THICKNESS_MM {_c(pad_thickness_mm)}
-#define {M}_OPENING_MIN_MM {_c(lo_w)}
-#define {M}_OPENING_MAX_MM {_c(hi_w)}
-#define {M}_INVERSE_TABLE_SIZE {len(pick)}
-#define {M}_MAX_ITERATIONS 60
-
-/* the gap vector tip_0 - tip_1 = dB + dR (u, v), with (u, v) a finger's tip relative to its A0 */
-static const {R}_REAL {P}_dR_[4] = {_array(dR)};
-static const {R}_REAL {P}_dB_[2] = {_array(dB)};
-/* the inverse opening on a grid: widths (increasing), pressures, d pressure / d width */
-static const {R}_REAL {P}_inv_w_[{M}_INVERSE_TABLE_SIZE] = {_array(w_sorted[pick])};
-static const {R}_REAL {P}_inv_p_[{M}_INVERSE_TABLE_SIZE] = {_array(p_sorted[pick])};
-static const {R}_REAL {P}_inv_dpdw_[{M}_INVERSE_TABLE_SIZE] = {_array(dpdw[pick])};
-
-/* fingertip gap (mm) and its derivative d gap / d P (mm/bar) at a pressure, no range check */
-static inline void {P}_gap_and_slope_({R}_REAL p, {R}_REAL *gap, {R}_REAL *slope)
-{{
-    {R}_REAL u = 0, v = 0, du = 0, dv = 0, phi_r = 0, dphi_r = 0;
-    for (int j = 0; j < {M}_N_LINKS; ++j) {{
-        {R}_REAL phi = 0, dphi = 0;
-        for (int k = 0; k <= {M}_ORDER; ++k) {{ /* value and derivative by Horner's scheme */
-            dphi = dphi * p + phi;
-            phi = phi * p + {P}_coef_[j][k];
-        }}
-        phi_r = phi * {P}_deg_;
-        dphi_r = dphi * {P}_deg_;
-        {R}_REAL c = {R}_COS_(phi_r), s = {R}_SIN_(phi_r);
-        u += {P}_length_mm_[j] * c;
-        v += {P}_length_mm_[j] * s;
-        du -= {P}_length_mm_[j] * s * dphi_r;
-        dv += {P}_length_mm_[j] * c * dphi_r;
-    }}
-    if ({M}_PAD_THICKNESS_MM != 0) {{ /* the gripping surface stands off the last link by the pad */
-        {R}_REAL c = {R}_COS_(phi_r), s = {R}_SIN_(phi_r), t = ({R}_REAL){M}_PAD_THICKNESS_MM;
-        u -= t * s;
-        v += t * c;
-        du -= t * c * dphi_r;
-        dv -= t * s * dphi_r;
-    }}
-    {R}_REAL gx = {P}_dB_[0] + {P}_dR_[0] * u + {P}_dR_[1] * v;
-    {R}_REAL gy = {P}_dB_[1] + {P}_dR_[2] * u + {P}_dR_[3] * v;
-    {R}_REAL dgx = {P}_dR_[0] * du + {P}_dR_[1] * dv;
-    {R}_REAL dgy = {P}_dR_[2] * du + {P}_dR_[3] * dv;
-    *gap = {R}_SQRT_(gx * gx + gy * gy);
-    *slope = (gx * dgx + gy * dgy) / *gap;
-}}
-
-/* the gripper's opening: the distance between the two fingertips (mm) */
-static inline int {P}_opening({R}_REAL pressure_bar, {R}_REAL *tip_gap_mm)
-{{
-    {R}_REAL slope;
-    int status = {P}_status_(pressure_bar);
-    if (status < 0) return status;
-    {P}_gap_and_slope_(pressure_bar, tip_gap_mm, &slope);
-    return status;
-}}
-
-/* the pressure (bar) at which the opening is opening_mm: 0, or -1 for NaN, 2 for an unreachable opening
- * (outputs untouched). A cubic Hermite start from the table, then Newton steps kept inside a bracket
- * that bisection shrinks; at most {M}_MAX_ITERATIONS steps, never outside the calibrated range. */
-static inline int {P}_pressure_for_opening({R}_REAL opening_mm, {R}_REAL *pressure_bar)
-{{
-    if (isnan(opening_mm)) return -1;
-    if (opening_mm < ({R}_REAL){M}_OPENING_MIN_MM || opening_mm > ({R}_REAL){M}_OPENING_MAX_MM) return 2;
-    int lo = 0, hi = {M}_INVERSE_TABLE_SIZE - 1;
-    while (hi - lo > 1) {{ /* the table's interval holding the target */
-        int mid = (lo + hi) / 2;
-        if ({P}_inv_w_[mid] <= opening_mm) lo = mid; else hi = mid;
-    }}
-    {R}_REAL h = {P}_inv_w_[hi] - {P}_inv_w_[lo], t = (opening_mm - {P}_inv_w_[lo]) / h;
-    {R}_REAL t2 = t * t, t3 = t2 * t;
-    {R}_REAL p = (2 * t3 - 3 * t2 + 1) * {P}_inv_p_[lo] + (t3 - 2 * t2 + t) * h * {P}_inv_dpdw_[lo]
-        + (-2 * t3 + 3 * t2) * {P}_inv_p_[hi] + (t3 - t2) * h * {P}_inv_dpdw_[hi];
-    {R}_REAL a = {P}_inv_p_[lo], b = {P}_inv_p_[hi]; /* the pressures bracketing the root */
-    if (a > b) {{ {R}_REAL swap = a; a = b; b = swap; }}
-    for (int i = 0; i < {M}_MAX_ITERATIONS; ++i) {{
-        if (!(p >= a && p <= b)) p = (a + b) / 2;
-        {R}_REAL gap, slope;
-        {P}_gap_and_slope_(p, &gap, &slope);
-        {R}_REAL f = gap - opening_mm;
-        /* the opening is monotone: its sign against the slope's tells which side the root is on */
-        if ((f > 0) == (slope > 0)) b = p; else a = p;
-        {R}_REAL step = (slope != 0) ? f / slope : (b - a);
-        {R}_REAL next = p - step;
-        if (!(next >= a && next <= b)) next = (a + b) / 2;
-        if ({R}_FABS_(next - p) <= {R}_P_TOL_BAR_) {{ p = next; break; }}
-        p = next;
-    }}
-    if (p < ({R}_REAL){M}_P_MIN_BAR) p = ({R}_REAL){M}_P_MIN_BAR;
-    if (p > ({R}_REAL){M}_P_MAX_BAR) p = ({R}_REAL){M}_P_MAX_BAR;
-    *pressure_bar = p;
-    return 0;
-}}
-"""
+    return _template("gripper.h").substitute(
+        M=M, P=P, R=R, dB=_array(dB), dR=_array(dR), inv_dpdw=_array(dpdw[pick]), inv_p=_array(p_sorted[pick]),
+        inv_w=_array(w_sorted[pick]), base_gap_mm=_c(base_gap_mm), opening_max_mm=_c(hi_w), opening_min_mm=_c(lo_w),
+        pad_thickness_mm=_c(pad_thickness_mm), base_gap_text=f"{base_gap_mm:g}", table_size=len(pick),
+        pad_text=f"{pad_thickness_mm:g}",
+    )  # fmt: skip
