@@ -125,21 +125,24 @@ def mechanism(
     q = model.relative_angles(pressure_bar)
     n = model.n_chambers
     base = joints[0]
+    # every distance of the drawing (a label's offset, the close-up's margin, an arc's radius) in the finger's own
+    # link length, so that a finger of any size is drawn as the paper's 8.5 mm links are
+    u = float(np.median(model.geometry.lengths_mm))
     for axis in (ax, zoom):
         if frame_length_mm:
             axis.plot([base[0] - frame_length_mm, base[0]], [base[1]] * 2, color="0.3", lw=4, solid_capstyle="butt")
         axis.plot(joints[:, 0], joints[:, 1], "-", color="C0", lw=2.2, solid_capstyle="round", zorder=2)
         axis.plot(joints[:, 0], joints[:, 1], "o", mfc="white", mec="k", ms=4.5, zorder=3)
     if frame_length_mm:
-        ax.text(base[0] - frame_length_mm / 2, base[1] - 2.5, "$l_0$ (frame)", ha="center", va="top", fontsize=7)
+        ax.text(base[0] - frame_length_mm / 2, base[1] - 0.3 * u, "$l_0$ (frame)", ha="center", va="top", fontsize=7)
     for i, (x, y) in enumerate(joints):
         ax.annotate(f"$A_{i}$", (x, y), xytext=(-13, 2) if i else (-4, 6), textcoords="offset points", fontsize=7)
     for i in range(1, n + 1):
         mid = (joints[i - 1] + joints[i]) / 2
         normal = np.array([-np.sin(np.deg2rad(phi[i - 1])), np.cos(np.deg2rad(phi[i - 1]))])
-        ax.text(*(mid - 2.8 * normal), f"$l_{i}$", color="C0", ha="center", va="center", fontsize=7)
+        ax.text(*(mid - 0.33 * u * normal), f"$l_{i}$", color="C0", ha="center", va="center", fontsize=7)
     ax.set_title(f"Equivalent mechanism at P = {pressure_text(pressure_bar)}")
-    ax.set_ylim(joints[:, 1].min() - 7, joints[:, 1].max() + 4)
+    ax.set_ylim(joints[:, 1].min() - 0.82 * u, joints[:, 1].max() + 0.47 * u)
     label_shape_axes(ax, adjustable="box")
 
     # close-up of the angles at joints A_{j-1} and A_j
@@ -148,18 +151,18 @@ def mechanism(
         return fig
     j = max(1, min(detail_joint, n - 1))
     lo_pt, hi_pt = joints[j - 1], joints[j + 1]
-    pad = 3.5
-    zoom.set_xlim(min(lo_pt[0], hi_pt[0]) - pad, max(lo_pt[0], hi_pt[0]) + pad + 4)
+    pad = 0.41 * u
+    zoom.set_xlim(min(lo_pt[0], hi_pt[0]) - pad, max(lo_pt[0], hi_pt[0]) + pad + 0.47 * u)
     zoom.set_ylim(min(lo_pt[1], hi_pt[1]) - pad, max(lo_pt[1], hi_pt[1]) + pad)
     for k in (j, j + 1):  # absolute angles phi_k of links k at joints A_{k-1}
         start = joints[k - 1]
-        zoom.plot([start[0], start[0] + 7], [start[1]] * 2, color=GREY, lw=0.6, ls="--")
-        r = 3.0 if k == j else 4.5
+        zoom.plot([start[0], start[0] + 0.82 * u], [start[1]] * 2, color=GREY, lw=0.6, ls="--")
+        r = (0.35 if k == j else 0.53) * u
         zoom.add_patch(Arc(start, 2 * r, 2 * r, theta1=0, theta2=phi[k - 1], color="C1", lw=0.9))
         ang = np.deg2rad(phi[k - 1] / 2)
         zoom.text(
-            start[0] + (r + 1.2) * np.cos(ang),
-            start[1] + (r + 1.2) * np.sin(ang) - 0.3,
+            start[0] + (r + 0.14 * u) * np.cos(ang),
+            start[1] + (r + 0.14 * u) * np.sin(ang) - 0.035 * u,
             f"$\\varphi_{k}$ = {phi[k - 1]:.1f}°",
             color="C1",
             fontsize=7,
@@ -169,13 +172,17 @@ def mechanism(
     start = joints[j]
     prev = np.deg2rad(phi[j - 1])
     zoom.plot(
-        [start[0], start[0] + 6 * np.cos(prev)], [start[1], start[1] + 6 * np.sin(prev)], color=GREY, lw=0.6, ls=":"
+        [start[0], start[0] + 0.7 * u * np.cos(prev)],
+        [start[1], start[1] + 0.7 * u * np.sin(prev)],
+        color=GREY,
+        lw=0.6,
+        ls=":",
     )
-    zoom.add_patch(Arc(start, 7, 7, theta1=phi[j - 1], theta2=phi[j], color="C2", lw=0.9))
+    zoom.add_patch(Arc(start, 0.82 * u, 0.82 * u, theta1=phi[j - 1], theta2=phi[j], color="C2", lw=0.9))
     ang = np.deg2rad((phi[j - 1] + phi[j]) / 2)
     zoom.text(
-        start[0] + 4.3 * np.cos(ang) - 0.5,
-        start[1] + 4.3 * np.sin(ang),
+        start[0] + 0.5 * u * np.cos(ang) - 0.06 * u,
+        start[1] + 0.5 * u * np.sin(ang),
         f"$q_{j + 1}$ = {q[j]:.1f}°",
         color="C2",
         fontsize=7,
