@@ -114,11 +114,11 @@ FRONT_DOOR_MAY_IMPORT = ("dak.workflows", "dak.viz", "dak.core", "dak.core.excep
 
 def test_the_front_doors_go_through_the_workflows():
     """The command line and every page of the app call dak.workflows; none reads, measures or fits by itself."""
-    doors = {m for m in GRAPH if m == "dak.cli" or m == "dak.__main__" or m.startswith("dak.app")}
+    doors = {m for m in GRAPH if m in ("dak.cli", "dak.__main__") or m.startswith(("dak.app", "dak.cli."))}
     assert {"dak.cli", "dak.app.fit", "dak.app.measure", "dak.app.paper"} <= doors
 
     def allowed(dep: str) -> bool:
-        if dep == "dak.cli" or dep.startswith("dak.app"):
+        if dep == "dak.cli" or dep.startswith(("dak.app", "dak.cli.")):
             return True
         if dep == "dak":  # the lazy top level would let everything in: the version alone
             return True

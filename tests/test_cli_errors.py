@@ -6,8 +6,7 @@ def test_a_bug_is_one_line_and_its_traceback_comes_with_debug(monkeypatch, capsy
     def broken(*args, **kwargs):
         raise RuntimeError("something no check foresaw")
 
-    monkeypatch.setattr(dak.workflows.shaping, "shape_file", broken, raising=False)
-    monkeypatch.setattr(cli, "_shape", lambda args: broken())
+    monkeypatch.setattr(dak.workflows.shaping, "shape_from_file", broken)
     monkeypatch.delenv("DAK_DEBUG", raising=False)
     assert cli.main(["shape", "m.json", "--pressure", "0.5"]) == 1
     err = capsys.readouterr().err
