@@ -191,49 +191,9 @@ def measure_image(
     """
     if lens is not None:
         lens.check_size(image.shape, source)
-    n = geometry.n_chambers
-    expected = n + 2 if frame.uses_r else n + 1
     clicked = points_px is not None
-    look = frame.appearance
-    if clicked:
-        pts = np.asarray(points_px, dtype=float).reshape(-1, 2)
-        found = [Detection(float(u), float(v), float("nan"), 1.0) for u, v in pts]
-        if len(found) < expected:
-            raise DataError(
-                f"{len(found)} points clicked, expected {expected} {_names(geometry, frame.uses_r)}", source
-            )
-    elif detections is not None:
-        found = list(detections)
-        if len(found) < expected:
-            raise DataError(
-                f"{len(found)} markers followed, expected {expected} {_names(geometry, frame.uses_r)}", source
-            )
-    else:
-        try:
-            look = reduced_score(image, frame.appearance, None).look  # learned once, for detection and refits
-            found = detect_marks(image, look, shape=frame.shape)
-            if len(found) < expected:  # a second look that knows how many marks the finger has
-                found = max(found, detect_marks(image, look, shape=frame.shape, count=expected), key=len)
-        except UsageError as exc:
-            raise DataError(str(exc), source) from None
-        if len(found) < expected:
-            hint = ""
-            if frame.appearance in ("dark", "bright"):
-                other = "bright" if frame.appearance == "dark" else "dark"
-                if len(detect(image, other)) >= expected:
-                    hint = (
-                        f'; "appearance": "{other}" finds {expected}: are the markers {other}er than their '
-                        "surroundings?"
-                    )
-            if not hint and frame.shape == "round":
-                hint = shape_hint(image, frame.appearance, len(found), expected)
-            raise DataError(
-                f'found {len(found)} markers with "appearance": "{_look(frame.appearance)}", expected {expected} '
-                f"{_names(geometry, frame.uses_r)}" + (hint or _count_reason(len(found), expected)),
-                source,
-            )
-    kind = frame.reference.kind
-    if kind == "markers":
+    found, look = _marks(image, geometry, frame, source, points_px, detections)
+    if frame.reference.kind == "markers":
         chain = identify(found, geometry, frame, source)
         result = to_frame(chain, geometry, frame, scale, lens)
         result = Measurement(
@@ -245,19 +205,75 @@ def measure_image(
             raise UsageError("scale='links' applies to a markers reference only; a homography fixes the scale")
         if maps is None:
             maps = reference_maps(image, frame, lens, found, source, geometry)
-        plane, idx = _homography_chain(found, geometry, frame, maps, source)
-        chain = [found[k] for k in idx]
-        joints = plane.to_mm(np.array([[d.u_px, d.v_px] for d in chain]))
-        if not clicked and frame.shape == "round":  # a partly hidden bead: its centre where it is round
-            refitted = [
-                centre_in_plane(image, look, d, plane.px_per_mm(xy)) if d.score < WHOLE_SCORE else d
-                for d, xy in zip(chain, joints)
-            ]  # the map's Jacobian only where a bead is partly hidden, the joints again only where one moved
-            if any(new is not old for new, old in zip(refitted, chain)):
-                chain = refitted
-                joints = plane.to_mm(np.array([[d.u_px, d.v_px] for d in chain]))
-        residual = np.linalg.norm(np.diff(joints, axis=0), axis=1) - geometry.lengths_array()
-        result = Measurement(joints, chain, None, plane, residual, len(found), clicked)
+        result = _in_plane(image, geometry, frame, found, maps, look, clicked, source)
+    _check(result, geometry, frame, link_tolerance_mm, clicked, source)
+    return result
+
+
+def _marks(image, geometry: Geometry, frame: Frame, source, points_px, detections) -> tuple[list[Detection], Any]:
+    """The marks a photograph is measured from, and the look they were found by: the points clicked, the marks a
+    video's tracker followed, or the marks detected (refused, with a hint where one helps, when too few)."""
+    expected = geometry.n_chambers + (2 if frame.uses_r else 1)
+    names = _names(geometry, frame.uses_r)
+    if points_px is not None:
+        pts = np.asarray(points_px, dtype=float).reshape(-1, 2)
+        found = [Detection(float(u), float(v), float("nan"), 1.0) for u, v in pts]
+        if len(found) < expected:
+            raise DataError(f"{len(found)} points clicked, expected {expected} {names}", source)
+        return found, frame.appearance
+    if detections is not None:
+        if len(detections) < expected:
+            raise DataError(f"{len(detections)} markers followed, expected {expected} {names}", source)
+        return list(detections), frame.appearance
+    try:
+        look = reduced_score(image, frame.appearance, None).look  # learned once, for detection and refits
+        found = detect_marks(image, look, shape=frame.shape)
+        if len(found) < expected:  # a second look that knows how many marks the finger has
+            found = max(found, detect_marks(image, look, shape=frame.shape, count=expected), key=len)
+    except UsageError as exc:
+        raise DataError(str(exc), source) from None
+    if len(found) < expected:
+        hint = _appearance_hint(image, frame, expected)
+        if not hint and frame.shape == "round":
+            hint = shape_hint(image, frame.appearance, len(found), expected)
+        raise DataError(
+            f'found {len(found)} markers with "appearance": "{_look(frame.appearance)}", expected {expected} '
+            f"{names}" + (hint or _count_reason(len(found), expected)),
+            source,
+        )
+    return found, look
+
+
+def _appearance_hint(image, frame: Frame, expected: int) -> str:
+    """For too few marks found as ``dark`` (``bright``): a hint when the other finds them all."""
+    if frame.appearance not in ("dark", "bright"):
+        return ""
+    other = "bright" if frame.appearance == "dark" else "dark"
+    if len(detect(image, other)) < expected:
+        return ""
+    return f'; "appearance": "{other}" finds {expected}: are the markers {other}er than their surroundings?'
+
+
+def _in_plane(image, geometry: Geometry, frame: Frame, found, maps, look, clicked: bool, source) -> Measurement:
+    """The chain A0..AN through a board's or dots' map; a partly hidden bead's centre taken where it is round."""
+    plane, idx = _homography_chain(found, geometry, frame, maps, source)
+    chain = [found[k] for k in idx]
+    joints = plane.to_mm(np.array([[d.u_px, d.v_px] for d in chain]))
+    if not clicked and frame.shape == "round":
+        refitted = [
+            centre_in_plane(image, look, d, plane.px_per_mm(xy)) if d.score < WHOLE_SCORE else d
+            for d, xy in zip(chain, joints)
+        ]  # the map's Jacobian only where a bead is partly hidden, the joints again only where one moved
+        if any(new is not old for new, old in zip(refitted, chain)):
+            chain = refitted
+            joints = plane.to_mm(np.array([[d.u_px, d.v_px] for d in chain]))
+    residual = np.linalg.norm(np.diff(joints, axis=0), axis=1) - geometry.lengths_array()
+    return Measurement(joints, chain, None, plane, residual, len(found), clicked)
+
+
+def _check(result: Measurement, geometry: Geometry, frame: Frame, link_tolerance_mm, clicked: bool, source) -> None:
+    """Refuse a measurement seen from the other side, of marks not of the stated size, or with a link off its
+    length by more than ``link_tolerance_mm``."""
     if result.angles_deg[-1] < -MIRROR_TOLERANCE_DEG:
         raise DataError(_mirror_line(frame), source)
     if not clicked and frame.shape == "round":  # a mark of any outline has no diameter to check, only an area
@@ -266,21 +282,17 @@ def measure_image(
             raise DataError(
                 f"the markers measure {diameter_mm:.2f} mm across, not the stated {frame.diameter_mm:g} mm", source
             )
-    if link_tolerance_mm is not None:
-        worst = int(np.argmax(np.abs(result.link_residual_mm)))
-        if abs(result.link_residual_mm[worst]) > link_tolerance_mm:
-            raise DataError(
-                f"link {worst + 1} measures {geometry.lengths_mm[worst] + result.link_residual_mm[worst]:.2f} mm, "
-                f"not {geometry.lengths_mm[worst]:g} mm (tolerance {link_tolerance_mm:g} mm): a misplaced "
-                "marker or a wrong geometry"
-                + (
-                    ", or a camera out of square, which R and A0 cannot correct (a checkerboard can)"
-                    if frame.uses_r
-                    else ""
-                ),
-                source,
-            )
-    return result
+    if link_tolerance_mm is None:
+        return
+    worst = int(np.argmax(np.abs(result.link_residual_mm)))
+    if abs(result.link_residual_mm[worst]) > link_tolerance_mm:
+        why = ", or a camera out of square, which R and A0 cannot correct (a checkerboard can)" if frame.uses_r else ""
+        raise DataError(
+            f"link {worst + 1} measures {geometry.lengths_mm[worst] + result.link_residual_mm[worst]:.2f} mm, "
+            f"not {geometry.lengths_mm[worst]:g} mm (tolerance {link_tolerance_mm:g} mm): a misplaced "
+            "marker or a wrong geometry" + why,
+            source,
+        )
 
 
 #: the centreline may be extended along its tip's tangent by at most this share of the finger's width to reach the
