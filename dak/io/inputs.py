@@ -240,6 +240,75 @@ def _check_pressures(
         raise DataError(f"duplicate pressure {shown(i)}{scope}", path, i, column)
 
 
+def _first(mask: np.ndarray) -> int | None:
+    """The 1-based row of the first True of ``mask``, or None."""
+    rows = np.flatnonzero(mask)
+    return int(rows[0]) + 1 if len(rows) else None
+
+
+def _long_angles(frame: pd.DataFrame, pcol: str, path: Path | None) -> pd.DataFrame:
+    """The long form (``pressure_*, chamber, phi_deg[, trial][, branch, time_s, frame]``), each cell checked."""
+    columns = list(frame.columns)
+    for col in LONG_COLUMNS[1:]:
+        if col not in columns:
+            raise DataError(f"missing column '{col}' (long form needs {pcol}, chamber, phi_deg)", path)
+    optional = ("trial", *SWEEP_COLUMNS)
+    unknown = [c for c in columns if c not in (pcol, *LONG_COLUMNS[1:], *optional)]
+    if unknown:
+        raise DataError(
+            f"unknown column '{unknown[0]}' (long form allows {pcol}, chamber, phi_deg, {', '.join(optional)})", path
+        )
+    pressure = pressures_bar_of(frame, pcol, path)
+    chamber = numeric_cells(frame, "chamber", path, integer=True).astype(int)
+    phi = numeric_cells(frame, "phi_deg", path)
+    trial = _labels(frame, "trial", path) if "trial" in columns else np.full(len(frame), "1", dtype=object)
+    if (i := _first(chamber < 1)) is not None:
+        raise DataError(f"chamber numbers start at 1, found {chamber[i - 1]}", path, i, "chamber")
+    long = pd.DataFrame({"pressure_bar": pressure, "chamber": chamber, "phi_deg": phi, "trial": trial})
+    long["_row"] = np.arange(1, len(long) + 1)  # the file's data row, for a warning that names it
+    long["_column"] = "phi_deg"
+    if "branch" in columns:
+        branch = _labels(frame, "branch", path)
+        if (i := _first(~np.isin(branch, BRANCH_VALUES))) is not None:
+            raise DataError(f"branch {branch[i - 1]!r} is not one of {', '.join(BRANCH_VALUES)}", path, i, "branch")
+        long["branch"] = branch
+    if "time_s" in columns:  # a sweep: rows are told apart by their time, and one pressure may recur
+        long["time_s"] = numeric_cells(frame, "time_s", path)
+    if "frame" in columns:
+        long["frame"] = numeric_cells(frame, "frame", path, integer=True).astype(int)
+    if "time_s" not in columns:
+        _check_pressures(pressure, path, column=pcol, frame=frame, repeats=True)  # replicates are data
+        return long
+    if (i := _first(pressure < 0)) is not None:
+        raise DataError(f"negative pressure {_in_file_unit(frame, pcol, i)}", path, i, pcol)
+    if (i := _first(long[["chamber", "trial", "time_s"]].duplicated().to_numpy())) is not None:
+        raise DataError(
+            f"duplicate time {long['time_s'].iloc[i - 1]:g} s within the same chamber and trial", path, i, "time_s"
+        )
+    return long
+
+
+def _wide_angles(frame: pd.DataFrame, pcol: str, wide: list[str], path: Path | None) -> pd.DataFrame:
+    """The wide form of Table 2 (``pressure_*, phi1_deg .. phiN_deg``) in long form, each cell checked."""
+    unknown = [c for c in frame.columns if c != pcol and c not in wide]
+    if unknown:
+        raise DataError(f"unknown column '{unknown[0]}' (wide form allows {pcol}, phi1_deg, ..., phiN_deg)", path)
+    numbers = sorted(int(_WIDE_COLUMN.match(c).group(1)) for c in wide)
+    if numbers != list(range(1, len(numbers) + 1)):
+        missing = sorted(set(range(1, max(numbers) + 1)) - set(numbers))
+        what = f"phi{missing[0]}_deg" if missing else "phi1_deg"
+        raise DataError(f"missing column '{what}' (angle columns must be phi1_deg .. phiN_deg)", path)
+    pressure = pressures_bar_of(frame, pcol, path)
+    _check_pressures(pressure, path, column=pcol, frame=frame, repeats=True)  # replicates are data
+    angles = pd.DataFrame({j: numeric_cells(frame, f"phi{j}_deg", path) for j in numbers})  # each cell checked
+    angles.insert(0, "pressure_bar", pressure)
+    long = angles.melt(id_vars="pressure_bar", var_name="chamber", value_name="phi_deg")  # chamber by chamber
+    long["trial"] = "1"
+    long["_row"] = np.tile(np.arange(1, len(angles) + 1), len(numbers))
+    long["_column"] = np.repeat([f"phi{j}_deg" for j in numbers], len(angles))
+    return long
+
+
 def angles_from_frame(frame: pd.DataFrame, path: Path | None = None, n_chambers: int | None = None) -> pd.DataFrame:
     """Validate a table of measured angles (wide or long form) and return it in long form.
 
@@ -271,68 +340,9 @@ def angles_from_frame(frame: pd.DataFrame, path: Path | None = None, n_chambers:
     pcol = pressure_column(frame, path)
     wide = [c for c in columns if _WIDE_COLUMN.match(c)]
     if "phi_deg" in columns or "chamber" in columns:
-        for col in LONG_COLUMNS[1:]:
-            if col not in columns:
-                raise DataError(f"missing column '{col}' (long form needs {pcol}, chamber, phi_deg)", path)
-        optional = ("trial", *SWEEP_COLUMNS)
-        unknown = [c for c in columns if c not in (pcol, *LONG_COLUMNS[1:], *optional)]
-        if unknown:
-            raise DataError(
-                f"unknown column '{unknown[0]}' (long form allows {pcol}, chamber, phi_deg, {', '.join(optional)})",
-                path,
-            )
-        pressure = pressures_bar_of(frame, pcol, path)
-        chamber = numeric_cells(frame, "chamber", path, integer=True).astype(int)
-        phi = numeric_cells(frame, "phi_deg", path)
-        trial = _labels(frame, "trial", path) if "trial" in columns else np.full(len(frame), "1", dtype=object)
-        for i, c in enumerate(chamber, start=1):
-            if c < 1:
-                raise DataError(f"chamber numbers start at 1, found {c}", path, i, "chamber")
-        long = pd.DataFrame({"pressure_bar": pressure, "chamber": chamber, "phi_deg": phi, "trial": trial})
-        long["_row"] = np.arange(1, len(long) + 1)  # the file's data row, for a warning that names it
-        long["_column"] = "phi_deg"
-        if "branch" in columns:
-            branch = _labels(frame, "branch", path)
-            for i, b in enumerate(branch, start=1):
-                if b not in BRANCH_VALUES:
-                    raise DataError(f"branch {b!r} is not one of {', '.join(BRANCH_VALUES)}", path, i, "branch")
-            long["branch"] = branch
-        if "time_s" in columns:  # a sweep: rows are told apart by their time, and one pressure may recur
-            long["time_s"] = numeric_cells(frame, "time_s", path)
-        if "frame" in columns:
-            long["frame"] = numeric_cells(frame, "frame", path, integer=True).astype(int)
-        if "time_s" in columns:
-            keys = long[["chamber", "trial", "time_s"]]
-            dup = keys.duplicated().to_numpy()
-            for i, c in enumerate(long["pressure_bar"], start=1):
-                if c < 0:
-                    raise DataError(f"negative pressure {_in_file_unit(frame, pcol, i)}", path, i, pcol)
-            if dup.any():
-                i = int(np.flatnonzero(dup)[0]) + 1
-                raise DataError(
-                    f"duplicate time {long['time_s'].iloc[i - 1]:g} s within the same chamber and trial", path, i,
-                    "time_s",
-                )  # fmt: skip
-        else:
-            _check_pressures(pressure, path, column=pcol, frame=frame, repeats=True)  # replicates are data
+        long = _long_angles(frame, pcol, path)
     elif wide:
-        unknown = [c for c in columns if c != pcol and c not in wide]
-        if unknown:
-            raise DataError(f"unknown column '{unknown[0]}' (wide form allows {pcol}, phi1_deg, ..., phiN_deg)", path)
-        numbers = sorted(int(_WIDE_COLUMN.match(c).group(1)) for c in wide)
-        expected = list(range(1, len(numbers) + 1))
-        if numbers != expected:
-            missing = sorted(set(range(1, max(numbers) + 1)) - set(numbers))
-            what = f"phi{missing[0]}_deg" if missing else "phi1_deg"
-            raise DataError(f"missing column '{what}' (angle columns must be phi1_deg .. phiN_deg)", path)
-        pressure = pressures_bar_of(frame, pcol, path)
-        _check_pressures(pressure, path, column=pcol, frame=frame, repeats=True)  # replicates are data
-        angles = pd.DataFrame({j: numeric_cells(frame, f"phi{j}_deg", path) for j in numbers})  # each cell checked
-        angles.insert(0, "pressure_bar", pressure)
-        long = angles.melt(id_vars="pressure_bar", var_name="chamber", value_name="phi_deg")  # chamber by chamber
-        long["trial"] = "1"
-        long["_row"] = np.tile(np.arange(1, len(angles) + 1), len(numbers))
-        long["_column"] = np.repeat([f"phi{j}_deg" for j in numbers], len(angles))
+        long = _wide_angles(frame, pcol, wide, path)
     else:
         raise DataError(
             "no angle columns: expected phi1_deg .. phiN_deg (wide form) or chamber, phi_deg (long form)", path
