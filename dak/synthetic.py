@@ -36,7 +36,7 @@ def make_angles(
     ----------
     coefficients
         ``(N, K + 1)`` in increasing powers of P (deg, bar).
-    pressures_bar
+    pressure_bar
         Pressures of each trial; 0 to 1.2 bar in 0.1 bar steps by default.
     noise_sd_deg
         Standard deviation of the Gaussian measurement noise.

@@ -30,6 +30,7 @@ class Parser(argparse.ArgumentParser):
     """argparse's parser, whose error is one line and exit code 2, without the usage noise."""
 
     def error(self, message: str) -> None:
+        """Exit with code 2 and ``dak COMMAND: error: MESSAGE``, one line."""
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
 
 

@@ -44,6 +44,8 @@ class DAKModel:
         The branch these curves describe (``"inflate"`` or ``"deflate"``) when the model was fitted on a
         sweep's frames with a ``branch`` column; ``None`` for a model with one curve per angle.
 
+    Notes
+    -----
     A model with two branches (hysteresis) is made by :meth:`with_branches`: it evaluates its default
     branch (the inflation's) unless a call asks for another with ``branch=``.
     """
@@ -211,7 +213,7 @@ class DAKModel:
 
         Parameters
         ----------
-        p
+        pressure_bar
             Pressure(s) in bar, a float or an array of any shape.
         extrapolate
             If False (the default, as ``dak shape`` and :func:`dak.shape_table`), a pressure outside the calibrated

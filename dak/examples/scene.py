@@ -153,6 +153,7 @@ class Board:
     corner_mm: tuple[float, float] = (0.0, 0.0)
 
     def frame_reference(self) -> dict:
+        """The board as ``FRAME.json``'s ``reference`` describes it (``"kind": "checkerboard"``)."""
         return {
             "kind": "checkerboard",
             "inner_corners": list(self.inner_corners),

@@ -141,6 +141,11 @@ def sweep_frames(angles_deg: np.ndarray, seed: int = 2027):
     angles_deg
         ``(frames, sub-exposures, N)``: the angles at instants spread over each frame's exposure; the frame is
         their mean (motion blur, as a phone's shutter open for half the frame interval draws a moving bead).
+
+    Yields
+    ------
+    numpy.ndarray
+        Each frame in turn, ``(H, W, 3)`` float32 RGB in 0..1.
     """
     model = example_model()
     cam = camera()

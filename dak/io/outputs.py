@@ -83,7 +83,7 @@ def shape_table(model: DAKModel, pressure_bar: ArrayLike, extrapolate: bool = Fa
     ----------
     model
         A fitted or loaded :class:`~dak.core.model.DAKModel`.
-    pressures_bar
+    pressure_bar
         Pressures in bar, in the order wanted.
     extrapolate
         Allow pressures outside the calibrated range (with an :class:`~dak.core.exceptions.ExtrapolationWarning`).

@@ -52,7 +52,7 @@ def prediction_intervals(
     ----------
     models
         Model name to fitted model (:func:`dak.stats.regression.fit_models`: M1 and M2).
-    pressures_bar
+    pressure_bar
         Where to evaluate the intervals.
 
     Returns

@@ -53,6 +53,7 @@ class PlaneMap:
     right_handed: bool = True
 
     def undistort(self, points_px: np.ndarray) -> np.ndarray:
+        """Photograph pixels ``(n, 2)`` with the lens's distortion removed (themselves, without a lens)."""
         p = np.asarray(points_px, dtype=float).reshape(-1, 2)
         return self.lens.undistort(p) if self.lens is not None else p
 

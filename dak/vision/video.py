@@ -106,6 +106,11 @@ def read_frames(path: str | Path, *, ahead: int = 0) -> Iterator[np.ndarray]:
     ``ahead``: decode up to this many frames ahead in a thread of their own, so that decoding (FFmpeg, and the
     conversion to RGB) runs while the caller measures the frame before; the frames and their order are the same.
 
+    Yields
+    ------
+    numpy.ndarray
+        Each frame, ``(H, W, 3)`` RGB ``uint8``.
+
     Raises
     ------
     DataError

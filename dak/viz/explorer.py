@@ -52,6 +52,8 @@ class Explorer:
     gripper
         A :class:`dak.gripper.Gripper` for the opening read-out, or None.
 
+    Notes
+    -----
     Each joint's 95 % region (delta method, independent angle errors) is drawn by
     :meth:`update` with ``show_band=True``, when the model carries its fits.
 

@@ -117,6 +117,9 @@ def parse_order(order: str | int) -> int | None:
 def fit_files(angles_path: FileLike, geometry_path: FileLike, order: str | int = "2") -> Fitted:
     """Load and check both files, fit, and describe the source: ``dak fit`` before it writes.
 
+    Angles with a ``branch`` column (a video sweep's, from ``dak measure``) are fitted branch by branch
+    (:func:`dak.stats.hysteresis.fit_branches`): the model keeps both, the inflation's as its default.
+
     Parameters
     ----------
     angles_path, geometry_path
@@ -125,9 +128,6 @@ def fit_files(angles_path: FileLike, geometry_path: FileLike, order: str | int =
         are read, checked and named in errors exactly as files on disk.
     order
         A whole number 1-6 (the order of every angle) or ``"auto"`` (nested F-tests, orders 1-3).
-
-    Angles with a ``branch`` column (a video sweep's, from ``dak measure``) are fitted branch by branch
-    (:func:`dak.stats.hysteresis.fit_branches`): the model keeps both, the inflation's as its default.
 
     Returns
     -------
