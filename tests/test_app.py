@@ -438,7 +438,9 @@ def test_page_3_a_bad_upload_shows_the_line_of_dak_measure(tmp_path, two_photos,
     assert "1 pressures typed for 2 photographs" in page.message.value
 
 
-def test_page_3_writes_nothing_outside_a_temporary_folder_it_removes(tmp_path, two_photos, monkeypatch):
+def test_page_3_keeps_the_uploads_in_memory_and_writes_nothing(tmp_path, two_photos, monkeypatch):
+    """The uploads are read as dak measure reads its files, from memory (NamedBytes): no file in the working
+    folder, none in the temporary folder, before and after a click measures a photograph again."""
     import tempfile
 
     work, scratch = tmp_path / "cwd", tmp_path / "scratch"
@@ -447,15 +449,13 @@ def test_page_3_writes_nothing_outside_a_temporary_folder_it_removes(tmp_path, t
     monkeypatch.chdir(work)
     monkeypatch.setattr(tempfile, "tempdir", str(scratch))
     page = _measure_page(two_photos)
-    assert page.outputs and list(work.iterdir()) == []
-    (kept,) = scratch.iterdir()  # the uploads, kept while the page lives: a click measures one photograph again
-    assert sorted(p.name for p in kept.iterdir()) == sorted(
-        ["IMAGES.csv", "frame", "geometry"] + [p.name for p in two_photos]
-    )
-    page.refresh()  # new uploads: a new folder, the old one removed
-    assert [p.name for p in scratch.iterdir()] != [kept.name] and len(list(scratch.iterdir())) == 1
-    page.close()
-    assert list(scratch.iterdir()) == []
+    assert page.outputs and list(work.iterdir()) == [] and list(scratch.iterdir()) == []
+    shot = page.shots["synthetic_80kPa.jpg"]
+    u, v = shot.centres_px[shot.marker_names.index("A3")]
+    page.place("synthetic_80kPa.jpg", "A3", u + 1.5, v - 1.0)  # a click: that photograph measured again
+    assert "POINTS.csv" in page.outputs and list(work.iterdir()) == [] and list(scratch.iterdir()) == []
+    page.refresh()  # the uploads measured again
+    assert page.outputs and list(work.iterdir()) == [] and list(scratch.iterdir()) == []
 
 
 @pytest.mark.slow

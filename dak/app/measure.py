@@ -9,9 +9,9 @@ the centres it had with that one moved (clicked points, as ``dak measure --point
 downloads are ``markers.csv`` and ``angles.csv`` byte for byte as ``dak measure`` writes them for the same
 files, with ``--points POINTS.csv`` once a marker was clicked, and that ``POINTS.csv``.
 
-The uploads are written to a temporary folder for each measurement (the photographs are read from files,
-as on the command line) and the folder is removed after it. A bad upload shows the line the command
-line prints for it, naming the file as uploaded; the page keeps working.
+The uploads stay in memory (:class:`~dak.core.NamedBytes`, read by the same loaders as the command line's files):
+nothing is written to disk. A bad upload shows the line the command line prints for it, naming the file as
+uploaded; the page keeps working.
 """
 
 from __future__ import annotations
@@ -19,16 +19,13 @@ from __future__ import annotations
 import base64
 import dataclasses
 import html
-import shutil
-import tempfile
-import weakref
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from dak.app.uploads import BUTTON_STYLE, UploadError, named_as_uploaded, upload_button, upload_files
+from dak.core import NamedBytes
 from dak.core.exceptions import DataError, UsageError
 from dak.workflows import error_line, unexpected_error_text
 
@@ -94,7 +91,6 @@ class MeasurePage:
         self.shots: dict[str, ShownShot] = {}
         self.session: Any = None  # the PhotographSession of the current uploads (it holds the clicked points)
         self.picked_rgb: tuple[float, float, float] | None = None  # the marks' colour picked by a click, 0..1
-        self._finalizer: weakref.finalize | None = None
         self.outputs: dict[str, bytes] = {}
         self._listen_for_clicks()
         for control in (self.photos_upload, self.images_upload, self.geometry_upload, self.frame_upload):
@@ -163,30 +159,22 @@ class MeasurePage:
             line = unexpected_error_text("measure", exc)  # the traceback too with DAK_DEBUG=1, for a bug report
             self.message.value = f"<pre class='dak-error'>{html.escape(line)}</pre>"
 
-    def _write_uploads(self, folder: Path) -> dict[str, Path | None]:
-        """Every upload into ``folder`` as the command line would find it; ``IMAGES.csv`` from the typed pressures."""
-        for name, content in upload_files(self.photos_upload):
-            (folder / name).write_bytes(content)
-        paths: dict[str, Path | None] = {}
+    def _uploads(self) -> tuple[dict[str, NamedBytes | None], dict[str, bytes]]:
+        """Every upload held in memory as ``dak measure`` would read its file (``IMAGES.csv`` from the typed
+        pressures when none was uploaded), and the photographs by name: nothing is written to disk."""
+        files: dict[str, NamedBytes | None] = {}
         for key, upload in (
             ("geometry", self.geometry_upload),
             ("frame", self.frame_upload),
             ("camera", self.camera_upload),
         ):
-            files = upload_files(upload)
-            paths[key] = None
-            if files:
-                paths[key] = folder / key / files[0][0]  # a folder each: two uploads of one name do not collide
-                paths[key].parent.mkdir()
-                paths[key].write_bytes(files[0][1])
+            uploaded = upload_files(upload)
+            files[key] = NamedBytes(*uploaded[0]) if uploaded else None
         images = upload_files(self.images_upload)
-        if images:
-            paths["images"] = folder / images[0][0]
-            paths["images"].write_bytes(images[0][1])
-        else:
-            paths["images"] = folder / "IMAGES.csv"
-            paths["images"].write_text(self._typed_images_csv())
-        return paths
+        files["images"] = (
+            NamedBytes(*images[0]) if images else NamedBytes("IMAGES.csv", self._typed_images_csv().encode())
+        )
+        return files, dict(upload_files(self.photos_upload))
 
     def _typed_images_csv(self) -> str:
         names = [n for n, _ in upload_files(self.photos_upload)]
@@ -200,32 +188,17 @@ class MeasurePage:
             )
         return "image,pressure_bar\n" + "".join(f"{n},{t}\n" for n, t in zip(names, texts))
 
-    def _new_folder(self) -> Path:
-        """A fresh temporary folder for the uploads, removed with the page (or when the uploads change)."""
-        self._drop_folder()
-        folder = Path(tempfile.mkdtemp(prefix="dak-app-"))
-        self._finalizer = weakref.finalize(self, shutil.rmtree, folder, True)
-        return folder
-
-    def close(self) -> None:
-        """Remove the uploads' temporary folder (done too when the kernel exits, and when the uploads change)."""
-        self._drop_folder()
-
-    def _drop_folder(self) -> None:
-        if self._finalizer is not None:
-            self._finalizer()  # removes the folder now, once
-            self._finalizer = None
-
     def _measure(self) -> None:
-        """Write the uploads, check them as ``dak measure`` does, and measure every photograph once."""
+        """Check the uploads as ``dak measure`` checks its files, and measure every photograph once, in memory."""
         from dak.workflows.photographs import PhotographSession
 
         kept = self.session.points if self.session is not None else {}
         self.session = None
-        folder = self._new_folder()
-        paths = self._write_uploads(folder)
+        files, photographs = self._uploads()
         try:
-            session = PhotographSession(paths["images"], paths["geometry"], paths["frame"], paths["camera"])
+            session = PhotographSession(
+                files["images"], files["geometry"], files["frame"], files["camera"], photographs=photographs
+            )
         except (DataError, UsageError) as exc:
             raise UploadError("measure", exc) from None
         session.points = {k: v for k, v in kept.items() if k in session.rows}

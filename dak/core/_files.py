@@ -52,6 +52,11 @@ def as_file(path: FileLike) -> Path | NamedBytes:
     return path if isinstance(path, NamedBytes) else Path(path)
 
 
+def file_name(file: FileLike) -> str:
+    """A file's name, for a path given as text, a :class:`~pathlib.Path` or a :class:`NamedBytes`."""
+    return file.name if isinstance(file, NamedBytes) else Path(file).name
+
+
 def file_sha256(path: FileLike) -> str:
     """Hex SHA-256 of a file's bytes (a model file's record of its source data, the paper's files' checksums)."""
     return hashlib.sha256(as_file(path).read_bytes()).hexdigest()

@@ -15,6 +15,7 @@ from __future__ import annotations
 import csv
 import io
 import re
+from collections.abc import Mapping
 from fractions import Fraction
 from pathlib import Path
 
@@ -507,19 +508,25 @@ def load_validation(path: FileLike, n_chambers: int | None = None) -> pd.DataFra
     return out
 
 
-def load_images_table(path: str | Path) -> pd.DataFrame:
+def load_images_table(path: FileLike, photographs: Mapping[str, bytes] | None = None) -> pd.DataFrame:
     """Read ``IMAGES.csv`` for ``dak measure``: ``image, pressure_bar[, trial]``, one photograph a row.
 
-    Image paths are relative to the CSV's folder; ``pressure_kpa`` or ``pressure_psi`` may replace
-    ``pressure_bar``. Two photographs at one pressure in one trial are refused.
+    Image paths are relative to the CSV's folder; a ``pressure_<unit>`` column may replace ``pressure_bar``. Two
+    photographs at one pressure in one trial are refused. With ``photographs`` (the photographs held in memory, by
+    file name: the app's uploads) each row's image is the one of that name, as a :class:`~dak.core.NamedBytes`.
 
     Returns
     -------
     pandas.DataFrame
-        ``image`` (absolute paths), ``pressure_bar``, ``trial`` (str, "1" when not given), ``row`` (1-based file row);
-        ``attrs["has_trial"]`` says whether the file gave trials.
+        ``image`` (absolute paths, or the photographs' NamedBytes), ``pressure_bar``, ``trial`` (str, "1" when not
+        given), ``row`` (1-based file row); ``attrs["has_trial"]`` says whether the file gave trials.
+
+    Raises
+    ------
+    DataError
+        Naming the file, row and column: a malformed cell, or a photograph not among ``photographs``.
     """
-    path = Path(path)
+    path = as_file(path)
     frame = read_cells(path)
     if "image" not in frame.columns:
         raise DataError(f"missing column 'image' (found: {', '.join(frame.columns)})", path)
@@ -533,7 +540,7 @@ def load_images_table(path: str | Path) -> pd.DataFrame:
     _check_pressures(pressure, path, pd.DataFrame({"trial": trial}), pcol, frame)
     table = pd.DataFrame(
         {
-            "image": [str((path.parent / name).resolve()) for name in images],
+            "image": _photographs(images, photographs, path),
             "pressure_bar": pressure,
             "trial": pd.Series(trial, dtype=str),
             "row": np.arange(1, len(frame) + 1),
@@ -541,6 +548,22 @@ def load_images_table(path: str | Path) -> pd.DataFrame:
     )
     table.attrs["has_trial"] = "trial" in frame.columns
     return table
+
+
+def _photographs(names, photographs: Mapping[str, bytes] | None, path: Path | NamedBytes) -> list:
+    """Each row's photograph: a path beside the table, or the one of that name held in memory."""
+    if photographs is None:
+        folder = path.parent if isinstance(path, Path) else Path.cwd()
+        return [str((folder / name).resolve()) for name in names]
+    out = []
+    for i, name in enumerate(names, start=1):
+        key = Path(str(name)).name
+        if key not in photographs:
+            raise DataError(
+                f"{name!r} is not among the photographs ({', '.join(sorted(photographs))})", path, i, "image"
+            )
+        out.append(NamedBytes(key, photographs[key]))
+    return out
 
 
 def angles_for_geometry(

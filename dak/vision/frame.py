@@ -36,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-from dak.core._files import is_json_number
+from dak.core._files import NamedBytes, is_json_number
 from dak.core.exceptions import DataError
 from dak.vision.detection import parse_appearance
 
@@ -256,11 +256,11 @@ def frame_from_dict(raw: Any, source: str | Path | None = None) -> Frame:
     return Frame(reference, float(d), look, mirror, shape)
 
 
-def load_frame(path: str | Path) -> Frame:
-    """Read and check ``FRAME.json``."""
-    from dak.core._files import read_json
+def load_frame(path: str | Path | NamedBytes) -> Frame:
+    """Read and check ``FRAME.json`` (a path, or a :class:`~dak.core.NamedBytes` held in memory)."""
+    from dak.core._files import as_file, read_json
 
-    return frame_from_dict(read_json(Path(path), "frame"), path)
+    return frame_from_dict(read_json(as_file(path), "frame"), path)
 
 
 @dataclass(frozen=True)
@@ -360,8 +360,8 @@ def lens_from_dict(raw: Any, source: str | Path | None = None) -> Lens:
     return Lens((size[0], size[1]), K, D, float(rms) if is_json_number(rms) else float("nan"))
 
 
-def load_lens(path: str | Path) -> Lens:
-    """Read and check ``CAMERA.json``."""
-    from dak.core._files import read_json
+def load_lens(path: str | Path | NamedBytes) -> Lens:
+    """Read and check ``CAMERA.json`` (a path, or a :class:`~dak.core.NamedBytes` held in memory)."""
+    from dak.core._files import as_file, read_json
 
-    return lens_from_dict(read_json(Path(path), "camera"), path)
+    return lens_from_dict(read_json(as_file(path), "camera"), path)

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import io as io_bytes
 import warnings
 from pathlib import Path
 
 import numpy as np
 
+from dak.core._files import NamedBytes
 from dak.core.exceptions import DataError
 
 #: the largest photograph read (pixels): 64 megapixels, 768 MB as float32 RGB. Phones write 12-50 MP; a larger
@@ -14,8 +16,10 @@ from dak.core.exceptions import DataError
 MAX_PIXELS = 64_000_000
 
 
-def read_image(path: str | Path) -> np.ndarray:
+def read_image(path: str | Path | NamedBytes) -> np.ndarray:
     """A photograph as float32 in 0..1, ``(H, W)`` grey or ``(H, W, 3)`` RGB; one clear error if it cannot be used.
+
+    ``path`` may be a :class:`~dak.core.NamedBytes` (an upload held in memory), named in errors as a file is.
 
     A 12-megapixel colour photograph takes 144 MB this way (float64 would take twice that); measure
     photographs one at a time (:func:`dak.vision.measure.measure_images` does).
@@ -30,12 +34,13 @@ def read_image(path: str | Path) -> np.ndarray:
     from PIL import Image
     from skimage import io
 
-    path = Path(path)
-    if not path.exists():
+    path = path if isinstance(path, NamedBytes) else Path(path)
+    source = io_bytes.BytesIO(path.content) if isinstance(path, NamedBytes) else path
+    if isinstance(path, Path) and not path.exists():
         raise DataError("image not found", path)
     size = None
     try:
-        with warnings.catch_warnings(), Image.open(path) as probe:
+        with warnings.catch_warnings(), Image.open(source) as probe:
             warnings.simplefilter("ignore", Image.DecompressionBombWarning)  # the limit below is ours, and lower
             mode, size = probe.mode, probe.size
     except Image.DecompressionBombError:  # over PIL's own limit (179 MP), far over ours
@@ -59,7 +64,7 @@ def read_image(path: str | Path) -> np.ndarray:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", DeprecationWarning)  # imageio's plugin probing on a file it cannot read
-            image = io.imread(path)
+            image = io.imread(io_bytes.BytesIO(path.content) if isinstance(path, NamedBytes) else path)
     except Exception as exc:  # noqa: BLE001 - every decoder's own exception becomes one clear line
         first = str(exc).splitlines()[0] if str(exc) else ""
         raise DataError(f"cannot read the image ({type(exc).__name__}: {first})", path) from None

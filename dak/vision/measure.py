@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from dak.core._files import file_name
 from dak.core.exceptions import DataError, UsageError
 from dak.core.geometry import Geometry
 from dak.vision.colour import Pick
@@ -670,7 +671,7 @@ def photograph_tables(
 
     markers, angles, detections, quality = [], [], [], []
     for result, row in shots:
-        name = Path(row.image).name
+        name = file_name(row.image)
         quality.append(quality_row(name, row, result, frame, geometry))
         for j, (x, y) in enumerate(result.joints_mm[1:], start=1):
             markers.append({"pressure_bar": row.pressure_bar, "joint": j, "x_mm": x, "y_mm": y, "trial": row.trial})

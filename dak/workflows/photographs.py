@@ -11,12 +11,13 @@ files, byte for byte.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from dak.core._files import FileLike, file_name
 from dak.core.exceptions import DataError
 from dak.workflows.measuring import LINK_TOLERANCE_MM
 
@@ -75,9 +76,13 @@ class PhotographSession:
     Parameters
     ----------
     images_path, geometry_path, frame_path, camera_path
-        As ``dak measure IMAGES.csv --geometry --frame [--camera]`` takes them.
+        As ``dak measure IMAGES.csv --geometry --frame [--camera]`` takes them: paths, or
+        :class:`~dak.core.NamedBytes` held in memory (the app's uploads), named in errors as files are.
     link_tolerance_mm
         As ``--link-tolerance-mm`` (its default, :data:`~dak.workflows.measuring.LINK_TOLERANCE_MM`).
+    photographs
+        The photographs held in memory, by file name, which ``IMAGES.csv`` names (the app's uploads: nothing is
+        written to disk); None: files beside ``IMAGES.csv``.
 
     Raises
     ------
@@ -87,11 +92,12 @@ class PhotographSession:
 
     def __init__(
         self,
-        images_path: Path,
-        geometry_path: Path,
-        frame_path: Path,
-        camera_path: Path | None = None,
+        images_path: FileLike,
+        geometry_path: FileLike,
+        frame_path: FileLike,
+        camera_path: FileLike | None = None,
         link_tolerance_mm: float | None = LINK_TOLERANCE_MM,
+        photographs: Mapping[str, bytes] | None = None,
     ) -> None:
         from dak.io.inputs import load_geometry, load_images_table
         from dak.vision.frame import load_frame, load_lens
@@ -99,9 +105,9 @@ class PhotographSession:
         self.geometry = load_geometry(geometry_path)
         self.frame = load_frame(frame_path)
         self.lens = load_lens(camera_path) if camera_path is not None else None
-        self.table = load_images_table(images_path)
+        self.table = load_images_table(images_path, photographs)
         self.link_tolerance_mm = link_tolerance_mm
-        self.rows = {Path(row.image).name: row for row in self.table.itertuples(index=False)}
+        self.rows = {file_name(row.image): row for row in self.table.itertuples(index=False)}
         self.marker_names = (["R"] if self.frame.uses_r else []) + [
             f"A{i}" for i in range(self.geometry.n_chambers + 1)
         ]
