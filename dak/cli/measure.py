@@ -20,9 +20,9 @@ _EXAMPLE = """examples:
               -o markers.csv --angles-out angles.csv
 
 IMAGES.csv: image, pressure_bar[, trial], image paths relative to the CSV. FRAME.json:
-{"reference": {"kind": "markers" | "checkerboard" | "points", ...},
+{"reference": {"kind": "markers" | "checkerboard" | "points" | "tag", ...},
  "marker": {"diameter_mm": d, "appearance": "dark" | "bright" | "R,G,B"}, "mirror": false}
-(see the docs of dak.vision.frame). MARKERS.csv is what dak report --validation reads; ANGLES.csv what
+(see the docs of dak.vision.frame; a finger without marks, --markers outline, has no "marker"). MARKERS.csv is what dak report --validation reads; ANGLES.csv what
 dak fit reads; QUALITY.csv has one row per photograph. --points takes Fiji's Results.csv (X, Y and
 Label or Slice) or image, u_px, v_px, in place of detection. A video (.mp4, .mov, ...) with
 --pressure-log: frame k is at its time in the video (k / fps at a constant rate) + --offset-s on

@@ -472,12 +472,13 @@ def load_validation(path: FileLike, n_chambers: int | None = None) -> pd.DataFra
     joint = numeric_cells(frame, "joint", path, integer=True).astype(int)
     x = numeric_cells(frame, "x_mm", path)
     y = numeric_cells(frame, "y_mm", path)
-    for i, (p, j) in enumerate(zip(pressure, joint), start=1):
-        if p < 0:
+    negative = pressure < 0
+    outside = (joint < 1) | (joint > n_chambers if n_chambers is not None else False)
+    if (i := _first(negative | outside)) is not None:  # the first bad row, whichever its fault
+        if negative[i - 1]:
             raise DataError(f"negative pressure {_in_file_unit(frame, pcol, i)}", path, i, pcol)
-        if j < 1 or (n_chambers is not None and j > n_chambers):
-            top = f"1..{n_chambers}" if n_chambers is not None else ">= 1"
-            raise DataError(f"joint {j} out of range (must be {top})", path, i, "joint")
+        top = f"1..{n_chambers}" if n_chambers is not None else ">= 1"
+        raise DataError(f"joint {joint[i - 1]} out of range (must be {top})", path, i, "joint")
     trial = _labels(frame, "trial", path) if "trial" in frame.columns else None
     time_s = numeric_cells(frame, "time_s", path) if "time_s" in frame.columns else None
     keys = {"p": pressure if time_s is None else time_s, "j": joint, **({"t": trial} if trial is not None else {})}
