@@ -298,5 +298,5 @@ def test_an_extrapolation_warning_names_the_users_line_whichever_method_raised_i
     for method in ("angles", "relative_angles", "shape", "check_pressure"):
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            getattr(model_m2, method)(high, extrapolate=True)
+            getattr(model_m2, method)(high)
         assert [w.filename for w in caught] == [__file__], method

@@ -137,9 +137,7 @@ def test_return_codes(paper_header, model_m2):
     assert (joints[0] == -12345).all()  # NaN: outputs untouched
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        np.testing.assert_allclose(
-            joints[1:], model_m2.shape(np.array([-0.1, 1.3]), extrapolate=True), atol=1e-9
-        )  # still evaluated
+        np.testing.assert_allclose(joints[1:], model_m2.shape(np.array([-0.1, 1.3])), atol=1e-9)  # still evaluated
     lo, hi = dak.Gripper(model_m2).reachable_range_mm()
     status, out, _ = call(double, "i", [float("nan"), lo - 0.01, hi + 0.01, (lo + hi) / 2])
     assert list(status) == [-1, 2, 2, 0] and (out[:3] == -12345).all()

@@ -316,9 +316,9 @@ def test_scalar_shape_checks_the_range(model_m2):
     with pytest.raises(ValueError, match="NaN"):
         model_m2.shape(float("nan"))
     with pytest.raises(ValueError, match="outside"):
-        model_m2.shape(1.25)
+        model_m2.shape(1.25, extrapolate=False)
     with pytest.warns(ExtrapolationWarning):
-        model_m2.shape(1.25, extrapolate=True)
+        model_m2.shape(1.25)
 
 
 # -- tables for the grasp ------------------------------------------------------------------------

@@ -187,9 +187,8 @@ class DAKModel:
         return np.clip(grid, low, high)
 
     # -- evaluation ------------------------------------------------------------------
-    def check_pressure(self, pressure_bar: ArrayLike, extrapolate: bool = False) -> np.ndarray:
-        """Validate pressures: NaN raises; outside the calibrated range raises, or with ``extrapolate=True`` warns
-        (:class:`ExtrapolationWarning`) and goes on: the one default of the API, ``dak shape`` and ``shape_table``."""
+    def check_pressure(self, pressure_bar: ArrayLike, extrapolate: bool = True) -> np.ndarray:
+        """Validate pressures: NaN raises; outside the calibrated range warns, or raises if ``extrapolate=False``."""
         pressure = np.asarray(pressure_bar, dtype=float)
         if np.isnan(pressure).any():
             raise UsageError("pressure_bar is NaN")
@@ -208,7 +207,7 @@ class DAKModel:
             warnings.warn(message, ExtrapolationWarning, stacklevel=users_stacklevel())
         return pressure
 
-    def angles(self, pressure_bar: ArrayLike, extrapolate: bool = False, branch: str | None = None) -> np.ndarray:
+    def angles(self, pressure_bar: ArrayLike, extrapolate: bool = True, branch: str | None = None) -> np.ndarray:
         """Eq. 4/5: absolute angles phi_1 .. phi_N in degrees, shape ``(..., N)``.
 
         Parameters
@@ -216,9 +215,8 @@ class DAKModel:
         pressure_bar
             Pressure(s) in bar, a float or an array of any shape.
         extrapolate
-            If False (the default, as ``dak shape`` and :func:`dak.shape_table`), a pressure outside the calibrated
-            range raises :class:`~dak.core.exceptions.UsageError` (a ``ValueError``); if True it is evaluated with an
-            :class:`ExtrapolationWarning`.
+            If False, a pressure outside the calibrated range raises :class:`~dak.core.exceptions.UsageError` (a ``ValueError``);
+            if True (default) it is evaluated with an :class:`ExtrapolationWarning`.
         branch
             ``"inflate"`` or ``"deflate"`` for a model with two branches (:meth:`with_branches`);
             ``None`` (default) is the model's default branch, the inflation's.
@@ -228,12 +226,12 @@ class DAKModel:
         return self.kernel.angles(self.check_pressure(pressure_bar, extrapolate))
 
     def relative_angles(
-        self, pressure_bar: ArrayLike, extrapolate: bool = False, branch: str | None = None
+        self, pressure_bar: ArrayLike, extrapolate: bool = True, branch: str | None = None
     ) -> np.ndarray:
         """Eq. 7: relative angles q_1 .. q_N (degrees), shape ``(..., N)``, on ``branch`` as :meth:`angles`."""
         return relative(self.angles(pressure_bar, extrapolate, branch))
 
-    def shape(self, pressure_bar: ArrayLike, extrapolate: bool = False, branch: str | None = None) -> np.ndarray:
+    def shape(self, pressure_bar: ArrayLike, extrapolate: bool = True, branch: str | None = None) -> np.ndarray:
         """Eq. 6: joint positions A0 .. AN in mm, shape ``(..., N + 1, 2)``, on ``branch`` as :meth:`angles`.
 
         A single Python or numpy float takes a scalar path written for control loops

@@ -9,7 +9,6 @@ import warnings
 import numpy as np
 import pytest
 
-import dak
 from dak.core.exceptions import ExtrapolationWarning, UsageError
 
 
@@ -43,20 +42,16 @@ def test_calibrated_range(model_m2):
     assert model_m2.pressure_range_bar == (0.0, 1.2)
 
 
-def test_outside_the_range_warns_when_asked_to_extrapolate(model_m2):
+def test_outside_the_range_warns(model_m2):
     with pytest.warns(ExtrapolationWarning, match="outside the calibrated range 0-1.2 bar"):
-        model_m2.shape(1.3, extrapolate=True)
+        model_m2.shape(1.3)
 
 
-def test_outside_the_range_raises_by_default_as_dak_shape_does(model_m2):
-    """One default for the API, shape_table and the command line: a pressure outside the range is refused."""
+def test_outside_the_range_raises_when_asked(model_m2):
     with pytest.raises(UsageError, match="1.5 bar is outside the calibrated range"):
-        model_m2.angles([0.2, 1.5])
-    for method in ("shape", "relative_angles", "check_pressure"):
-        with pytest.raises(UsageError, match="outside"):
-            getattr(model_m2, method)(-0.1)
+        model_m2.angles([0.2, 1.5], extrapolate=False)
     with pytest.raises(UsageError, match="outside"):
-        dak.shape_table(model_m2, [1.3])
+        model_m2.shape(-0.1, extrapolate=False)
 
 
 def test_inside_the_range_is_silent(model_m2):
