@@ -137,7 +137,7 @@ def c_signatures() -> str:
 
     with tempfile.TemporaryDirectory() as tmp:
         header = Path(tmp) / "dak_model.h"
-        dak.export_c(dak.fit(dak.load_angles(), dak.load_geometry()), header, gripper_base_gap_mm=100.0)
+        dak.export_c(dak.fit(dak.paper.angles(), dak.paper.geometry()), header, gripper_base_gap_mm=100.0)
         text = header.read_text()
     found = re.findall(r"^static inline (int|void) (dak_[a-z_]+[a-z])\(([^)]*)\)", text, flags=re.M)
     lines = [f"int {name}({args});" for kind, name, args in found if kind == "int"]
