@@ -157,7 +157,7 @@ def numeric_cells(frame: pd.DataFrame, column: str, path: Path | None, integer: 
 
 
 def pressure_column(frame: pd.DataFrame, path: Path | None) -> str:
-    """The one pressure column of a table: ``pressure_<unit>`` in any unit of :data:`PRESSURE_COLUMNS`.
+    """The one pressure column of a table: ``pressure_<unit>`` in any unit of ``PRESSURE_COLUMNS``.
 
     Raises
     ------

@@ -27,7 +27,7 @@ def make_report_dirs(reports_dir: str | Path | None = None) -> dict[str, Path]:
     Parameters
     ----------
     reports_dir
-        Root of the report; when ``None``, :data:`dak.io.config.REPORTS_DIR`: the checkout's ``reports/``, or in
+        Root of the report; when ``None``, ``dak.io.config.REPORTS_DIR``: the checkout's ``reports/``, or in
         an installed package the ``reports/`` of the current folder, as ``dak report`` writes without ``--out``.
 
     Returns
