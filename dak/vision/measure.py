@@ -312,21 +312,21 @@ def measure_outline(
     lens: Lens | None = None,
 ) -> Measurement:
     """A finger without marks measured by its outline (:func:`dak.vision.centreline.centreline`): its joints A0..AN
-    are the points of its edge on the inside of the bend (the strain-limiting layer, which keeps its length and on
-    which beads would sit) at the links' arc lengths from the base, in the bending plane, and its angles are then
-    read from them as from markers (the chord A_{i-1} -> A_i). The centreline lengthens as the finger bends (by
-    half its thickness times the angle turned), so its arc lengths are not the links'.
+    lie on its edge on the inside of the bend (the strain-limiting layer, which keeps its length and on which beads
+    would sit), A0 at the base and each next joint the first point of the edge a link's length (a chord) beyond the
+    one before (:func:`links_along`), in the bending plane; its angles are then read from them as from markers
+    (the chord A_{i-1} -> A_i).
 
-    The plane map is the checkerboard's or the reference dots' (``FRAME.json``); a ``markers`` reference needs the
-    beads R and A0, which a finger without marks has not. The arc lengths are measured in the plane, so a camera
-    out of square costs nothing but the map's own error. The last joint may lie up to :data:`TIP_REACH_SHARE` of the
-    finger's width beyond the centreline's end, along its tangent (the end face is not measured); farther, the
-    photograph is refused.
+    The plane map is the checkerboard's, the reference dots' or the reference tag's (``FRAME.json``); a ``markers``
+    reference needs the beads R and A0, which a finger without marks has not. The chords are measured in the
+    plane, so a camera out of square costs nothing but the map's own error. The edge's last half width, where the
+    profiles run onto the end face, is not used: the last joint may lie up to :data:`TIP_REACH_SHARE` of the
+    finger's width (and that half width) beyond it, straight on; farther, the photograph is refused.
 
     Raises
     ------
     DataError
-        Naming ``source``: no finger at the base, a ``markers`` reference, no board or dots, or a centreline
+        Naming ``source``: no finger at the base, a ``markers`` reference, no board, dots or tag, or an edge
         shorter than the links.
     """
     from dak.vision.centreline import centreline
