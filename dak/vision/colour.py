@@ -42,6 +42,13 @@ CHROMA_FLOOR = 6.0
 MIN_SATURATION = 0.25
 #: the first look for the marks: this wide in hue (the sigma of a von Mises weight) around the colour given
 SEED_HUE_SIGMA_DEG = 20.0
+#: a typed colour is rough: a rival look for the marks is sought this far from it (deg; beads over-exposed to
+#: salmon are 20-35 deg off a typed red), in bands this far apart, each this wide either side of its centre
+HUE_WINDOW_DEG = 45.0
+BAND_STEP_DEG = 5.0
+BAND_HALF_WIDTH_DEG = 10.0
+#: between bands alike, the one nearer the colour given is taken: a von Mises prior this wide (deg)
+BAND_PRIOR_SIGMA_DEG = 30.0
 #: compact regions within this hue of the marks' hue are marks of one colour (real red beads and tape under one
 #: light: within 6 deg of each other in opponent hue, pale or vivid; skin: 10-20 deg off them)
 CLUSTER_HUE_DEG = 8.0
@@ -294,6 +301,86 @@ def _marks_hue(hues: np.ndarray, areas: np.ndarray, seed: float) -> float:
     return centre
 
 
+def _regions_of_band(
+    hue: np.ndarray, saturation: np.ndarray, centre: float, min_area: float, max_area: float, offset=None
+) -> list[tuple[float, np.ndarray, np.ndarray]]:
+    """The compact regions of one hue band, each as ``(likeness, rows, cols)``.
+
+    The band: pixels within :data:`BAND_HALF_WIDTH_DEG` of ``centre`` and coloured enough to have a hue
+    (:data:`MIN_SATURATION`), opened by a pixel and their holes filled (a highlight). A region's likeness to a mark
+    is its roundness (its area over its smallest enclosing circle's: a disc 1, a square 0.64, a bar three times as
+    long as wide 0.3) times its isolation (the share of the ring around it, 1.3-2 radii out, that is not of its
+    look: a mark stands out from what is around it, the grain of wood or a patch of skin does not). Its pixels
+    are those within :data:`CORE_SHARE` of its radius of its centre, away from the blend at its edge.
+    """
+    import cv2
+
+    from dak.vision.candidates import compact, fill_holes
+
+    half = math.radians(BAND_HALF_WIDTH_DEG)
+    if offset is None:  # each pixel's hue less the band's centre; or less a seed, and ``centre`` relative to it
+        offset, centre = _wrap(hue - centre).astype(np.float32), 0.0
+    band = (np.abs(offset - np.float32(centre)) <= half) & (saturation >= MIN_SATURATION)
+    band = fill_holes(cv2.morphologyEx(band.astype(np.uint8), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8)).astype(bool))
+    n, labels, stats, centroids = cv2.connectedComponentsWithStats(band.astype(np.uint8), connectivity=8)
+    height, width = hue.shape
+    out = []
+    for k in range(1, n):
+        x, y, w, h, area = stats[k]
+        if not compact(w, h, area, min_area, max_area):
+            continue
+        rows, cols = np.nonzero(labels[y : y + h, x : x + w] == k)
+        (_, _), enclosing = cv2.minEnclosingCircle(np.column_stack([cols, rows]).astype(np.float32))
+        roundness = min(float(area) / (math.pi * max(enclosing, 0.5) ** 2), 1.0)
+        row, col, r = centroids[k][1], centroids[k][0], math.sqrt(area / math.pi)
+        top, left = max(int(row - 2 * r) - 1, 0), max(int(col - 2 * r) - 1, 0)
+        bottom, right = min(int(row + 2 * r) + 2, height), min(int(col + 2 * r) + 2, width)
+        rr, cc = np.mgrid[top:bottom, left:right]
+        distance = np.hypot(rr - row, cc - col)
+        ring = (distance >= 1.3 * r) & (distance <= 2 * r)
+        own_hue = _circular_mean(hue[rows + y, cols + x])
+        own_saturation = float(np.median(saturation[rows + y, cols + x]))
+        alike = (np.abs(_wrap(hue[top:bottom, left:right] - own_hue)) <= 2 * half) & (
+            saturation[top:bottom, left:right] >= 0.5 * own_saturation
+        )
+        isolation = 1.0 - float(alike[ring].mean()) if ring.any() else 0.0
+        core = (rows - (row - y)) ** 2 + (cols - (col - x)) ** 2 <= (CORE_SHARE * r) ** 2
+        if core.any():
+            out.append((roundness * isolation, rows[core] + y, cols[core] + x))
+    return out
+
+
+def _marks_band(
+    hue: np.ndarray, saturation: np.ndarray, seed: float, min_area: float, max_area: float
+) -> tuple[float, list[tuple[np.ndarray, np.ndarray]]]:
+    """The hue band of the marks, and their pixels: of the bands every :data:`BAND_STEP_DEG` within
+    :data:`HUE_WINDOW_DEG` of the colour given, the one whose compact regions are the most mark-like.
+
+    A typed colour is rough (``220,40,40`` for beads over-exposed to salmon, 20-30 deg off it in hue), and
+    what is nearest to it in hue may be something else (a pink strip, skin): the marks are told by what they
+    are, compact regions that stand out, not by being nearest. A band's weight is the sum of its regions' squared
+    likeness to a mark (:func:`_regions_of_band`; squared, so that a few marks outweigh a hundred specks of grain,
+    and tape bands, compact but not round, still outweigh nothing), times a prior that falls off slowly away from
+    the colour given (:data:`BAND_PRIOR_SIGMA_DEG`), for ties.
+    """
+    best: tuple[float, float, list] = (0.0, seed, [])
+    steps = int(HUE_WINDOW_DEG // BAND_STEP_DEG)
+    offset = _wrap(hue - seed).astype(np.float32)  # once: hue less the seed's, in (-pi, pi]
+    chromatic_offset = offset[saturation >= MIN_SATURATION]
+    for k in range(-steps, steps + 1):
+        step = math.radians(k * BAND_STEP_DEG)
+        if np.count_nonzero(np.abs(chromatic_offset - step) <= math.radians(BAND_HALF_WIDTH_DEG)) < min_area:
+            continue
+        centre = seed + step
+        regions = _regions_of_band(hue, saturation, step, min_area, max_area, offset)
+        prior = math.exp((math.cos(centre - seed) - 1) / math.radians(BAND_PRIOR_SIGMA_DEG) ** 2)
+        weight = prior * sum(likeness**2 for likeness, _, _ in regions)  # a few marks outweigh many specks
+        if weight > best[0]:
+            top = max(likeness for likeness, _, _ in regions)  # the marks are alike: those as mark-like as the best
+            best = (weight, centre, [(rows, cols) for likeness, rows, cols in regions if likeness >= 0.5 * top])
+    return best[1], best[2]
+
+
 def learn_look(
     rgb: np.ndarray, appearance: Any, min_area: float = 3.0, max_area: float = np.inf, *, factor: int = 1
 ) -> str | Look:
@@ -342,8 +429,14 @@ def learn_look(
     if picked is not None:
         marks = [np.nonzero(picked & (saturation >= MIN_SATURATION))] + [c for c in marks if not picked[c].any()]
         marks = [m for m in marks if len(m[0])]
-    if not marks:
-        return unlearned
+    return _look_of(rgb, hue, saturation, marks) if marks else unlearned
+
+
+def _look_of(
+    rgb: np.ndarray, hue: np.ndarray, saturation: np.ndarray, marks: list[tuple[np.ndarray, np.ndarray]]
+) -> Look:
+    """The colour model of the marks whose pixels are ``marks`` (``(rows, cols)`` each): their hue, twice their
+    hue spread (within :data:`HUE_SIGMA_BOUNDS_DEG`), and the saturation of the palest of them."""
     pixels = np.zeros(hue.shape, bool)
     for m in marks:
         pixels[m] = True
@@ -353,6 +446,24 @@ def learn_look(
     floor = max(FLOOR_SHARE * min(float(np.median(saturation[m])) for m in marks), MIN_SATURATION)
     mean_rgb = tuple(float(c) for c in rgb[pixels].mean(axis=0))
     return Look(mean_rgb, centre, min(max(2 * spread, low), high), 0.5 * floor, floor, len(marks))  # type: ignore[arg-type]
+
+
+def rival_look(rgb: np.ndarray, look: Look, appearance: Any, min_area: float, max_area: float) -> Look | None:
+    """A second colour model for a typed colour, when the photograph offers one: the marks' look if they are not
+    what is nearest the colour typed (:func:`_marks_band`), or None when that is ``look`` itself.
+
+    A typed colour is rough, and the compact regions nearest it in hue may be something else: the segments of
+    a pink strip between its ribs beside beads over-exposed to salmon, 20-30 deg off a typed red. The band of
+    the most mark-like compact regions within :data:`HUE_WINDOW_DEG` is the rival; the detector keeps the look
+    under which more of the photograph is marks (:func:`dak.vision.detection.learned_look`).
+    """
+    if isinstance(parse_appearance(appearance), (str, Look, Pick)) or rgb.ndim != 3:
+        return None
+    hue, saturation = hue_and_saturation(rgb)
+    centre, marks = _marks_band(hue, saturation, _typed_hue(parse_appearance(appearance)), min_area, max_area)
+    if not marks or abs(float(_wrap(centre - look.hue))) <= math.radians(BAND_HALF_WIDTH_DEG):
+        return None
+    return _look_of(rgb, hue, saturation, marks)
 
 
 def colour_score(rgb: np.ndarray, look: Look, *, graded: bool = False) -> np.ndarray:

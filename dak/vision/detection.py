@@ -29,6 +29,7 @@ refinement reads small windows.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -44,6 +45,7 @@ from dak.vision.colour import (
     learn_look,
     marker_score,
     parse_appearance,
+    rival_look,
 )
 from dak.vision.outline import (
     MIN_ON_CIRCLE,
@@ -165,10 +167,45 @@ def detect(
         For an appearance that is not one of the forms above, a colour on a grey photograph, or a count
         that is not a positive whole number.
     """
+    return detect_and_look(image, appearance, diameter_px, count=count)[1]
+
+
+def detect_and_look(
+    image: np.ndarray, appearance: Any = "dark", diameter_px: float | None = None, *, count: int | None = None
+) -> tuple[str | Look, list[Detection]]:
+    """:func:`detect`'s marks and the look they were found under (:func:`better_look`), which a tracker keeps."""
     if count is not None and (isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1):
         raise UsageError(f"count must be a whole number of 1 or more, not {count!r}")
     sizes = SIZE_FACTOR if count is None else COUNT_SIZE_FACTOR
     red = reduced_score(image, appearance, diameter_px, size_factor=GUESS_FACTOR if count is None else sizes)
+    return better_look(appearance, red, lambda under: _discs(image, under, diameter_px, count))
+
+
+def better_look(
+    appearance: Any, red: Reduced, run: Callable[[Reduced], list[Detection]]
+) -> tuple[str | Look, list[Detection]]:
+    """The marks found under the look learned (``red``), or under its rival when more of the photograph is marks there.
+
+    A typed colour is rough, and what is nearest it in hue may be something else (a pink strip beside beads
+    over-exposed to salmon). When the photograph offers a rival look (:func:`dak.vision.colour.rival_look`), the
+    marks are found under both (``run``), and the look with the larger sum of its marks' scores (the share of each
+    outline on its circle, or each region's solidity) is kept: the marks are told by what they are.
+    """
+    found = run(red)
+    if not isinstance(red.look, Look):
+        return red.look, found
+    rival = rival_look(red.small, red.look, appearance, red.min_area, red.max_area)
+    if rival is not None:
+        under = red._replace(look=rival, score=marker_score(red.small, rival, red.background_px))
+        other = run(under)
+        if sum(d.score for d in other) > sum(d.score for d in found):
+            return rival, other
+    return red.look, found
+
+
+def _discs(image: np.ndarray, red: Reduced, diameter_px: float | None, count: int | None) -> list[Detection]:
+    """:func:`detect` under one look: the candidates refined at full resolution, then the marks' common size."""
+    sizes = SIZE_FACTOR if count is None else COUNT_SIZE_FACTOR
     photo = ScoredPhoto(image, red.look)
     found: list[Detection] = []
     level = (

@@ -29,14 +29,14 @@ from dak.core._files import file_name
 from dak.core.exceptions import DataError, UsageError
 from dak.core.geometry import Geometry
 from dak.vision.colour import Pick
-from dak.vision.detection import WHOLE_SCORE, Detection, centre_in_plane, detect, reduced_score
+from dak.vision.detection import WHOLE_SCORE, Detection, centre_in_plane, detect
 from dak.vision.frame import Frame, Lens, frame_from_dict, load_frame, load_lens  # noqa: F401 - the module's API
 from dak.vision.identify import chain_in_pixels, chain_in_plane
 from dak.vision.images import read_image  # noqa: F401 - the module's API
 from dak.vision.measurement import Measurement
 from dak.vision.overlay import overlay_png
 from dak.vision.plane import PlaneMap, board_maps, dot_maps, find_board, similarity
-from dak.vision.regions import detect_marks, shape_hint
+from dak.vision.regions import detect_marks, learned_look, shape_hint
 
 #: the stated marker diameter must match the measured one within this fraction
 DIAMETER_TOLERANCE = 0.3
@@ -227,8 +227,7 @@ def _marks(image, geometry: Geometry, frame: Frame, source, points_px, detection
             raise DataError(f"{len(detections)} markers followed, expected {expected} {names}", source)
         return list(detections), frame.appearance
     try:
-        look = reduced_score(image, frame.appearance, None).look  # learned once, for detection and refits
-        found = detect_marks(image, look, shape=frame.shape)
+        look, found = learned_look(image, frame.appearance, shape=frame.shape)  # learned once, for refits too
         if len(found) < expected:  # a second look that knows how many marks the finger has
             found = max(found, detect_marks(image, look, shape=frame.shape, count=expected), key=len)
     except UsageError as exc:

@@ -28,9 +28,9 @@ from typing import Any
 import numpy as np
 
 from dak.core.exceptions import UsageError
-from dak.vision.candidates import GUESS_FACTOR, MIN_REDUCED_DIAMETER_PX, fill_holes
-from dak.vision.colour import as_float32, colour_score, is_colour, marker_score, parse_appearance
-from dak.vision.detection import Detection, _common_size, detect, reduced_score
+from dak.vision.candidates import MIN_REDUCED_DIAMETER_PX, fill_holes
+from dak.vision.colour import Look, as_float32, colour_score, is_colour, marker_score, parse_appearance
+from dak.vision.detection import Detection, Reduced, _common_size, better_look, detect_and_look, reduced_score
 
 #: the marks' shapes a user can name: discs (circle or ellipse fitted to the outline) or any region
 SHAPES = ("round", "any")
@@ -56,11 +56,30 @@ def detect_marks(
     UsageError
         For a shape other than ``"round"`` or ``"any"``, and as the detector does.
     """
+    return learned_look(image, appearance, diameter_px, shape, count=count)[1]
+
+
+def learned_look(
+    image: np.ndarray,
+    appearance: Any = "dark",
+    diameter_px: float | None = None,
+    shape: str = "round",
+    *,
+    count: int | None = None,
+) -> tuple[str | Look, list[Detection]]:
+    """The marks' look in this picture, and the marks found under it (:func:`dak.vision.detection.better_look`):
+    what a tracker learns once, on the first frame, and keeps.
+
+    Raises
+    ------
+    UsageError
+        For a shape other than ``"round"`` or ``"any"``, and as the detector does.
+    """
     if shape not in SHAPES:
         raise UsageError(f"the shape must be round or any, not {shape!r}")
     if shape == "round":
-        return detect(image, appearance, diameter_px, count=count)
-    return detect_regions(image, appearance, diameter_px, count=count)
+        return detect_and_look(image, appearance, diameter_px, count=count)
+    return regions_and_look(image, appearance, diameter_px, count=count)
 
 
 def _full_score(patch: np.ndarray, look, background_px: int) -> np.ndarray:
@@ -100,12 +119,39 @@ def detect_regions(
         ``radius_px`` the equal-area radius, ``score`` the region's solidity (its area over its convex hull's:
         1 for a disc or a band, less for a mark split in parts); top to bottom, then left to right.
     """
+    return regions_and_look(image, appearance, diameter_px, area_share=area_share, count=count)[1]
+
+
+def regions_and_look(
+    image: np.ndarray,
+    appearance: Any = "dark",
+    diameter_px: float | None = None,
+    *,
+    area_share: tuple[float, float] | None = None,
+    count: int | None = None,
+) -> tuple[str | Look, list[Detection]]:
+    """:func:`detect_regions`'s marks and the look they were found under
+    (:func:`dak.vision.detection.better_look`)."""
+    red = reduced_score(image, appearance, diameter_px)
+    return better_look(appearance, red, lambda under: _regions(image, under, diameter_px, area_share, count))
+
+
+def _regions(
+    image: np.ndarray,
+    red: Reduced,
+    diameter_px: float | None,
+    area_share: tuple[float, float] | None,
+    count: int | None,
+) -> list[Detection]:
+    """:func:`detect_regions` under one look."""
     import cv2
 
     from dak.vision.detection import COUNT_SIZE_FACTOR
 
-    sizes = GUESS_FACTOR if count is None else COUNT_SIZE_FACTOR
-    look, factor, small, short, background_px, score, *_ = reduced_score(image, appearance, diameter_px)
+    # marks of any outline differ in size within one view, with or without a count: a tape band at the clamp twice
+    # an end mark, a band turning edge-on a sliver of itself
+    sizes = COUNT_SIZE_FACTOR
+    look, factor, small, short, background_px, score, *_ = red
     kernel = np.ones((3, 3), np.uint8)
     mask = fill_holes(cv2.morphologyEx((score > 0.5).astype(np.uint8), cv2.MORPH_OPEN, kernel).astype(bool))
     if diameter_px is not None:
@@ -162,7 +208,7 @@ def detect_regions(
         found = _common_size(found, None, COUNT_SIZE_FACTOR)
         found = sorted(found, key=lambda d: -d.radius_px * d.contrast)[:count]
     elif area_share is None:
-        found = _common_size(found, diameter_px)
+        found = _common_size(found, diameter_px, COUNT_SIZE_FACTOR)
     return sorted(found, key=lambda d: (round(d.v_px), round(d.u_px)))
 
 

@@ -19,9 +19,9 @@ import numpy as np
 
 from dak.core.exceptions import UsageError
 from dak.vision.colour import Look, parse_appearance
-from dak.vision.detection import Detection, reduced_score
+from dak.vision.detection import Detection
 from dak.vision.outline import ScoredPhoto, refine
-from dak.vision.regions import SHAPES, detect_marks, detect_regions
+from dak.vision.regions import SHAPES, detect_marks, detect_regions, learned_look
 
 #: a marker's window, in marker radii plus its predicted motion, when refining from the prediction fails
 WINDOW_RADII = 5.0
@@ -101,8 +101,9 @@ class Tracker:
     def _full(self, image: np.ndarray) -> list[Detection]:
         self.full_searches += 1
         if not isinstance(self.look, (str, Look)):  # learned once, on the first frame, and kept
-            self.look = reduced_score(image, self.look, self.diameter_px).look
-        found = detect_marks(image, self.look, self.diameter_px, self.shape, count=self.count)
+            self.look, found = learned_look(image, self.look, self.diameter_px, self.shape, count=self.count)
+        else:
+            found = detect_marks(image, self.look, self.diameter_px, self.shape, count=self.count)
         if self.expected is not None and len(found) < self.expected:
             self.reset()
         else:

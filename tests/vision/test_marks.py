@@ -50,15 +50,16 @@ def test_shape_any_finds_each_mark_at_its_centre_where_round_finds_none(model, k
     assert np.sum(_errors(detect(image, RED), truth) <= 0.05 * 3.0 * SCALE) == 0  # no disc where a mark is
 
 
-def test_a_mark_turning_edge_on_is_followed_where_a_search_of_the_frame_loses_it(model):
+def test_a_mark_turning_edge_on_is_followed_and_found_by_a_search_of_the_frame(model):
     frames = [_picture(model, "band", p, edge_on=(5,) if k >= 2 else ())[0] for k, p in enumerate([0.45, 0.5, 0.55])]
     tracker = Tracker(RED, shape="any")
     followed = [tracker.update(image) for image in frames]
     assert [len(f) for f in followed] == [6, 6, 6] and tracker.full_searches == 1
     _, truth = _picture(model, "band", 0.55)
     assert _errors(followed[-1], truth).max() <= 0.05 * 3.0 * SCALE
-    # alone, the last frame's sliver is a fifth of the bands' area: a search of the whole frame drops it
-    assert len(detect_regions(frames[-1], RED)) == 5
+    # alone, the last frame's sliver is a fifth of the bands' area: marks of any outline differ in size (a clamp band
+    # twice an end mark, a band edge-on), so a search of the whole frame keeps it too (it dropped it before)
+    assert len(detect_regions(frames[-1], RED)) == 6
 
 
 def test_dak_detect_and_measure_take_shape_any_and_round_says_when_to_use_it(model, tmp_path):
