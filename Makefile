@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: report record test test-slow lint bench app docs venv clean
+.PHONY: report record test test-slow lint bench held-out app docs venv clean
 
 venv: $(STAMP)
 
@@ -54,6 +54,10 @@ bench: $(STAMP)
 	$(PY) benchmarks/c_speed.py reports/benchmarks_c.json
 	$(PY) benchmarks/summary.py reports/benchmarks.json
 	$(PY) benchmarks/app_class.py --sessions 8
+
+## the detector on scenes drawn at random (benchmarks/held_out.py): run it before and after a change to the detector
+held-out: $(STAMP)
+	$(PY) benchmarks/held_out.py 30
 
 clean:
 	rm -rf reports/tables reports/html reports/notebooks reports/index.html docs/_build docs/api/generated

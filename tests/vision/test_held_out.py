@@ -1,0 +1,36 @@
+"""Scenes drawn at random (``benchmarks/held_out.py``) that the detector failed before the marks were told by what
+they are (the rival look of :func:`dak.vision.detection.better_look`) and marks of any outline were let differ in size.
+
+Each was one draw among thirty of its kind, failed before the change, and passes after it; ``make held-out`` prints
+the whole of each kind. The detector is given what a user types: the colour 220,40,40 and a diameter 10 % off.
+"""
+
+from __future__ import annotations
+
+import pytest
+from held_out import draw, score
+
+#: (kind, scene): what the detector found before the change
+FAILED_BEFORE = [
+    ("tape", 0),  # the pale bands, not the saturated band at the clamp (2.3 times their size)
+    ("tape", 1),  # the same
+    ("webcam_pale", 3),  # no bead: the look learned was the pink strip's, nearest the colour typed
+    ("webcam_pale", 25),  # one bead: the same
+    ("webcam", 26),  # no bead: the same, beads drawn as the kept-back photograph shows them
+]
+
+
+@pytest.mark.parametrize(("kind", "scene"), FAILED_BEFORE)
+def test_a_scene_drawn_at_random_that_failed_before(kind, scene):
+    result = score(draw(kind, scene))
+    assert result.whole, result
+    assert max(result.errors) <= 0.2, result
+
+
+def test_the_held_out_score_counts_a_miss_and_an_extra():
+    drawn = draw("classic", 0)
+    whole = score(drawn)
+    assert whole.whole and whole.marks == len(drawn.truth_px)
+    moved = drawn._replace(truth_px=drawn.truth_px + [0.0, 3 * drawn.diameter_px])  # no mark where these are
+    missed = score(moved)
+    assert (missed.found, missed.extra) == (0, whole.marks)
