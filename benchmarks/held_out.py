@@ -138,16 +138,33 @@ def tape(rng: np.random.Generator, seed: int) -> Drawn:
     return Drawn(image, camera.to_pixels(joints), diameter, _ten_percent_off(rng, 0.75 * diameter), "any")
 
 
-def sizes(rng: np.random.Generator, seed: int) -> Drawn:
-    """Beads of one colour, one of them about twice the others, with the count known."""
-    from dak.examples.scene import Scene, photograph, tilted_camera
+def _finger(
+    rng: np.random.Generator,
+    diameters_px: tuple[float, float],
+    size_px: tuple[int, int],
+    mm: float,
+    tilt_deg: float,
+    roll_deg: float = 0.0,
+):
+    """A finger at a random pressure, a mark's diameter (px) and a camera that sees it ``mm`` per diameter, tilted
+    up to ``tilt_deg`` about a random axis and rolled up to ``roll_deg`` either way."""
+    from dak.examples.scene import tilted_camera
 
     joints = _model().shape(rng.uniform(0.05, 0.75))
-    diameter = rng.uniform(18, 40)
+    diameter = rng.uniform(*diameters_px)
+    tilt, axis = rng.uniform(0, tilt_deg), rng.uniform(0, 180)
+    roll = rng.uniform(-roll_deg, roll_deg) if roll_deg else 0.0
     camera = tilted_camera(
-        tuple(joints.mean(axis=0)), diameter / 2.5, (800, 1000), tilt_deg=rng.uniform(0, 12),
-        tilt_axis_deg=rng.uniform(0, 180),
-    )  # fmt: skip
+        tuple(joints.mean(axis=0)), diameter / mm, size_px, tilt_deg=tilt, tilt_axis_deg=axis, roll_deg=roll
+    )
+    return joints, diameter, camera
+
+
+def sizes(rng: np.random.Generator, seed: int) -> Drawn:
+    """Beads of one colour, one of them about twice the others, with the count known."""
+    from dak.examples.scene import Scene, photograph
+
+    joints, diameter, camera = _finger(rng, (18, 40), (800, 1000), 2.5, 12)
     scales = [1.0] * len(joints)
     scales[int(rng.integers(0, len(joints)))] = rng.uniform(1.7, 2.1)
     scene = Scene(
@@ -160,14 +177,9 @@ def sizes(rng: np.random.Generator, seed: int) -> Drawn:
 
 def edge(rng: np.random.Generator, seed: int) -> Drawn:
     """Vivid beads on a dark strip over a checkerboard, one partly hidden by the strip's edge, out of focus."""
-    from dak.examples.scene import Board, Scene, photograph, tilted_camera
+    from dak.examples.scene import Board, Scene, photograph
 
-    joints = _model().shape(rng.uniform(0.05, 0.75))
-    diameter = rng.uniform(40, 60)
-    camera = tilted_camera(
-        tuple(joints.mean(axis=0)), diameter / 2.5, (1500, 2000), tilt_deg=rng.uniform(0, 10),
-        tilt_axis_deg=rng.uniform(0, 180),
-    )  # fmt: skip
+    joints, diameter, camera = _finger(rng, (40, 60), (1500, 2000), 2.5, 10)
     grey = rng.uniform(0.1, 0.35)
     scene = Scene(
         background="plain", board=Board((13, 9), 8.0, (rng.uniform(-36, -24), rng.uniform(-36, -24))),
@@ -181,14 +193,9 @@ def edge(rng: np.random.Generator, seed: int) -> Drawn:
 
 def classic(rng: np.random.Generator, seed: int) -> Drawn:
     """Red beads on a purple strip, a hand and a date stamp: the development photographs' kind."""
-    from dak.examples.scene import Scene, photograph, tilted_camera
+    from dak.examples.scene import Scene, photograph
 
-    joints = _model().shape(rng.uniform(0.05, 0.75))
-    diameter = rng.uniform(25, 60)
-    camera = tilted_camera(
-        tuple(joints.mean(axis=0)), diameter / 2.0, (1200, 1600), tilt_deg=rng.uniform(0, 15),
-        tilt_axis_deg=rng.uniform(0, 180), roll_deg=rng.uniform(-30, 30),
-    )  # fmt: skip
+    joints, diameter, camera = _finger(rng, (25, 60), (1200, 1600), 2.0, 15, roll_deg=30)
     scene = Scene(
         background=str(rng.choice(["wood", "plain", "styrofoam", "lined"])), hand=bool(rng.random() < 0.5),
         date_stamp="2018 03 12" if rng.random() < 0.5 else None, light=rng.uniform(0.7, 1.3),
