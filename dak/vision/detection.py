@@ -227,7 +227,7 @@ def _discs(image: np.ndarray, red: Reduced, diameter_px: float | None, count: in
         if detection is not None:
             found.append(detection)
     found = _dedupe(found)
-    found = _distinct(_common_size(found, diameter_px, sizes)) if count is None else _most_mark_like(found, count)
+    found = _distinct(_common_size(found, diameter_px, sizes)) if count is None else _most_mark_like(found, count, diameter_px)
     found = [_with_neighbours_radius(photo, d, found) for d in found]
     return sorted(found, key=lambda d: (round(d.v_px), round(d.u_px)))
 
@@ -277,11 +277,12 @@ def mark_likeness(found: list[Detection]) -> np.ndarray:
     return share * np.minimum(step / max(top, 1e-9), 1.0) * size
 
 
-def _most_mark_like(found: list[Detection], count: int) -> list[Detection]:
-    """The ``count`` most mark-like discs (:func:`mark_likeness`), of sizes within :data:`COUNT_SIZE_FACTOR`."""
+def _most_mark_like(found: list[Detection], count: int, diameter_px: float | None = None) -> list[Detection]:
+    """The ``count`` most mark-like discs (:func:`mark_likeness`), of sizes within :data:`COUNT_SIZE_FACTOR` of the
+    marks found near the guessed diameter, or without a guess of the size most discs share."""
     if not found:
         return []
-    found = _common_size(found, None, COUNT_SIZE_FACTOR)
+    found = _common_size(found, diameter_px, COUNT_SIZE_FACTOR)
     order = np.argsort(-mark_likeness(found), kind="stable")
     return [found[k] for k in order[:count]]
 
