@@ -57,6 +57,7 @@ from dak.vision.outline import (
     edge_points,
     fit_circle,
     refine,
+    refine_by_colour,
     robust_circle,
 )
 
@@ -208,6 +209,7 @@ def _discs(image: np.ndarray, red: Reduced, diameter_px: float | None, count: in
     sizes = SIZE_FACTOR if count is None else COUNT_SIZE_FACTOR
     photo = ScoredPhoto(image, red.look)
     found: list[Detection] = []
+    refused: list[tuple[float, float, list[float]]] = []
     level = (
         colour_score(red.small, red.look, graded=True) if isinstance(red.look, Look) else _level(red.small, red.look)
     )
@@ -223,11 +225,22 @@ def _discs(image: np.ndarray, red: Reduced, diameter_px: float | None, count: in
         row_full, col_full = (row + 0.5) * red.factor - 0.5, (col + 0.5) * red.factor - 0.5
         fits = [refine(photo, row_full, col_full, start) for start in starts]
         fits = [f for f in fits if f is not None]
-        detection = max(fits, key=lambda f: f.score) if fits else None
-        if detection is not None:
-            found.append(detection)
+        if fits:
+            found.append(max(fits, key=lambda f: f.score))
+        elif isinstance(red.look, Look):
+            refused.append((row_full, col_full, starts))
+    if found and refused:  # a mark refused among marks found: looked at again, by its colour alone
+        typical = float(np.median([d.radius_px for d in found]))
+        for row_full, col_full, starts in refused:
+            near = [s for s in starts if 1 / GUESS_FACTOR <= s / typical <= GUESS_FACTOR]
+            fits = [f for f in (refine_by_colour(photo, row_full, col_full, s) for s in near) if f is not None]
+            found += [max(fits, key=lambda f: f.score)] if fits else []
     found = _dedupe(found)
-    found = _distinct(_common_size(found, diameter_px, sizes)) if count is None else _most_mark_like(found, count, diameter_px)
+    found = (
+        _distinct(_common_size(found, diameter_px, sizes))
+        if count is None
+        else _most_mark_like(found, count, diameter_px)
+    )
     found = [_with_neighbours_radius(photo, d, found) for d in found]
     return sorted(found, key=lambda d: (round(d.v_px), round(d.u_px)))
 

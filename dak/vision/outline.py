@@ -275,7 +275,7 @@ class ScoredPhoto:
         else:
             self.direction = None
 
-    def window(self, row: float, col: float, half: int, separate: bool = False) -> tuple[np.ndarray, int, int]:
+    def window(self, row: float, col: float, half: int, separate: bool | str = False) -> tuple[np.ndarray, int, int]:
         """The score of the window ``half`` pixels either side of ``(row, col)``, and the window's top and left.
 
         ``separate``: a coloured mark is scored along the direction that separates its inside from every sector of
@@ -296,14 +296,16 @@ class ScoredPhoto:
             in_ring = (dist > 1.3 * r) & (dist < 1.9 * r)
             ring = patch[in_ring]
             redness = patch @ self.direction
-            if separate and len(inner) and len(ring):
+            if separate is True and len(inner) and len(ring):
                 sides = _ring_sides(ring, np.arctan2(rr - row, cc - col)[in_ring])
                 d = separating_direction(inner.mean(axis=0), sides)
                 if d is not None and float(d @ self.direction) > MIN_ALIGNMENT:
                     return patch @ d, top, left
             if len(inner) and len(ring):
                 d = inner.mean(axis=0) - ring.mean(axis=0)
-                if not _lighter_or_darker_all_round(inner, ring, np.arctan2(rr - row, cc - col)[in_ring]):
+                if separate == "colour" or not _lighter_or_darker_all_round(
+                    inner, ring, np.arctan2(rr - row, cc - col)[in_ring]
+                ):
                     d = d - float(d @ _GREY) * _GREY  # the colour alone: see _lighter_or_darker_all_round
                 d = d / max(float(np.linalg.norm(d)), 1e-6)
                 if float(d @ self.direction) > 0.3:  # still the marker's colour, not just brighter or darker
@@ -417,7 +419,16 @@ def refine(photo: ScoredPhoto, row: float, col: float, radius: float) -> Detecti
     return found
 
 
-def _refine(photo: ScoredPhoto, row: float, col: float, radius: float, *, separate: bool) -> Detection | None:
+def refine_by_colour(photo: ScoredPhoto, row: float, col: float, radius: float) -> Detection | None:
+    """:func:`refine` scored by the colour alone (the window's colour direction less its grey): the outline where the
+    mark's colour ends, not where its light does. A bead lit from one side on a dark strip, out of focus, has a lit
+    core whose edge is a cleaner circle than its darker rim's; the detector takes this third look at a candidate of
+    the marks' size that the first two refused (:func:`dak.vision.detection.detect`). Lightness, which JPEG keeps at
+    full resolution and colour at half, centres the marks the first looks find more precisely."""
+    return _refine(photo, row, col, radius, separate="colour")
+
+
+def _refine(photo: ScoredPhoto, row: float, col: float, radius: float, *, separate: bool | str) -> Detection | None:
     """:func:`refine`'s casts, with the window scored as ``separate`` says (:meth:`ScoredPhoto.window`)."""
     r0, c0, rad = row, col, radius
     best = None

@@ -1,5 +1,6 @@
 """Scenes drawn at random (``benchmarks/held_out.py``) that the detector failed before the marks were told by what
-they are (the rival look of :func:`dak.vision.detection.better_look`) and marks of any outline were let differ in size.
+they are (the rival look of :func:`dak.vision.detection.better_look`), marks of any outline were let differ in size, and
+a candidate refused among marks found was looked at by its colour alone (:func:`dak.vision.outline.refine_by_colour`).
 
 Each was one draw among thirty of its kind, failed before the change, and passes after it; ``make held-out`` prints
 the whole of each kind. The detector is given what a user types: the colour 220,40,40 and a diameter 10 % off.
@@ -17,6 +18,8 @@ FAILED_BEFORE = [
     ("webcam_pale", 3),  # no bead: the look learned was the pink strip's, nearest the colour typed
     ("webcam_pale", 25),  # one bead: the same
     ("webcam", 26),  # no bead: the same, beads drawn as the kept-back photograph shows them
+    ("edge", 2),  # the bead the strip's edge hides in part, out of focus: its lit core's circle, a speck (third look)
+    ("edge", 20),  # the same
 ]
 
 
