@@ -188,15 +188,18 @@ def better_look(
     """The marks found under the look learned (``red``), or under its rival when more of the photograph is marks there.
 
     A typed colour is rough, and what is nearest it in hue may be something else (a pink strip beside beads
-    over-exposed to salmon). When the photograph offers a rival look (:func:`dak.vision.colour.rival_look`), the
-    marks are found under both (``run``), and the look with the larger sum of its marks' scores (the share of each
-    outline on its circle, or each region's solidity) is kept: the marks are told by what they are.
+    over-exposed to salmon). When the photograph offers a rival look (:func:`dak.vision.colour.rival_look`) whose
+    band holds more mark-like regions than the marks found under the first score (fewer could not outscore them),
+    the marks are found under both (``run``), and the look with the larger sum of its marks' scores (the share of
+    each outline on its circle, or each region's solidity) is kept: the marks are told by what they are.
     """
     found = run(red)
     if not isinstance(red.look, Look):
         return red.look, found
     rival = rival_look(red.small, red.look, appearance, red.min_area, red.max_area)
-    if rival is not None:
+    # a rival is looked under only when its band holds more mark-like regions than the marks found score: fewer
+    # could not outscore them, even were each a perfect disc
+    if rival is not None and rival.marks > sum(d.score for d in found):
         under = red._replace(look=rival, score=marker_score(red.small, rival, red.background_px))
         other = run(under)
         if sum(d.score for d in other) > sum(d.score for d in found):
@@ -209,7 +212,7 @@ def _discs(image: np.ndarray, red: Reduced, diameter_px: float | None, count: in
     sizes = SIZE_FACTOR if count is None else COUNT_SIZE_FACTOR
     photo = ScoredPhoto(image, red.look)
     found: list[Detection] = []
-    refused: list[tuple[float, float, list[float]]] = []
+    looked: list[tuple[float, float, list[float], Detection | None]] = []  # each candidate and its best fit
     level = (
         colour_score(red.small, red.look, graded=True) if isinstance(red.look, Look) else _level(red.small, red.look)
     )
@@ -225,16 +228,11 @@ def _discs(image: np.ndarray, red: Reduced, diameter_px: float | None, count: in
         row_full, col_full = (row + 0.5) * red.factor - 0.5, (col + 0.5) * red.factor - 0.5
         fits = [refine(photo, row_full, col_full, start) for start in starts]
         fits = [f for f in fits if f is not None]
-        if fits:
-            found.append(max(fits, key=lambda f: f.score))
-        elif isinstance(red.look, Look):
-            refused.append((row_full, col_full, starts))
-    if found and refused:  # a mark refused among marks found: looked at again, by its colour alone
-        typical = float(np.median([d.radius_px for d in found]))
-        for row_full, col_full, starts in refused:
-            near = [s for s in starts if 1 / GUESS_FACTOR <= s / typical <= GUESS_FACTOR]
-            fits = [f for f in (refine_by_colour(photo, row_full, col_full, s) for s in near) if f is not None]
-            found += [max(fits, key=lambda f: f.score)] if fits else []
+        best = max(fits, key=lambda f: f.score) if fits else None
+        found += [best] if best is not None else []
+        looked.append((row_full, col_full, starts, best))
+    if found and isinstance(red.look, Look):
+        found = _by_colour_among(photo, found, looked, diameter_px, sizes)
     found = _dedupe(found)
     found = (
         _distinct(_common_size(found, diameter_px, sizes))
@@ -243,6 +241,32 @@ def _discs(image: np.ndarray, red: Reduced, diameter_px: float | None, count: in
     )
     found = [_with_neighbours_radius(photo, d, found) for d in found]
     return sorted(found, key=lambda d: (round(d.v_px), round(d.u_px)))
+
+
+def _by_colour_among(
+    photo: ScoredPhoto,
+    found: list[Detection],
+    looked: list[tuple[float, float, list[float], Detection | None]],
+    diameter_px: float | None,
+    factor: float,
+) -> list[Detection]:
+    """A candidate refused, or found of another size than the marks (:func:`_common_size`), among marks found: looked
+    at again by its colour alone (:func:`dak.vision.outline.refine_by_colour`), from the starts of about the marks'
+    size. Its colour's circle replaces what the first looks found when it is of the marks' size."""
+    kept = _common_size(found, diameter_px, factor)
+    if not kept:
+        return found
+    typical = float(np.median([d.radius_px for d in kept]))
+    out = list(found)
+    for row_full, col_full, starts, best in looked:
+        if best is not None and any(best is k for k in kept):
+            continue
+        near = [s for s in starts if 1 / GUESS_FACTOR <= s / typical <= GUESS_FACTOR]
+        fits = [f for f in (refine_by_colour(photo, row_full, col_full, s) for s in near) if f is not None]
+        fits = [f for f in fits if 1 / factor <= f.radius_px / typical <= factor]
+        if fits:
+            out = [d for d in out if d is not best] + [max(fits, key=lambda f: f.score)]
+    return out
 
 
 def _common_size(found: list[Detection], diameter_px: float | None, factor: float = SIZE_FACTOR) -> list[Detection]:

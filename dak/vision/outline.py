@@ -289,28 +289,26 @@ class ScoredPhoto:
         if self.direction is not None:
             # the marker's colour against its surroundings' in this window, chroma and lightness both (JPEG
             # keeps lightness at full resolution, colour at half): the projection on marker minus background
-            rr, cc = np.mgrid[top:bottom, left:right]
-            dist = np.hypot(rr - row, cc - col)
+            dy, dx = np.arange(top, bottom) - row, np.arange(left, right) - col  # broadcast, not a full grid
+            dist = np.hypot(dy[:, None], dx[None, :])
             r = (half - 4) / 2.0
             inner = patch[(dist < 0.7 * r)]
-            in_ring = (dist > 1.3 * r) & (dist < 1.9 * r)
-            ring = patch[in_ring]
-            redness = patch @ self.direction
+            ring_rows, ring_cols = np.nonzero((dist > 1.3 * r) & (dist < 1.9 * r))
+            ring = patch[ring_rows, ring_cols]
+            angle = np.arctan2(dy[ring_rows], dx[ring_cols])  # of each ring pixel about the centre
             if separate is True and len(inner) and len(ring):
-                sides = _ring_sides(ring, np.arctan2(rr - row, cc - col)[in_ring])
+                sides = _ring_sides(ring, angle)
                 d = separating_direction(inner.mean(axis=0), sides)
                 if d is not None and float(d @ self.direction) > MIN_ALIGNMENT:
                     return patch @ d, top, left
             if len(inner) and len(ring):
                 d = inner.mean(axis=0) - ring.mean(axis=0)
-                if separate == "colour" or not _lighter_or_darker_all_round(
-                    inner, ring, np.arctan2(rr - row, cc - col)[in_ring]
-                ):
+                if separate == "colour" or not _lighter_or_darker_all_round(inner, ring, angle):
                     d = d - float(d @ _GREY) * _GREY  # the colour alone: see _lighter_or_darker_all_round
                 d = d / max(float(np.linalg.norm(d)), 1e-6)
                 if float(d @ self.direction) > 0.3:  # still the marker's colour, not just brighter or darker
                     return patch @ d, top, left
-            return redness, top, left
+            return patch @ self.direction, top, left
         level = grey(patch)
         return (1.0 - level if self.look == "dark" else level), top, left
 
