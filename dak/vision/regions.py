@@ -167,7 +167,10 @@ def _regions(
     # parts of a mark close together are one mark: label the mask grown by the reach (every pixel within the reach of
     # the mask, by its distance transform: a dilation by a disc, at a cost that does not grow with the reach), count
     # the mask's own pixels
-    away = cv2.distanceTransform((~mask).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    # grown from the mask before its opening, so that a thin line of the look (the red margin of lined paper, cut into
+    # pieces by the blue lines and by the opening) stays one region, too long to be a mark
+    whole = mask | (score > 0.5)
+    away = cv2.distanceTransform((~whole).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
     grown = (away <= max(1, int(round(reach)))).astype(np.uint8)
     n, labels = cv2.connectedComponents(grown, connectivity=8)
     labels = np.where(mask, labels, 0)
