@@ -15,10 +15,7 @@ from held_out import draw, score
 FAILED_BEFORE = [
     ("tape", 0),  # the pale bands, not the saturated band at the clamp (2.3 times their size)
     ("tape", 1),  # the same
-    (
-        "tape",
-        27,
-    ),  # eleven extras: the red margin line of lined paper, cut by the blue lines into pieces of the tape's size
+    ("tape", 27),  # eleven extras: the red margin of lined paper, cut by the blue lines into pieces of the tape's size
     ("webcam_pale", 3),  # no bead: the look learned was the pink strip's, nearest the colour typed
     ("webcam_pale", 25),  # one bead: the same
     ("webcam", 26),  # no bead: the same, beads drawn as the kept-back photograph shows them
