@@ -450,7 +450,7 @@ def _look_of(
 
 def rival_look(rgb: np.ndarray, look: Look, appearance: Any, min_area: float, max_area: float) -> Look | None:
     """A second colour model for a typed colour, when the photograph offers one: the marks' look if they are not
-    what is nearest the colour typed (:func:`_marks_band`), or None when that is ``look`` itself.
+    what is nearest the colour typed (the band search of ``_marks_band``), or None when that is ``look`` itself.
 
     A typed colour is rough, and the compact regions nearest it in hue may be something else: the segments of
     a pink strip between its ribs beside beads over-exposed to salmon, 20-30 deg off a typed red. The band of
