@@ -455,7 +455,7 @@ def rival_look(rgb: np.ndarray, look: Look, appearance: Any, min_area: float, ma
     A typed colour is rough, and the compact regions nearest it in hue may be something else: the segments of
     a pink strip between its ribs beside beads over-exposed to salmon, 20-30 deg off a typed red. The band of
     the most mark-like compact regions within :data:`HUE_WINDOW_DEG` is the rival; the detector keeps the look
-    under which more of the photograph is marks (:func:`dak.vision.detection.learned_look`).
+    under which more of the photograph is marks (:func:`dak.vision.detection.better_look`).
     """
     if isinstance(parse_appearance(appearance), (str, Look, Pick)) or rgb.ndim != 3:
         return None
