@@ -43,9 +43,10 @@ MIN_SATURATION = 0.25
 #: the first look for the marks: this wide in hue (the sigma of a von Mises weight) around the colour given
 SEED_HUE_SIGMA_DEG = 20.0
 #: a typed colour is rough: a rival look for the marks is sought this far from it (deg; beads over-exposed to
-#: salmon are 20-35 deg off a typed red), in bands this far apart, each this wide either side of its centre
+#: salmon are 20-35 deg off a typed red), in bands this far apart, each this wide either side of its centre (so
+#: that each hue lies in one band or two: the marks of one colour, within 6 deg of each other, fall in one)
 HUE_WINDOW_DEG = 45.0
-BAND_STEP_DEG = 5.0
+BAND_STEP_DEG = 10.0
 BAND_HALF_WIDTH_DEG = 10.0
 #: between bands alike, the one nearer the colour given is taken: a von Mises prior this wide (deg)
 BAND_PRIOR_SIGMA_DEG = 30.0
