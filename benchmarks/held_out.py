@@ -19,6 +19,9 @@ Kinds:
 ``tape``
     Red tape bands under a translucent skin on lined paper: one saturated band at the clamp, 1.2-1.6 times
     the others, five pale ones with a glitter texture, ``--shape any``.
+``tape_video``
+    The tape scene as eight frames of a video bending on, the tip band turning edge-on in the last three, followed
+    by one tracker; a scene is whole when every frame is (the score counts frames).
 ``sizes``
     Beads on wood, styrofoam, lined or plain paper, a hand in half the scenes, one of them 1.7-2.1 times the
     others, with the count known.
@@ -52,6 +55,8 @@ class Drawn(NamedTuple):
     guess_px: float
     shape: str = "round"
     count: int | None = None
+    frames: tuple[np.ndarray, ...] = ()  # a video's frames (``image`` its first), followed by one tracker
+    truths_px: tuple[np.ndarray, ...] = ()  # each frame's marks
 
 
 def _jpeg(image: np.ndarray, quality: float) -> np.ndarray:
@@ -114,11 +119,10 @@ def webcam_pale(rng: np.random.Generator, seed: int) -> Drawn:
     return _webcam(rng, seed, pale=True)
 
 
-def tape(rng: np.random.Generator, seed: int) -> Drawn:
-    """Pale glitter tape under a translucent skin beside a saturated band at the clamp, on lined paper."""
-    from dak.examples.scene import Scene, photograph, tilted_camera
+def _tape_scene(rng: np.random.Generator):
+    """The tape scene's camera, look and guess, drawn once (a video keeps them for all its frames)."""
+    from dak.examples.scene import Scene, tilted_camera
 
-    joints = _model().shape(rng.uniform(0.05, 0.75))
     diameter = rng.uniform(15, 30)
     camera = tilted_camera(
         (22.0, 14.0), diameter / 3.0, (768, 720), tilt_deg=rng.uniform(0, 8), tilt_axis_deg=rng.uniform(0, 180)
@@ -133,9 +137,38 @@ def tape(rng: np.random.Generator, seed: int) -> Drawn:
         skin_over_marks=(0.92, 0.92, 0.90, rng.uniform(0.25, 0.45)), marker_diameter_mm=3.0,
         body_rgb=(0.88, 0.88, 0.86), body_thickness_mm=6.0,
     )  # fmt: skip
+    return diameter, camera, scene
+
+
+def tape(rng: np.random.Generator, seed: int) -> Drawn:
+    """Pale glitter tape under a translucent skin beside a saturated band at the clamp, on lined paper."""
+    from dak.examples.scene import photograph
+
+    joints = _model().shape(rng.uniform(0.05, 0.75))
+    diameter, camera, scene = _tape_scene(rng)
     image = _jpeg(photograph(joints, camera, scene, seed=seed), rng.uniform(70, 90))
     # the guess: an end band's equal-area diameter (about three quarters of its length), 10 % off
     return Drawn(image, camera.to_pixels(joints), diameter, _ten_percent_off(rng, 0.75 * diameter), "any")
+
+
+def tape_video(rng: np.random.Generator, seed: int) -> Drawn:
+    """The tape scene as eight frames of a video bending on, its tip band turning edge-on in the last three: the
+    marks followed by one tracker (``dak detect`` on a video), the look learned on the first frame."""
+    import dataclasses
+
+    from dak.examples.scene import photograph
+
+    start = rng.uniform(0.05, 0.4)
+    diameter, camera, scene = _tape_scene(rng)
+    quality = rng.uniform(70, 90)
+    frames, truths = [], []
+    for k, pressure in enumerate(np.linspace(start, start + 0.35, 8)):
+        joints = _model().shape(pressure)
+        shown = dataclasses.replace(scene, edge_on=(5,) if k >= 5 else ())
+        frames.append(_jpeg(photograph(joints, camera, shown, seed=seed, noise_seed=1000 * seed + k), quality))
+        truths.append(camera.to_pixels(joints))
+    guess = _ten_percent_off(rng, 0.75 * diameter)
+    return Drawn(frames[0], truths[0], diameter, guess, "any", frames=tuple(frames), truths_px=tuple(truths))
 
 
 def _finger(
@@ -205,7 +238,8 @@ def classic(rng: np.random.Generator, seed: int) -> Drawn:
 
 
 KINDS: dict[str, Callable[[np.random.Generator, int], Drawn]] = {
-    "webcam": webcam, "webcam_pale": webcam_pale, "tape": tape, "sizes": sizes, "edge": edge, "classic": classic,
+    "webcam": webcam, "webcam_pale": webcam_pale, "tape": tape, "tape_video": tape_video,
+    "sizes": sizes, "edge": edge, "classic": classic,
 }  # fmt: skip
 
 
@@ -229,21 +263,34 @@ class Score(NamedTuple):
         return self.found == self.marks and self.extra == 0
 
 
-def score(drawn: Drawn) -> Score:
-    """:func:`dak.vision.regions.detect_marks` on a drawn scene, as a user calls it, against the drawn marks."""
-    from dak.vision.regions import detect_marks
-
-    got = detect_marks(drawn.image, RED, drawn.guess_px, drawn.shape, count=drawn.count)
+def _matched(got: list, truth_px: np.ndarray, diameter_px: float) -> Score:
+    """Detections against the marks drawn: found within a fifth of a diameter (each once), left over, errors."""
     centres = np.array([[d.u_px, d.v_px] for d in got]).reshape(-1, 2)
     used: set[int] = set()
     errors = []
-    for truth in drawn.truth_px:
+    for truth in truth_px:
         distance = np.hypot(*(centres - truth).T) if len(centres) else np.array([np.inf])
         k = int(np.argmin(distance))
-        errors.append(round(float(distance[k] / drawn.diameter_px), 3))
-        if distance[k] <= 0.2 * drawn.diameter_px and k not in used:
+        errors.append(round(float(distance[k] / diameter_px), 3))
+        if distance[k] <= 0.2 * diameter_px and k not in used:
             used.add(k)
-    return Score(len(used), len(drawn.truth_px), len(centres) - len(used), tuple(errors))
+    return Score(len(used), len(truth_px), len(centres) - len(used), tuple(errors))
+
+
+def score(drawn: Drawn) -> Score:
+    """:func:`dak.vision.regions.detect_marks` on a drawn scene, as a user calls it, against the drawn marks; for a
+    video, :class:`dak.vision.tracking.Tracker` over its frames, and the score the frames whole of all (``found``),
+    the detections left over in all (``extra``) and each frame's largest error (``errors``)."""
+    from dak.vision.regions import detect_marks
+    from dak.vision.tracking import Tracker
+
+    if not drawn.frames:
+        got = detect_marks(drawn.image, RED, drawn.guess_px, drawn.shape, count=drawn.count)
+        return _matched(got, drawn.truth_px, drawn.diameter_px)
+    tracker = Tracker(RED, drawn.guess_px, shape=drawn.shape, count=drawn.count)
+    each = [_matched(tracker.update(f), t, drawn.diameter_px) for f, t in zip(drawn.frames, drawn.truths_px)]
+    whole = sum(e.whole for e in each)
+    return Score(whole, len(each), sum(e.extra for e in each), tuple(max(e.errors) for e in each))
 
 
 def _scored(job: tuple[str, int]) -> tuple[str, int, Score]:

@@ -462,9 +462,14 @@ def rival_look(rgb: np.ndarray, look: Look, appearance: Any, min_area: float, ma
         return None
     hue, saturation = hue_and_saturation(rgb)
     centre, marks = _marks_band(hue, saturation, _typed_hue(parse_appearance(appearance)), min_area, max_area)
-    if not marks or abs(float(_wrap(centre - look.hue))) <= math.radians(BAND_HALF_WIDTH_DEG):
+    if not marks:
         return None
-    return _look_of(rgb, hue, saturation, marks)
+    rival = _look_of(rgb, hue, saturation, marks)
+    # of the first look's hue, it is a rival only when its marks are paler than the first look counts at all (pale
+    # tape under a skin, where the first look learned from a saturated band alone)
+    if abs(float(_wrap(centre - look.hue))) <= math.radians(BAND_HALF_WIDTH_DEG) and rival.high >= look.low:
+        return None
+    return rival
 
 
 def colour_score(rgb: np.ndarray, look: Look, *, graded: bool = False) -> np.ndarray:

@@ -190,8 +190,8 @@ def better_look(
     A typed colour is rough, and what is nearest it in hue may be something else (a pink strip beside beads
     over-exposed to salmon). When the photograph offers a rival look (:func:`dak.vision.colour.rival_look`) whose
     band holds more mark-like regions than the marks found under the first score (fewer could not outscore them),
-    the marks are found under both (``run``), and the look with the larger sum of its marks' scores (the share of
-    each outline on its circle, or each region's solidity) is kept: the marks are told by what they are.
+    the marks are found under both (``run``), and the rival is kept when more marks are found under it
+    (those scoring half or more; a tie keeps the first look): the marks are told by what they are.
     """
     found = run(red)
     if not isinstance(red.look, Look):
@@ -202,9 +202,15 @@ def better_look(
     if rival is not None and rival.marks > sum(d.score for d in found):
         under = red._replace(look=rival, score=marker_score(red.small, rival, red.background_px))
         other = run(under)
-        if sum(d.score for d in other) > sum(d.score for d in found):
+        if _marks_found(other) > _marks_found(found):
             return rival, other
     return red.look, found
+
+
+def _marks_found(found: list[Detection]) -> int:
+    """How many marks were found: the discs and regions whose score is half or more (a disc's share of its outline on
+    its circle, a region's solidity). A region half its hull, or less, is a blob, not a mark."""
+    return sum(d.score >= 0.5 for d in found)
 
 
 def _discs(image: np.ndarray, red: Reduced, diameter_px: float | None, count: int | None) -> list[Detection]:

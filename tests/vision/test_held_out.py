@@ -19,6 +19,7 @@ FAILED_BEFORE = [
     ("webcam_pale", 3),  # no bead: the look learned was the pink strip's, nearest the colour typed
     ("webcam_pale", 25),  # one bead: the same
     ("webcam", 26),  # no bead: the same, beads drawn as the kept-back photograph shows them
+    ("tape_video", 10),  # eight frames: the look learned on the first was the saturated band's alone
     ("edge", 2),  # the bead the strip's edge hides in part, out of focus: its lit core's circle, a speck (third look)
     ("edge", 20),  # the same
 ]
