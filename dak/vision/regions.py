@@ -173,10 +173,15 @@ def _regions(
     away = cv2.distanceTransform((~whole).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
     grown = (away <= max(1, int(round(reach)))).astype(np.uint8)
     n, labels = cv2.connectedComponents(grown, connectivity=8)
-    labels = np.where(mask, labels, 0)
+    labels = np.where(whole, labels, 0)
+    # a region the picture's edge cuts is part of something the picture does not hold whole (a mark's centroid would
+    # not be its centre; the margin line of lined paper leaves the picture), as skimage.segmentation.clear_border
+    cut = set(np.unique(np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]])).tolist())
     found: list[Detection] = []
     h, w = image.shape[:2]
     for k in range(1, n):
+        if k in cut:
+            continue
         rows, cols = np.nonzero(labels == k)
         area = rows.size
         if not (min_area <= area <= max_area):
