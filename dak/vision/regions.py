@@ -165,10 +165,10 @@ def _regions(
         typical = float(np.median(areas[areas >= min_area])) if np.any(areas >= min_area) else min_area
         reach = MERGE_SHARE * 2 * math.sqrt(typical / math.pi)
     # parts of a mark close together are one mark: label the mask grown by the reach (every pixel within the reach of
-    # the mask, by its distance transform: a dilation by a disc, at a cost that does not grow with the reach), count
-    # the mask's own pixels
-    # grown from the mask before its opening, so that a thin line of the look (the red margin of lined paper, cut into
-    # pieces by the blue lines and by the opening) stays one region, too long to be a mark
+    # the mask, by its distance transform: a dilation by a disc, at a cost that does not grow with the reach), and
+    # count the mask's own pixels. The mask before its opening: a thin line of the look (the red margin of lined
+    # paper, cut into pieces by the blue lines and by the opening) stays one region, too long to be a mark, and a band
+    # seen edge-on, two or three pixels thick, keeps its pixels
     whole = mask | (score > 0.5)
     away = cv2.distanceTransform((~whole).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
     grown = (away <= max(1, int(round(reach)))).astype(np.uint8)
