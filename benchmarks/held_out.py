@@ -20,8 +20,9 @@ Kinds:
     Red tape bands under a translucent skin on lined paper: one saturated band at the clamp, 1.2-1.6 times
     the others, five pale ones with a glitter texture, ``--shape any``.
 ``tape_video``
-    The tape scene as eight frames of a video bending on, the tip band turning edge-on in the last three, followed
-    by one tracker; a scene is whole when every frame is (the score counts frames).
+    The tape scene as eight frames of a video bending on, the tip band turning towards edge-on over the last five
+    (to 60-80 deg: a sliver of a fifth to a half of its width), followed by one tracker; a scene is whole when
+    every frame is (the score counts frames).
 ``sizes``
     Beads on wood, styrofoam, lined or plain paper, a hand in half the scenes, one of them 1.7-2.1 times the
     others, with the count known.
@@ -152,8 +153,10 @@ def tape(rng: np.random.Generator, seed: int) -> Drawn:
 
 
 def tape_video(rng: np.random.Generator, seed: int) -> Drawn:
-    """The tape scene as eight frames of a video bending on, its tip band turning edge-on in the last three: the
-    marks followed by one tracker (``dak detect`` on a video), the look learned on the first frame."""
+    """The tape scene as eight frames of a video bending on, its tip band turning towards edge-on over the last
+    five (from face-on in the fourth frame to 60-80 deg in the eighth, about its own length: it keeps its length
+    across the strip and narrows along it): the marks followed by one tracker (``dak detect`` on a video), the look
+    learned on the first frame."""
     import dataclasses
 
     from dak.examples.scene import photograph
@@ -161,13 +164,15 @@ def tape_video(rng: np.random.Generator, seed: int) -> Drawn:
     start = rng.uniform(0.05, 0.4)
     diameter, camera, scene = _tape_scene(rng)
     quality = rng.uniform(70, 90)
+    guess = _ten_percent_off(rng, 0.75 * diameter)
+    last_turn_deg = rng.uniform(60, 80)  # drawn after the rest, which stays as it was before the turn was drawn
     frames, truths = [], []
     for k, pressure in enumerate(np.linspace(start, start + 0.35, 8)):
         joints = _model().shape(pressure)
-        shown = dataclasses.replace(scene, edge_on=(5,) if k >= 5 else ())
+        turn = np.radians(last_turn_deg * max(k - 3, 0) / 4)
+        shown = dataclasses.replace(scene, marker_turns=(1.0,) * 5 + (float(np.cos(turn)),))
         frames.append(_jpeg(photograph(joints, camera, shown, seed=seed, noise_seed=1000 * seed + k), quality))
         truths.append(camera.to_pixels(joints))
-    guess = _ten_percent_off(rng, 0.75 * diameter)
     return Drawn(frames[0], truths[0], diameter, guess, "any", frames=tuple(frames), truths_px=tuple(truths))
 
 

@@ -187,6 +187,10 @@ class Scene:
     # sparkle, a speckle of +-35 % at the pixel scale), and a translucent skin over the body and its marks
     marker_rgbs: tuple[tuple[float, float, float], ...] | None = None
     marker_scales: tuple[float, ...] | None = None
+    # each mark's share of its width along the strip that the camera sees (1 face-on; cos t for a band turned by t
+    # about its own length, across the strip, as the finger's end bends out of the plane): a band keeps its length and
+    # narrows to a sliver over the frames it takes to turn. Bands and split bands only
+    marker_turns: tuple[float, ...] | None = None
     marker_texture: str | None = None
     skin_over_marks: tuple[float, float, float, float] | None = None  # (r, g, b, opacity)
     # ribs across the body: (every_mm, width_mm, (r, g, b)), the chambers' walls of another colour
@@ -318,36 +322,50 @@ def _box(camera: PhotoCamera, centre, reach_mm: float):
 MARKS_NOT_ROUND = ("band", "split-band", "edge-on")
 
 
-def _mark_not_round(kind: str, dx, dy, radius: float, normal) -> np.ndarray:
-    """The signed distance (mm, positive inside) of a mark that is not round, in the strip's own axes."""
+def _mark_not_round(kind: str, dx, dy, radius: float, normal, seen: float = 1.0) -> np.ndarray:
+    """The signed distance (mm, positive inside) of a mark that is not round, in the strip's own axes; a band turned
+    about its length shows ``seen`` of its width along the strip."""
     n = np.asarray(normal, float)
     along, across = dx * -n[1] + dy * n[0], dx * n[0] + dy * n[1]
     if kind == "edge-on":
         a, b = radius, 0.25 * radius  # across, along
         rho = np.sqrt((across / a) ** 2 + (along / b) ** 2)
         return (1 - rho) * b  # to first order near the outline's narrow side, exact enough for the coverage
-    inside = np.minimum(0.6 * radius - np.abs(along), 1.6 * radius - np.abs(across))
+    inside = np.minimum(0.6 * radius * seen - np.abs(along), 1.6 * radius - np.abs(across))
     if kind == "split-band":
         inside = np.minimum(inside, np.abs(across) - 0.3 * radius)
     return inside
 
 
 def _marker(
-    image, x, y, pixel_mm, centre, radius, scene: Scene, kind: str, rgb, camera: PhotoCamera, normal=(0.0, 1.0)
-) -> None:
+    image,
+    x,
+    y,
+    pixel_mm,
+    centre,
+    radius,
+    scene: Scene,
+    kind: str,
+    rgb,
+    camera: PhotoCamera,
+    normal=(0.0, 1.0),
+    seen: float = 1.0,
+):
+    """Paint one mark; returns the box it was painted in and its coverage there (None off the picture)."""
     sl = _box(camera, centre, radius * (1.8 if kind in MARKS_NOT_ROUND else 1.2))
     if sl is None:
-        return
+        return None
     dx, dy = x[sl] - centre[0], y[sl] - centre[1]
     d = np.hypot(dx, dy)
     pm = pixel_mm[sl]
     if kind in MARKS_NOT_ROUND:
-        _paint(image[sl], _coverage(_mark_not_round(kind, dx, dy, radius, normal), pm), rgb)
-        return
+        alpha = _coverage(_mark_not_round(kind, dx, dy, radius, normal, seen), pm)
+        _paint(image[sl], alpha, rgb)
+        return sl, alpha
     alpha = _coverage(radius - d, pm)
     if kind == "disc":
         _paint(image[sl], alpha, rgb)
-        return
+        return sl, alpha
     rho = np.clip(d / radius, 0, 1)
     nz = np.sqrt(1 - rho**2)
     light = np.array([-0.45, 0.55, 0.70])
@@ -360,6 +378,7 @@ def _marker(
     colour = colour * (1 - spot[..., None]) + 0.98 * spot[..., None]
     a = alpha[..., None]
     image[sl] = image[sl] * (1 - a) + a * colour
+    return sl, alpha
 
 
 def body_midline(joints_mm: np.ndarray, thickness_mm: float) -> np.ndarray:
@@ -519,14 +538,20 @@ def photograph(
         _marker(image, x, y, pixel_mm, scene.reference_mm, r, scene, scene.marker, scene.marker_rgb, camera)
     if scene.clamp_at is not None:
         _clamp_band(image, camera, joints, normals, scene)
+    covered = np.zeros(image.shape[:2], np.float32)  # the marks' coverage
     for k, centre in enumerate(joints):
         if scene.marker == "none":
             break
         kind = "edge-on" if k in scene.edge_on else scene.marker
         rgb = scene.marker_rgbs[k] if scene.marker_rgbs is not None else scene.marker_rgb
         rk = r * (scene.marker_scales[k] if scene.marker_scales is not None else 1.0)
+        seen = scene.marker_turns[k] if scene.marker_turns is not None else 1.0
+        if seen != 1.0 and kind not in ("band", "split-band"):
+            raise UsageError(f"marker_turns turns bands and split bands, not a {kind}")
         before = image.copy() if scene.marker_texture else None
-        _marker(image, x, y, pixel_mm, centre, rk, scene, kind, rgb, camera, normals[k])
+        painted = _marker(image, x, y, pixel_mm, centre, rk, scene, kind, rgb, camera, normals[k], seen)
+        if painted is not None:
+            covered[painted[0]] = np.maximum(covered[painted[0]], painted[1])
         if before is not None:
             _glitter(image, before, rng)
         if k in scene.hidden:  # the strip's edge in front of a third of the bead
@@ -538,9 +563,9 @@ def photograph(
                 along, across = px * n[0] + py * n[1], px * t[0] + py * t[1]
                 tab = np.minimum.reduce([along - 0.35 * r, 2.5 * r - along, 2.2 * r - np.abs(across)])
                 _paint(image[sl], _coverage(tab, pixel_mm[sl]), scene.body_rgb)
-    if scene.skin_over_marks is not None:
+    if scene.skin_over_marks is not None:  # over the body and over every mark under it, wherever the mark reaches
         *skin, opacity = scene.skin_over_marks
-        _paint(image, body * np.float32(opacity), skin)
+        _paint(image, np.maximum(body, covered) * np.float32(opacity), skin)
     if scene.tip_tag is not None:
         image = _tip_tag(image, camera, joints, normals, scene)
     # uneven light: a gradient and a vignette

@@ -461,15 +461,14 @@ def rival_look(rgb: np.ndarray, look: Look, appearance: Any, min_area: float, ma
     if isinstance(parse_appearance(appearance), (str, Look, Pick)) or rgb.ndim != 3:
         return None
     hue, saturation = hue_and_saturation(rgb)
-    centre, marks = _marks_band(hue, saturation, _typed_hue(parse_appearance(appearance)), min_area, max_area)
+    _, marks = _marks_band(hue, saturation, _typed_hue(parse_appearance(appearance)), min_area, max_area)
     if not marks:
         return None
-    rival = _look_of(rgb, hue, saturation, marks)
-    # of the first look's hue, it is a rival only when its marks are paler than the first look counts at all (pale
-    # tape under a skin, where the first look learned from a saturated band alone)
-    if abs(float(_wrap(centre - look.hue))) <= math.radians(BAND_HALF_WIDTH_DEG) and rival.high >= look.low:
+    # a rival the first look already sees is none: each of its marks scores half or more under the first look (of the
+    # first look's hue, pale tape under a skin is a rival where the first look learned from a saturated band alone)
+    if all(float(np.median(colour_score(rgb[rows, cols][None], look))) >= 0.5 for rows, cols in marks):
         return None
-    return rival
+    return _look_of(rgb, hue, saturation, marks)
 
 
 def colour_score(rgb: np.ndarray, look: Look, *, graded: bool = False) -> np.ndarray:

@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from dak.core.exceptions import UsageError
-from dak.vision.candidates import MIN_REDUCED_DIAMETER_PX, fill_holes
+from dak.vision.candidates import GUESS_FACTOR, MIN_REDUCED_DIAMETER_PX, fill_holes
 from dak.vision.colour import Look, as_float32, colour_score, is_colour, marker_score, parse_appearance
 from dak.vision.detection import Detection, Reduced, _common_size, better_look, detect_and_look, reduced_score
 
@@ -106,8 +106,9 @@ def detect_regions(
         (the diameter of a disc of the same area); without it, the most common size of the regions found.
     area_share
         With ``diameter_px``: the smallest and largest area a mark may have, as shares of the area of that
-        diameter (by default those of a guess off by :data:`~dak.vision.candidates.GUESS_FACTOR` either way). A
-        tracker that knows a mark's last size widens it: a mark turning edge-on shrinks to a sliver.
+        diameter. By default the guess (off by up to :data:`~dak.vision.candidates.GUESS_FACTOR` either way) finds
+        the marks and the marks found set their size, within :data:`~dak.vision.detection.COUNT_SIZE_FACTOR` of
+        theirs. A tracker that knows a mark's last size gives its own: a mark turning edge-on shrinks to a sliver.
     count
         How many marks there are: the ``count`` largest regions of the look whose areas are within
         :data:`~dak.vision.detection.COUNT_SIZE_FACTOR` squared of each other are kept (marks of one colour may
@@ -156,7 +157,9 @@ def _regions(
     mask = fill_holes(cv2.morphologyEx((score > 0.5).astype(np.uint8), cv2.MORPH_OPEN, kernel).astype(bool))
     if diameter_px is not None:
         r_small = diameter_px / 2 / factor
-        low, high = area_share or (sizes**-2, sizes**2)
+        # without a tracker's share, the guess (off by up to GUESS_FACTOR) finds the marks and the marks found then set
+        # their own size (``_common_size``, below): a region may differ from the guess by both factors at once
+        low, high = area_share or ((sizes * GUESS_FACTOR) ** -2, (sizes * GUESS_FACTOR) ** 2)
         min_area, max_area = math.pi * r_small**2 * low, math.pi * r_small**2 * high
         reach = MERGE_SHARE * 2 * r_small
     else:

@@ -8,7 +8,9 @@ marker was lost) is searched whole with
 positions put it (constant velocity): its outline is refined from there at full resolution, as the
 detector refines a candidate, and kept when it has about the last frame's radius; if that fails, a window
 around the prediction is searched with the detector. When a marker is found in neither, the frame is searched whole again, and what that finds is
-followed from there.
+followed from there: each mark found that is the last frame's (mutual nearest neighbours, :func:`same_marks`) keeps its
+motion, so that a mark faster than its window is predicted again from the next frame, not searched for whole in every
+frame.
 """
 
 from __future__ import annotations
@@ -30,9 +32,10 @@ MAX_JUMP_RADII = 1.5
 #: and keep its radius within this share of the last frame's: a marker's size changes slowly, while a fit that
 #: took in an edge beside it (a line of the paper, the finger's body) grows or shrinks at once
 RADIUS_TOLERANCE = 0.06
-#: a mark of any outline (``shape="any"``) may keep from this share of its last area to this many times it: a
-#: band turning edge-on narrows to a sliver in a few frames, a tape splitting leaves a part of it
-AREA_SHARE_ANY = (0.15, 3.0)
+#: a mark of any outline (``shape="any"``) may keep from this share of its last area to this many times it: near its
+#: prediction it may shrink to whatever is left of it (a band turning edge-on narrows to a line a pixel or two wide,
+#: a tape splitting leaves a part of it: what of its look lies within a radius and a half of where it was is its own)
+AREA_SHARE_ANY = (0.0, 3.0)
 
 
 class Tracker:
@@ -92,13 +95,14 @@ class Tracker:
                 u, v = 2 * u - self._before[i].u_px, 2 * v - self._before[i].v_px
             d = self._near(photo, image, last, u, v)
             if d is None:  # a marker lost (hidden, or faster than predicted): this frame is searched whole
-                self.reset()
-                return self._full(image)
+                return self._full(image, previous=self._last)
             found.append(d)
         self._before, self._last = self._last, found
         return found
 
-    def _full(self, image: np.ndarray) -> list[Detection]:
+    def _full(self, image: np.ndarray, previous: list[Detection] | None = None) -> list[Detection]:
+        """The frame searched whole; each mark found that is the last frame's (:func:`same_marks`) keeps its motion,
+        so that a mark faster than a radius and a half a frame is predicted from the next frame on."""
         self.full_searches += 1
         if not isinstance(self.look, (str, Look)):  # learned once, on the first frame, and kept
             self.look, found = learned_look(image, self.look, self.diameter_px, self.shape, count=self.count)
@@ -107,7 +111,7 @@ class Tracker:
         if self.expected is not None and len(found) < self.expected:
             self.reset()
         else:
-            self._last, self._before = found, None
+            self._last, self._before = found, same_marks(found, previous or [])
         return found
 
     def _near(self, photo: ScoredPhoto, image: np.ndarray, last: Detection, u: float, v: float) -> Detection | None:
@@ -129,6 +133,22 @@ class Tracker:
         return _search_near(
             image, last, u, v, 2.0, lambda crop: detect_regions(crop, self.look, 2 * r, area_share=AREA_SHARE_ANY)
         )
+
+
+def same_marks(found: list[Detection], previous: list[Detection]) -> list[Detection] | None:
+    """For each mark ``found``, where it was in the previous frame: the previous mark that is its nearest and whose
+    nearest it is (mutual nearest neighbours, ``scipy.spatial.cKDTree``: unambiguous while the marks move less than
+    half their spacing a frame), or the mark itself when it has none (no motion known); None without a previous
+    frame."""
+    if not previous or not found:
+        return None
+    from scipy.spatial import cKDTree
+
+    new = np.array([[d.u_px, d.v_px] for d in found])
+    old = np.array([[d.u_px, d.v_px] for d in previous])
+    _, to_old = cKDTree(old).query(new)
+    _, to_new = cKDTree(new).query(old)
+    return [previous[j] if to_new[j] == i else found[i] for i, j in enumerate(np.atleast_1d(to_old))]
 
 
 def _search_near(image, last: Detection, u: float, v: float, min_side_radii: float, search, accept=None):

@@ -1,6 +1,7 @@
 """Scenes drawn at random (``benchmarks/held_out.py``) that the detector failed before the marks were told by what
-they are (the rival look of :func:`dak.vision.detection.better_look`), marks of any outline were let differ in size, and
-a candidate refused among marks found was looked at by its colour alone (:func:`dak.vision.outline.refine_by_colour`).
+they are (the rival look of :func:`dak.vision.detection.better_look`), marks of any outline were let differ in size, a
+candidate refused among marks found was looked at by its colour alone (:func:`dak.vision.outline.refine_by_colour`),
+the marks found set their own size window, and a tracker kept its marks' motion across a whole-frame search.
 
 Each was one draw among thirty of its kind, failed before the change, and passes after it; ``make held-out`` prints
 the whole of each kind. The detector is given what a user types: the colour 220,40,40 and a diameter 10 % off.
@@ -20,6 +21,12 @@ FAILED_BEFORE = [
     ("webcam_pale", 25),  # one bead: the same
     ("webcam", 26),  # no bead: the same, beads drawn as the kept-back photograph shows them
     ("tape_video", 10),  # eight frames: the look learned on the first was the saturated band's alone
+    # drawn since the skin covers each mark wholly (the part of a band past the body's edge had been vivid) and the
+    # tip band turns over five frames:
+    ("tape", 9),  # the saturated band missed: 2.7 times the guess, past the guess's window before its neighbours'
+    ("tape", 26),  # nothing: the pale bands' look refused as the first look's hue, though that look saw none of them
+    ("tape_video", 9),  # nothing, in any frame: the same
+    ("tape_video", 12),  # the tip band lost as a sliver a fifth of its width: a whole-frame search forgot the motion
     ("edge", 2),  # the bead the strip's edge hides in part, out of focus: its lit core's circle, a speck (third look)
     ("edge", 20),  # the same
 ]

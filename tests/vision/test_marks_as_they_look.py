@@ -177,3 +177,44 @@ def test_fill_holes_fills_as_scipy_does():
     for _ in range(200):
         mask = rng.random((int(rng.integers(1, 40)), int(rng.integers(1, 40)))) < rng.uniform(0.1, 0.9)
         assert np.array_equal(fill_holes(mask), ndimage.binary_fill_holes(mask))
+
+
+def _band_mask(image: np.ndarray) -> np.ndarray:
+    return (image[..., 0] - image[..., 1]) > 0.15
+
+
+def test_a_band_turned_about_its_length_keeps_its_length_and_narrows(model):
+    """``Scene.marker_turns``: a tape band turning towards edge-on (cos 72 deg = 0.31 of its width seen) is a sliver
+    as long as the band, not a dot's ellipse."""
+    from skimage.measure import label, regionprops
+
+    joints = model.shape(0.0)  # straight along +x: the band's width along x, its length across, along y
+    camera = tilted_camera(tuple(joints.mean(axis=0)), 12.0, (300, 800))
+    sizes = []
+    for seen in (1.0, 0.31):
+        scene = Scene(
+            marker="band", marker_turns=(1.0,) * 5 + (seen,), body_rgb=(0.9, 0.9, 0.9), marker_rgb=(0.8, 0.1, 0.1)
+        )
+        mask = _band_mask(photograph(joints, camera, scene, seed=1, noise=0.0))
+        tip = max(regionprops(label(mask)), key=lambda r: r.centroid[1])  # the band at the tip, rightmost
+        rows, cols = tip.coords.T
+        sizes.append((np.ptp(cols) + 1, np.ptp(rows) + 1))  # along the strip, across it
+    (along_face, across_face), (along_turned, across_turned) = sizes
+    assert abs(across_turned - across_face) <= 1
+    assert abs(along_turned / along_face - 0.31) <= 0.1, sizes
+
+
+def test_a_skin_over_the_marks_covers_each_mark_wholly(model):
+    """A band under a translucent skin reaches past the body's edge: the skin covers it there too (it lies on the
+    mark), so the mark is as pale beyond the body's edge as within it."""
+    joints = model.shape(0.0)
+    camera = tilted_camera(tuple(joints.mean(axis=0)), 12.0, (300, 800))
+    scene = Scene(
+        marker="band", body_rgb=(0.9, 0.9, 0.88), marker_rgb=(0.8, 0.1, 0.1), skin_over_marks=(0.92, 0.92, 0.9, 0.5)
+    )
+    image = photograph(joints, camera, scene, seed=1, noise=0.0)
+    # the body runs from 0.6 mm on the strip's one side (+y here) to 8 mm on its other; the band 1.6 mm either way
+    u, beyond_v = camera.to_pixels(joints[2:3] + [0.0, 1.2])[0]  # past the body's edge
+    over_v = camera.to_pixels(joints[2:3] + [0.0, -1.2])[0][1]  # over the body
+    beyond, over = image[int(round(beyond_v)), int(round(u))], image[int(round(over_v)), int(round(u))]
+    assert np.allclose(beyond, over, atol=0.03), (beyond, over)

@@ -53,3 +53,33 @@ def test_the_tracker_follows_the_markers_and_searches_whole_when_one_is_lost():
     far = np.array([[0.0, 0.0], [10.0, 0.0], [18.0, -6.0]])
     found = tracker.update(_beads(far, seed=9))
     assert tracker.full_searches == 2 and len(found) == 3
+
+
+def test_a_mark_found_by_a_whole_frame_search_keeps_its_motion():
+    """Mutual nearest neighbours (:func:`dak.vision.tracking.same_marks`): each mark found is the last frame's mark
+    whose nearest it is, and a mark with none (a new one, or two that swapped their nearest) has no motion."""
+    from dak.vision.detection import Detection
+    from dak.vision.tracking import same_marks
+
+    def at(u, v):
+        return Detection(u, v, 5.0, 1.0, 1.0)
+
+    before = [at(0, 0), at(40, 0), at(80, 0)]
+    now = [at(6, 3), at(47, 2), at(130, 0)]  # the third moved farther than half the spacing: nobody's nearest
+    assert same_marks(now, before) == [before[0], before[1], now[2]]
+    assert same_marks(now, []) is None
+
+
+def test_a_mark_faster_than_its_window_is_followed_after_one_whole_frame_search():
+    """The tip bead moves 18 px a frame, twice its radius: the first step has no motion to predict
+    it, and that frame is searched whole; from there on the motion is kept, and it is followed. Before, a whole-frame
+    search forgot the motion, and every frame was searched whole."""
+    tracker = Tracker("220,40,40", expected=3)
+    for k in range(6):
+        centres = np.array([[0.0, 0.0], [10.0, 0.0], [20.0, -7.5 + 3.0 * k]])  # 3 mm = 18 px a frame
+        found = tracker.update(_beads(centres, seed=k))
+        truth = CAMERA.to_pixels(centres)
+        assert len(found) == 3
+        for d in found:
+            assert np.min(np.hypot(truth[:, 0] - d.u_px, truth[:, 1] - d.v_px)) < 0.3
+    assert tracker.full_searches == 2  # the first frame, and the second (no motion known yet)
