@@ -515,6 +515,41 @@ def test_page_3_upload_click_a_marker_and_download_what_dak_measure_writes(page,
     assert page.problems == []
 
 
+@pytest.mark.slow
+def test_page_3_a_click_on_a_finger_without_marks_is_its_base(page, tmp_path):
+    """In the browser: the outline examples' FRAME.json describes no marks, so a click is the finger's base, and the
+    downloads are what ``dak measure --markers outline --base U,V --appearance bright`` writes."""
+    outline = EXAMPLES / "outline"
+    _open(page, "measure-photographs.ipynb", ".dak-upload-photos")
+    with page.expect_file_chooser() as chooser:
+        page.locator(".dak-upload-photos").click()
+    chooser.value.set_files([str(p) for p in sorted(outline.glob("*.jpg"))])
+    _choose(page, "images", outline / "IMAGES.csv")
+    _choose(page, "geometry", GEOMETRY)
+    _choose(page, "frame", outline / "FRAME.json")
+    page.wait_for_selector(".dak-message:has-text('describes no marks')", timeout=120_000)
+    image = page.locator(".dak-photo")
+    natural, client = image.evaluate("i => [i.naturalWidth, i.clientWidth]")
+    scale = natural / client  # shown pixels per CSS pixel; the examples are shown at their own size
+    image.click(position={"x": (138 + 0.5 - 0.5) / scale, "y": (293 + 0.5 - 0.5) / scale})
+    page.wait_for_selector(".dak-download-markers", timeout=120_000)
+    text = page.locator(".dak-message").inner_text()
+    (base,) = re.findall(r"from its base (\d+,\d+)", text)
+    downloads = {}
+    for name in ("markers", "angles"):
+        with page.expect_download() as download:
+            page.locator(f".dak-download-{name}").click()
+        downloads[name] = Path(download.value.path()).read_bytes()
+    out = tmp_path / "cli"
+    out.mkdir()
+    args = ["measure", str(outline / "IMAGES.csv"), "--geometry", str(GEOMETRY), "--frame", str(outline / "FRAME.json")]
+    args += ["--markers", "outline", "--base", base, "--appearance", "bright"]
+    assert cli_main([*args, "-o", str(out / "markers.csv"), "--angles-out", str(out / "angles.csv")]) == 0
+    assert downloads["markers"] == (out / "markers.csv").read_bytes()
+    assert downloads["angles"] == (out / "angles.csv").read_bytes()
+    assert page.problems == []
+
+
 # --- serving a class: the kernels' settings and bound ------------------------------------------------------
 
 
@@ -890,3 +925,44 @@ def test_page_3_a_click_picks_the_marks_colour_and_measures_as_dak_measure_with_
     assert page.outputs["markers.csv"] == (out / "markers.csv").read_bytes()
     page.pick_colour("synthetic_80kPa.jpg", 99999, 5)  # outside: one line, nothing changed
     assert "outside the photograph" in page.message.value and "dak-error" in page.message.value
+
+
+def test_page_3_a_finger_without_marks_is_measured_from_its_base_clicked_as_dak_measure_does(tmp_path):
+    """The marker choice "the finger's base" makes a click the base of a finger without marks: every photograph is
+    measured by its outline, and the downloads are what ``dak measure --markers outline --base U,V --appearance``
+    writes (the base rounded to the pixel, as it is typed)."""
+    from dak.app.measure import BASE_CLICK
+
+    outline = EXAMPLES / "outline"
+    names = ["finger_20kPa.jpg", "finger_60kPa.jpg"]
+    for name in names:
+        (tmp_path / name).write_bytes((outline / name).read_bytes())
+    (tmp_path / "IMAGES.csv").write_text("image,pressure_bar\nfinger_20kPa.jpg,0.2\nfinger_60kPa.jpg,0.6\n")
+    page = _measure_page([tmp_path / n for n in names], "0.2, 0.6", frame=outline / "FRAME.json")
+    assert "FRAME.json describes no marks" in page.message.value and not page.outputs
+    assert page.marker.value == BASE_CLICK  # the frame has no marks: a click is the base
+    page.set_base("finger_20kPa.jpg", 138.3, 292.8)
+    assert page.message.value == "Measured 2 of 2 photographs. By the finger's outline from its base 138,293."
+    assert page.marker.options == (BASE_CLICK,)
+    out = tmp_path / "cli"
+    out.mkdir()
+    args = [
+        "measure",
+        str(tmp_path / "IMAGES.csv"),
+        "--geometry",
+        str(GEOMETRY),
+        "--frame",
+        str(outline / "FRAME.json"),
+    ]
+    args += ["--markers", "outline", "--base", "138,293", "--appearance", "bright"]
+    assert cli_main([*args, "-o", str(out / "markers.csv"), "--angles-out", str(out / "angles.csv")]) == 0
+    assert page.outputs["markers.csv"] == (out / "markers.csv").read_bytes()
+    assert page.outputs["angles.csv"] == (out / "angles.csv").read_bytes()
+    assert "--markers outline --base 138,293 --appearance bright" in page.download.value
+    shot = page.shots["finger_60kPa.jpg"]
+    assert shot.marker_names == [f"A{i}" for i in range(len(shot.centres_px))]
+    page.finger_look.value = "0,0,255"  # no region of that look at the base: each photograph refused, with its line
+    assert page.message.value.endswith(
+        "fix finger_20kPa.jpg, finger_60kPa.jpg: click its base again, or change its look."
+    )
+    assert not page.outputs and page.shots["finger_20kPa.jpg"].error.startswith("dak measure: error: finger_20kPa.jpg")

@@ -7,7 +7,9 @@ named; the quality table says what was found. Where the detector missed a marker
 blob, choose the marker and click on the photograph where it is: the photograph is measured again from
 the centres it had with that one moved (clicked points, as ``dak measure --points`` takes them). The
 downloads are ``markers.csv`` and ``angles.csv`` byte for byte as ``dak measure`` writes them for the same
-files, with ``--points POINTS.csv`` once a marker was clicked, and that ``POINTS.csv``.
+files, with ``--points POINTS.csv`` once a marker was clicked, and that ``POINTS.csv``. A finger without marks is
+measured by its outline from its base, clicked (``dak measure --markers outline --base U,V --appearance LOOK``,
+the look typed in the page's field).
 
 The uploads stay in memory (:class:`~dak.core.NamedBytes`, read by the same loaders as the command line's files):
 nothing is written to disk. A bad upload shows the line the command line prints for it, naming the file as
@@ -31,6 +33,8 @@ from dak.workflows import error_line, unexpected_error_text
 
 #: the marker choice that makes a click pick the marks' colour instead of placing a marker
 PICK_COLOUR = "the marks' colour (click one mark)"
+#: the marker choice that makes a click the base of a finger without marks, measured by its outline
+BASE_CLICK = "the finger's base, no marks (click where it leaves its clamp)"
 #: the photograph is shown at most this wide (px); clicks are scaled back to the photograph's pixels
 SHOWN_WIDTH_PX = 960
 #: the colours of the names drawn on a photograph
@@ -83,6 +87,9 @@ class MeasurePage:
         self.message = w.HTML().add_class("dak-message")
         self.choice = w.Dropdown(description="photograph", options=[]).add_class("dak-photo-choice")
         self.marker = w.Dropdown(description="click places", options=[]).add_class("dak-marker-choice")
+        self.finger_look = w.Text(
+            value="bright", description="finger's look", placeholder="bright, dark or R,G,B (a finger without marks)"
+        ).add_class("dak-finger-look")
         self.status = w.HTML().add_class("dak-photo-status")
         self.photo = w.Image(format="png").add_class("dak-photo")
         self.centres = w.HTML().add_class("dak-centres")
@@ -91,12 +98,14 @@ class MeasurePage:
         self.shots: dict[str, ShownShot] = {}
         self.session: Any = None  # the PhotographSession of the current uploads (it holds the clicked points)
         self.picked_rgb: tuple[float, float, float] | None = None  # the marks' colour picked by a click, 0..1
+        self.base_px: tuple[int, int] | None = None  # a finger without marks: its base, clicked (dak measure --base)
         self.outputs: dict[str, bytes] = {}
         self._listen_for_clicks()
         for control in (self.photos_upload, self.images_upload, self.geometry_upload, self.frame_upload):
             control.observe(self.refresh, names="value")
         self.camera_upload.observe(self.refresh, names="value")
         self.pressures.observe(self.refresh, names="value")
+        self.finger_look.observe(self._look_changed, names="value")
         self.choice.observe(self._show, names="value")
         self.refresh()
 
@@ -116,7 +125,8 @@ class MeasurePage:
             "<code>IMAGES.csv</code>: <code>image, pressure_bar</code>, or type them below), the geometry and the "
             "<code>FRAME.json</code> that says how a photograph maps to the bending plane. Each photograph is "
             "measured as <code>dak measure</code> measures it. Where a marker is missed or wrong, choose it and "
-            "click on the photograph where it is.</p>"
+            "click on the photograph where it is. A finger without marks: choose its base and click where it leaves "
+            "its clamp (<code>dak measure --markers outline</code>).</p>"
         )
         uploads = w.VBox(
             [
@@ -125,7 +135,7 @@ class MeasurePage:
                 w.HBox([self.geometry_upload, self.frame_upload, self.camera_upload]),
             ]
         )
-        viewer = w.VBox([w.HBox([self.choice, self.marker]), self.status, self.photo, self.centres])
+        viewer = w.VBox([w.HBox([self.choice, self.marker, self.finger_look]), self.status, self.photo, self.centres])
         return w.VBox([intro, uploads, self.message, self.download, viewer, self.quality])
 
     # -- measuring ----------------------------------------------------------------------------------------------
@@ -202,6 +212,8 @@ class MeasurePage:
         except (DataError, UsageError) as exc:
             raise UploadError("measure", exc) from None
         session.points = {k: v for k, v in kept.items() if k in session.rows}
+        if self.base_px is not None:  # a finger without marks, measured by its outline from the base clicked
+            session.outline = (self.base_px, self.finger_look.value.strip(), None)
         if self.picked_rgb is not None:  # the colour picked replaces FRAME.json's appearance, for every photograph
             session.frame = dataclasses.replace(session.frame, appearance=self.picked_rgb)
         self.session = session
@@ -234,9 +246,18 @@ class MeasurePage:
         )
         self._offer_downloads()
         bad = [s.name for s in self.shots.values() if s.error]
+        unmarked = not self.session.frame.has_markers
         self.message.value = f"Measured {len(self.shots) - len(bad)} of {len(self.shots)} photographs." + (
-            f" Fix {', '.join(bad)}: choose a marker and click where it is." if bad else ""
+            f" Fix {', '.join(bad)}: choose a marker and click where it is."
+            if bad and self.base_px is None and not unmarked
+            else ""
         )
+        if self.base_px is not None:
+            self.message.value += f" By the finger's outline from its base {self.base_px[0]},{self.base_px[1]}" + (
+                f"; fix {', '.join(bad)}: click its base again, or change its look." if bad else "."
+            )
+        elif unmarked:
+            self.message.value += f' FRAME.json describes no marks: choose "{BASE_CLICK}" and click it.'
 
     # -- showing and clicking -------------------------------------------------------------------------------------
     def _show(self, *_: Any) -> None:
@@ -244,8 +265,12 @@ class MeasurePage:
         if shot is None:
             return
         self.photo.value = shot.picture
-        self.marker.options = (shot.marker_names if shot.result is not None else ["a missing marker"]) + [PICK_COLOUR]
-        self.marker.value = self.marker.options[0]
+        if self.base_px is not None:  # measured by its outline: a click moves the base
+            self.marker.options = [BASE_CLICK]
+        else:
+            named = shot.marker_names if shot.result is not None else ["a missing marker"]
+            self.marker.options = named + [PICK_COLOUR, BASE_CLICK]
+        self.marker.value = self.marker.options[0] if self.session.frame.has_markers else BASE_CLICK
         if shot.error:
             self.status.value = f"<span class='dak-error'>{html.escape(shot.error)}</span>"
         else:
@@ -261,6 +286,8 @@ class MeasurePage:
         v = (float(event["dataY"]) + 0.5) * shot.scale - 0.5
         if self.marker.value == PICK_COLOUR:
             self.pick_colour(shot.name, u, v)
+        elif self.marker.value == BASE_CLICK:
+            self.set_base(shot.name, u, v)
         else:
             self.place(shot.name, self.marker.value, u, v)
 
@@ -282,6 +309,19 @@ class MeasurePage:
             " dak measure)."
         )
         self.choice.value = photograph
+
+    def set_base(self, photograph: str, u_px: float, v_px: float) -> None:
+        """A finger without marks: its base at ``(u_px, v_px)`` (rounded to the pixel, as ``--base U,V`` is typed),
+        and every photograph measured again by its outline, as ``dak measure --markers outline --base U,V
+        --appearance LOOK`` measures them (the look from the page's field)."""
+        self.base_px = (int(round(u_px)), int(round(v_px)))
+        self.refresh()
+        if photograph in self.shots:
+            self.choice.value = photograph
+
+    def _look_changed(self, *_: Any) -> None:
+        if self.base_px is not None:  # the finger's look changes what its outline is
+            self.refresh()
 
     def place(self, photograph: str, marker: str, u_px: float, v_px: float) -> None:
         """Put ``marker`` (``"A3"``, ``"R"``; any name for a photograph that failed) of ``photograph`` at ``(u_px, v_px)``.
@@ -314,6 +354,9 @@ class MeasurePage:
         )
         if "POINTS.csv" in self.outputs:
             command += " --points POINTS.csv"
+        if self.base_px is not None:
+            look = self.finger_look.value.strip()
+            command += f" --markers outline --base {self.base_px[0]},{self.base_px[1]} --appearance {look}"
         self.download.value = (
             (" ".join(links) + f"<br>(what <code>{html.escape(command)}</code> writes)") if links else ""
         )

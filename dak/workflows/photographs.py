@@ -113,6 +113,10 @@ class PhotographSession:
         ]
         self.points: dict[str, np.ndarray] = {}  # photograph name -> clicked centres (n, 2)
         self.shots: dict[str, Shot] = {}
+        #: ``(base_px, appearance, toward_deg)``: every photograph measured by the finger's outline, as
+        #: ``dak measure --markers outline --base U,V --appearance A [--toward DEG]`` (a finger without marks), in
+        #: place of markers; None: markers
+        self.outline: tuple[tuple[float, float], Any, float | None] | None = None
 
     def measure(self, name: str) -> tuple[Shot, np.ndarray]:
         """Measure one photograph (from its clicked points when it has any): its :class:`Shot`, and the image read.
@@ -129,6 +133,8 @@ class PhotographSession:
 
         row = self.rows[name]
         image = read_image(row.image)
+        if self.outline is not None:
+            return self._by_outline(name, row, image), image
         clicked = self.points.get(name)
         shot = Shot(name, float(row.pressure_bar), clicked=clicked is not None, marker_names=list(self.marker_names))
         try:
@@ -154,6 +160,23 @@ class PhotographSession:
             shot.centres_px = shot.centres_px.reshape(-1, 2)
         self.shots[name] = shot
         return shot, image
+
+    def _by_outline(self, name: str, row: Any, image: np.ndarray) -> Shot:
+        """One photograph measured by the finger's outline (:func:`dak.vision.measure.measure_outline`): its joints
+        A0..AN as the centres, or the base alone when it was refused."""
+        from dak.vision.measure import measure_outline
+
+        base, look, toward = self.outline  # type: ignore[misc]
+        names = [f"A{i}" for i in range(self.geometry.n_chambers + 1)]
+        shot = Shot(name, float(row.pressure_bar), marker_names=names)
+        try:
+            shot.result = measure_outline(image, self.geometry, self.frame, base, look, toward, name, self.lens)
+            shot.centres_px = np.array([(d.u_px, d.v_px) for d in shot.result.chain_px], dtype=float)
+        except DataError as exc:
+            shot.error = exc
+            shot.centres_px = np.array([base], dtype=float)
+        self.shots[name] = shot
+        return shot
 
     def picked_colour(self, name: str, u_px: float, v_px: float) -> tuple[float, float, float]:
         """The colour (sRGB, 0..1) of the mark under ``(u_px, v_px)`` of photograph ``name``, as ``pick:U,V`` takes
