@@ -357,10 +357,13 @@ def _upload_many(widget, paths) -> None:
     )
 
 
-def _cli_measure(tmp_path: Path, images: Path, *extra: str) -> tuple[bytes, bytes]:
+def _cli_measure(
+    tmp_path: Path, images: Path, *extra: str, frame: Path = PHOTOS / "FRAME_checkerboard.json"
+) -> tuple[bytes, bytes]:
+    """``markers.csv`` and ``angles.csv`` as ``dak measure IMAGES.csv --geometry --frame [extra]`` writes them."""
     out = tmp_path / "cli"
     out.mkdir(exist_ok=True)
-    args = ["measure", str(images), "--geometry", str(GEOMETRY), "--frame", str(PHOTOS / "FRAME_checkerboard.json")]
+    args = ["measure", str(images), "--geometry", str(GEOMETRY), "--frame", str(frame)]
     args += ["-o", str(out / "markers.csv"), "--angles-out", str(out / "angles.csv"), *extra]
     assert cli_main(args) == 0
     return (out / "markers.csv").read_bytes(), (out / "angles.csv").read_bytes()
@@ -481,14 +484,20 @@ def test_the_home_page_is_the_apps_own_and_each_card_opens_its_page(page):
 
 @pytest.mark.slow
 @pytest.mark.xdist_group("app")
-def test_page_3_upload_click_a_marker_and_download_what_dak_measure_writes(page, tmp_path):
+def _page_3_uploads(page, folder: Path, frame: Path) -> None:
+    """Page 3 opened in the browser, and the photographs of ``folder``, its IMAGES.csv, the geometry and ``frame``
+    uploaded through its buttons."""
     _open(page, "measure-photographs.ipynb", ".dak-upload-photos")
     with page.expect_file_chooser() as chooser:
         page.locator(".dak-upload-photos").click()
-    chooser.value.set_files([str(p) for p in sorted(PHOTOS.glob("*.jpg"))])
-    _choose(page, "images", PHOTOS / "IMAGES.csv")
+    chooser.value.set_files([str(p) for p in sorted(folder.glob("*.jpg"))])
+    _choose(page, "images", folder / "IMAGES.csv")
     _choose(page, "geometry", GEOMETRY)
-    _choose(page, "frame", PHOTOS / "FRAME_checkerboard.json")
+    _choose(page, "frame", frame)
+
+
+def test_page_3_upload_click_a_marker_and_download_what_dak_measure_writes(page, tmp_path):
+    _page_3_uploads(page, PHOTOS, PHOTOS / "FRAME_checkerboard.json")
     page.wait_for_selector(".dak-download-markers", timeout=120_000)
     page.locator(".dak-marker-choice select").select_option("A3")
     before = page.locator(".dak-centres-table tr:has(th:text-is('A3'))").inner_text().split()
@@ -516,17 +525,12 @@ def test_page_3_upload_click_a_marker_and_download_what_dak_measure_writes(page,
 
 
 @pytest.mark.slow
+@pytest.mark.xdist_group("app")
 def test_page_3_a_click_on_a_finger_without_marks_is_its_base(page, tmp_path):
     """In the browser: the outline examples' FRAME.json describes no marks, so a click is the finger's base, and the
     downloads are what ``dak measure --markers outline --base U,V --appearance bright`` writes."""
     outline = EXAMPLES / "outline"
-    _open(page, "measure-photographs.ipynb", ".dak-upload-photos")
-    with page.expect_file_chooser() as chooser:
-        page.locator(".dak-upload-photos").click()
-    chooser.value.set_files([str(p) for p in sorted(outline.glob("*.jpg"))])
-    _choose(page, "images", outline / "IMAGES.csv")
-    _choose(page, "geometry", GEOMETRY)
-    _choose(page, "frame", outline / "FRAME.json")
+    _page_3_uploads(page, outline, outline / "FRAME.json")
     page.wait_for_selector(".dak-message:has-text('describes no marks')", timeout=120_000)
     image = page.locator(".dak-photo")
     natural, client = image.evaluate("i => [i.naturalWidth, i.clientWidth]")
@@ -540,13 +544,9 @@ def test_page_3_a_click_on_a_finger_without_marks_is_its_base(page, tmp_path):
         with page.expect_download() as download:
             page.locator(f".dak-download-{name}").click()
         downloads[name] = Path(download.value.path()).read_bytes()
-    out = tmp_path / "cli"
-    out.mkdir()
-    args = ["measure", str(outline / "IMAGES.csv"), "--geometry", str(GEOMETRY), "--frame", str(outline / "FRAME.json")]
-    args += ["--markers", "outline", "--base", base, "--appearance", "bright"]
-    assert cli_main([*args, "-o", str(out / "markers.csv"), "--angles-out", str(out / "angles.csv")]) == 0
-    assert downloads["markers"] == (out / "markers.csv").read_bytes()
-    assert downloads["angles"] == (out / "angles.csv").read_bytes()
+    by_outline = ("--markers", "outline", "--base", base, "--appearance", "bright")
+    markers, angles = _cli_measure(tmp_path, outline / "IMAGES.csv", *by_outline, frame=outline / "FRAME.json")
+    assert downloads["markers"] == markers and downloads["angles"] == angles
     assert page.problems == []
 
 
@@ -911,18 +911,8 @@ def test_page_3_a_click_picks_the_marks_colour_and_measures_as_dak_measure_with_
     frame = json.loads((PHOTOS / "FRAME_checkerboard.json").read_text())
     frame["marker"]["appearance"] = typed
     (tmp_path / "FRAME_picked.json").write_text(json.dumps(frame))
-    out = tmp_path / "cli"
-    out.mkdir()
-    args = [
-        "measure",
-        str(tmp_path / "IMAGES.csv"),
-        "--geometry",
-        str(GEOMETRY),
-        "--frame",
-        str(tmp_path / "FRAME_picked.json"),
-    ]
-    assert cli_main([*args, "-o", str(out / "markers.csv"), "--angles-out", str(out / "angles.csv")]) == 0
-    assert page.outputs["markers.csv"] == (out / "markers.csv").read_bytes()
+    markers, _ = _cli_measure(tmp_path, tmp_path / "IMAGES.csv", frame=tmp_path / "FRAME_picked.json")
+    assert page.outputs["markers.csv"] == markers
     page.pick_colour("synthetic_80kPa.jpg", 99999, 5)  # outside: one line, nothing changed
     assert "outside the photograph" in page.message.value and "dak-error" in page.message.value
 
@@ -944,20 +934,9 @@ def test_page_3_a_finger_without_marks_is_measured_from_its_base_clicked_as_dak_
     page.set_base("finger_20kPa.jpg", 138.3, 292.8)
     assert page.message.value == "Measured 2 of 2 photographs. By the finger's outline from its base 138,293."
     assert page.marker.options == (BASE_CLICK,)
-    out = tmp_path / "cli"
-    out.mkdir()
-    args = [
-        "measure",
-        str(tmp_path / "IMAGES.csv"),
-        "--geometry",
-        str(GEOMETRY),
-        "--frame",
-        str(outline / "FRAME.json"),
-    ]
-    args += ["--markers", "outline", "--base", "138,293", "--appearance", "bright"]
-    assert cli_main([*args, "-o", str(out / "markers.csv"), "--angles-out", str(out / "angles.csv")]) == 0
-    assert page.outputs["markers.csv"] == (out / "markers.csv").read_bytes()
-    assert page.outputs["angles.csv"] == (out / "angles.csv").read_bytes()
+    by_outline = ("--markers", "outline", "--base", "138,293", "--appearance", "bright")
+    markers, angles = _cli_measure(tmp_path, tmp_path / "IMAGES.csv", *by_outline, frame=outline / "FRAME.json")
+    assert page.outputs["markers.csv"] == markers and page.outputs["angles.csv"] == angles
     assert "--markers outline --base 138,293 --appearance bright" in page.download.value
     shot = page.shots["finger_60kPa.jpg"]
     assert shot.marker_names == [f"A{i}" for i in range(len(shot.centres_px))]
