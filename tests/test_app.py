@@ -482,8 +482,6 @@ def test_the_home_page_is_the_apps_own_and_each_card_opens_its_page(page):
     assert page.problems == []
 
 
-@pytest.mark.slow
-@pytest.mark.xdist_group("app")
 def _page_3_uploads(page, folder: Path, frame: Path) -> None:
     """Page 3 opened in the browser, and the photographs of ``folder``, its IMAGES.csv, the geometry and ``frame``
     uploaded through its buttons."""
@@ -496,6 +494,8 @@ def _page_3_uploads(page, folder: Path, frame: Path) -> None:
     _choose(page, "frame", frame)
 
 
+@pytest.mark.slow
+@pytest.mark.xdist_group("app")
 def test_page_3_upload_click_a_marker_and_download_what_dak_measure_writes(page, tmp_path):
     _page_3_uploads(page, PHOTOS, PHOTOS / "FRAME_checkerboard.json")
     page.wait_for_selector(".dak-download-markers", timeout=120_000)
