@@ -202,6 +202,10 @@ class Scene:
     tube: tuple[float, tuple[float, float, float]] | None = None
     tip_tag: tuple[int, float] | None = None
     clamp_at: int | None = None
+    # a glare over part of the body's width, as clear tape over a translucent skin shows it: ``(s_mm, length_mm,
+    # share)``, from ``s_mm`` of arc from A0, ``length_mm`` along the body, and at most ``share`` of its thickness
+    # from the strain-limiting side (the inside of the bend, where tape holding a finger down catches the light)
+    glare: tuple[float, float, float] | None = None
 
 
 def _grid(camera: PhotoCamera):
@@ -446,6 +450,24 @@ def _ribs(image: np.ndarray, camera: PhotoCamera, joints: np.ndarray, normals: n
         _paint(image, _polygon_mask(camera, poly), rgb)
 
 
+def _glare(image: np.ndarray, camera: PhotoCamera, joints: np.ndarray, normals: np.ndarray, scene: Scene) -> None:
+    """A glare over part of the body's width (``scene.glare``): near white, half an ellipse on the strain-limiting
+    side, ``length_mm`` along the body and ``share`` of its thickness deep at its middle."""
+    start, length, share = scene.glare  # type: ignore[misc]
+    lengths = np.linalg.norm(np.diff(joints, axis=0), axis=1)
+    s_joint = np.r_[0.0, np.cumsum(lengths)]
+    t = np.linspace(-1.0, 1.0, 33)
+    s = np.clip(start + 0.5 * length * (1 + t), 0.0, s_joint[-1])
+    k = np.clip(np.searchsorted(s_joint, s, side="right") - 1, 0, len(lengths) - 1)
+    f = ((s - s_joint[k]) / lengths[k])[:, None]
+    at = joints[k] + f * (joints[k + 1] - joints[k])
+    n = normals[k] + f * (normals[k + 1] - normals[k])
+    n /= np.linalg.norm(n, axis=1)[:, None]
+    depth = share * (scene.body_thickness_mm + 0.6) * np.sqrt(1 - t**2)
+    poly = np.vstack([at - 0.6 * n, (at + (depth - 0.6)[:, None] * n)[::-1]])
+    _paint(image, _polygon_mask(camera, poly) * np.float32(0.9), (0.97, 0.97, 0.96))
+
+
 def _glitter(image: np.ndarray, before: np.ndarray, rng: np.random.Generator) -> None:
     """Tape's sparkle on what a mark just changed: a speckle of +-35 % at the pixel scale, where it was painted."""
     changed = np.abs(image - before).max(axis=-1) > 1e-4
@@ -533,6 +555,8 @@ def photograph(
     _paint(image, body * np.float32(scene.body_opacity), scene.body_rgb)
     if scene.ribs is not None:
         _ribs(image, camera, joints, normals, scene)
+    if scene.glare is not None:
+        _glare(image, camera, joints, normals, scene)
     r = scene.marker_diameter_mm / 2
     if scene.reference_mm is not None:
         _marker(image, x, y, pixel_mm, scene.reference_mm, r, scene, scene.marker, scene.marker_rgb, camera)

@@ -16,7 +16,11 @@ measured: its region in the picture, and the line midway between its two edges. 
    On a finger that bends, the profile perpendicular to its direction is radial, and its middle is the centreline.
    The walk ends where the profile finds no finger any more (the tip), or where the finger's width jumps to more
    than :data:`MAX_WIDTH_GROWTH` times its median (a block or a clamp of the same look) or narrows to less than
-   :data:`MIN_WIDTH_SHARE` of it (the tip, where a cap or a tag may hang on).
+   :data:`MIN_WIDTH_SHARE` of it (the tip, where a cap or a tag may hang on). Where something hides one side of
+   the finger (a tape's glare on a translucent skin), the other edge is still where the last profile had it, and
+   the middle is half the finger's width in from that edge; the walk goes on so for up to :data:`MAX_HIDDEN_SHARE`
+   widths, and if the finger is not whole again beyond, it goes back to where it was and on as if nothing were
+   hidden (an end face, seen askew, also narrows one side first).
 3. **Smoothed once, then resampled.** The points are smoothed along their arc length by a Savitzky-Golay filter
    (``scipy.signal.savgol_filter``, quadratic, a window of half the finger's width, fitted at the ends rather than
    padded, so the tip's tangent is not bent) and resampled every pixel of arc. The tangent is the filter's
@@ -59,6 +63,11 @@ REGROWTH_SHARE = 0.05
 #: a stretch where no profile is across the finger (a tape's glare, a clamp, a band of another look) shorter than
 #: this share of its width is crossed, straight
 MAX_GAP_SHARE = 1.0
+#: something over one side of the finger (a tape's glare, a clamp's jaw) hides that edge: the other edge, where the
+#: last profile had it within this share of the width, and the width give the middle, for up to
+#: :data:`MAX_HIDDEN_SHARE` widths of arc, if the finger is whole again beyond
+HIDDEN_EDGE_SHARE = 0.1
+MAX_HIDDEN_SHARE = 2.0
 #: lines across the finger narrower than this share of its width are closed (chamber walls, ribs)
 CLOSE_SHARE = 0.12
 #: what is thinner than this share of the finger's width is opened away (an air tube, the paper's lines)
@@ -308,13 +317,62 @@ def _across(
 ) -> tuple[float, float] | None:
     """The finger's two edges on the profile through ``point`` across ``direction`` (offsets along the normal), or
     None where the profile is not across a finger (none at ``point``, or one wider than the profile)."""
+    return _crossing(_profile(soft, point, direction, steps), steps, len(steps) // 2)
+
+
+def _profile(soft: np.ndarray, point: np.ndarray, direction: np.ndarray, steps: np.ndarray) -> np.ndarray:
+    """The smoothed mask sampled across ``direction`` through ``point``, at the offsets ``steps`` along the normal."""
     import cv2
 
     normal = np.array([-direction[1], direction[0]])
     xy = point[None, :] + steps[:, None] * normal[None, :]
-    profile = cv2.remap(soft, xy[:, 0].astype(np.float32)[None], xy[:, 1].astype(np.float32)[None], cv2.INTER_LINEAR,
-                        borderMode=cv2.BORDER_CONSTANT, borderValue=0.0)[0]  # fmt: skip
-    return _crossing(profile, steps, len(steps) // 2)
+    return cv2.remap(soft, xy[:, 0].astype(np.float32)[None], xy[:, 1].astype(np.float32)[None], cv2.INTER_LINEAR,
+                     borderMode=cv2.BORDER_CONSTANT, borderValue=0.0)[0]  # fmt: skip
+
+
+def _runs(profile: np.ndarray, steps: np.ndarray) -> list[tuple[float, float]]:
+    """Each stretch of ``profile`` at or above one half, as the offsets where it crosses one half (to a fraction of
+    a sample); a stretch reaching the profile's end is left out (it is not across anything)."""
+    above = np.r_[False, profile >= 0.5, False]
+    starts = np.flatnonzero(~above[:-1] & above[1:])  # the first sample above, in the profile's indices
+    ends = np.flatnonzero(above[:-1] & ~above[1:]) - 1  # the last sample above
+
+    def at(i: int, j: int) -> float:  # between samples i (below) and j (above)
+        t = (0.5 - profile[i]) / (profile[j] - profile[i])
+        return float(steps[i] + t * (steps[j] - steps[i]))
+
+    return [(at(a - 1, a), at(b + 1, b)) for a, b in zip(starts, ends) if a > 0 and b < len(profile) - 1]
+
+
+def _one_side(
+    soft: np.ndarray, point: np.ndarray, direction: np.ndarray, steps: np.ndarray, width: float, side: int = 0
+) -> tuple[tuple[float, float], int] | None:
+    """``(edges, side)``: the finger's edges on the profile through ``point`` (the walk's next point, where its
+    line goes on) when something hides one side of it (principle 2), and the side seen (-1 the edge at negative
+    offsets, +1 the other, 0 both).
+
+    Each edge seen gives a middle, half the ``width`` in from it; an edge whose middle is within
+    :data:`HIDDEN_EDGE_SHARE` of the width of the walk's line is where it was. When one side's edge is where it
+    was and the other's is not (or ``side`` is that side, already known), the hidden edge is a width across from
+    the seen one; when both are, on two stretches of the finger's look with something between, the two. None when
+    neither is, or both are on one stretch and no side is known (the finger is whole there: narrower, perhaps, as
+    a taper or a tilt narrows it)."""
+    half, tol = 0.5 * width, HIDDEN_EDGE_SHARE * width
+    runs = [(lo, hi) for lo, hi in _runs(_profile(soft, point, direction, steps), steps)
+            if lo >= -half - tol and hi <= half + tol]  # fmt: skip
+    if not runs:
+        return None
+    left = min(range(len(runs)), key=lambda k: abs(runs[k][0] + half))
+    right = min(range(len(runs)), key=lambda k: abs(runs[k][1] - half))
+    lo, hi = runs[left][0], runs[right][1]
+    left_seen, right_seen = abs(lo + half) <= tol, abs(hi - half) <= tol
+    if left_seen and right_seen and left != right:
+        return (lo, hi), 0
+    if left_seen and (side == -1 or not right_seen):
+        return (lo, lo + width), -1
+    if right_seen and (side == 1 or not left_seen):
+        return (hi - width, hi), 1
+    return None
 
 
 def _median(values: list, default: float) -> float:
@@ -343,6 +401,40 @@ def _whole_again(soft, point, direction, steps, level: float, reach: int, narrow
                 return gap, ahead, edges
         narrowest = min(narrowest, width)
     return None
+
+
+def _spans(soft, point, direction, steps, edges: tuple[float, float] | None, width: float) -> bool:
+    """Whether the finger is whole again at ``point`` after a stretch with one side hidden: each edge where it was
+    (half the ``width`` either side, within :data:`HIDDEN_EDGE_SHARE` of it), here and for a quarter of its width
+    ahead (:data:`END_FACE_SHARE`: not a tape or a mark that widens or narrows one profile)."""
+    tol = HIDDEN_EDGE_SHARE * width
+    for k in range(int(END_FACE_SHARE * width) + 1):
+        if k:
+            edges = _across(soft, point + k * direction, direction, steps)
+        if edges is None or abs(edges[0] + width / 2) > tol or abs(edges[1] - width / 2) > tol:
+            return False
+    return True
+
+
+def _side_seen(whole: tuple, centre: np.ndarray, direction: np.ndarray, edges, seen) -> int:
+    """Which side of the profile through ``centre`` is seen (-1 the edge at negative offsets, +1 the other): the one
+    whose edge is nearer where it was at the last point of full width (``whole``: its point, the middle, and its
+    width), across that point's direction. ``edges`` is the profile's own run, ``seen`` what :func:`_one_side`
+    made of it."""
+    _, at, was, _, _, _, width = whole
+    normal, normal_was = np.array([-direction[1], direction[0]]), np.array([-was[1], was[0]])
+    lo, hi = edges if edges is not None else seen
+    off_lo = float((centre + lo * normal - at) @ normal_was) + 0.5 * width
+    off_hi = float((centre + hi * normal - at) @ normal_was) - 0.5 * width
+    return -1 if abs(off_lo) <= abs(off_hi) else 1
+
+
+def _back_to(whole: tuple, points: list, widths: list, one_sided: list) -> tuple:
+    """The walk's state where the finger was last its full width (``whole``), its points after there dropped:
+    ``(point, direction, measured, typical, whole_width)``."""
+    kept, point, direction, measured, typical, whole_width, _ = whole
+    del points[kept:], widths[kept - 1 :], one_sided[kept - 1 :]
+    return point.copy(), direction.copy(), measured, typical, whole_width
 
 
 def _is_whole(edges: tuple[float, float] | None, level: float) -> bool:
@@ -375,22 +467,8 @@ def _walked(look: np.ndarray, points: np.ndarray) -> np.ndarray:
 
 def _crossing(profile: np.ndarray, steps: np.ndarray, centre: int) -> tuple[float, float] | None:
     """The offsets where ``profile`` falls through one half either side of index ``centre`` (which is above it)."""
-    above = profile >= 0.5
-    if not above[centre]:
-        return None
-    below = np.flatnonzero(~above)
-    k = int(np.searchsorted(below, centre))
-    if k == 0 or k == len(below):
-        return None  # the finger reaches past the profile: not across it
-    left, right = int(below[k - 1]) + 1, int(below[k]) - 1
-    if left == 0 or right == len(profile) - 1:
-        return None  # the finger reaches past the profile: not across it
-
-    def at(i: int, j: int) -> float:  # between samples i (below) and j (above)
-        t = (0.5 - profile[i]) / (profile[j] - profile[i])
-        return float(steps[i] + t * (steps[j] - steps[i]))
-
-    return at(left - 1, left), at(right + 1, right)
+    c = steps[centre]
+    return next(((lo, hi) for lo, hi in _runs(profile, steps) if lo <= c <= hi), None)
 
 
 def centreline(
@@ -429,15 +507,35 @@ def centreline(
     point = np.asarray(base_px, dtype=float)
     reach = 2.5 * half_width + 4
     steps = np.arange(-reach, reach + 1e-9, 0.5, dtype=np.float64)
-    points, widths = [point.copy()], []  # a width of NaN: a point stepped over a gap, not measured
+    points, widths = [point.copy()], []  # a width of NaN: a point stepped over a gap, or placed from one edge
+    one_sided: list[bool] = []  # for each width: its point was placed from one edge (:func:`_one_side`)
     measured = 0
     back = max(2, int(round(0.5 * half_width)))
     typical = 2 * half_width
+    # where one side is hidden (:func:`_one_side`), the walk goes on from the other edge; if the finger is not whole
+    # again within :data:`MAX_HIDDEN_SHARE` widths, the walk goes back to where it was last whole (``whole``: the
+    # walk's state there) and on as if no side were hidden, to its end (an end face, a cap)
+    whole_width, hidden, whole, look_for_hidden, steady, side = typical, 0, None, True, 0, 0
     for _ in range(4 * (h + w)):
-        found = None
+        found = seen = None
         edges = _across(soft, point + direction, direction, steps)
         wider = START_WIDTH_SHARE if measured <= back else MAX_WIDTH_GROWTH
-        if edges is not None and edges[1] - edges[0] <= wider * typical:
+        narrower = edges is None or edges[1] - edges[0] < FULL_WIDTH_SHARE * whole_width
+        # (once the finger has been its width for a quarter of it: that width is the finger's, not its and a clamp's)
+        if look_for_hidden and whole is not None and steady >= END_FACE_SHARE * whole_width and narrower:
+            one = _one_side(soft, point + direction, direction, steps, whole_width, side)
+            if one is not None:
+                seen, seen_side = one
+                if not hidden and not side and seen_side:
+                    # a side is hidden from here: the walk goes back to where the finger was last its full width,
+                    # and on from the seen edge from there (the hidden edge may have come in over a few profiles,
+                    # each profile's middle following it halfway: the seen edge is the one that stayed put there)
+                    side = _side_seen(whole, point + direction, direction, edges, seen)
+                    point, direction, measured, typical, whole_width = _back_to(whole, points, widths, one_sided)
+                    continue
+        if seen is not None:
+            found = (1, point + direction, seen)
+        elif edges is not None and edges[1] - edges[0] <= wider * typical:
             found = (1, point + direction, edges)
         elif measured <= back:
             # until the walk has the finger's own width, a profile across more than it (the clamp, a tape beside the
@@ -449,11 +547,20 @@ def centreline(
                     break
         else:  # nothing across the finger here: a stretch of another look across it, if it goes on whole beyond
             found = _whole_again(soft, point, direction, steps, typical, int(MAX_GAP_SHARE * typical) + 1, 0.0)
+        whole_again = hidden and seen is None and _spans(soft, point + direction, direction, steps, edges, whole_width)
+        lost = found is None or (seen is None and not whole_again) or hidden >= MAX_HIDDEN_SHARE * whole_width
+        if hidden and lost:  # not whole again beyond the hidden stretch: back to where it was last whole
+            point, direction, measured, typical, whole_width = _back_to(whole, points, widths, one_sided)
+            hidden, look_for_hidden, side = 0, False, 0
+            continue
         if found is None:
             break
         gap, ahead, edges = found
         width = edges[1] - edges[0]
-        if measured > back:
+        if seen is not None:
+            hidden += 1
+        elif measured > back:
+            hidden = side = 0  # whole again
             if measured % 8 == 0 or measured == back + 1:  # the finger's width changes slowly along it
                 typical = float(np.nanmedian(widths))
             look_back = max(2, int(END_FACE_SHARE * typical))
@@ -470,6 +577,7 @@ def centreline(
                         while widths and widths[-1] < FULL_WIDTH_SHARE * level:
                             widths.pop()
                             points.pop()
+                            one_sided.pop()
                         break
                     step_over, ahead, edges = resumed
                     gap += step_over
@@ -479,17 +587,30 @@ def centreline(
         for t in range(1, gap):  # across a gap, straight
             points.append(point + t / gap * (new - point))
             widths.append(math.nan)
+            one_sided.append(False)
         point = new
         points.append(point.copy())
-        widths.append(width)
+        widths.append(math.nan if seen is not None else width)
+        one_sided.append(seen is not None)
         measured += 1
         if len(points) > back:
             chord = points[-1] - points[-1 - back]
             norm = float(np.hypot(*chord))
             if norm > 0:
                 direction = _turned_at_most(direction, chord / norm, gap / max(half_width, 1.0))
+        if seen is None:
+            hidden = 0
+            steady = steady + 1 if gap == 1 and _is_whole(edges, whole_width) else 0
+            if measured > back and width >= FULL_WIDTH_SHARE * whole_width:
+                whole = (len(points), point.copy(), direction.copy(), measured, typical, whole_width, width)
+            # the width both edges give, over the last width of arc: a finger's width changes along it slowly
+            # (a taper, the camera's tilt), and a side being hidden narrows it within a width
+            whole_width = _median(widths[-max(int(whole_width), 1) :], width)
         if not (0 <= point[0] <= w - 1 and 0 <= point[1] <= h - 1):
-            break
+            if not hidden:
+                break
+            point, direction, measured, typical, whole_width = _back_to(whole, points, widths, one_sided)
+            hidden, look_for_hidden, side = 0, False, 0
     pts = np.array(points)
     if len(pts) < 4 or len(pts) < half_width:
         raise UsageError(
@@ -497,6 +618,7 @@ def centreline(
             "--toward and --appearance"
         )
     widths_all = np.r_[math.nan, widths]
+    seen_both = ~np.r_[False, one_sided]  # a point placed from one edge is not measured again across the line
     known = np.isfinite(widths_all)
     if not known.any():
         widths_all[:] = 2 * half_width
@@ -510,13 +632,13 @@ def centreline(
     near = float(np.median(widths_all[: int(3 * level)]))  # its width near the base (a tilted camera changes it)
     first = int(np.argmax(np.abs(widths_all - near) <= (1 - FULL_WIDTH_SHARE) * near)) + cut
     if len(pts) - first >= max(4, half_width) + cut:
-        pts, widths_all = pts[first:], widths_all[first:]
+        pts, widths_all, seen_both = pts[first:], widths_all[first:], seen_both[first:]
     window = max(5, int(SMOOTH_SHARE * 2 * half_width) | 1)
     u, v, a = _smoothed(pts, window)
     # the walk's profiles were across its own direction, which lags a bend by part of its chord: each point is
     # measured again across the smoothed line's direction there, twice, and smoothed again
     for _ in range(REFINE_PASSES):
-        pts, widths_all = _remeasured(soft, u, v, a, steps, level, widths_all)
+        pts, widths_all = _remeasured(soft, u, v, a, steps, level, widths_all, seen_both)
         u, v, a = _smoothed(pts, window)
     u, v, a, widths_all = _straight_from_base(u, v, a, widths_all, base_px)
     arc = np.r_[0.0, np.cumsum(np.hypot(*np.diff(np.column_stack([u, v]), axis=0).T))]
@@ -559,16 +681,25 @@ def _straight_from_base(u, v, a, widths: np.ndarray, base_px):
     )
 
 
-def _remeasured(soft, u, v, a, steps, level: float, widths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _remeasured(
+    soft, u, v, a, steps, level: float, widths: np.ndarray, seen_both: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Each point moved to the middle of the profile across the direction ``a`` there; a point whose profile is
-    not across a whole finger (a gap, a glare) is kept where it is, with its width."""
+    not across a whole finger (a gap, a glare) is kept where it is, with its width. A point placed from one edge
+    (``seen_both`` False) is placed again from that edge (:func:`_one_side`), its width kept."""
     out = np.column_stack([u, v]).astype(float)
     new_widths = np.array(widths, dtype=float)
     for k in range(len(out)):
         direction = np.array([math.cos(a[k]), -math.sin(a[k])])
-        edges = _across(soft, out[k], direction, steps)
-        if edges is None or not (MIN_WIDTH_SHARE * level <= edges[1] - edges[0] <= MAX_WIDTH_GROWTH * level):
-            continue
+        if seen_both[k]:
+            edges = _across(soft, out[k], direction, steps)
+            if edges is None or not (MIN_WIDTH_SHARE * level <= edges[1] - edges[0] <= MAX_WIDTH_GROWTH * level):
+                continue
+        else:
+            one = _one_side(soft, out[k], direction, steps, new_widths[k])
+            if one is None:
+                continue
+            edges = one[0]
         shift = 0.5 * (edges[0] + edges[1])
         if abs(shift) > MAX_SHIFT_SHARE * level:  # more than the walk's lag: the profile ran onto the end face
             continue

@@ -62,9 +62,12 @@ def test_a_bright_finger_with_a_tube_beside_its_base_and_a_tag_at_its_tip(model,
     assert errors[1:-1].max() <= 0.5, errors
 
 
-def test_a_translucent_finger_on_lined_paper_clamped_at_its_middle_is_measured_half_by_half(model):
+@pytest.mark.parametrize("glare", [None, (20.0, 9.0, 0.35), (30.0, 12.0, 0.35)])
+def test_a_translucent_finger_on_lined_paper_clamped_at_its_middle_is_measured_half_by_half(model, glare):
     """A two-sided finger seen through its translucent skin, the paper's lines showing, a clamp band across its
-    middle: each call measures one half, ``toward_deg`` telling them apart, and neither crosses into the other."""
+    middle: each call measures one half, ``toward_deg`` telling them apart, and neither crosses into the other.
+    With a tape's glare over a third of the lower half's width for one to two widths of its length (the finger's
+    look is not there), the line goes on from the edge that is seen, half a width in from it."""
     half = model.shape(0.5)
     rel = half - half[0]
     upper = half[0] + np.column_stack([rel[:, 1], rel[:, 0]])  # up, bending right
@@ -73,7 +76,7 @@ def test_a_translucent_finger_on_lined_paper_clamped_at_its_middle_is_measured_h
     middle = len(half) - 1
     scene = Scene(
         background="lined", marker="none", body_rgb=(0.55, 0.62, 0.75), body_opacity=0.8, body_thickness_mm=6.0,
-        clamp_at=middle,
+        clamp_at=middle, glare=glare,
     )  # fmt: skip
     camera = tilted_camera(tuple(joints.mean(axis=0)), 6.0, (736, 720))
     image = photograph(joints, camera, scene, seed=5)
