@@ -581,7 +581,6 @@ def centreline(
                         break
                     step_over, ahead, edges = resumed
                     gap += step_over
-                    gap, ahead, edges = resumed
                     width = edges[1] - edges[0]
         new = ahead + 0.5 * (edges[0] + edges[1]) * np.array([-direction[1], direction[0]])
         for t in range(1, gap):  # across a gap, straight
