@@ -302,6 +302,17 @@ def _marks_hue(hues: np.ndarray, areas: np.ndarray, seed: float) -> float:
     return centre
 
 
+def _ring(shape: tuple[int, ...], row: float, col: float, r: float) -> tuple[tuple[int, int, int, int], np.ndarray]:
+    """The ring 1.3-2 radii ``r`` out from ``row, col`` (what is around a mark): its box ``(top, bottom, left,
+    right)`` in a picture of ``shape`` and the ring's mask within it."""
+    height, width = shape[:2]
+    top, left = max(int(row - 2 * r) - 1, 0), max(int(col - 2 * r) - 1, 0)
+    bottom, right = min(int(row + 2 * r) + 2, height), min(int(col + 2 * r) + 2, width)
+    rr, cc = np.mgrid[top:bottom, left:right]
+    distance = np.hypot(rr - row, cc - col)
+    return (top, bottom, left, right), (distance >= 1.3 * r) & (distance <= 2 * r)
+
+
 def _regions_of_band(
     hue: np.ndarray, saturation: np.ndarray, centre: float, min_area: float, max_area: float, offset=None
 ) -> list[tuple[float, np.ndarray, np.ndarray]]:
@@ -324,7 +335,6 @@ def _regions_of_band(
     band = (np.abs(offset - np.float32(centre)) <= half) & (saturation >= MIN_SATURATION)
     band = fill_holes(cv2.morphologyEx(band.astype(np.uint8), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8)).astype(bool))
     n, labels, stats, centroids = cv2.connectedComponentsWithStats(band.astype(np.uint8), connectivity=8)
-    height, width = hue.shape
     out = []
     for k in range(1, n):
         x, y, w, h, area = stats[k]
@@ -334,11 +344,7 @@ def _regions_of_band(
         (_, _), enclosing = cv2.minEnclosingCircle(np.column_stack([cols, rows]).astype(np.float32))
         roundness = min(float(area) / (math.pi * max(enclosing, 0.5) ** 2), 1.0)
         row, col, r = centroids[k][1], centroids[k][0], math.sqrt(area / math.pi)
-        top, left = max(int(row - 2 * r) - 1, 0), max(int(col - 2 * r) - 1, 0)
-        bottom, right = min(int(row + 2 * r) + 2, height), min(int(col + 2 * r) + 2, width)
-        rr, cc = np.mgrid[top:bottom, left:right]
-        distance = np.hypot(rr - row, cc - col)
-        ring = (distance >= 1.3 * r) & (distance <= 2 * r)
+        (top, bottom, left, right), ring = _ring(hue.shape, row, col, r)
         own_hue = _circular_mean(hue[rows + y, cols + x])
         own_saturation = float(np.median(saturation[rows + y, cols + x]))
         alike = (np.abs(_wrap(hue[top:bottom, left:right] - own_hue)) <= 2 * half) & (
@@ -465,10 +471,22 @@ def rival_look(rgb: np.ndarray, look: Look, appearance: Any, min_area: float, ma
     if not marks:
         return None
     # a rival the first look already sees is none: each of its marks scores half or more under the first look (of the
-    # first look's hue, pale tape under a skin is a rival where the first look learned from a saturated band alone)
-    if all(float(np.median(colour_score(rgb[rows, cols][None], look))) >= 0.5 for rows, cols in marks):
+    # first look's hue, pale tape under a skin is a rival where the first look learned from a saturated band alone),
+    # and stands out under it (the ring around it scores less: beads nearly a pink strip's hue are seen with it)
+    if all(_seen_as_mark(rgb, look, rows, cols) for rows, cols in marks):
         return None
     return _look_of(rgb, hue, saturation, marks)
+
+
+def _seen_as_mark(rgb: np.ndarray, look: Look, rows: np.ndarray, cols: np.ndarray) -> bool:
+    """Whether a mark whose core pixels are ``rows, cols`` is a mark under ``look``: its core scores half or more,
+    and the ring around it (1.3-2 of its radius out, the radius its core's over :data:`CORE_SHARE`) less than half."""
+    core = colour_score(rgb[rows, cols][None], look)
+    if float(np.median(core)) < 0.5:
+        return False
+    r = math.sqrt(len(rows) / math.pi) / CORE_SHARE
+    (top, bottom, left, right), ring = _ring(rgb.shape[:2], float(rows.mean()), float(cols.mean()), r)
+    return not ring.any() or float(np.mean(colour_score(rgb[top:bottom, left:right][ring][None], look) >= 0.5)) < 0.25
 
 
 def colour_score(rgb: np.ndarray, look: Look, *, graded: bool = False) -> np.ndarray:

@@ -1,7 +1,8 @@
 """Scenes drawn at random (``benchmarks/held_out.py``) that the detector failed before the marks were told by what
 they are (the rival look of :func:`dak.vision.detection.better_look`), marks of any outline were let differ in size, a
 candidate refused among marks found was looked at by its colour alone (:func:`dak.vision.outline.refine_by_colour`),
-the marks found set their own size window, and a tracker kept its marks' motion across a whole-frame search.
+the marks found set their own size window, a tracker kept its marks' motion across a whole-frame search, and a
+rival look was refused only when each of its marks stood out under the first.
 
 Each was one draw among thirty of its kind, failed before the change, and passes after it; ``make held-out`` prints
 the whole of each kind. The detector is given what a user types: the colour 220,40,40 and a diameter 10 % off.
@@ -29,6 +30,8 @@ FAILED_BEFORE = [
     ("tape_video", 12),  # the tip band lost as a sliver a fifth of its width: a whole-frame search forgot the motion
     ("edge", 2),  # the bead the strip's edge hides in part, out of focus: its lit core's circle, a speck (third look)
     ("edge", 20),  # the same
+    ("webcam_pale", 7),  # no bead: their band's look refused as seen by the first, though the strip around each scored
+    # as high (a rival is none only when each of its marks stands out under the first look)
 ]
 
 
