@@ -64,9 +64,9 @@ REGROWTH_SHARE = 0.05
 #: this share of its width is crossed, straight
 MAX_GAP_SHARE = 1.0
 #: something over one side of the finger (a tape's glare, a clamp's jaw) hides that edge: the other edge, where the
-#: last profile had it within this share of the width, and the width give the middle, for up to
-#: :data:`MAX_HIDDEN_SHARE` widths of arc, if the finger is whole again beyond
+#: last profile had it within this share of the width, and the width give the middle
 HIDDEN_EDGE_SHARE = 0.1
+#: for up to this many widths of arc, if the finger is whole again beyond (each edge where it was)
 MAX_HIDDEN_SHARE = 2.0
 #: lines across the finger narrower than this share of its width are closed (chamber walls, ribs)
 CLOSE_SHARE = 0.12
