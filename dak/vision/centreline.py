@@ -617,7 +617,7 @@ def centreline(
             "--toward and --appearance"
         )
     widths_all = np.r_[math.nan, widths]
-    seen_both = ~np.r_[False, one_sided]  # a point placed from one edge is not measured again across the line
+    seen_both = ~np.r_[False, one_sided]  # a point placed from one edge is placed again from one edge, not a middle
     known = np.isfinite(widths_all)
     if not known.any():
         widths_all[:] = 2 * half_width
