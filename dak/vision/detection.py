@@ -56,6 +56,7 @@ from dak.vision.outline import (
     circle_of_radius,
     edge_points,
     fit_circle,
+    half_hidden,
     refine,
     refine_by_colour,
     robust_circle,
@@ -270,6 +271,8 @@ def _by_colour_among(
         near = [s for s in starts if 1 / GUESS_FACTOR <= s / typical <= GUESS_FACTOR]
         fits = [f for f in (refine_by_colour(photo, row_full, col_full, s) for s in near) if f is not None]
         fits = [f for f in fits if 1 / factor <= f.radius_px / typical <= factor]
+        if not fits and near:  # half of it hidden by something of its look: a circle of the marks' radius on the rest
+            fits = [f for f in [half_hidden(photo, row_full, col_full, typical)] if f is not None]
         if fits:
             out = [d for d in out if d is not best] + [max(fits, key=lambda f: f.score)]
     return out

@@ -426,6 +426,46 @@ def refine_by_colour(photo: ScoredPhoto, row: float, col: float, radius: float) 
     return _refine(photo, row, col, radius, separate="colour")
 
 
+def _arc_deg(points: np.ndarray, cx: float, cy: float) -> int:
+    """How much of a circle about ``cx, cy`` the ``points`` cover, in degrees (10-degree sectors with a point)."""
+    return int(np.unique((np.degrees(np.arctan2(points[:, 1] - cy, points[:, 0] - cx)) // 10).astype(int)).size * 10)
+
+
+def _noise(score: np.ndarray) -> float:
+    """The sensor noise of a window: the median absolute difference of neighbouring pixels, as a standard deviation.
+    A disc must stand out of it by far, or the rays' steepest falls are noise and any circle fits them."""
+    return 1.4826 * float(np.median(np.abs(np.diff(score, axis=1)))) / math.sqrt(2)
+
+
+def half_hidden(photo: ScoredPhoto, row: float, col: float, radius: float) -> Detection | None:
+    """A disc of its neighbours' ``radius`` half hidden by something of its look (a bead on a strip of its hue, over a
+    white square), or None.
+
+    Its outline shows where it stands against what is not its look: a circle of the known radius is fitted to that
+    arc (:func:`circle_of_radius`, the rays ending inside it left out, since what hides a disc lies inside it). It
+    is a disc when the arc on the circle covers half of it or more, more of the other rays end inside the circle
+    than outside it (hidden, not something larger), and its centre is within half a radius of the candidate's.
+    """
+    half = int(math.ceil(2.3 * radius)) + 4
+    score, top, left = photo.window(row, col, half)
+    if min(score.shape) < 5:
+        return None
+    outline, contrast = edge_points(score, row - top, col - left, radius)
+    if len(outline) < MIN_RAYS_WITH_EDGE * RAYS:
+        return None
+    cx, cy, on = circle_of_radius(outline, radius, (col - left, row - top))
+    d = np.hypot(outline[:, 0] - cx, outline[:, 1] - cy) - radius
+    inside = int(np.count_nonzero(d < -(INLIER_FRACTION_OF_RADIUS * radius + 0.5)))
+    outside = int(np.count_nonzero(d > MAX_OUTSIDE_FRACTION * radius + 0.7))
+    arc = _arc_deg(outline[on], cx, cy)
+    cx, cy = cx + left, cy + top
+    if arc < 180 or inside <= outside or math.hypot(cx - col, cy - row) > 0.5 * radius:
+        return None
+    if not contrast > MIN_STEP_OVER_NOISE * _noise(score):
+        return None
+    return Detection(float(cx), float(cy), float(radius), round(float(on.sum()) / RAYS, 4), contrast)
+
+
 def _refine(photo: ScoredPhoto, row: float, col: float, radius: float, *, separate: bool | str) -> Detection | None:
     """:func:`refine`'s casts, with the window scored as ``separate`` says (:meth:`ScoredPhoto.window`)."""
     r0, c0, rad = row, col, radius
@@ -457,11 +497,8 @@ def _refine(photo: ScoredPhoto, row: float, col: float, radius: float, *, separa
     if best is None:
         return None
     _, cx, cy, r, on, d, contrast, outline, score, top, left = best
-    # the sensor noise of this window (the median absolute difference of neighbouring pixels): a disc must stand
-    # out of it by far, or the rays' steepest falls are noise and any circle fits them
-    noise = 1.4826 * float(np.median(np.abs(np.diff(score, axis=1)))) / math.sqrt(2)
-    share = float(on.sum()) / RAYS
-    if r < MIN_DIAMETER_PX / 2 or not contrast > MIN_STEP_OVER_NOISE * noise:
+    share = float(on.sum()) / RAYS  # and the disc stands out of the window's noise by far (:func:`_noise`)
+    if r < MIN_DIAMETER_PX / 2 or not contrast > MIN_STEP_OVER_NOISE * _noise(score):
         return None
     # a dark (bright) mark stands out from all around it: a ring outside it partly as dark as its inside (the
     # corner where two dark squares of a checkerboard meet) is not a mark's surroundings. A colour's hue
@@ -475,7 +512,6 @@ def _refine(photo: ScoredPhoto, row: float, col: float, radius: float, *, separa
             return None
     if np.mean(d > MAX_OUTSIDE_FRACTION * r + 0.7) > MAX_OUTSIDE_SHARE:  # it sticks out of the circle: not a disc
         return None
-    arc = np.unique((np.degrees(np.arctan2(outline[on, 1] - cy, outline[on, 0] - cx)) // 10).astype(int)).size * 10
-    if share < MIN_ON_CIRCLE or arc < MIN_ARC_DEG:
+    if share < MIN_ON_CIRCLE or _arc_deg(outline[on], cx, cy) < MIN_ARC_DEG:
         return None
     return Detection(float(cx), float(cy), float(r), round(share, 4), contrast)

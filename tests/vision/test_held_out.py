@@ -2,7 +2,8 @@
 they are (the rival look of :func:`dak.vision.detection.better_look`), marks of any outline were let differ in size, a
 candidate refused among marks found was looked at by its colour alone (:func:`dak.vision.outline.refine_by_colour`),
 the marks found set their own size window, a tracker kept its marks' motion across a whole-frame search, and a
-rival look was refused only when each of its marks stood out under the first.
+rival look was refused only when each of its marks stood out under the first, and a disc of its neighbours' radius half
+hidden by something of its look was taken on the half that shows (:func:`dak.vision.outline.half_hidden`).
 
 Each was one draw among thirty of its kind, failed before the change, and passes after it; ``make held-out`` prints
 the whole of each kind. The detector is given what a user types: the colour 220,40,40 and a diameter 10 % off.
@@ -32,6 +33,9 @@ FAILED_BEFORE = [
     ("edge", 20),  # the same
     ("webcam_pale", 7),  # no bead: their band's look refused as seen by the first, though the strip around each scored
     # as high (a rival is none only when each of its marks stands out under the first look)
+    ("webcam_pale", 9),  # the bead over a white square of the board, its lower half on the strip: half its outline on
+    # a circle (a disc of its neighbours' radius, half hidden by something of its look, is a disc)
+    ("webcam_pale", 29),  # the same
 ]
 
 
