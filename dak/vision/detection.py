@@ -53,9 +53,9 @@ from dak.vision.outline import (
     RAYS,
     Detection,
     ScoredPhoto,
-    circle_of_radius,
     edge_points,
     fit_circle,
+    fit_of_radius,
     half_hidden,
     refine,
     refine_by_colour,
@@ -365,16 +365,14 @@ def _with_neighbours_radius(photo: ScoredPhoto, d: Detection, found: list[Detect
     radius = float(np.median([k.radius_px for k in near]))
     if d.radius_px >= NEIGHBOUR_RADIUS_SHARE * radius:
         return d
-    half = int(math.ceil(2.3 * radius)) + 4
-    score, top, left = photo.window(d.v_px, d.u_px, half)
-    outline, contrast = edge_points(score, d.v_px - top, d.u_px - left, radius)
-    if len(outline) < MIN_RAYS_WITH_EDGE * RAYS:
+    fitted = fit_of_radius(photo, d.v_px, d.u_px, radius)
+    if fitted is None:
         return d
-    cx, cy, on = circle_of_radius(outline, radius, (d.u_px - left, d.v_px - top))
+    cx, cy, on, _, contrast, _ = fitted
     share = float(on.sum()) / RAYS
-    if share < MIN_ON_CIRCLE or math.hypot(cx + left - d.u_px, cy + top - d.v_px) > 0.5 * radius:
+    if share < MIN_ON_CIRCLE or math.hypot(cx - d.u_px, cy - d.v_px) > 0.5 * radius:
         return d
-    return Detection(float(cx + left), float(cy + top), radius, round(share, 4), contrast)
+    return Detection(float(cx), float(cy), radius, round(share, 4), contrast)
 
 
 #: a disc with less of its outline on its circle than this is partly hidden: its centre is refitted in the plane

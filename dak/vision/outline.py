@@ -446,6 +446,24 @@ def half_hidden(photo: ScoredPhoto, row: float, col: float, radius: float) -> De
     is a disc when the arc on the circle covers half of it or more, more of the other rays end inside the circle
     than outside it (hidden, not something larger), and its centre is within half a radius of the candidate's.
     """
+    fitted = fit_of_radius(photo, row, col, radius)
+    if fitted is None:
+        return None
+    cx, cy, on, outline, contrast, noise = fitted
+    d = np.hypot(outline[:, 0] - cx, outline[:, 1] - cy) - radius
+    inside = int(np.count_nonzero(d < -(INLIER_FRACTION_OF_RADIUS * radius + 0.5)))
+    outside = int(np.count_nonzero(d > MAX_OUTSIDE_FRACTION * radius + 0.7))
+    if _arc_deg(outline[on], cx, cy) < 180 or inside <= outside or math.hypot(cx - col, cy - row) > 0.5 * radius:
+        return None
+    if not contrast > MIN_STEP_OVER_NOISE * noise:
+        return None
+    return Detection(float(cx), float(cy), float(radius), round(float(on.sum()) / RAYS, 4), contrast)
+
+
+def fit_of_radius(photo: ScoredPhoto, row: float, col: float, radius: float):
+    """A circle of known ``radius`` fitted to the outline around ``row, col`` (:func:`edge_points` from there,
+    :func:`circle_of_radius`): ``(x, y, on_circle, outline, contrast, noise)`` in the photograph's pixels, or None
+    when the window is too small or the rays find an edge on fewer than :data:`MIN_RAYS_WITH_EDGE` of them."""
     half = int(math.ceil(2.3 * radius)) + 4
     score, top, left = photo.window(row, col, half)
     if min(score.shape) < 5:
@@ -454,16 +472,7 @@ def half_hidden(photo: ScoredPhoto, row: float, col: float, radius: float) -> De
     if len(outline) < MIN_RAYS_WITH_EDGE * RAYS:
         return None
     cx, cy, on = circle_of_radius(outline, radius, (col - left, row - top))
-    d = np.hypot(outline[:, 0] - cx, outline[:, 1] - cy) - radius
-    inside = int(np.count_nonzero(d < -(INLIER_FRACTION_OF_RADIUS * radius + 0.5)))
-    outside = int(np.count_nonzero(d > MAX_OUTSIDE_FRACTION * radius + 0.7))
-    arc = _arc_deg(outline[on], cx, cy)
-    cx, cy = cx + left, cy + top
-    if arc < 180 or inside <= outside or math.hypot(cx - col, cy - row) > 0.5 * radius:
-        return None
-    if not contrast > MIN_STEP_OVER_NOISE * _noise(score):
-        return None
-    return Detection(float(cx), float(cy), float(radius), round(float(on.sum()) / RAYS, 4), contrast)
+    return cx + left, cy + top, on, outline + [left, top], contrast, _noise(score)
 
 
 def _refine(photo: ScoredPhoto, row: float, col: float, radius: float, *, separate: bool | str) -> Detection | None:
