@@ -7,7 +7,8 @@ marker was lost) is searched whole with
 :func:`dak.vision.detection.detect`. After that each marker is looked for where its last two
 positions put it (constant velocity): its outline is refined from there at full resolution, as the
 detector refines a candidate, and kept when it has about the last frame's radius; if that fails, a window
-around the prediction is searched with the detector. When a marker is found in neither, the frame is searched whole again, and what that finds is
+around the prediction is searched with the detector. A mark of any outline is, near its prediction, what of its
+look stands out there (:func:`extent_near`): a band turning edge-on thins and fades below what makes a region. When a marker is found in neither, the frame is searched whole again, and what that finds is
 followed from there: each mark found that is the last frame's (mutual nearest neighbours, :func:`same_marks`) keeps its
 motion, so that a mark faster than its window is predicted again from the next frame, not searched for whole in every
 frame.
@@ -23,7 +24,7 @@ from dak.core.exceptions import UsageError
 from dak.vision.colour import Look, parse_appearance
 from dak.vision.detection import Detection
 from dak.vision.outline import ScoredPhoto, refine
-from dak.vision.regions import SHAPES, detect_marks, detect_regions, learned_look
+from dak.vision.regions import MERGE_SHARE, SHAPES, detect_marks, detect_regions, learned_look
 
 #: a marker's window, in marker radii plus its predicted motion, when refining from the prediction fails
 WINDOW_RADII = 5.0
@@ -36,6 +37,8 @@ RADIUS_TOLERANCE = 0.06
 #: prediction it may shrink to whatever is left of it (a band turning edge-on narrows to a line a pixel or two wide,
 #: a tape splitting leaves a part of it: what of its look lies within a radius and a half of where it was is its own)
 AREA_SHARE_ANY = (0.0, 3.0)
+#: near its prediction, a mark of any outline may fade to this score (half the look's threshold) and still be seen
+FADED_SCORE = 0.25
 
 
 class Tracker:
@@ -128,11 +131,64 @@ class Tracker:
         return _search_near(image, last, u, v, 4.0, lambda crop: detect_marks(crop, self.look, 2 * r), same_size)
 
     def _near_region(self, image: np.ndarray, last: Detection, u: float, v: float) -> Detection | None:
-        """A mark of any outline near its prediction: the nearest region of its look, of a size it can grow to."""
+        """A mark of any outline near its prediction: what of its look stands out there (:func:`extent_near`), or else
+        the nearest region of its look in a window around it, of a size it can grow to."""
+        found = extent_near(image, self.look, last, u, v)
+        if found is not None:
+            return found
         r = last.radius_px
         return _search_near(
             image, last, u, v, 2.0, lambda crop: detect_regions(crop, self.look, 2 * r, area_share=AREA_SHARE_ANY)
         )
+
+
+def extent_near(image: np.ndarray, look: str | Look, last: Detection, u: float, v: float) -> Detection | None:
+    """A mark of any outline near its prediction ``(u, v)``: the middle of what of its look stands out there, or None.
+
+    A band turning edge-on thins to a line two or three pixels wide. JPEG keeps colour at half resolution, so the
+    line's score falls below the half that makes a region; under a translucent skin, it fades more at one end
+    than at the other; a glitter texture breaks it into pieces. Where the mark is expected, though, nothing else
+    of its look is. So the mark is what stands out of its look near the prediction:
+
+    - the score's peak within :data:`MAX_JUMP_RADII` radii of the prediction, plus the motion, at least
+      :data:`FADED_SCORE`;
+    - the pixels of a quarter of that peak or more, joined to the peak's as :func:`dak.vision.regions.detect_regions`
+      joins a mark's parts (within :data:`dak.vision.regions.MERGE_SHARE` of its diameter);
+    - their area within :data:`AREA_SHARE_ANY` of the last one.
+
+    Its centre is the middle of that extent, its pixels unweighted: weighted by the score, a band fading along its
+    length would be centred towards its brighter end. None when the peak is fainter, or the extent larger.
+    """
+    import cv2
+
+    from dak.vision.colour import as_float32, colour_score, is_colour, marker_score
+
+    r = last.radius_px
+    reach = MAX_JUMP_RADII * r + math.hypot(u - last.u_px, v - last.v_px)
+    half = int(reach + 2 * r) + 2
+    h, w = image.shape[:2]
+    top, left = max(int(v) - half, 0), max(int(u) - half, 0)
+    patch = as_float32(image[top : min(int(v) + half + 1, h), left : min(int(u) + half + 1, w)])
+    if min(patch.shape[:2]) < 3:
+        return None
+    score = colour_score(patch, look) if is_colour(look) else marker_score(patch, look, max(3, int(4 * r)))
+    rows, cols = np.mgrid[top : top + score.shape[0], left : left + score.shape[1]]
+    near = np.where(np.hypot(cols - u, rows - v) <= reach, score, -1.0)
+    at = np.unravel_index(int(np.argmax(near)), score.shape)
+    peak = float(near[at])
+    if peak < FADED_SCORE:
+        return None
+    seen = score >= 0.25 * peak
+    away = cv2.distanceTransform((~seen).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    _, labels = cv2.connectedComponents((away <= max(1, round(MERGE_SHARE * 2 * r))).astype(np.uint8), connectivity=8)
+    part = (labels == labels[at]) & seen
+    area = int(part.sum())
+    if area > AREA_SHARE_ANY[1] * math.pi * r**2:
+        return None
+    hull = cv2.convexHull(cv2.findNonZero(part.astype(np.uint8)))
+    solidity = min(area / max(float(cv2.contourArea(hull)), 1.0), 1.0)
+    return Detection(float(cols[part].mean()), float(rows[part].mean()), math.sqrt(area / math.pi), round(solidity, 4),
+                     float(score[part].mean()))  # fmt: skip
 
 
 def same_marks(found: list[Detection], previous: list[Detection]) -> list[Detection] | None:

@@ -3,7 +3,9 @@ they are (the rival look of :func:`dak.vision.detection.better_look`), marks of 
 candidate refused among marks found was looked at by its colour alone (:func:`dak.vision.outline.refine_by_colour`),
 the marks found set their own size window, a tracker kept its marks' motion across a whole-frame search, and a
 rival look was refused only when each of its marks stood out under the first, and a disc of its neighbours' radius half
-hidden by something of its look was taken on the half that shows (:func:`dak.vision.outline.half_hidden`).
+hidden by something of its look was taken on the half that shows (:func:`dak.vision.outline.half_hidden`), and a
+tracker took a mark of any outline near its prediction as the extent of its look there
+(:func:`dak.vision.tracking.extent_near`).
 
 Each was one draw among thirty of its kind, failed before the change, and passes after it; ``make held-out`` prints
 the whole of each kind. The detector is given what a user types: the colour 220,40,40 and a diameter 10 % off.
@@ -36,6 +38,9 @@ FAILED_BEFORE = [
     ("webcam_pale", 9),  # the bead over a white square of the board, its lower half on the strip: half its outline on
     # a circle (a disc of its neighbours' radius, half hidden by something of its look, is a disc)
     ("webcam_pale", 29),  # the same
+    ("tape_video", 0),  # the tip band lost in the last frame, a sliver scoring a third of its look (below half): near
+    # its prediction, a mark of any outline is the extent of what of its look stands out there
+    ("tape_video", 2),  # the same band found by its brighter end, 0.27 of a diameter off: that extent's middle
 ]
 
 
