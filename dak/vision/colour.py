@@ -443,12 +443,17 @@ def _look_of(
     rgb: np.ndarray, hue: np.ndarray, saturation: np.ndarray, marks: list[tuple[np.ndarray, np.ndarray]]
 ) -> Look:
     """The colour model of the marks whose pixels are ``marks`` (``(rows, cols)`` each): their hue, twice their
-    hue spread (within :data:`HUE_SIGMA_BOUNDS_DEG`), and the saturation of the palest of them."""
+    hue spread (within :data:`HUE_SIGMA_BOUNDS_DEG`; the spread of their pixels, or of the marks' own hues, each
+    mark counted once, when that is wider), and the saturation of the palest of them."""
     pixels = np.zeros(hue.shape, bool)
     for m in marks:
         pixels[m] = True
     centre = _circular_mean(hue[pixels], saturation[pixels])
     spread = 1.4826 * float(np.median(np.abs(_wrap(hue[pixels] - centre))))  # the median absolute deviation
+    # and at least the marks' own spread, each mark counted once: a clamp band ten times an end mark's area holds
+    # most of the pixels, and the same tape under more skin turns 10-15 deg in hue
+    own = np.array([_circular_mean(hue[m], saturation[m]) for m in marks])
+    spread = max(spread, 1.4826 * float(np.median(np.abs(_wrap(own - centre)))))
     low, high = (math.radians(b) for b in HUE_SIGMA_BOUNDS_DEG)
     floor = max(FLOOR_SHARE * min(float(np.median(saturation[m])) for m in marks), MIN_SATURATION)
     mean_rgb = tuple(float(c) for c in rgb[pixels].mean(axis=0))

@@ -5,7 +5,7 @@ the marks found set their own size window, a tracker kept its marks' motion acro
 rival look was refused only when each of its marks stood out under the first, and a disc of its neighbours' radius half
 hidden by something of its look was taken on the half that shows (:func:`dak.vision.outline.half_hidden`), and a
 tracker took a mark of any outline near its prediction as the extent of its look there
-(:func:`dak.vision.tracking.extent_near`).
+(:func:`dak.vision.tracking.extent_near`), and a look's hue spread was at least its marks' own.
 
 Each was one draw among thirty of its kind, failed before the change, and passes after it; ``make held-out`` prints
 the whole of each kind. The detector is given what a user types: the colour 220,40,40 and a diameter 10 % off.
@@ -41,6 +41,8 @@ FAILED_BEFORE = [
     ("tape_video", 0),  # the tip band lost in the last frame, a sliver scoring a third of its look (below half): near
     # its prediction, a mark of any outline is the extent of what of its look stands out there
     ("tape_video", 2),  # the same band found by its brighter end, 0.27 of a diameter off: that extent's middle
+    ("tape_video", 26),  # nothing, in any frame: the look learned held the pale bands, but its hue tolerance was the
+    # saturated band's alone (ten times their area); a look's spread is at least its marks' own, each counted once
 ]
 
 
