@@ -341,6 +341,11 @@ def _mark_not_round(kind: str, dx, dy, radius: float, normal, seen: float = 1.0)
     return inside
 
 
+def _mark_box(camera: PhotoCamera, centre, radius: float, kind: str):
+    """The box :func:`_marker` paints a mark of ``kind`` in (None off the picture)."""
+    return _box(camera, centre, radius * (1.8 if kind in MARKS_NOT_ROUND else 1.2))
+
+
 def _marker(
     image,
     x,
@@ -356,7 +361,7 @@ def _marker(
     seen: float = 1.0,
 ):
     """Paint one mark; returns the box it was painted in and its coverage there (None off the picture)."""
-    sl = _box(camera, centre, radius * (1.8 if kind in MARKS_NOT_ROUND else 1.2))
+    sl = _mark_box(camera, centre, radius, kind)
     if sl is None:
         return None
     dx, dy = x[sl] - centre[0], y[sl] - centre[1]
@@ -572,12 +577,13 @@ def photograph(
         seen = scene.marker_turns[k] if scene.marker_turns is not None else 1.0
         if seen != 1.0 and kind not in ("band", "split-band"):
             raise UsageError(f"marker_turns turns bands and split bands, not a {kind}")
-        before = image.copy() if scene.marker_texture else None
+        box = _mark_box(camera, centre, rk, kind) if scene.marker_texture else None
+        before = image[box].copy() if box is not None else None  # a mark is painted within its box alone
         painted = _marker(image, x, y, pixel_mm, centre, rk, scene, kind, rgb, camera, normals[k], seen)
         if painted is not None:
             covered[painted[0]] = np.maximum(covered[painted[0]], painted[1])
         if before is not None:
-            _glitter(image, before, rng)
+            _glitter(image[box], before, rng)
         if k in scene.hidden:  # the strip's edge in front of a third of the bead
             n = -normals[k]
             t = np.array([-n[1], n[0]])
