@@ -259,20 +259,29 @@ def _by_colour_among(
 ) -> list[Detection]:
     """A candidate refused, or found of another size than the marks (:func:`_common_size`), among marks found: looked
     at again by its colour alone (:func:`dak.vision.outline.refine_by_colour`), from the starts of about the marks'
-    size. Its colour's circle replaces what the first looks found when it is of the marks' size."""
+    size. Its colour's circle replaces what the first looks found when it is of the marks' size and stands out as
+    they do (:data:`MIN_RELATIVE_CONTRAST` of the contrast of their strongest half)."""
     kept = _common_size(found, diameter_px, factor)
     if not kept:
         return found
     typical = float(np.median([d.radius_px for d in kept]))
+    # a mark taken again stands out where it shows as the marks do (a third of their strongest half's contrast): a hand
+    # lit warm is of the beads' look, and its pads and creases show arcs of a circle too, at a tenth of their contrast
+    contrasts = np.sort([d.contrast for d in kept])
+    stands_out = MIN_RELATIVE_CONTRAST * float(np.median(contrasts[len(contrasts) // 2 :]))
     out = list(found)
     for row_full, col_full, starts, best in looked:
         if best is not None and any(best is k for k in kept):
             continue
         near = [s for s in starts if 1 / GUESS_FACTOR <= s / typical <= GUESS_FACTOR]
         fits = [f for f in (refine_by_colour(photo, row_full, col_full, s) for s in near) if f is not None]
-        fits = [f for f in fits if 1 / factor <= f.radius_px / typical <= factor]
+        fits = [f for f in fits if 1 / factor <= f.radius_px / typical <= factor and f.contrast >= stands_out]
         if not fits and near:  # half of it hidden by something of its look: a circle of the marks' radius on the rest
-            fits = [f for f in [half_hidden(photo, row_full, col_full, typical)] if f is not None]
+            fits = [
+                f
+                for f in [half_hidden(photo, row_full, col_full, typical)]
+                if f is not None and f.contrast >= stands_out
+            ]
         if fits:
             out = [d for d in out if d is not best] + [max(fits, key=lambda f: f.score)]
     return out

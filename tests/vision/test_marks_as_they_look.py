@@ -218,3 +218,34 @@ def test_a_skin_over_the_marks_covers_each_mark_wholly(model):
     over_v = camera.to_pixels(joints[2:3] + [0.0, -1.2])[0][1]  # over the body
     beyond, over = image[int(round(beyond_v)), int(round(u))], image[int(round(over_v)), int(round(u))]
     assert np.allclose(beyond, over, atol=0.03), (beyond, over)
+
+
+def test_a_candidate_taken_again_among_marks_found_stands_out_as_they_do():
+    """A hand lit warm is of the beads' look, and smooth: its pads and creases, split into regions of a bead's size,
+    show arcs of a circle at a tenth of the beads' contrast. A candidate refused by the first looks, among marks found,
+    is taken again by its colour alone or as half hidden only when it stands out as the marks do (a phone photograph
+    of a strip twisted between a hand's fingers had eight such patches taken for beads)."""
+    from scipy import ndimage
+
+    from dak.vision.colour import Look
+    from dak.vision.detection import SIZE_FACTOR, _by_colour_among
+    from dak.vision.outline import ScoredPhoto, refine, refine_by_colour
+
+    radius = 30.0
+    rows, cols = np.mgrid[0:420, 0:420].astype(np.float32)
+    image = np.empty((420, 420, 3), np.float32)
+    image[:] = (0.93, 0.92, 0.90)
+    skin = ((cols > 210) & (rows > 210)).astype(np.float32)[..., None]
+    image = image * (1 - skin) + skin * np.array([0.50, 0.20, 0.14], np.float32)  # a hand lit warm
+    discs = [((315, 315), (0.58, 0.232, 0.164))] + [(c, (0.85, 0.1, 0.1)) for c in ((100, 100), (100, 300), (300, 100))]
+    for (u, v), rgb in discs:  # a pad on the hand, a little lighter than the skin, and three red beads
+        a = np.clip(radius - np.hypot(cols - u, rows - v), 0, 1)[..., None]
+        image = image * (1 - a) + a * np.array(rgb, np.float32)
+    photo = ScoredPhoto(
+        ndimage.gaussian_filter(image, (1.5, 1.5, 0)), Look((0.71, 0.18, 0.14), 0.075, 0.14, 0.77, 1.55, 4)
+    )
+    beads = [refine(photo, v, u, radius) for (u, v), _ in discs[1:]]
+    pad = refine_by_colour(photo, 315.0, 315.0, radius)
+    assert pad is not None and pad.contrast < 0.1 * min(b.contrast for b in beads)  # a circle, and a faint one
+    found = _by_colour_among(photo, beads, [(315.0, 315.0, [radius], None)], 2 * radius, SIZE_FACTOR)
+    assert [(round(d.u_px), round(d.v_px)) for d in found] == [(100, 100), (100, 300), (300, 100)]
