@@ -46,7 +46,13 @@ FAILED_BEFORE = [
 ]
 
 
-@pytest.mark.parametrize(("kind", "scene"), FAILED_BEFORE)
+def _marked(kind: str, scene: int):
+    """A video's scenes (eight frames drawn and followed, a second or more each) run with ``make test-slow``, which
+    keeps ``make test`` within its two minutes."""
+    return pytest.param(kind, scene, marks=pytest.mark.slow) if kind == "tape_video" else (kind, scene)
+
+
+@pytest.mark.parametrize(("kind", "scene"), [_marked(*k) for k in FAILED_BEFORE])
 def test_a_scene_drawn_at_random_that_failed_before(kind, scene):
     result = score(draw(kind, scene))
     assert result.whole, result
