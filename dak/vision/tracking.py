@@ -8,7 +8,8 @@ marker was lost) is searched whole with
 positions put it (constant velocity): its outline is refined from there at full resolution, as the
 detector refines a candidate, and kept when it has about the last frame's radius; if that fails, a window
 around the prediction is searched with the detector. A mark of any outline is, near its prediction, what of its
-look stands out there (:func:`extent_near`): a band turning edge-on thins and fades below what makes a region. When a marker is found in neither, the frame is searched whole again, and what that finds is
+look stands out there (:func:`extent_near`): a band turning edge-on thins and fades below what makes a region.
+When a marker is found in neither, the frame is searched whole again, and what that finds is
 followed from there: each mark found that is the last frame's (mutual nearest neighbours, :func:`same_marks`) keeps its
 motion, so that a mark faster than its window is predicted again from the next frame, not searched for whole in every
 frame.
