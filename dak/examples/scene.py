@@ -204,8 +204,10 @@ class Scene:
     clamp_at: int | None = None
     # a glare over part of the body's width, as clear tape over a translucent skin shows it: ``(s_mm, length_mm,
     # share)``, from ``s_mm`` of arc from A0, ``length_mm`` along the body, and at most ``share`` of its thickness
-    # from the strain-limiting side (the inside of the bend, where tape holding a finger down catches the light)
-    glare: tuple[float, float, float] | None = None
+    # from the strain-limiting side (the inside of the bend, where tape holding a finger down catches the light);
+    # a fourth value ``inset`` starts it that share of the thickness in from that side: a glare within the body,
+    # a hole in its look
+    glare: tuple[float, ...] | None = None
 
 
 def _grid(camera: PhotoCamera):
@@ -457,8 +459,10 @@ def _ribs(image: np.ndarray, camera: PhotoCamera, joints: np.ndarray, normals: n
 
 def _glare(image: np.ndarray, camera: PhotoCamera, joints: np.ndarray, normals: np.ndarray, scene: Scene) -> None:
     """A glare over part of the body's width (``scene.glare``): near white, half an ellipse on the strain-limiting
-    side, ``length_mm`` along the body and ``share`` of its thickness deep at its middle."""
-    start, length, share = scene.glare  # type: ignore[misc]
+    side, ``length_mm`` along the body and ``share`` of its thickness deep at its middle, from ``inset`` of the
+    thickness in from that side (0: from the side itself)."""
+    start, length, share, *rest = scene.glare  # type: ignore[misc]
+    inset = (rest[0] * scene.body_thickness_mm) if rest else -0.6
     lengths = np.linalg.norm(np.diff(joints, axis=0), axis=1)
     s_joint = np.r_[0.0, np.cumsum(lengths)]
     t = np.linspace(-1.0, 1.0, 33)
@@ -468,8 +472,8 @@ def _glare(image: np.ndarray, camera: PhotoCamera, joints: np.ndarray, normals: 
     at = joints[k] + f * (joints[k + 1] - joints[k])
     n = normals[k] + f * (normals[k + 1] - normals[k])
     n /= np.linalg.norm(n, axis=1)[:, None]
-    depth = share * (scene.body_thickness_mm + 0.6) * np.sqrt(1 - t**2)
-    poly = np.vstack([at - 0.6 * n, (at + (depth - 0.6)[:, None] * n)[::-1]])
+    depth = share * (scene.body_thickness_mm - inset) * np.sqrt(1 - t**2)
+    poly = np.vstack([at + inset * n, (at + (depth + inset)[:, None] * n)[::-1]])
     _paint(image, _polygon_mask(camera, poly) * np.float32(0.9), (0.97, 0.97, 0.96))
 
 

@@ -8,15 +8,19 @@ measured: its region in the picture, and the line midway between its two edges. 
    a colour ``R,G,B`` (:func:`dak.vision.colour.colour_score`) or a picked pixel ``pick:U,V`` (its colour, or its
    lightness when it has no hue: a white finger); printed tags (:mod:`dak.vision.tags`) are not the finger, however
    bright. Lines across the finger (chamber walls, ribs of another colour)
-   are closed, and what is thinner than the finger (an air tube beside the base, the lines of the paper) is opened
-   away, both at a size taken from the finger's own width where it leaves the base (its distance transform).
+   are closed, a hole smaller than a square of the finger's width is filled (a finger's silhouette has none: a
+   glare within a translucent skin), and what is thinner than the finger (an air tube beside the base, the lines of
+   the paper) is opened away, all at a size taken from the finger's own width where it leaves the base (its
+   distance transform).
 2. **The centreline is midway between the two edges, across the finger.** From the base, a step of one pixel
    along the current direction, then a profile across it (perpendicular, ``cv2.remap``): the two edges are where
    the region's smoothed mask crosses one half, to a fraction of a pixel, and the next point is midway between them.
    On a finger that bends, the profile perpendicular to its direction is radial, and its middle is the centreline.
-   The walk ends where the profile finds no finger any more (the tip), or where the finger's width jumps to more
+   The walk ends where the profile finds no finger any more (the tip), where the finger's width jumps to more
    than :data:`MAX_WIDTH_GROWTH` times its median (a block or a clamp of the same look) or narrows to less than
-   :data:`MIN_WIDTH_SHARE` of it (the tip, where a cap or a tag may hang on). Where something hides one side of
+   :data:`MIN_WIDTH_SHARE` of it (the tip, where a cap or a tag may hang on), or where it falls as fast as on the
+   end face and the finger's look does not go on for half a width ahead (a finger that only narrows, where tape of
+   its look beside it ends, goes on). Where something hides one side of
    the finger (a tape's glare on a translucent skin), the other edge is still where the last profile had it, and
    the middle is half the finger's width in from that edge; the walk goes on so for up to :data:`MAX_HIDDEN_SHARE`
    widths, and if the finger is not whole again beyond, it goes back to where it was and on as if nothing were
@@ -68,6 +72,8 @@ MAX_GAP_SHARE = 1.0
 HIDDEN_EDGE_SHARE = 0.1
 #: for up to this many widths of arc, if the finger is whole again beyond (each edge where it was)
 MAX_HIDDEN_SHARE = 2.0
+#: a hole in the finger's look smaller than this share of a square of its width is filled (a glare, a mark)
+MAX_HOLE_SHARE = 1.0
 #: lines across the finger narrower than this share of its width are closed (chamber walls, ribs)
 CLOSE_SHARE = 0.12
 #: what is thinner than this share of the finger's width is opened away (an air tube, the paper's lines)
@@ -236,6 +242,19 @@ def _disc(radius: float) -> np.ndarray:
     return cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))
 
 
+def _holes_filled(mask: np.ndarray, width: float) -> np.ndarray:
+    """``mask`` with its holes smaller than :data:`MAX_HOLE_SHARE` of a square of the finger's ``width`` filled: a
+    finger's silhouette has no hole, and one within it is a glare or a mark on its skin. A hole is a region outside
+    the mask that does not reach the picture's edge: a tag cut off by the edge is not a hole in the finger."""
+    import cv2
+
+    n, labels, stats, _ = cv2.connectedComponentsWithStats((mask == 0).astype(np.uint8), connectivity=4)
+    x, y, w, h, area = (stats[:, k] for k in range(5))
+    inside = (x > 0) & (y > 0) & (x + w < mask.shape[1]) & (y + h < mask.shape[0])
+    small = np.flatnonzero(inside & (area <= MAX_HOLE_SHARE * width * width))
+    return ((mask > 0) | np.isin(labels, small)).astype(np.uint8)
+
+
 def _unit(deg: float) -> np.ndarray:
     """A direction counter-clockwise from +u as seen (v up), as a step in picture coordinates (v down)."""
     return np.array([math.cos(math.radians(deg)), -math.sin(math.radians(deg))])
@@ -258,7 +277,8 @@ def finger_region(
     """
     import cv2
 
-    mask = look_mask(image, appearance) & ~tags_mask(image)
+    tags = tags_mask(image)
+    mask = look_mask(image, appearance) & ~tags
     h, w = mask.shape
     u0, v0 = base_px
     if not (0 <= u0 <= w - 1 and 0 <= v0 <= h - 1):
@@ -292,6 +312,7 @@ def finger_region(
             half_width = grown
         radius *= 1.5
     width = 2 * half_width
+    small = _holes_filled(small, width) & ~tags  # (a tag is not the finger, though it is a hole in it)
     cleaned = cv2.morphologyEx(small, cv2.MORPH_CLOSE, _disc(CLOSE_SHARE * width))
     cleaned = cv2.morphologyEx(cleaned, cv2.MORPH_OPEN, _disc(OPEN_SHARE * half_width))
     n, labels = cv2.connectedComponents(cleaned, connectivity=8)
@@ -401,6 +422,13 @@ def _whole_again(soft, point, direction, steps, level: float, reach: int, narrow
                 return gap, ahead, edges
         narrowest = min(narrowest, width)
     return None
+
+
+def _goes_on(soft: np.ndarray, point: np.ndarray, direction: np.ndarray, length: float) -> bool:
+    """Whether the finger's look goes on from ``point`` along ``direction`` for ``length`` px: a profile running
+    onto the end face has the tip less than half a width ahead, and a finger that only narrows goes on."""
+    along = np.array([direction[1], -direction[0]])  # whose normal, as :func:`_profile` takes it, is ``direction``
+    return bool(np.all(_profile(soft, point, along, np.arange(1.0, length + 1.0)) >= 0.5))
 
 
 def _spans(soft, point, direction, steps, edges: tuple[float, float] | None, width: float) -> bool:
@@ -570,7 +598,10 @@ def centreline(
                 # the finger's sides are about parallel: a width falling this fast is the profile running onto the
                 # end face, and a width well below the finger's is a cap or a tag beyond its tip; either way, the
                 # middle of the profile is no longer the centreline, and the walk ends where the finger was whole
-                if level - recent > END_FACE_SLOPE * look_back or width < MIN_WIDTH_SHARE * typical:
+                # (unless the look goes on ahead: a finger that narrows where tape of its look beside it ends)
+                end_face = level - recent > END_FACE_SLOPE * look_back
+                end_face = end_face and not _goes_on(soft, ahead, direction, 0.5 * typical)
+                if end_face or width < MIN_WIDTH_SHARE * typical:
                     # unless the finger widens again, whole, within a width: then it was a glare or a band across it
                     resumed = _whole_again(soft, ahead, direction, steps, level, int(MAX_GAP_SHARE * level) + 1, width)
                     if resumed is None:

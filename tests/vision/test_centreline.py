@@ -62,12 +62,16 @@ def test_a_bright_finger_with_a_tube_beside_its_base_and_a_tag_at_its_tip(model,
     assert errors[1:-1].max() <= 0.5, errors
 
 
-@pytest.mark.parametrize("glare", [None, (20.0, 9.0, 0.35), (30.0, 12.0, 0.35)])
+@pytest.mark.parametrize(
+    "glare", [None, (20.0, 9.0, 0.35), (30.0, 12.0, 0.35), (30.0, 12.0, 0.5, 0.1), (25.0, 15.0, 0.6, 0.1)]
+)
 def test_a_translucent_finger_on_lined_paper_clamped_at_its_middle_is_measured_half_by_half(model, glare):
     """A two-sided finger seen through its translucent skin, the paper's lines showing, a clamp band across its
     middle: each call measures one half, ``toward_deg`` telling them apart, and neither crosses into the other.
     With a tape's glare over a third of the lower half's width for one to two widths of its length (the finger's
-    look is not there), the line goes on from the edge that is seen, half a width in from it."""
+    look is not there), the line goes on from the edge that is seen, half a width in from it. A glare within the
+    body, a tenth of its width in from the inside of the bend, is a hole in its look, and the strip beside it is
+    thinner than the opening: without its holes filled the line ended at the glare, 31-38 mm short."""
     half = model.shape(0.5)
     rel = half - half[0]
     upper = half[0] + np.column_stack([rel[:, 1], rel[:, 0]])  # up, bending right
@@ -86,6 +90,21 @@ def test_a_translucent_finger_on_lined_paper_clamped_at_its_middle_is_measured_h
         length, truth, errors = _compared(line, camera, half_mm)
         assert truth - 3.0 <= length <= truth + 0.5, (length, truth)
         assert errors[:-1].max() <= 0.5, errors
+
+
+@pytest.mark.parametrize(("extra_px", "taper_px"), [(12, 10), (14, 14), (10, 6)])
+def test_a_finger_wider_near_its_base_goes_on_past_where_it_narrows(extra_px, taper_px):
+    """Tape of the finger's look beside it near the base widens its region by a quarter to a third over three widths;
+    where the tape ends, the width falls as fast as at the end face. The finger's look goes on ahead, so the walk
+    does too, to the tip 300 px beyond (without that check it ended where the tape does, at 130 px of 431)."""
+    image = np.full((200, 500), 0.1, np.float32)
+    image[80:120, 20:460] = 0.9  # the finger, 40 px wide, from its base at u = 20 to its end face at u = 460
+    for u in range(20, 150 + taper_px):  # the tape along its upper edge, to u = 150, its end tapering back
+        extra = extra_px if u < 150 else extra_px * (1 - (u - 150) / taper_px)
+        image[int(round(80 - extra)) : 80, u] = 0.9
+    line = centreline(image, "bright", (20.0, 100.0), 0.0)
+    assert 425.0 <= line.length_px <= 440.0, line.length_px
+    assert abs(line.v_px[-50:] - 99.5).max() <= 0.5
 
 
 def test_no_finger_of_that_look_at_the_base_is_refused_in_one_line(model, tmp_path):
