@@ -27,8 +27,10 @@ measured: its region in the picture, and the line midway between its two edges. 
    hidden (an end face, seen askew, also narrows one side first).
 3. **Smoothed once, then resampled.** The points are smoothed along their arc length by a Savitzky-Golay filter
    (``scipy.signal.savgol_filter``, quadratic, a window of half the finger's width, fitted at the ends rather than
-   padded, so the tip's tangent is not bent) and resampled every pixel of arc. The tangent is the filter's
-   derivative, in degrees counter-clockwise from +u as seen, with v up.
+   padded, so the tip's tangent is not bent) and resampled every pixel of arc. At the tip the fit is one-sided and
+   its tangent an extrapolation, so the last stretch takes a wider window (:data:`TIP_SMOOTH_SHARE`), where the last
+   profiles, running onto the end face, weigh less. The tangent is the filter's derivative, in degrees
+   counter-clockwise from +u as seen, with v up.
 
 What this costs against beads: an angle at a joint comes from the centreline's direction there, a tangent over
 about half a finger's width of arc, where two beads give a chord between two points; the centreline is as exact
@@ -83,6 +85,8 @@ OPEN_SHARE = 0.45
 BASE_SHARE = 0.5
 #: the Savitzky-Golay window, as a share of the finger's width
 SMOOTH_SHARE = 0.5
+#: and over the line's last stretch, where the fit is one-sided, a window of this share of the width
+TIP_SMOOTH_SHARE = 1.5
 #: a point measured again moves by the walk's lag on a bend, a few hundredths of the width; a profile that would
 #: move it farther runs onto something else (the end face, a corner) and is not taken
 MAX_SHIFT_SHARE = 0.03
@@ -664,12 +668,13 @@ def centreline(
     if len(pts) - first >= max(4, half_width) + cut:
         pts, widths_all, seen_both = pts[first:], widths_all[first:], seen_both[first:]
     window = max(5, int(SMOOTH_SHARE * 2 * half_width) | 1)
-    u, v, a = _smoothed(pts, window)
+    tip_window = max(5, int(TIP_SMOOTH_SHARE * 2 * half_width) | 1)
+    u, v, a = _smoothed(pts, window, tip_window)
     # the walk's profiles were across its own direction, which lags a bend by part of its chord: each point is
     # measured again across the smoothed line's direction there, twice, and smoothed again
     for _ in range(REFINE_PASSES):
         pts, widths_all = _remeasured(soft, u, v, a, steps, level, widths_all, seen_both)
-        u, v, a = _smoothed(pts, window)
+        u, v, a = _smoothed(pts, window, tip_window)
     u, v, a, widths_all = _straight_from_base(u, v, a, widths_all, base_px)
     arc = np.r_[0.0, np.cumsum(np.hypot(*np.diff(np.column_stack([u, v]), axis=0).T))]
     s = np.arange(0.0, arc[-1] + 1e-9, 1.0)
@@ -678,17 +683,26 @@ def centreline(
     return Centreline(s, u_r, v_r, tangent, wd, _walked(look, pts) | region)
 
 
-def _smoothed(pts: np.ndarray, window: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _smoothed(pts: np.ndarray, window: int, tip_window: int | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(u, v, tangent_rad)`` of points about a pixel apart, smoothed by a quadratic Savitzky-Golay filter of
-    ``window`` points (fitted at the ends, not padded); the tangent counter-clockwise from +u as seen, v up."""
+    ``window`` points (fitted at the ends, not padded); the tangent counter-clockwise from +u as seen, v up.
+
+    With ``tip_window``, the last half of that many points is the quadratic fitted to the last ``tip_window``
+    points, blended in linearly from the short window's line: at an end the fit is one-sided, and the tangent
+    there an extrapolation, so it takes a wider window than a point with neighbours on both sides (a boundary
+    bandwidth), where the last profiles, running onto the end face, weigh less."""
     from scipy.signal import savgol_filter
 
-    if window > len(pts):
-        window = len(pts) if len(pts) % 2 else len(pts) - 1
-    u = savgol_filter(pts[:, 0], window, 2, mode="interp")
-    v = savgol_filter(pts[:, 1], window, 2, mode="interp")
-    du = savgol_filter(pts[:, 0], window, 2, deriv=1, mode="interp")
-    dv = savgol_filter(pts[:, 1], window, 2, deriv=1, mode="interp")
+    def fitted(n: int) -> np.ndarray:
+        n = min(n, len(pts) if len(pts) % 2 else len(pts) - 1)
+        return np.array([savgol_filter(pts[:, k], n, 2, deriv=d, mode="interp") for d in (0, 1) for k in (0, 1)])
+
+    u, v, du, dv = fitted(window)
+    if tip_window is not None and tip_window > window:
+        long = fitted(tip_window)
+        half = min(tip_window, len(pts)) // 2
+        share = np.r_[np.zeros(len(pts) - half), np.linspace(0.0, 1.0, half)]
+        u, v, du, dv = (1 - share) * np.array([u, v, du, dv]) + share * long
     return u, v, np.arctan2(-dv, du)
 
 

@@ -41,6 +41,16 @@ def _compared(line, camera, midline_mm: np.ndarray) -> tuple[float, float, np.nd
     return float(arc[-1]), float(truth_arc[-1]), np.hypot(*(found - midline_mm).T)
 
 
+def _tip_error_deg(line, camera, midline_mm: np.ndarray) -> float:
+    """The line's tip tangent (the mean over its last 5 % of arc, at least 3 px, as a user reads it) less the drawn
+    midline's last segment's direction in the picture, in degrees."""
+    keep = line.s_px >= line.length_px - max(0.05 * line.length_px, 3.0)
+    a = np.radians(line.tangent_deg[keep])
+    step = np.diff(camera.to_pixels(midline_mm[-2:]), axis=0)[0]
+    error = math.degrees(math.atan2(np.sin(a).mean(), np.cos(a).mean())) - math.degrees(math.atan2(-step[1], step[0]))
+    return (error + 180.0) % 360.0 - 180.0
+
+
 def _toward(camera, midline_mm) -> float:
     step = np.diff(camera.to_pixels(midline_mm[:2]), axis=0)[0]
     return math.degrees(math.atan2(-step[1], step[0]))
@@ -51,7 +61,9 @@ def _toward(camera, midline_mm) -> float:
 def test_a_bright_finger_with_a_tube_beside_its_base_and_a_tag_at_its_tip(model, pressure_bar, tilt_deg):
     """The tube leaves the base beside the finger and the tag hangs on a dark cap beyond its tip: the line follows
     neither. Its joints between the ends lie within 0.5 mm of the drawn midline, square-on and under a camera 25 deg
-    out of square; it ends within 2 mm of the tip (the opening rounds the end face, which is left out)."""
+    out of square; it ends within 2 mm of the tip (the opening rounds the end face, which is left out), and its tip
+    tangent is within 1 deg of the midline's last segment (measured 0.2-0.8 deg; 0.8-5.7 deg with the interior's
+    window at the tip too)."""
     joints = model.shape(pressure_bar)
     midline = body_midline(joints, THICKNESS_MM)
     camera = tilted_camera(tuple(joints.mean(axis=0)), 10.0, (960, 1280), tilt_deg=tilt_deg, tilt_axis_deg=30.0)
@@ -60,6 +72,7 @@ def test_a_bright_finger_with_a_tube_beside_its_base_and_a_tag_at_its_tip(model,
     length, truth, errors = _compared(line, camera, midline)
     assert truth - 2.0 <= length <= truth + 0.5, (length, truth)
     assert errors[1:-1].max() <= 0.5, errors
+    assert abs(_tip_error_deg(line, camera, midline)) <= 1.0
 
 
 @pytest.mark.parametrize(
@@ -69,7 +82,8 @@ def test_a_translucent_finger_on_lined_paper_clamped_at_its_middle_is_measured_h
     """A two-sided finger seen through its translucent skin, the paper's lines showing, a clamp band across its
     middle: each call measures one half, ``toward_deg`` telling them apart, and neither crosses into the other.
     With a tape's glare over a third of the lower half's width for one to two widths of its length (the finger's
-    look is not there), the line goes on from the edge that is seen, half a width in from it. A glare within the
+    look is not there), the line goes on from the edge that is seen, half a width in from it. The tip's tangent is
+    within 1 deg of the drawn midline's last segment without a glare. A glare within the
     body, a tenth of its width in from the inside of the bend, is a hole in its look, and the strip beside it is
     thinner than the opening: without its holes filled the line ended at the glare, 31-38 mm short."""
     half = model.shape(0.5)
@@ -90,6 +104,9 @@ def test_a_translucent_finger_on_lined_paper_clamped_at_its_middle_is_measured_h
         length, truth, errors = _compared(line, camera, half_mm)
         assert truth - 3.0 <= length <= truth + 0.5, (length, truth)
         assert errors[:-1].max() <= 0.5, errors
+        # (a glare near one half changes where the walk ends there, and on lined paper the last profiles cross the
+        # paper's lines: measured 0.04-0.19 deg without a glare, 1.96-3.19 deg with one)
+        assert abs(_tip_error_deg(line, camera, half_mm)) <= (1.0 if glare is None else 3.5)
 
 
 @pytest.mark.parametrize(("extra_px", "taper_px"), [(12, 10), (14, 14), (10, 6)])
