@@ -55,9 +55,10 @@ bench: $(STAMP)
 	$(PY) benchmarks/summary.py reports/benchmarks.json
 	$(PY) benchmarks/app_class.py --sessions 8
 
-## the detector on scenes drawn at random (benchmarks/held_out.py): run it before and after a change to the detector
+## the detector and dak outline on scenes drawn at random (benchmarks/held_out*.py): run it before and after a change
 held-out: $(STAMP)
 	$(PY) benchmarks/held_out.py 30
+	$(PY) benchmarks/held_out_outline.py 30
 
 clean:
 	rm -rf reports/tables reports/html reports/notebooks reports/index.html docs/_build docs/api/generated

@@ -161,3 +161,37 @@ def error_budget(
             )
         )
     return pd.DataFrame(rows, columns=["source", "value", "unit", "note"])
+
+
+def centreline_errors(line: Any, camera: Any, midline_mm: np.ndarray) -> tuple[float, float, np.ndarray, float]:
+    """A centreline (:class:`dak.vision.centreline.Centreline`) against the midline a finger was drawn on.
+
+    Parameters
+    ----------
+    line
+        The centreline found in the picture.
+    camera
+        The camera that drew it: ``to_plane`` maps pixels to the bending plane (mm), ``to_pixels`` back
+        (:class:`dak.examples.scene.PhotoCamera`).
+    midline_mm
+        ``(N + 1, 2)``: the drawn midline's points at the joints, base first (:func:`dak.examples.scene.body_midline`).
+
+    Returns
+    -------
+    tuple
+        ``(length_mm, truth_mm, joint_errors_mm, tip_error_deg)``: the line's length in the plane and the drawn
+        midline's; each joint's distance (mm) from the line's point at that joint's arc length (the line's end for a
+        joint beyond it); and the line's tip tangent, its mean direction over the last 5 % of its arc (at least
+        3 px, as ``dak outline``'s users read it), less the direction of the midline's last segment in the picture,
+        in degrees within [-180, 180).
+    """
+    points = camera.to_plane(np.column_stack([line.u_px, line.v_px]))
+    arc = np.r_[0.0, np.cumsum(np.hypot(*np.diff(points, axis=0).T))]
+    truth_arc = np.r_[0.0, np.cumsum(np.hypot(*np.diff(midline_mm, axis=0).T))]
+    at = np.minimum(truth_arc, arc[-1])
+    found = np.column_stack([np.interp(at, arc, points[:, 0]), np.interp(at, arc, points[:, 1])])
+    keep = line.s_px >= line.length_px - max(0.05 * line.length_px, 3.0)
+    a = np.radians(line.tangent_deg[keep])
+    step = np.diff(camera.to_pixels(np.asarray(midline_mm)[-2:]), axis=0)[0]
+    tip = np.degrees(np.arctan2(np.sin(a).mean(), np.cos(a).mean())) - np.degrees(np.arctan2(-step[1], step[0]))
+    return float(arc[-1]), float(truth_arc[-1]), np.hypot(*(found - midline_mm).T), float((tip + 180.0) % 360.0 - 180.0)

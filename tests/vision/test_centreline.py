@@ -15,6 +15,7 @@ from PIL import Image
 from dak.core.exceptions import UsageError
 from dak.examples.photographs import example_model
 from dak.examples.scene import Scene, body_midline, photograph, tilted_camera
+from dak.vision.accuracy import centreline_errors
 from dak.vision.centreline import centreline
 from dak.vision.video import write_video
 
@@ -33,22 +34,13 @@ def model():
 def _compared(line, camera, midline_mm: np.ndarray) -> tuple[float, float, np.ndarray]:
     """(the line's length in mm, the drawn midline's, each joint's distance in mm from the line's point at that
     joint's arc length): the line mapped to the plane through the camera that drew it."""
-    points = camera.to_plane(np.column_stack([line.u_px, line.v_px]))
-    arc = np.r_[0.0, np.cumsum(np.hypot(*np.diff(points, axis=0).T))]
-    truth_arc = np.r_[0.0, np.cumsum(np.hypot(*np.diff(midline_mm, axis=0).T))]
-    at = np.minimum(truth_arc, arc[-1])
-    found = np.column_stack([np.interp(at, arc, points[:, 0]), np.interp(at, arc, points[:, 1])])
-    return float(arc[-1]), float(truth_arc[-1]), np.hypot(*(found - midline_mm).T)
+    return centreline_errors(line, camera, midline_mm)[:3]
 
 
 def _tip_error_deg(line, camera, midline_mm: np.ndarray) -> float:
-    """The line's tip tangent (the mean over its last 5 % of arc, at least 3 px, as a user reads it) less the drawn
-    midline's last segment's direction in the picture, in degrees."""
-    keep = line.s_px >= line.length_px - max(0.05 * line.length_px, 3.0)
-    a = np.radians(line.tangent_deg[keep])
-    step = np.diff(camera.to_pixels(midline_mm[-2:]), axis=0)[0]
-    error = math.degrees(math.atan2(np.sin(a).mean(), np.cos(a).mean())) - math.degrees(math.atan2(-step[1], step[0]))
-    return (error + 180.0) % 360.0 - 180.0
+    """The line's tip tangent (the mean over its last 5 % of arc, as a user reads it) less the drawn midline's last
+    segment's direction in the picture, in degrees."""
+    return centreline_errors(line, camera, midline_mm)[3]
 
 
 def _toward(camera, midline_mm) -> float:
