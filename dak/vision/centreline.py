@@ -291,7 +291,8 @@ def finger_region(
     inside = cv2.distanceTransform(small, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
     reach = BASE_REACH_PX + 0.01 * min(h, w)
     rows, cols = np.mgrid[0:h, 0:w]
-    near = (np.hypot(cols - u0, rows - v0) <= reach) & (small > 0)
+    around = np.hypot(cols - u0, rows - v0)
+    near = (around <= reach) & (small > 0)
     if not near.any():
         raise UsageError(
             f"no region of that look touches the base {u0:g},{v0:g} (within {reach:.0f} px): check --base and "
@@ -299,13 +300,13 @@ def finger_region(
         )
     # the half-width where the finger leaves the base: the widest inscribed disc just ahead of it
     ahead_of = _unit(toward_deg) if toward_deg is not None else None
-    around = np.hypot(cols - u0, rows - v0)
+    along = ((cols - u0) * ahead_of[0] + (rows - v0) * ahead_of[1]) if ahead_of is not None else None
     # (grown until the disc sits well inside the zone looked in: near the base, only the finger's edge is)
     half_width, radius = 1.0, reach
     while radius <= max(h, w):
         zone = (around <= radius) & (small > 0)
         if ahead_of is not None:
-            zone &= ((cols - u0) * ahead_of[0] + (rows - v0) * ahead_of[1]) >= 0
+            zone &= along >= 0
         if zone.any():
             grown = max(float(inside[zone].max()), 1.0)
             # the disc sits well inside the zone, and a zone half as large again finds it no wider: the finger's,
@@ -324,7 +325,7 @@ def finger_region(
     if not touching.size:
         raise UsageError(f"no region of that look as wide as the finger touches the base {u0:g},{v0:g}")
     if ahead_of is not None:
-        ahead = (around <= reach + 2 * half_width) & (((cols - u0) * ahead_of[0] + (rows - v0) * ahead_of[1]) > 0)
+        ahead = (around <= reach + 2 * half_width) & (along > 0)
         touching_ahead = labels[ahead & (cleaned > 0)]
         if touching_ahead.size:
             touching = touching_ahead
@@ -358,7 +359,7 @@ def _profile(soft: np.ndarray, point: np.ndarray, direction: np.ndarray, steps: 
 def _runs(profile: np.ndarray, steps: np.ndarray) -> list[tuple[float, float]]:
     """Each stretch of ``profile`` at or above one half, as the offsets where it crosses one half (to a fraction of
     a sample); a stretch reaching the profile's end is left out (it is not across anything)."""
-    above = np.r_[False, profile >= 0.5, False]
+    above = np.concatenate(([False], profile >= 0.5, [False]))
     starts = np.flatnonzero(~above[:-1] & above[1:])  # the first sample above, in the profile's indices
     ends = np.flatnonzero(above[:-1] & ~above[1:]) - 1  # the last sample above
 
@@ -401,8 +402,12 @@ def _one_side(
 
 
 def _median(values: list, default: float) -> float:
-    finite = [x for x in values if math.isfinite(x)]
-    return float(np.median(finite)) if finite else default
+    """The median of the finite ``values`` (``default`` when there is none); ``statistics.median`` on the walk's
+    few dozen widths a step, which ``np.median`` takes ten times as long over."""
+    import statistics
+
+    finite = [float(x) for x in values if math.isfinite(x)]
+    return statistics.median(finite) if finite else default
 
 
 def _whole_again(soft, point, direction, steps, level: float, reach: int, narrowest: float):
