@@ -6,9 +6,10 @@ what is beside the finger (a tube, a tag on its tip, a glare, a clamp band), the
 draw is seeded, so a run prints the same numbers on any machine (within the last pixel's rounding); no draw was
 looked at to choose a constant.
 
-A line passes when it meets what issue 39 asks of the drawn fingers: its tip tangent within 1 deg of the drawn
-midline's last segment, every joint between the ends within 0.5 mm of the midline, and its length within 3 mm
-short and 0.5 mm long of the midline's (the end face is left out). The worst of each is printed, so a line that
+The finger bends smoothly through the model's joints (a cubic spline, :data:`PER_LINK` points a link), as a real
+finger does. A line passes when it meets what issue 39 asks of the drawn fingers: its tip tangent within 1 deg of
+the drawn midline's at the tip, every joint between the ends within 0.5 mm of the midline, and its length within
+3 mm short and 0.5 mm long of the midline's (the end face is left out). The worst of each is printed, so a line that
 fails by a hair is told from one that fails by far.
 
 Kinds:
@@ -57,6 +58,20 @@ class Line(NamedTuple):
         )
 
 
+#: points drawn per link: the finger bends smoothly through the model's joints, as a real one does, not as straight
+#: links with a kink at each joint (which would leave the last link, one and a half widths long, little straight
+#: line for a tip's tangent)
+PER_LINK = 10
+
+
+def _smooth(joints_mm: np.ndarray) -> np.ndarray:
+    """``PER_LINK`` points per link on a cubic spline through the joints, by arc length (the joints among them)."""
+    from scipy.interpolate import CubicSpline
+
+    s = np.r_[0.0, np.cumsum(np.hypot(*np.diff(joints_mm, axis=0).T))]
+    return CubicSpline(s, joints_mm, bc_type="natural")(np.linspace(0.0, s[-1], PER_LINK * (len(s) - 1) + 1))
+
+
 def _jpeg(image: np.ndarray, quality: float) -> np.ndarray:
     from PIL import Image
 
@@ -76,7 +91,7 @@ def _measured(image, appearance, camera, midline_mm, toward_deg=None) -> Line:
     except UsageError as exc:
         return Line(math.nan, math.nan, math.nan, str(exc)[:80])
     length, truth, joints, tip = centreline_errors(line, camera, midline_mm)
-    return Line(tip, float(joints[1:-1].max()), length - truth)
+    return Line(tip, float(joints[PER_LINK:-PER_LINK:PER_LINK].max()), length - truth)  # at the model's joints
 
 
 def _toward(camera, midline_mm) -> float:
@@ -88,7 +103,7 @@ def bright(rng: np.random.Generator, seed: int) -> list[Line]:
     from dak.examples.photographs import example_model
     from dak.examples.scene import Scene, body_midline, photograph, tilted_camera
 
-    joints = example_model().shape(rng.uniform(0.1, 0.8))
+    joints = _smooth(example_model().shape(rng.uniform(0.1, 0.8)))
     thickness = rng.uniform(6.0, 10.0)
     grey = rng.uniform(0.82, 0.95)
     scene = Scene(
@@ -115,8 +130,8 @@ def translucent(rng: np.random.Generator, seed: int) -> list[Line]:
     rel = half - half[0]
     upper = half[0] + np.column_stack([rel[:, 1], rel[:, 0]])
     lower = half[0] + np.column_stack([rel[:, 1], -rel[:, 0]])
-    joints = np.vstack([lower[::-1], upper[1:]])
-    middle = len(half) - 1
+    joints = _smooth(np.vstack([lower[::-1], upper[1:]]))
+    middle = PER_LINK * (len(half) - 1)
     thickness = rng.uniform(5.0, 7.0)
     glare = None
     if rng.random() < 0.5:
@@ -144,7 +159,7 @@ def coloured(rng: np.random.Generator, seed: int) -> list[Line]:
     from dak.examples.photographs import example_model
     from dak.examples.scene import Scene, body_midline, photograph, tilted_camera
 
-    joints = example_model().shape(rng.uniform(0.1, 0.8))
+    joints = _smooth(example_model().shape(rng.uniform(0.1, 0.8)))
     thickness = rng.uniform(6.0, 10.0)
     body = tuple(rng.uniform([0.35, 0.2, 0.45], [0.55, 0.35, 0.7]))  # a purple finger
     scene = Scene(
