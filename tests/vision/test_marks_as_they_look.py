@@ -220,6 +220,19 @@ def test_a_skin_over_the_marks_covers_each_mark_wholly(model):
     assert np.allclose(beyond, over, atol=0.03), (beyond, over)
 
 
+def test_a_hand_lit_warm_as_saturated_as_the_beads_gives_no_extra(model):
+    """A hand lit warm is as saturated as red beads and of their hue (a phone photograph of a strip held between a
+    hand's fingers): none of its patches, however round, is a bead, since none stands out as the beads do (without
+    the marks' common contrast in :func:`dak.vision.detection._distinct`, three patches were taken)."""
+    joints = model.shape(0.06)
+    camera = tilted_camera(tuple(joints.mean(axis=0)), 25.6 / 2.0, (1200, 1600), tilt_deg=5.9, tilt_axis_deg=129.0,
+                           roll_deg=24.0)  # fmt: skip
+    scene = Scene(background="plain", hand=True, skin_rgb=(0.74, 0.19, 0.16), light=1.13)
+    image = _jpeg(photograph(joints, camera, scene, seed=4, blur_px=2.8), 88)
+    found, extra, errors = _matched(detect(image, RED, 23.0), camera.to_pixels(joints), 25.6)
+    assert (found, extra) == (len(joints), 0), errors
+
+
 def test_a_candidate_taken_again_among_marks_found_stands_out_as_they_do():
     """A hand lit warm is of the beads' look, and smooth: its pads and creases, split into regions of a bead's size,
     show arcs of a circle at a tenth of the beads' contrast. A candidate refused by the first looks, among marks found,
