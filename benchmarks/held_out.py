@@ -303,19 +303,24 @@ def _scored(job: tuple[str, int]) -> tuple[str, int, Score]:
     return kind, k, score(draw(kind, k))
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def run(argv: list[str] | None, description: str, names: list[str], scored: Callable) -> tuple[list[str], list]:
+    """A held-out run from its command line: ``(kinds, results)``, each result ``scored((kind, k))`` for scene ``k``
+    of each kind asked for (of ``names``), in processes."""
+    parser = argparse.ArgumentParser(description=description)
     parser.add_argument("scenes", nargs="?", type=int, default=30, help="scenes of each kind (default 30)")
-    parser.add_argument("--kinds", default=",".join(KINDS), help="comma-separated, of: " + ", ".join(KINDS))
+    parser.add_argument("--kinds", default=",".join(names), help="comma-separated, of: " + ", ".join(names))
     parser.add_argument("--jobs", type=int, default=2, help="processes (default 2)")
     args = parser.parse_args(argv)
     kinds = [k for k in args.kinds.split(",") if k]
-    unknown = sorted(set(kinds) - set(KINDS))
+    unknown = sorted(set(kinds) - set(names))
     if unknown:
-        parser.error(f"no kind {', '.join(unknown)}; the kinds are {', '.join(KINDS)}")
-    jobs = [(kind, k) for kind in kinds for k in range(args.scenes)]
+        parser.error(f"no kind {', '.join(unknown)}; the kinds are {', '.join(names)}")
     with ProcessPoolExecutor(args.jobs) as pool:
-        results = list(pool.map(_scored, jobs))
+        return kinds, list(pool.map(scored, [(kind, k) for kind in kinds for k in range(args.scenes)]))
+
+
+def main(argv: list[str] | None = None) -> int:
+    kinds, results = run(argv, __doc__.splitlines()[0], list(KINDS), _scored)
     for kind in kinds:
         rows = [(k, s) for name, k, s in results if name == kind]
         whole = sum(s.whole for _, s in rows)

@@ -27,11 +27,9 @@ Kinds:
 
 from __future__ import annotations
 
-import argparse
 import io
 import math
 import sys
-from concurrent.futures import ProcessPoolExecutor
 from typing import NamedTuple
 
 import numpy as np
@@ -186,17 +184,9 @@ def _scored(job: tuple[str, int]) -> tuple[str, int, list[Line]]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("scenes", nargs="?", type=int, default=30, help="scenes of each kind (default 30)")
-    parser.add_argument("--kinds", default=",".join(KINDS), help="comma-separated, of: " + ", ".join(KINDS))
-    parser.add_argument("--jobs", type=int, default=2, help="processes (default 2)")
-    args = parser.parse_args(argv)
-    kinds = [k for k in args.kinds.split(",") if k]
-    unknown = sorted(set(kinds) - set(KINDS))
-    if unknown:
-        parser.error(f"no kind {', '.join(unknown)}; the kinds are {', '.join(KINDS)}")
-    with ProcessPoolExecutor(args.jobs) as pool:
-        results = list(pool.map(_scored, [(kind, k) for kind in kinds for k in range(args.scenes)]))
+    from held_out import run  # beside this file, as make held-out runs it
+
+    kinds, results = run(argv, __doc__.splitlines()[0], list(KINDS), _scored)
     for kind in kinds:
         lines = [(k, i, line) for name, k, got in results if name == kind for i, line in enumerate(got)]
         found = [line for _, _, line in lines if not line.error]
