@@ -31,18 +31,6 @@ def model():
     return example_model()
 
 
-def _compared(line, camera, midline_mm: np.ndarray) -> tuple[float, float, np.ndarray]:
-    """(the line's length in mm, the drawn midline's, each joint's distance in mm from the line's point at that
-    joint's arc length): the line mapped to the plane through the camera that drew it."""
-    return centreline_errors(line, camera, midline_mm)[:3]
-
-
-def _tip_error_deg(line, camera, midline_mm: np.ndarray) -> float:
-    """The line's tip tangent (the mean over its last 5 % of arc, as a user reads it) less the drawn midline's last
-    segment's direction in the picture, in degrees."""
-    return centreline_errors(line, camera, midline_mm)[3]
-
-
 def _toward(camera, midline_mm) -> float:
     step = np.diff(camera.to_pixels(midline_mm[:2]), axis=0)[0]
     return math.degrees(math.atan2(-step[1], step[0]))
@@ -61,10 +49,10 @@ def test_a_bright_finger_with_a_tube_beside_its_base_and_a_tag_at_its_tip(model,
     camera = tilted_camera(tuple(joints.mean(axis=0)), 10.0, (960, 1280), tilt_deg=tilt_deg, tilt_axis_deg=30.0)
     image = photograph(joints, camera, BRIGHT_ON_BLACK, seed=3)
     line = centreline(image, "bright", tuple(camera.to_pixels(midline[:1])[0]))  # the direction found by itself
-    length, truth, errors = _compared(line, camera, midline)
+    length, truth, errors, tip_deg = centreline_errors(line, camera, midline)
     assert truth - 2.0 <= length <= truth + 0.5, (length, truth)
     assert errors[1:-1].max() <= 0.5, errors
-    assert abs(_tip_error_deg(line, camera, midline)) <= 1.0
+    assert abs(tip_deg) <= 1.0
 
 
 @pytest.mark.parametrize(
@@ -93,12 +81,12 @@ def test_a_translucent_finger_on_lined_paper_clamped_at_its_middle_is_measured_h
     midline = body_midline(joints, 6.0)
     for half_mm in (midline[middle:], midline[middle::-1]):
         line = centreline(image, "dark", tuple(camera.to_pixels(half_mm[:1])[0]), _toward(camera, half_mm))
-        length, truth, errors = _compared(line, camera, half_mm)
+        length, truth, errors, tip_deg = centreline_errors(line, camera, half_mm)
         assert truth - 3.0 <= length <= truth + 0.5, (length, truth)
         assert errors[:-1].max() <= 0.5, errors
         # (a glare near one half changes where the walk ends there, and on lined paper the last profiles cross the
         # paper's lines: measured 0.04-0.19 deg without a glare, 1.96-3.19 deg with one)
-        assert abs(_tip_error_deg(line, camera, half_mm)) <= (1.0 if glare is None else 3.5)
+        assert abs(tip_deg) <= (1.0 if glare is None else 3.5)
 
 
 @pytest.mark.parametrize(("extra_px", "taper_px"), [(12, 10), (14, 14), (10, 6)])
